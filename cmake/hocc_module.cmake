@@ -1,0 +1,11 @@
+# hocc_add_test(NAME name SOURCES a.cpp ... LIBS lib ...)
+# One GoogleTest executable per module; tests are discovered so ctest lists every case.
+function(hocc_add_test)
+  cmake_parse_arguments(T "" "NAME" "SOURCES;LIBS" ${ARGN})
+  add_executable(${T_NAME} ${T_SOURCES})
+  target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} GTest::gtest_main GTest::gmock)
+  target_compile_definitions(${T_NAME} PRIVATE
+    HOCC_SHARED_DIR="${HOCC_SHARED_DIR}" HOCC_SOURCE_DIR="${HOCC_SOURCE_DIR}"
+    HOCC_BINARY_DIR="${CMAKE_BINARY_DIR}")
+  gtest_discover_tests(${T_NAME} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()

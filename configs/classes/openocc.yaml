@@ -1,0 +1,23 @@
+# OpenOcc v2 (CVPR 2024 Occupancy & Flow challenge): 17 ids, free = 16; flow classes 0..7.
+name: openocc
+free_id: 16
+ignore_id: 255
+classes:
+  - {id: 0, name: car, color: [0, 150, 245]}
+  - {id: 1, name: truck, color: [160, 32, 240]}
+  - {id: 2, name: trailer, color: [135, 60, 0]}
+  - {id: 3, name: bus, color: [255, 255, 0]}
+  - {id: 4, name: construction_vehicle, color: [0, 255, 255]}
+  - {id: 5, name: bicycle, color: [255, 192, 203]}
+  - {id: 6, name: motorcycle, color: [200, 180, 0]}
+  - {id: 7, name: pedestrian, color: [255, 0, 0]}
+  - {id: 8, name: traffic_cone, color: [255, 240, 150]}
+  - {id: 9, name: barrier, color: [255, 120, 50]}
+  - {id: 10, name: driveable_surface, color: [255, 0, 255]}
+  - {id: 11, name: other_flat, color: [139, 137, 137]}
+  - {id: 12, name: sidewalk, color: [75, 0, 75]}
+  - {id: 13, name: terrain, color: [150, 240, 80]}
+  - {id: 14, name: manmade, color: [230, 230, 250]}
+  - {id: 15, name: vegetation, color: [0, 175, 0]}
+  - {id: 16, name: free, color: [255, 255, 255]}
+dynamic: [0, 1, 2, 3, 4, 5, 6, 7]

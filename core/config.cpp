@@ -1,0 +1,97 @@
+#include "core/config.h"
+
+namespace hocc {
+
+namespace detail {
+std::string yaml_type_name(const YAML::Node& n) {
+  switch (n.Type()) {
+    case YAML::NodeType::Null: return "null";
+    case YAML::NodeType::Scalar: return "scalar";
+    case YAML::NodeType::Sequence: return "list";
+    case YAML::NodeType::Map: return "map";
+    default: return "nothing";
+  }
+}
+}  // namespace detail
+
+ConfigNode ConfigNode::load_file(const std::filesystem::path& path) {
+  if (!std::filesystem::exists(path)) throw InputError(path.string() + ": config file not found");
+  try {
+    return ConfigNode(YAML::LoadFile(path.string()), path.string(), "");
+  } catch (const YAML::Exception& e) {
+    throw InputError(path.string() + ": invalid YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
+}
+
+ConfigNode ConfigNode::parse(const std::string& text, const std::string& source) {
+  try {
+    return ConfigNode(YAML::Load(text), source, "");
+  } catch (const YAML::Exception& e) {
+    throw InputError(source + ": invalid YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
+}
+
+ConfigNode::ConfigNode(YAML::Node node, std::string file, std::string path)
+    : node_(std::move(node)), file_(std::move(file)), path_(std::move(path)),
+      used_(std::make_shared<std::set<std::string>>()) {}
+
+std::string ConfigNode::where(const std::string& key) const {
+  std::string p = path_;
+  if (!key.empty()) p = p.empty() ? key : p + "." + key;
+  return p.empty() ? file_ : file_ + ": " + p;
+}
+
+void ConfigNode::fail(const std::string& what) const { throw InputError(where() + ": " + what); }
+
+void ConfigNode::fail_key(const std::string& key, const std::string& what) const {
+  throw InputError(where(key) + ": " + what);
+}
+
+YAML::Node ConfigNode::lookup(const std::string& key) const {
+  if (!node_.IsMap()) {
+    if (!node_ || node_.IsNull()) return YAML::Node(YAML::NodeType::Undefined);
+    fail("expected a map, got " + detail::yaml_type_name(node_));
+  }
+  used_->insert(key);
+  YAML::Node n = node_[key];
+  return n;
+}
+
+bool ConfigNode::has(const std::string& key) const {
+  if (!node_.IsMap()) return false;
+  used_->insert(key);
+  return static_cast<bool>(node_[key]) && !node_[key].IsNull();
+}
+
+ConfigNode ConfigNode::child(const std::string& key) const {
+  YAML::Node n = lookup(key);
+  if (!n) fail_key(key, "required section is missing");
+  return ConfigNode(n, file_, path_.empty() ? key : path_ + "." + key);
+}
+
+std::vector<ConfigNode> ConfigNode::elements() const {
+  if (!node_.IsSequence()) fail("expected a list, got " + detail::yaml_type_name(node_));
+  std::vector<ConfigNode> out;
+  for (size_t i = 0; i < node_.size(); ++i)
+    out.emplace_back(node_[i], file_, path_ + "[" + std::to_string(i) + "]");
+  return out;
+}
+
+std::vector<ConfigNode> ConfigNode::list(const std::string& key) const { return child(key).elements(); }
+
+std::vector<std::string> ConfigNode::keys() const {
+  std::vector<std::string> out;
+  if (!node_.IsMap()) return out;
+  for (const auto& kv : node_) out.push_back(kv.first.as<std::string>());
+  return out;
+}
+
+void ConfigNode::finish() const {
+  if (!node_.IsMap()) return;
+  for (const auto& kv : node_) {
+    const std::string k = kv.first.as<std::string>();
+    if (!used_->count(k)) fail_key(k, "unknown key (check its spelling; unknown keys are errors)");
+  }
+}
+
+}  // namespace hocc
