@@ -1,0 +1,22 @@
+// The `hocc` CLI: each subcommand lives in its own eval/cmd_<name>.cpp and registers itself here.
+//
+// A command adds a CLI11 subcommand to `app` and sets its callback. The callback does the work
+// and stores its exit status in ctx.exit_code (0 = success). Errors from bad input are thrown
+// as hocc::InputError; main() prints them on one line and exits with status 2.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace hocc::cli {
+
+struct CommandContext {
+  int exit_code = 0;
+  bool verbose = false;
+};
+
+void register_info(CLI::App& app, CommandContext& ctx);      // hocc info DATASET
+// Further commands register themselves in main.cpp (one line each):
+//   register_simulate, register_annotate, register_eval, register_merge, register_render,
+//   register_report, register_train, register_predict, register_model_info, register_run, ...
+
+}  // namespace hocc::cli

@@ -1,0 +1,33 @@
+// hocc: the command-line entry point. Parses the subcommand, runs it, and turns bad-input errors
+// into one clear line on stderr and exit status 2.
+#include <cstdio>
+#include <iostream>
+
+#include "core/error.h"
+#include "core/runtime.h"
+#include "eval/commands.h"
+
+int main(int argc, char** argv) {
+  hocc::init_runtime();
+  CLI::App app{"hocc: 3D semantic occupancy for humanoid robots (simulate, annotate, train, evaluate, report)"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "hocc 0.1.0");
+  hocc::cli::CommandContext ctx;
+  app.add_flag("-v,--verbose", ctx.verbose, "More detail on stderr");
+
+  hocc::cli::register_info(app, ctx);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : hocc::kExitInputError;
+  } catch (const hocc::InputError& e) {
+    std::cerr << "hocc: error: " << e.what() << "\n";
+    return hocc::kExitInputError;
+  } catch (const std::exception& e) {
+    std::cerr << "hocc: internal error: " << e.what() << "\n";
+    return 1;
+  }
+  return ctx.exit_code;
+}
