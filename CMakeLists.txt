@@ -48,7 +48,10 @@ set(HOCC_SOURCE_DIR "${CMAKE_SOURCE_DIR}")
 include(cmake/hocc_module.cmake)
 
 add_subdirectory(core)
-foreach(dir data metrics render models baselines eval)
+# Modules to build (all by default). A developer working on one module can configure with, e.g.,
+# -DHOCC_MODULES="data;eval" to leave the others out of the build.
+set(HOCC_MODULES "data;metrics;render;models;baselines;eval" CACHE STRING "Modules to build after core")
+foreach(dir ${HOCC_MODULES})
   if(EXISTS ${CMAKE_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
