@@ -1,0 +1,400 @@
+#include "metrics/ray_cast.h"
+
+#include <Eigen/LU>
+#include <algorithm>
+#include <atomic>
+#include <cfloat>
+#include <cmath>
+#include <stdexcept>
+#include <thread>
+
+namespace hocc::metrics {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// The reference feeds the grid corner and voxel size through float32 tensors.
+struct GridF {
+  double min[3];
+  double voxel;       // double(float32(voxel))
+  float voxel_f;
+  int dims[3];
+};
+
+GridF grid_f(const GridSpec& g) {
+  GridF r;
+  for (int a = 0; a < 3; ++a) {
+    r.min[a] = static_cast<double>(static_cast<float>(g.min_m[a]));
+    r.dims[a] = g.dims[a];
+  }
+  r.voxel_f = static_cast<float>(g.voxel_m);
+  r.voxel = static_cast<double>(r.voxel_f);
+  return r;
+}
+
+// Why: nvcc contracts a*b + c into fma by default; the reference rows were matched with this.
+inline double length3(double rx, double ry, double rz, bool fma) {
+  if (fma) return std::sqrt(std::fma(rz, rz, std::fma(ry, ry, rx * rx)));
+  volatile double a = rx * rx;  // volatile keeps the compiler from contracting on FMA targets
+  volatile double b = ry * ry;
+  volatile double c = rz * rz;
+  return std::sqrt((a + b) + c);
+}
+
+RaySetup setup_from(const GridF& g, const Eigen::Vector3d& o, const Eigen::Vector3f& dir, const RayCastOptions& opt) {
+  float ov[3], ev[3];
+  if (opt.origin_precision == OriginPrecision::kFloat64) {
+    for (int a = 0; a < 3; ++a) {
+      ov[a] = static_cast<float>((o[a] - g.min[a]) / g.voxel);
+      ev[a] = static_cast<float>(((static_cast<double>(dir[a]) + o[a]) - g.min[a]) / g.voxel);
+    }
+  } else {
+    for (int a = 0; a < 3; ++a) {
+      const float of = static_cast<float>(o[a]);
+      const float mf = static_cast<float>(g.min[a]);
+      ov[a] = (of - mf) / g.voxel_f;
+      ev[a] = ((dir[a] + of) - mf) / g.voxel_f;
+    }
+  }
+  RaySetup s;
+  double r[3];
+  for (int a = 0; a < 3; ++a) {
+    s.o[a] = ov[a];
+    r[a] = static_cast<double>(ev[a]) - static_cast<double>(ov[a]);
+  }
+  const double len = length3(r[0], r[1], r[2], opt.fma_length);
+  for (int a = 0; a < 3; ++a) {
+    s.d[a] = r[a] / len;
+    s.v[a] = static_cast<int>(s.o[a]);
+    s.step[a] = s.d[a] >= 0 ? 1 : -1;
+    const double next = s.v[a] + (s.step[a] < 0 ? 0 : 1);
+    s.t_max[a] = s.d[a] != 0 ? (next - s.o[a]) / s.d[a] : DBL_MAX;
+    s.t_delta[a] = s.d[a] != 0 ? s.step[a] / s.d[a] : DBL_MAX;
+  }
+  return s;
+}
+
+inline float depth_m(double depth_vox, float voxel_f) {
+  return static_cast<float>(depth_vox) * voxel_f;
+}
+
+// Occupancy as the kernel sees it: sigma = 1 below free, 0 at free, float(sem) above free; a
+// voxel counts as occupied when sigma > 0.5, i.e. exactly when sem != free.
+inline bool occupied(uint8_t s, uint8_t free_id) { return s != free_id; }
+
+void check_inputs(const GridSpec& grid, const std::vector<Eigen::Vector3d>& origins, const RayPattern& p) {
+  if (grid.dims.minCoeff() <= 0) throw std::invalid_argument("ray casting: empty grid");
+  if (grid.num_voxels() >= (size_t(1) << 32)) throw std::invalid_argument("ray casting: grid too large");
+  (void)origins;
+  (void)p;
+}
+
+// Fast traversal of one ray for up to two occupancy bit planes (bit 0 and bit 1 of occ2).
+// Stops as soon as every requested plane has its first occupied voxel.
+inline void traverse(const RaySetup& s, const GridF& g, const uint8_t* occ2, uint8_t planes, int max_step,
+                     uint32_t hit_voxel[2], double hit_dist[2], bool& entered) {
+  int v[3] = {s.v[0], s.v[1], s.v[2]};
+  double tm[3] = {s.t_max[0], s.t_max[1], s.t_max[2]};
+  const double td[3] = {s.t_delta[0], s.t_delta[1], s.t_delta[2]};
+  const int st[3] = {s.step[0], s.step[1], s.step[2]};
+  const unsigned X = g.dims[0], Y = g.dims[1], Z = g.dims[2];
+  const long stride[3] = {long(Y) * Z, long(Z), 1};
+  const long sstride[3] = {stride[0] * st[0], stride[1] * st[1], stride[2] * st[2]};
+  long idx = (long(v[0]) * Y + v[1]) * Z + v[2];
+  bool was_inside = false;
+  uint8_t need = planes;
+  uint32_t last_voxel = 0;
+  double last_dist = 0;
+  int steps = 0;
+  while (true) {
+    const bool inside = unsigned(v[0]) < X && unsigned(v[1]) < Y && unsigned(v[2]) < Z;
+    if (!inside && was_inside) break;
+    int axis;
+    if (tm[0] < tm[1]) axis = tm[0] < tm[2] ? 0 : 2;
+    else axis = tm[1] < tm[2] ? 1 : 2;
+    const double dist = tm[axis];
+    if (inside) {
+      was_inside = true;
+      const uint8_t o = occ2[idx] & need;
+      last_voxel = static_cast<uint32_t>(idx);
+      last_dist = dist;
+      if (o) {
+        if (o & 1) { hit_voxel[0] = last_voxel; hit_dist[0] = dist; }
+        if (o & 2) { hit_voxel[1] = last_voxel; hit_dist[1] = dist; }
+        need &= static_cast<uint8_t>(~o);
+        if (!need) break;
+      }
+    }
+    v[axis] += st[axis];
+    tm[axis] += td[axis];
+    idx += sstride[axis];
+    if (++steps > max_step) break;
+  }
+  entered = was_inside;
+  for (int p = 0; p < 2; ++p) {
+    if (need & (1u << p)) {
+      if (was_inside) { hit_voxel[p] = last_voxel; hit_dist[p] = last_dist; }
+      else { hit_voxel[p] = 0; hit_dist[p] = -1.0; }
+    }
+  }
+}
+
+template <typename F>
+void parallel_for(size_t n, int threads, F&& body) {
+  int nt = threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  if (n < 4096) nt = 1;
+  if (nt <= 1) { body(size_t(0), n); return; }
+  // Dynamic chunks keep both cores busy when rays differ in length.
+  const size_t chunk = 2048;
+  std::atomic<size_t> next{0};
+  auto worker = [&]() {
+    while (true) {
+      const size_t b = next.fetch_add(chunk);
+      if (b >= n) break;
+      body(b, std::min(n, b + chunk));
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int i = 1; i < nt; ++i) pool.emplace_back(worker);
+  worker();
+  for (auto& t : pool) t.join();
+}
+
+void cast_impl(const GridSpec& grid, const uint8_t* sem_a, const uint8_t* sem_b, uint8_t free_id,
+               const std::vector<Eigen::Vector3d>& origins, const RayPattern& pattern, const RayCastOptions& opt,
+               std::vector<RayHit>* out_a, std::vector<RayHit>* out_b) {
+  check_inputs(grid, origins, pattern);
+  const GridF g = grid_f(grid);
+  const size_t nv = grid.num_voxels();
+  std::vector<uint8_t> occ2(nv);
+  const uint8_t planes = sem_b ? 3 : 1;
+  for (size_t i = 0; i < nv; ++i)
+    occ2[i] = static_cast<uint8_t>(occupied(sem_a[i], free_id) | (sem_b ? occupied(sem_b[i], free_id) << 1 : 0));
+  const size_t nr = pattern.dirs.size();
+  const size_t n = origins.size() * nr;
+  out_a->resize(n);
+  if (out_b) out_b->resize(n);
+  // Set-up of the origin part is per origin; the rest is per ray.
+  parallel_for(n, opt.threads, [&](size_t b, size_t e) {
+    for (size_t k = b; k < e; ++k) {
+      const size_t t = k / nr, r = k % nr;
+      const RaySetup s = setup_from(g, origins[t], pattern.dirs[r], opt);
+      uint32_t hv[2];
+      double hd[2];
+      bool entered;
+      traverse(s, g, occ2.data(), planes, opt.max_step, hv, hd, entered);
+      RayHit& ha = (*out_a)[k];
+      ha.voxel = hv[0];
+      ha.depth_m = depth_m(hd[0], g.voxel_f);
+      ha.label = sem_a[hv[0]];
+      ha.entered = entered;
+      if (out_b) {
+        RayHit& hb = (*out_b)[k];
+        hb.voxel = hv[1];
+        hb.depth_m = depth_m(hd[1], g.voxel_f);
+        hb.label = sem_b[hv[1]];
+        hb.entered = entered;
+      }
+    }
+  });
+}
+
+}  // namespace
+
+RayPattern RayPattern::sparseocc() {
+  std::vector<double> pitch;
+  for (int k = 0; k < 10; ++k) pitch.push_back(-(kPi / 2 - std::atan(k + 1.0)));
+  while (pitch.back() < 0.21) {
+    const double delta = pitch[pitch.size() - 1] - pitch[pitch.size() - 2];
+    pitch.push_back(pitch.back() + delta);
+  }
+  std::vector<double> az;
+  // np.deg2rad(a) = a * (pi / 180)
+  for (int a = 0; a < 360; ++a) az.push_back(a * (kPi / 180.0));
+  return from_angles("sparseocc", pitch, az);
+}
+
+RayPattern RayPattern::from_angles(const std::string& name, const std::vector<double>& pitches_rad,
+                                   const std::vector<double>& azimuths_rad) {
+  RayPattern p;
+  p.name = name;
+  p.dirs.reserve(pitches_rad.size() * azimuths_rad.size());
+  for (double pt : pitches_rad)
+    for (double a : azimuths_rad) {
+      const double x = std::cos(pt) * std::cos(a);
+      const double y = std::cos(pt) * std::sin(a);
+      const double z = std::sin(pt);
+      p.dirs.emplace_back(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z));
+    }
+  return p;
+}
+
+RayPattern RayPattern::lidar_beams(const std::string& name, const std::vector<double>& elevations_deg,
+                                   double azimuth_step_deg) {
+  if (!(azimuth_step_deg > 0)) throw std::invalid_argument("lidar_beams: azimuth step must be > 0");
+  std::vector<double> pitch, az;
+  for (double e : elevations_deg) pitch.push_back(e * (kPi / 180.0));
+  const int n = static_cast<int>(std::llround(std::ceil(360.0 / azimuth_step_deg - 1e-9)));
+  for (int i = 0; i < n; ++i) az.push_back(i * azimuth_step_deg * (kPi / 180.0));
+  return from_angles(name, pitch, az);
+}
+
+RaySetup setup_ray(const GridSpec& grid, const Eigen::Vector3d& origin_m, const Eigen::Vector3f& dir,
+                   const RayCastOptions& opt) {
+  return setup_from(grid_f(grid), origin_m, dir, opt);
+}
+
+std::vector<RayHit> cast_rays_reference(const GridSpec& grid, const uint8_t* sem, uint8_t free_id,
+                                        const std::vector<Eigen::Vector3d>& origins_m, const RayPattern& pattern,
+                                        const RayCastOptions& opt) {
+  check_inputs(grid, origins_m, pattern);
+  const GridF g = grid_f(grid);
+  const int vxsize = g.dims[0], vysize = g.dims[1], vzsize = g.dims[2];
+  // sigma as the kernel receives it (float tensor of the occupancy values)
+  std::vector<float> sigma(grid.num_voxels());
+  for (size_t i = 0; i < sigma.size(); ++i)
+    sigma[i] = sem[i] < free_id ? 1.f : (sem[i] == free_id ? 0.f : static_cast<float>(sem[i]));
+  const int max_d = opt.max_step + 2;
+  std::vector<int> path(3 * max_d);
+  std::vector<double> csd(max_d), p(max_d), d(max_d);
+  std::vector<RayHit> out;
+  out.reserve(origins_m.size() * pattern.dirs.size());
+  for (const auto& o : origins_m) {
+    for (const auto& dir : pattern.dirs) {
+      const RaySetup s = setup_from(g, o, dir, opt);
+      int vx = s.v[0], vy = s.v[1], vz = s.v[2];
+      double tMaxX = s.t_max[0], tMaxY = s.t_max[1], tMaxZ = s.t_max[2];
+      const double tDeltaX = s.t_delta[0], tDeltaY = s.t_delta[1], tDeltaZ = s.t_delta[2];
+      const int stepX = s.step[0], stepY = s.step[1], stepZ = s.step[2];
+      int step = 0, count = 0;
+      double last_d = 0.0;
+      bool was_inside = false;
+      while (true) {
+        const bool inside = (0 <= vx && vx < vxsize) && (0 <= vy && vy < vysize) && (0 <= vz && vz < vzsize);
+        if (inside) {
+          was_inside = true;
+          path[3 * count] = vx; path[3 * count + 1] = vy; path[3 * count + 2] = vz;
+        } else if (was_inside) {
+          break;
+        }
+        double _d = 0.0;
+        if (tMaxX < tMaxY) {
+          if (tMaxX < tMaxZ) { _d = tMaxX; vx += stepX; tMaxX += tDeltaX; }
+          else { _d = tMaxZ; vz += stepZ; tMaxZ += tDeltaZ; }
+        } else {
+          if (tMaxY < tMaxZ) { _d = tMaxY; vy += stepY; tMaxY += tDeltaY; }
+          else { _d = tMaxZ; vz += stepZ; tMaxZ += tDeltaZ; }
+        }
+        if (inside) {
+          const size_t fi = grid.flat(path[3 * count], path[3 * count + 1], path[3 * count + 2]);
+          const double _sigma = sigma[fi];
+          const double _delta = std::max(0.0, _d - last_d);
+          const double sd = _sigma * _delta;
+          if (count == 0) { csd[count] = sd; p[count] = 1 - std::exp(-sd); }
+          else { csd[count] = csd[count - 1] + sd; p[count] = std::exp(-csd[count - 1]) - std::exp(-csd[count]); }
+          d[count] = _d;
+          count++;
+        }
+        last_d = _d;
+        step++;
+        if (step > opt.max_step) break;
+      }
+      RayHit h;
+      if (count > 0) {
+        double exp_d = d[count - 1];
+        int x = path[3 * (count - 1)], y = path[3 * (count - 1) + 1], z = path[3 * (count - 1) + 2];
+        for (int i = 0; i < count; ++i) {
+          const size_t fi = grid.flat(path[3 * i], path[3 * i + 1], path[3 * i + 2]);
+          if (sigma[fi] > 0.5) {
+            exp_d = d[i];
+            x = path[3 * i]; y = path[3 * i + 1]; z = path[3 * i + 2];
+            break;
+          }
+        }
+        h.voxel = static_cast<uint32_t>(grid.flat(x, y, z));
+        h.depth_m = depth_m(exp_d, g.voxel_f);
+        h.entered = 1;
+      } else {
+        h.voxel = 0;
+        h.depth_m = depth_m(-1.0, g.voxel_f);
+        h.entered = 0;
+      }
+      h.label = sem[h.voxel];
+      out.push_back(h);
+    }
+  }
+  return out;
+}
+
+std::vector<RayHit> cast_rays(const GridSpec& grid, const uint8_t* sem, uint8_t free_id,
+                              const std::vector<Eigen::Vector3d>& origins_m, const RayPattern& pattern,
+                              const RayCastOptions& opt) {
+  std::vector<RayHit> out;
+  cast_impl(grid, sem, nullptr, free_id, origins_m, pattern, opt, &out, nullptr);
+  return out;
+}
+
+void cast_rays_pair(const GridSpec& grid, const uint8_t* sem_gt, const uint8_t* sem_pred, uint8_t free_id,
+                    const std::vector<Eigen::Vector3d>& origins_m, const RayPattern& pattern,
+                    const RayCastOptions& opt, std::vector<RayHit>& out_gt, std::vector<RayHit>& out_pred) {
+  cast_impl(grid, sem_gt, sem_pred, free_id, origins_m, pattern, opt, &out_gt, &out_pred);
+}
+
+Eigen::Matrix3d pyquaternion_rotation(const Eigen::Vector4d& q_in) {
+  Eigen::Vector4d q = q_in;
+  const double n2 = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
+  if (!(std::abs(1.0 - n2) < 1e-14)) {
+    const double n = std::sqrt(n2);
+    if (n > 0) q = q / n;
+  }
+  const double w = q[0], x = q[1], y = q[2], z = q[3];
+  const double Q[4][4] = {{w, -x, -y, -z}, {x, w, -z, y}, {y, z, w, -x}, {z, -y, x, w}};
+  const double B[4][4] = {{w, -x, -y, -z}, {x, w, z, -y}, {y, -z, w, x}, {z, y, -x, w}};
+  Eigen::Matrix3d R;
+  for (int r = 1; r < 4; ++r)
+    for (int c = 1; c < 4; ++c) {
+      double s = 0;
+      for (int k = 0; k < 4; ++k) s += Q[r][k] * B[c][k];  // (Q . Bbar^T)[r][c]
+      R(r - 1, c - 1) = s;
+    }
+  return R;
+}
+
+Eigen::Matrix4d pose_matrix(const Eigen::Vector3d& t_m, const Eigen::Vector4d& q_wxyz) {
+  Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
+  m.block<3, 3>(0, 0) = pyquaternion_rotation(q_wxyz);
+  m.block<3, 1>(0, 3) = t_m;
+  return m;
+}
+
+std::vector<Eigen::Vector3d> ego_pose_origins(const std::vector<Eigen::Matrix4d>& G, size_t i,
+                                              const Eigen::Matrix4d& E, double limit_m, size_t max_origins) {
+  if (i >= G.size()) throw std::invalid_argument("ego_pose_origins: frame index out of range");
+  const Eigen::Matrix4d Gi_inv = G[i].partialPivLu().inverse();
+  std::vector<Eigen::Vector3d> cands;
+  for (size_t j = 0; j < G.size(); ++j) {
+    Eigen::Vector3d p(0, 0, 0);
+    if (j != i) {
+      const Eigen::Matrix4d rel = Gi_inv * G[j];
+      for (int a = 0; a < 3; ++a) p[a] = static_cast<double>(static_cast<float>(rel(a, 3)));
+    }
+    Eigen::Vector3d q;
+    for (int r = 0; r < 3; ++r) q[r] = ((E(r, 0) * p[0] + E(r, 1) * p[1]) + E(r, 2) * p[2]) + E(r, 3);
+    if (std::abs(q.x()) < limit_m && std::abs(q.y()) < limit_m) cands.push_back(q);
+  }
+  if (max_origins > 0 && cands.size() > max_origins) {
+    // numpy: linspace(0, n-1, m) = arange(m) * ((n-1)/(m-1)), last = n-1 exactly; then round half even
+    const double stop = static_cast<double>(cands.size() - 1);
+    const double step = stop / static_cast<double>(max_origins - 1);
+    std::vector<Eigen::Vector3d> sub;
+    for (size_t k = 0; k < max_origins; ++k) {
+      const double x = (k + 1 == max_origins) ? stop : static_cast<double>(k) * step;
+      sub.push_back(cands[static_cast<size_t>(std::nearbyint(x))]);
+    }
+    cands = std::move(sub);
+  }
+  return cands;
+}
+
+}  // namespace hocc::metrics

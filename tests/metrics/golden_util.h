@@ -1,0 +1,46 @@
+// Helpers for the golden tests against ../shared/reference/metrics/<case>/.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "core/npz.h"
+
+namespace hocc::test {
+
+inline const std::filesystem::path& ref_dir() {
+  static const std::filesystem::path p = std::filesystem::path(HOCC_SHARED_DIR) / "reference" / "metrics";
+  return p;
+}
+
+inline nlohmann::json read_json(const std::filesystem::path& p) {
+  std::ifstream f(p);
+  return nlohmann::json::parse(f);
+}
+
+/// JSON number or null (NaN).
+inline double num(const nlohmann::json& j) {
+  return j.is_null() ? std::numeric_limits<double>::quiet_NaN() : j.get<double>();
+}
+
+/// Equal within 1e-9 relative (both NaN counts as equal).
+inline bool close_rel(double a, double b, double rel = 1e-9) {
+  if (std::isnan(a) || std::isnan(b)) return std::isnan(a) && std::isnan(b);
+  return std::abs(a - b) <= rel * std::max({1e-300, std::abs(a), std::abs(b)}) || a == b;
+}
+
+/// One sample s of a [S, X, Y, Z] uint8 array.
+inline std::vector<uint8_t> sample_u8(const NpyArray& a, size_t s) {
+  size_t per = 1;
+  for (size_t k = 1; k < a.shape.size(); ++k) per *= a.shape[k];
+  const uint8_t* d = a.data<uint8_t>();
+  return std::vector<uint8_t>(d + s * per, d + (s + 1) * per);
+}
+
+}  // namespace hocc::test
