@@ -3,7 +3,7 @@
 file(GLOB HOCC_CMD_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
 add_executable(hocc main.cpp ${HOCC_CMD_SOURCES})
 set(HOCC_EVAL_LIBS hocc_core)
-foreach(lib hocc_data hocc_metrics hocc_render hocc_models hocc_baselines)
+foreach(lib hocc_data hocc_sim hocc_annotate hocc_metrics hocc_render hocc_models hocc_baselines)
   if(TARGET ${lib})
     list(APPEND HOCC_EVAL_LIBS ${lib})
   endif()

@@ -1,0 +1,12 @@
+# data: the dataset format (reader, writer, validation); sim/ and annotate/ add their sources here.
+find_package(PCL 1.10 REQUIRED COMPONENTS common io)
+file(GLOB HOCC_DATA_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_library(hocc_data ${HOCC_DATA_SOURCES})
+target_include_directories(hocc_data PUBLIC ${CMAKE_SOURCE_DIR})
+target_include_directories(hocc_data SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_link_libraries(hocc_data PUBLIC hocc_core PRIVATE ${PCL_COMMON_LIBRARIES} ${PCL_IO_LIBRARIES})
+foreach(sub sim annotate)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
+    add_subdirectory(${sub})
+  endif()
+endforeach()
