@@ -190,8 +190,8 @@ void CameraModel::validate(const std::string& where) {
   // max_theta is the largest angle that still lands inside the image on any direction, so that
   // project() accepts exactly the angles the image can show (plus the fold guard).
   max_theta_rad = kPi / 2;
-  const int kDirs = 720;
-  const double dth = 0.0005;  // rad, about 0.03 deg
+  const int kDirs = 360;
+  const double dth = 0.001;  // rad, about 0.06 deg
   double theta_needed = 0;
   for (int k = 0; k < kDirs; ++k) {
     const double phi = 2 * kPi * k / kDirs;
@@ -305,7 +305,7 @@ CameraModel CameraModel::from_config(const ConfigNode& node) {
       for (int axis = 0; axis < 2; ++axis) {
         double& f = axis == 0 ? c.fx : c.fy;
         double lo = 0.5 * f, hi = 2.0 * f;
-        for (int it = 0; it < 80; ++it) {
+        for (int it = 0; it < 56; ++it) {
           f = 0.5 * (lo + hi);
           const double got = c.fov_deg()[axis];
           if (!std::isnan(got) && got < fov[axis]) hi = f; else lo = f;  // larger f: narrower FOV; NaN: too wide

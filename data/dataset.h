@@ -25,6 +25,7 @@
 #include <opencv2/core.hpp>
 
 #include "core/classset.h"
+#include "core/error.h"
 #include "core/grid.h"
 #include "core/occupancy.h"
 #include "core/rig.h"
