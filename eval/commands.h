@@ -15,6 +15,7 @@ struct CommandContext {
 };
 
 void register_info(CLI::App& app, CommandContext& ctx);      // hocc info DATASET
+void register_run(CLI::App& app, CommandContext& ctx);       // hocc run --config EXPERIMENT
 // Further commands register themselves in main.cpp (one line each):
 //   register_simulate, register_annotate, register_eval, register_merge, register_render,
 //   register_report, register_train, register_predict, register_model_info, register_run, ...

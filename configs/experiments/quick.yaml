@@ -1,0 +1,19 @@
+# The main job on the embedded default: simulated home data (quick profile), ground truth,
+# HumanoidOcc small, evaluation with the humanoid preset, HTML report.
+# `hocc run --config configs/experiments/quick.yaml` runs every stage in order; each stage's output
+# is cached under out_dir by a hash of its inputs, so a second run reuses what is done.
+name: quick
+out_dir: out/quick
+stages:
+  simulate:
+    config: configs/data/home_quick.yaml
+  annotate:
+    poses: gt
+    fidelity: true
+  train:
+    config: configs/models/humanoidocc_small.yaml
+  predict:
+    split: val
+  eval:
+    preset: humanoid
+  report: {}

@@ -1,0 +1,211 @@
+// hocc run --config EXPERIMENT.yaml: the whole loop (simulate, annotate, train, predict, eval,
+// report) as a chain of hocc subcommands, each cached by a hash of its inputs.
+//
+// Each stage runs this same binary as a child process with the stage's documented CLI, so a stage
+// here is exactly what a user can run by hand. A stage's output lives in out_dir/<stage>-<hash>,
+// where the hash covers the stage's options, the text of the config files it reads and the hashes
+// of the stages it depends on; a finished stage leaves a `.done` marker and is skipped next time.
+// Stages whose subcommand is not part of this build are reported and end the chain.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <iomanip>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "core/atomic_file.h"
+#include "core/config.h"
+#include "core/error.h"
+#include "eval/commands.h"
+
+namespace fs = std::filesystem;
+
+namespace hocc::cli {
+
+namespace {
+
+std::string fnv1a_hex(const std::string& s) {
+  uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : s) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  std::ostringstream o;
+  o << std::hex << std::setw(16) << std::setfill('0') << h;
+  return o.str().substr(0, 12);
+}
+
+fs::path self_exe() {
+  std::error_code ec;
+  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
+  if (ec) throw std::runtime_error("cannot find the hocc executable (/proc/self/exe)");
+  return p;
+}
+
+// Runs `hocc args...`; returns the exit status.
+int run_child(const std::vector<std::string>& args) {
+  std::vector<char*> argv;
+  const std::string exe = self_exe().string();
+  argv.push_back(const_cast<char*>(exe.c_str()));
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  std::fflush(stdout);
+  std::fflush(stderr);
+  const pid_t pid = fork();
+  if (pid < 0) throw std::runtime_error("fork failed");
+  if (pid == 0) {
+    execv(exe.c_str(), argv.data());
+    _exit(127);
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  if (WIFEXITED(status)) return WEXITSTATUS(status);
+  return 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+}
+
+struct Stage {
+  std::string name;
+  std::vector<std::string> args;  // with the output path filled in
+  fs::path out;                   // folder or file the stage produces
+  std::string hash;
+};
+
+}  // namespace
+
+void register_run(CLI::App& app, CommandContext& ctx) {
+  auto* cmd = app.add_subcommand("run", "Run an experiment end to end (simulate, annotate, train, predict, eval, report), "
+                                        "reusing cached stages");
+  struct Opts {
+    std::string config;
+    bool force = false;
+  };
+  auto o = std::make_shared<Opts>();
+  cmd->add_option("--config", o->config, "Experiment YAML (configs/experiments/*.yaml)")->required();
+  cmd->add_flag("--force", o->force, "Re-run every stage even when its cached output exists");
+  CLI::App* root = &app;
+  cmd->callback([o, &ctx, root]() {
+    const ConfigNode cfg = ConfigNode::load_file(o->config);
+    const std::string name = cfg.get<std::string>("name");
+    const fs::path out_dir = cfg.get<std::string>("out_dir", "out/" + name);
+    const ConfigNode stages = cfg.child("stages");
+    cfg.finish();
+    auto read_text = [&](const std::string& p, const std::string& key) {
+      if (!fs::exists(p)) stages.fail_key(key, "file '" + p + "' not found");
+      return read_file(p);
+    };
+    auto has_cmd = [&](const std::string& sub) {
+      for (const auto* s : root->get_subcommands({})) if (s->get_name() == sub) return true;
+      return false;
+    };
+
+    std::vector<Stage> plan;
+    std::string upstream = "hocc-0.1.0";
+    fs::path dataset, run_dir, pred_dir, result, fidelity;
+    const std::vector<std::string> order = {"simulate", "annotate", "train", "predict", "eval", "report"};
+    for (const auto& k : stages.keys())
+      if (std::find(order.begin(), order.end(), k) == order.end())
+        stages.fail_key(k, "unknown stage (stages: simulate, annotate, train, predict, eval, report)");
+    for (const auto& st : order) {
+      if (!stages.has(st)) continue;
+      const ConfigNode s = stages.child(st);
+      Stage g;
+      g.name = st;
+      std::string key = upstream + "|" + st;
+      if (st == "simulate") {
+        const std::string c = s.get<std::string>("config");
+        key += read_text(c, "simulate.config");
+        g.hash = fnv1a_hex(key);
+        g.out = out_dir / ("data-" + g.hash);
+        g.args = {"simulate", "--config", c, "--out", g.out.string()};
+        dataset = g.out;
+      } else if (st == "annotate") {
+        const std::string poses = s.get<std::string>("poses", "gt");
+        const bool fid = s.get<bool>("fidelity", false);
+        key += poses + (fid ? "+fidelity" : "");
+        g.hash = fnv1a_hex(key);
+        g.out = dataset / (".annotate-" + g.hash);
+        g.args = {"annotate", "--data", dataset.string(), "--poses", poses};
+        if (fid) {
+          fidelity = out_dir / ("fidelity-" + g.hash + ".json");
+          g.args.insert(g.args.end(), {"--fidelity", fidelity.string()});
+        }
+      } else if (st == "train") {
+        const std::string c = s.get<std::string>("config");
+        key += read_text(c, "train.config");
+        g.hash = fnv1a_hex(key);
+        g.out = out_dir / ("run-" + g.hash);
+        g.args = {"train", "--config", c, "--data", dataset.string(), "--out", g.out.string()};
+        run_dir = g.out;
+      } else if (st == "predict") {
+        const std::string split = s.get<std::string>("split", "val");
+        key += split;
+        g.hash = fnv1a_hex(key);
+        g.out = out_dir / ("pred-" + g.hash);
+        g.args = {"predict", "--run", run_dir.string(), "--data", dataset.string(), "--split", split, "--out",
+                  g.out.string()};
+        pred_dir = g.out;
+      } else if (st == "eval") {
+        const std::string preset = s.get<std::string>("preset", "humanoid");
+        key += preset;
+        g.hash = fnv1a_hex(key);
+        g.out = out_dir / ("result-" + g.hash + ".json");
+        g.args = {"eval", "--gt", dataset.string(), "--pred", pred_dir.string(), "--preset", preset, "--out",
+                  g.out.string()};
+        result = g.out;
+      } else if (st == "report") {
+        g.hash = fnv1a_hex(key);
+        g.out = out_dir / ("report-" + g.hash);
+        g.args = {"report", "--results", result.string(), "--dataset", dataset.string(), "--out", g.out.string()};
+        if (!fidelity.empty()) g.args.insert(g.args.end(), {"--fidelity", fidelity.string()});
+      }
+      s.finish();
+      upstream = g.hash;
+      plan.push_back(std::move(g));
+    }
+    stages.finish();
+
+    fs::create_directories(out_dir);
+    nlohmann::json timings = nlohmann::json::object();
+    fs::path last_output;
+    for (const auto& g : plan) {
+      const fs::path marker = g.out.extension() == ".json" ? fs::path(g.out.string() + ".done")
+                                                           : (g.name == "annotate" ? g.out : g.out / ".done");
+      if (!has_cmd(g.name)) {
+        std::fprintf(stderr, "hocc run: stage '%s' is not part of this build; stopping after the stages before it\n",
+                     g.name.c_str());
+        break;
+      }
+      if (!o->force && fs::exists(marker)) {
+        std::fprintf(stderr, "hocc run: %-8s cached (%s)\n", g.name.c_str(), g.out.c_str());
+        last_output = g.out;
+        continue;
+      }
+      std::fprintf(stderr, "hocc run: %-8s running: hocc", g.name.c_str());
+      for (const auto& a : g.args) std::fprintf(stderr, " %s", a.c_str());
+      std::fprintf(stderr, "\n");
+      if (g.name != "annotate" && fs::exists(g.out)) fs::remove_all(g.out);
+      const auto t0 = std::chrono::steady_clock::now();
+      const int rc = run_child(g.args);
+      const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      if (rc != 0) {
+        std::fprintf(stderr, "hocc run: stage '%s' failed with exit status %d\n", g.name.c_str(), rc);
+        ctx.exit_code = rc;
+        return;
+      }
+      timings[g.name] = {{"seconds", secs}, {"output", g.out.string()}, {"hash", g.hash}};
+      write_file_atomically(marker, nlohmann::json({{"stage", g.name}, {"seconds", secs}}).dump() + "\n");
+      write_file_atomically(out_dir / "timings.json", timings.dump(1) + "\n");  // read by the report stage
+      std::fprintf(stderr, "hocc run: %-8s done in %.1f s\n", g.name.c_str(), secs);
+      last_output = g.out;
+    }
+    write_file_atomically(out_dir / "timings.json", timings.dump(1) + "\n");
+    if (last_output.empty()) throw InputError(o->config + ": no stage could run in this build");
+    const fs::path report_index = last_output / "index.html";
+    std::printf("%s\n", fs::absolute(fs::exists(report_index) ? report_index : last_output).c_str());
+  });
+}
+
+}  // namespace hocc::cli
