@@ -11,6 +11,8 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "core/error.h"
+
 namespace hocc::render {
 
 VoxelPalette VoxelPalette::from_classes(const ClassSet& classes) {
@@ -108,6 +110,21 @@ ViewCamera ViewCamera::orbit(const GridSpec& grid, double azimuth_deg, double el
   c.target_m = ctr;
   c.eye_m = ctr + dist * Eigen::Vector3d(std::cos(e) * std::cos(a), std::cos(e) * std::sin(a), std::sin(e));
   return c;
+}
+
+ViewCamera view_by_name(const std::string& name, const GridSpec& grid, double aspect) {
+  if (name == "bev" || name == "birds_eye") return ViewCamera::birds_eye(grid, aspect);
+  if (name == "chase") return ViewCamera::chase(grid);
+  if (name == "orbit") return ViewCamera::orbit(grid, 35);
+  if (name.rfind("orbit:", 0) == 0) {
+    try {
+      size_t used = 0;
+      const double az = std::stod(name.substr(6), &used);
+      if (used == name.size() - 6 && std::isfinite(az)) return ViewCamera::orbit(grid, az);
+    } catch (const std::exception&) {
+    }
+  }
+  throw InputError("view '" + name + "': expected bev, chase, orbit or orbit:<azimuth degrees>");
 }
 
 // ---------------------------------------------------------------- mesh

@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -61,6 +62,10 @@ struct ViewCamera {
   /// both degrees; the distance fits the grid's diagonal in view.
   static ViewCamera orbit(const GridSpec& grid, double azimuth_deg, double elevation_deg = 35);
 };
+
+/// A preset by name: "bev" (or "birds_eye"), "chase", "orbit" (azimuth 35 deg) or "orbit:<azimuth deg>".
+/// Throws InputError for other names.
+ViewCamera view_by_name(const std::string& name, const GridSpec& grid, double aspect);
 
 /// Points with one colour each (LiDAR sweeps, markers).
 struct PointLayer {

@@ -1,2 +1,4 @@
 file(GLOB HOCC_RENDER_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-hocc_add_test(NAME test_render SOURCES ${HOCC_RENDER_TESTS} LIBS hocc_render)
+# The animation test decodes what the encoder wrote with libwebp's own demuxer.
+pkg_check_modules(WEBPDEMUX REQUIRED IMPORTED_TARGET libwebpdemux)
+hocc_add_test(NAME test_render SOURCES ${HOCC_RENDER_TESTS} LIBS hocc_render PkgConfig::WEBPDEMUX)

@@ -1,0 +1,261 @@
+// Panels, LiDAR projection, animations and .vti export, checked by content.
+#include <gtest/gtest.h>
+
+#include <webp/demux.h>
+
+#include <cstring>
+
+#include <opencv2/imgproc.hpp>
+
+#include "core/error.h"
+#include "render/animation.h"
+#include "render/panels.h"
+#include "render/vti.h"
+
+namespace hocc::render {
+namespace {
+
+ClassSet classes3() {
+  ClassSet cs;
+  cs.name = "t";
+  cs.free_id = 0;
+  cs.ignore_id = 255;
+  cs.classes = {{0, "free", {0, 0, 0}}, {1, "wall", {200, 40, 40}}, {2, "table", {40, 200, 40}},
+                {3, "person", {40, 40, 200}}};
+  cs.evaluated = {1, 2, 3};
+  return cs;
+}
+
+Rgb at(const cv::Mat& m, double u, double v) {
+  const cv::Vec3b p = m.at<cv::Vec3b>(int(std::lround(v)), int(std::lround(u)));
+  return {p[2], p[1], p[0]};
+}
+
+TEST(ErrorView, ClassifiesAConstructedCase) {
+  const ClassSet cs = classes3();
+  //                           TP  FP  FN  WC  free ign  TPm  ign-pred
+  const std::vector<uint8_t> gt = {1, 0, 2, 3, 0, 255, 1, 2};
+  const std::vector<uint8_t> pr = {1, 3, 0, 1, 0, 2, 1, 255};
+  ErrorCounts c;
+  const auto k = classify_errors(gt, pr, cs, nullptr, &c);
+  const std::vector<uint8_t> want = {1, 2, 3, 4, 0, 0, 1, 4};
+  EXPECT_EQ(k, want);
+  EXPECT_EQ(c.count[0], 2u);
+  EXPECT_EQ(c.count[1], 2u);
+  EXPECT_EQ(c.count[2], 1u);
+  EXPECT_EQ(c.count[3], 1u);
+  EXPECT_EQ(c.count[4], 2u);
+  const std::vector<uint8_t> mask = {1, 1, 0, 1, 1, 1, 0, 1};
+  const auto km = classify_errors(gt, pr, cs, &mask, &c);
+  EXPECT_EQ(km, (std::vector<uint8_t>{1, 2, 0, 4, 0, 0, 0, 4}));
+  EXPECT_EQ(c.count[3], 0u);
+  const std::vector<uint8_t> short_pred = {1, 2};
+  EXPECT_THROW(classify_errors(gt, short_pred, cs), InputError);
+}
+
+TEST(ErrorView, PaletteColoursAreDistinct) {
+  const VoxelPalette p = error_palette();
+  EXPECT_FALSE(p.drawn[0]);
+  for (int a = 1; a < kNumErrorKinds; ++a) {
+    EXPECT_TRUE(p.drawn[a]);
+    for (int b = a + 1; b < kNumErrorKinds; ++b) {
+      const int d = std::abs(p.color[a][0] - p.color[b][0]) + std::abs(p.color[a][1] - p.color[b][1]) +
+                    std::abs(p.color[a][2] - p.color[b][2]);
+      EXPECT_GT(d, 90) << a << " vs " << b;
+    }
+  }
+}
+
+TEST(ComparisonPanel, ErrorViewShowsEachKindWhereItsVoxelProjects) {
+  const ClassSet cs = classes3();
+  const GridSpec g = GridSpec::from_range({-4, -4, -1}, {4, 4, 1}, 0.5);
+  std::vector<uint8_t> gt(g.num_voxels(), 0), pr(g.num_voxels(), 0);
+  const int cells[4][3] = {{3, 3, 1}, {12, 3, 1}, {3, 12, 1}, {12, 12, 1}};
+  gt[g.flat(3, 3, 1)] = 1, pr[g.flat(3, 3, 1)] = 1;      // TP
+  pr[g.flat(12, 3, 1)] = 2;                              // FP
+  gt[g.flat(3, 12, 1)] = 3;                              // FN
+  gt[g.flat(12, 12, 1)] = 2, pr[g.flat(12, 12, 1)] = 3;  // wrong class
+  Renderer r;
+  RenderOptions o;
+  o.width = 320;
+  o.height = 240;
+  o.lighting = o.edges = o.draw_bounds = o.draw_ego = false;
+  o.msaa_samples = 0;
+  const ViewCamera cam = ViewCamera::birds_eye(g, 320.0 / 240.0);
+  const ComparisonPanel p = comparison_panel(r, g, cs, gt, pr, cam, o);
+  EXPECT_EQ(p.counts.count[1], 1u);
+  EXPECT_EQ(p.counts.count[2], 1u);
+  EXPECT_EQ(p.counts.count[3], 1u);
+  EXPECT_EQ(p.counts.count[4], 1u);
+  ASSERT_EQ(p.image.cols, 3 * 320);
+  ASSERT_GT(p.image.rows, 240 + 34);
+  const VoxelPalette ep = error_palette();
+  const int title = 34;
+  for (int n = 0; n < 4; ++n) {
+    const auto uv = cam.project(g.center(cells[n][0], cells[n][1], cells[n][2]), 320, 240);
+    ASSERT_TRUE(uv);
+    EXPECT_EQ(at(p.image, 2 * 320 + uv->x(), title + uv->y()), ep.color[n + 1]) << "kind " << n + 1;
+    // GT panel: the GT class colour, or background where GT is free.
+    const uint8_t g_id = gt[g.flat(cells[n][0], cells[n][1], cells[n][2])];
+    EXPECT_EQ(at(p.image, uv->x(), title + uv->y()), (g_id ? cs.classes[g_id].color : Rgb{255, 255, 255}));
+    const uint8_t p_id = pr[g.flat(cells[n][0], cells[n][1], cells[n][2])];
+    EXPECT_EQ(at(p.image, 320 + uv->x(), title + uv->y()), (p_id ? cs.classes[p_id].color : Rgb{255, 255, 255}));
+  }
+  // The legend below holds swatches of the classes present and of the error kinds.
+  const cv::Mat legend = p.image(cv::Rect(0, 240 + title, p.image.cols, p.image.rows - 240 - title));
+  for (const Rgb& c : {cs.classes[1].color, cs.classes[2].color, cs.classes[3].color, ep.color[1], ep.color[4]}) {
+    cv::Mat m;
+    cv::inRange(legend, cv::Scalar(c[2], c[1], c[0]), cv::Scalar(c[2], c[1], c[0]), m);
+    EXPECT_GT(cv::countNonZero(m), 100);
+  }
+}
+
+TEST(CameraImages, MosaicInRigOrderAndPanoramaByYaw) {
+  std::vector<cv::Mat> imgs;
+  std::vector<std::string> names;
+  std::vector<CameraSensor> cams;
+  const double yaws_deg[6] = {0, 60, -60, 120, -120, 180};
+  for (int n = 0; n < 6; ++n) {
+    imgs.emplace_back(96, 120, CV_8UC3, cv::Scalar(40 * n, 255 - 40 * n, 100));
+    names.push_back("cam" + std::to_string(n));
+    CameraSensor c;
+    c.name = names.back();
+    // Optical axis (camera z) along the yaw in the ego xy plane.
+    const double y = yaws_deg[n] * M_PI / 180;
+    Eigen::Matrix3d R;
+    R.col(2) = Eigen::Vector3d(std::cos(y), std::sin(y), 0);
+    R.col(1) = Eigen::Vector3d(0, 0, -1);
+    R.col(0) = R.col(1).cross(R.col(2));
+    c.T_ego_from_cam = Transform::Identity();
+    c.T_ego_from_cam.linear() = R;
+    cams.push_back(c);
+  }
+  const cv::Mat m = camera_mosaic(imgs, names, 240);
+  ASSERT_EQ(m.cols, 3 * 240);
+  ASSERT_EQ(m.rows, 2 * 192);
+  for (int n = 0; n < 6; ++n) {
+    const cv::Vec3b p = m.at<cv::Vec3b>((n / 3) * 192 + 150, (n % 3) * 240 + 200);
+    EXPECT_EQ(p, cv::Vec3b(40 * n, 255 - 40 * n, 100)) << n;
+  }
+  const cv::Mat pano = panorama_strip(imgs, cams, 96);
+  ASSERT_EQ(pano.rows, 96);
+  ASSERT_EQ(pano.cols, 6 * 120 + 5 * 2);
+  const int order[6] = {5, 3, 1, 0, 2, 4};  // yaw 180, 120, 60, 0, -60, -120
+  for (int t = 0; t < 6; ++t) {
+    const cv::Vec3b p = pano.at<cv::Vec3b>(80, t * 122 + 100);
+    EXPECT_EQ(p, cv::Vec3b(40 * order[t], 255 - 40 * order[t], 100)) << t;
+  }
+}
+
+TEST(Lidar, PointsProjectThroughTheCameraModel) {
+  CameraModel cam;
+  cam.type = CameraModel::Type::kPinhole;
+  cam.width = 200;
+  cam.height = 100;
+  cam.fx = cam.fy = 100;
+  cam.cx = 99.5;
+  cam.cy = 49.5;
+  Transform T_ego_from_cam = Transform::Identity();  // looking along ego +x
+  T_ego_from_cam.linear() << 0, 0, 1, -1, 0, 0, 0, -1, 0;
+  T_ego_from_cam.translation() = Eigen::Vector3d(0.1, 0, 0.2);
+  cv::Mat img(100, 200, CV_8UC3, cv::Scalar(0, 0, 0));
+  // Two points ahead (one 1 m to the right), one behind the camera.
+  const std::vector<Eigen::Vector3f> pts = {{5.1f, 0.0f, 0.2f}, {5.1f, -1.0f, 0.2f}, {-3.0f, 0.0f, 0.0f}};
+  const std::vector<Rgb> cols = {{255, 0, 0}, {0, 255, 0}, {0, 0, 255}};
+  const size_t n = draw_points_in_image(img, cam, T_ego_from_cam, Transform::Identity(), pts, &cols, 20, 1);
+  EXPECT_EQ(n, 2u);
+  EXPECT_EQ(at(img, 99.5 - 0.5, 49.5 - 0.5), (Rgb{255, 0, 0}));
+  EXPECT_EQ(at(img, 99 + 20, 49), (Rgb{0, 255, 0}));  // u = cx + fx * 1 / 5
+  // A head pitched down by 90 deg moves the view: nothing ahead lands any more.
+  cv::Mat img2(100, 200, CV_8UC3, cv::Scalar(0, 0, 0));
+  const Transform tilt = make_transform_rpy({0, 0, 0}, 0, M_PI / 2, 0);
+  EXPECT_EQ(draw_points_in_image(img2, cam, T_ego_from_cam, tilt, {{5.1f, 0.0f, 0.2f}}, nullptr, 20, 1), 0u);
+}
+
+TEST(Lidar, ColouringByClassHeightIntensity) {
+  const ClassSet cs = classes3();
+  const std::vector<Eigen::Vector3f> xyz = {{0, 0, -1}, {0, 0, 1}};
+  const auto byc = color_points(xyz, {2, 3}, {}, PointColoring::kClass, cs, -1, 1);
+  EXPECT_EQ(byc[0], cs.classes[2].color);
+  EXPECT_EQ(byc[1], cs.classes[3].color);
+  const auto byh = color_points(xyz, {}, {}, PointColoring::kHeight, cs, -1, 1);
+  EXPECT_EQ(byh[0], turbo(0));
+  EXPECT_EQ(byh[1], turbo(1));
+  EXPECT_NE(byh[0], byh[1]);
+  const auto byi = color_points(xyz, {}, {0.5f, 1.0f}, PointColoring::kIntensity, cs, -1, 1);
+  EXPECT_EQ(byi[0], turbo(0.5));
+  EXPECT_THROW(color_points(xyz, {1}, {}, PointColoring::kClass, cs, -1, 1), InputError);
+  EXPECT_THROW(parse_point_coloring("rainbow"), InputError);
+  const auto ego = lidar_to_ego({{1, 0, 0}}, make_transform_rpy({0, 0, 0.5}, 0, 0, M_PI / 2), Transform::Identity());
+  EXPECT_NEAR(ego[0].x(), 0, 1e-6);
+  EXPECT_NEAR(ego[0].y(), 1, 1e-6);
+  EXPECT_NEAR(ego[0].z(), 0.5, 1e-6);
+}
+
+TEST(Animation, AnimatedWebpDecodesToTheFrames) {
+  std::vector<cv::Mat> frames;
+  for (int n = 0; n < 3; ++n) frames.emplace_back(48, 64, CV_8UC3, cv::Scalar(200 * (n == 0), 200 * (n == 1), 200 * (n == 2)));
+  AnimationOptions o;
+  o.lossless = true;
+  const std::string bytes = encode_animated_webp(frames, o);
+  EXPECT_EQ(bytes, encode_animated_webp(frames, o));  // deterministic
+  WebPData data{reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size()};
+  WebPAnimDecoderOptions dopt;
+  ASSERT_TRUE(WebPAnimDecoderOptionsInit(&dopt));
+  dopt.color_mode = MODE_RGBA;
+  WebPAnimDecoder* dec = WebPAnimDecoderNew(&data, &dopt);
+  ASSERT_NE(dec, nullptr);
+  WebPAnimInfo info;
+  ASSERT_TRUE(WebPAnimDecoderGetInfo(dec, &info));
+  EXPECT_EQ(info.frame_count, 3u);
+  EXPECT_EQ(info.canvas_width, 64u);
+  EXPECT_EQ(info.canvas_height, 48u);
+  int n = 0;
+  while (WebPAnimDecoderHasMoreFrames(dec)) {
+    uint8_t* buf = nullptr;
+    int ts = 0;
+    ASSERT_TRUE(WebPAnimDecoderGetNext(dec, &buf, &ts));
+    const uint8_t* px = buf + (20 * 64 + 30) * 4;  // RGBA
+    EXPECT_EQ(px[0], n == 2 ? 200 : 0);  // red channel: frame 2 was BGR (0, 0, 200)
+    EXPECT_EQ(px[2], n == 0 ? 200 : 0);
+    EXPECT_EQ(ts, 100 * (n + 1));
+    ++n;
+  }
+  EXPECT_EQ(n, 3);
+  WebPAnimDecoderDelete(dec);
+  EXPECT_THROW(encode_animated_webp({}, o), InputError);
+  frames.emplace_back(10, 10, CV_8UC3);
+  EXPECT_THROW(encode_animated_webp(frames, o), InputError);
+}
+
+TEST(Vti, CellsInVtkOrderWithGeometry) {
+  const GridSpec g = GridSpec::from_range({-1, -2, -0.5}, {1, 2, 0.5}, 0.25);  // 8 x 16 x 4
+  std::vector<uint8_t> sem(g.num_voxels(), 0), mask(g.num_voxels(), 1);
+  sem[g.flat(5, 9, 2)] = 7;
+  sem[g.flat(0, 0, 3)] = 3;
+  const ClassSet cs = classes3();
+  const std::string b = vti_bytes(g, {{"semantics", &sem}, {"mask_camera", &mask}}, &cs);
+  EXPECT_NE(b.find("WholeExtent=\"0 8 0 16 0 4\""), std::string::npos);
+  EXPECT_NE(b.find("Origin=\"-1 -2 -0.5\""), std::string::npos);
+  EXPECT_NE(b.find("Spacing=\"0.25 0.25 0.25\""), std::string::npos);
+  EXPECT_NE(b.find("offset=\"" + std::to_string(8 + g.num_voxels()) + "\""), std::string::npos);
+  const size_t start = b.find("<AppendedData encoding=\"raw\">");
+  ASSERT_NE(start, std::string::npos);
+  const size_t us = b.find('_', start);
+  uint64_t n = 0;
+  std::memcpy(&n, b.data() + us + 1, 8);
+  ASSERT_EQ(n, g.num_voxels());
+  const uint8_t* cells = reinterpret_cast<const uint8_t*>(b.data() + us + 9);
+  auto vtk = [&](int i, int j, int k) { return cells[i + 8 * (j + 16 * k)]; };
+  EXPECT_EQ(vtk(5, 9, 2), 7);
+  EXPECT_EQ(vtk(0, 0, 3), 3);
+  EXPECT_EQ(vtk(9 % 8, 5, 2), 0);
+  size_t nonzero = 0;
+  for (size_t m = 0; m < n; ++m) nonzero += cells[m] != 0;
+  EXPECT_EQ(nonzero, 2u);
+  std::vector<uint8_t> bad(3);
+  EXPECT_THROW(vti_bytes(g, {{"bad", &bad}}), InputError);
+}
+
+}  // namespace
+}  // namespace hocc::render
