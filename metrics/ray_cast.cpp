@@ -107,13 +107,17 @@ inline void traverse(const RaySetup& s, const GridF& g, const uint8_t* occ2, uin
   uint32_t last_voxel = 0;
   double last_dist = 0;
   int steps = 0;
+  // Branch-free axis choice (same strict '<' rules as the kernel): the choice is data dependent
+  // and unpredictable, so selects beat branches; adding 0.0 to the other tMax values is exact.
+  double tx = tm[0], ty = tm[1], tz = tm[2];
+  int vx = v[0], vy = v[1], vz = v[2];
   while (true) {
-    const bool inside = unsigned(v[0]) < X && unsigned(v[1]) < Y && unsigned(v[2]) < Z;
+    const bool inside = unsigned(vx) < X && unsigned(vy) < Y && unsigned(vz) < Z;
     if (!inside && was_inside) break;
-    int axis;
-    if (tm[0] < tm[1]) axis = tm[0] < tm[2] ? 0 : 2;
-    else axis = tm[1] < tm[2] ? 1 : 2;
-    const double dist = tm[axis];
+    const bool cx = (tx < ty) & (tx < tz);
+    const bool cy = !(tx < ty) & (ty < tz);
+    const bool cz = !cx & !cy;
+    const double dist = cx ? tx : (cy ? ty : tz);
     if (inside) {
       was_inside = true;
       const uint8_t o = occ2[idx] & need;
@@ -126,9 +130,13 @@ inline void traverse(const RaySetup& s, const GridF& g, const uint8_t* occ2, uin
         if (!need) break;
       }
     }
-    v[axis] += st[axis];
-    tm[axis] += td[axis];
-    idx += sstride[axis];
+    tx = cx ? tx + td[0] : tx;
+    ty = cy ? ty + td[1] : ty;
+    tz = cz ? tz + td[2] : tz;
+    vx += cx ? st[0] : 0;
+    vy += cy ? st[1] : 0;
+    vz += cz ? st[2] : 0;
+    idx += cx ? sstride[0] : (cy ? sstride[1] : sstride[2]);
     if (++steps > max_step) break;
   }
   entered = was_inside;
