@@ -15,7 +15,11 @@ struct CommandContext {
 };
 
 void register_info(CLI::App& app, CommandContext& ctx);      // hocc info DATASET
+void register_eval(CLI::App& app, CommandContext& ctx);      // hocc eval --gt GT --pred PRED --out RESULT.json
+void register_merge(CLI::App& app, CommandContext& ctx);     // hocc merge RESULT... --out MERGED.json
 void register_run(CLI::App& app, CommandContext& ctx);       // hocc run --config EXPERIMENT
+void register_render(CLI::App& app, CommandContext& ctx);    // hocc render --labels|--dataset ... --out DIR
+void register_report(CLI::App& app, CommandContext& ctx);    // hocc report --results MANIFEST --out DIR
 // Further commands register themselves in main.cpp (one line each):
 //   register_simulate, register_annotate, register_eval, register_merge, register_render,
 //   register_report, register_train, register_predict, register_model_info, register_run, ...

@@ -4,11 +4,20 @@
 #include <cmath>
 #include <numeric>
 
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+
+#include "core/atomic_file.h"
 
 #include "core/error.h"
 
 namespace hocc::render {
+
+void write_png(const std::filesystem::path& path, const cv::Mat& bgr) {
+  std::vector<uint8_t> buf;
+  if (bgr.empty() || !cv::imencode(".png", bgr, buf)) throw InputError(path.string() + ": could not encode PNG");
+  write_file_atomically(path, std::string(buf.begin(), buf.end()));
+}
 
 // ---------------------------------------------------------------- error view
 

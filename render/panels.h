@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,9 @@
 #include "render/voxel_renderer.h"
 
 namespace hocc::render {
+
+/// Writes a BGR image as PNG atomically (temporary file + rename); InputError naming the path on failure.
+void write_png(const std::filesystem::path& path, const cv::Mat& bgr);
 
 // ---- error view ----
 
