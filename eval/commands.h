@@ -17,8 +17,6 @@ struct CommandContext {
 void register_info(CLI::App& app, CommandContext& ctx);      // hocc info DATASET
 void register_eval(CLI::App& app, CommandContext& ctx);      // hocc eval --gt GT --pred PRED --out RESULT.json
 void register_merge(CLI::App& app, CommandContext& ctx);     // hocc merge RESULT... --out MERGED.json
-void register_eval(CLI::App& app, CommandContext& ctx);      // hocc eval --gt GT --pred PRED --out RESULT.json
-void register_merge(CLI::App& app, CommandContext& ctx);     // hocc merge RESULT... --out MERGED.json
 void register_run(CLI::App& app, CommandContext& ctx);       // hocc run --config EXPERIMENT
 void register_render(CLI::App& app, CommandContext& ctx);    // hocc render --labels|--dataset ... --out DIR
 void register_report(CLI::App& app, CommandContext& ctx);    // hocc report --results MANIFEST --out DIR

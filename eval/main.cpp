@@ -18,8 +18,6 @@ int main(int argc, char** argv) {
   hocc::cli::register_info(app, ctx);
   hocc::cli::register_eval(app, ctx);
   hocc::cli::register_merge(app, ctx);
-  hocc::cli::register_eval(app, ctx);
-  hocc::cli::register_merge(app, ctx);
   hocc::cli::register_run(app, ctx);
   hocc::cli::register_render(app, ctx);
 
