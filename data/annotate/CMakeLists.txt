@@ -1,0 +1,5 @@
+# data/annotate: the ground-truth pipeline (accumulation, stitching, voxelization, visibility masks).
+file(GLOB HOCC_ANNOTATE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_library(hocc_annotate ${HOCC_ANNOTATE_SOURCES})
+target_include_directories(hocc_annotate PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(hocc_annotate PUBLIC hocc_data nlohmann_json::nlohmann_json Threads::Threads)
