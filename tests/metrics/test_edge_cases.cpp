@@ -1,0 +1,267 @@
+// Hand-computed tiny cases for each edge case, merge == single run, presets and configs.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+
+#include "core/error.h"
+#include "metrics/confusion.h"
+#include "metrics/evaluator.h"
+#include "metrics/ray_cast.h"
+#include "metrics/ray_iou.h"
+
+using namespace hocc;
+using namespace hocc::metrics;
+
+namespace {
+// 4 x 1 x 1 grid along x, 1 m voxels, x in [0, 4)
+GridSpec line_grid() { return GridSpec::from_range({0, 0, 0}, {4, 1, 1}, 1.0); }
+RayPattern plus_x() { return RayPattern::from_angles("x", {0.0}, {0.0}); }
+}  // namespace
+
+TEST(ConfusionEdge, ClassAbsentAndPred255) {
+  // 3 ids, free = 2. GT: 0 0 2 2 255; pred: 0 1 2 255 0
+  const uint8_t g[] = {0, 0, 2, 2, 255}, p[] = {0, 1, 2, 255, 0};
+  ConfusionAccumulator a(3, 2);
+  a.update(g, p, nullptr, nullptr, 5, MaskPolicy::kNone);
+  EXPECT_EQ(a.count(0, 0), 1u);
+  EXPECT_EQ(a.count(0, 1), 1u);
+  EXPECT_EQ(a.count(2, 2), 1u);
+  EXPECT_EQ(a.count(2, 3), 1u);  // pred 255 -> invalid column
+  EXPECT_EQ(a.total(), 4u);      // GT 255 dropped
+  const auto cv = a.compute({0, 1}, NanRule::kCvpr2023);
+  EXPECT_DOUBLE_EQ(cv.iou[0], 0.5);   // 1 / (2 + 1 - 1)
+  EXPECT_DOUBLE_EQ(cv.iou[1], 0.0);   // predicted, absent from GT -> 0 under CVPR2023
+  EXPECT_DOUBLE_EQ(cv.miou, 0.25);
+  const auto so = a.compute({0, 1}, NanRule::kSparseOcc);
+  EXPECT_TRUE(std::isnan(so.iou[1]));  // absent from GT -> NaN under SparseOcc
+  EXPECT_DOUBLE_EQ(so.miou, 0.5);
+  EXPECT_DOUBLE_EQ(cv.precision[0], 1.0);
+  EXPECT_DOUBLE_EQ(cv.recall[0], 0.5);
+  // geometric: GT occupied {0,0}, free {2,2}; pred occupied = {0,1,255}
+  const auto gh = a.geometric_hist();
+  EXPECT_EQ(gh[0], 2u);  // occ-occ
+  EXPECT_EQ(gh[2], 1u);  // free-occ (pred 255)
+  EXPECT_EQ(gh[3], 1u);
+  EXPECT_DOUBLE_EQ(cv.geometric_iou, 2.0 / 3.0);
+  // a class absent from both -> NaN under both rules
+  ConfusionAccumulator b(4, 3);
+  b.update(g, p, nullptr, nullptr, 2, MaskPolicy::kNone);
+  EXPECT_TRUE(std::isnan(b.compute({0, 1, 2}, NanRule::kCvpr2023).iou[2]));
+}
+
+TEST(ConfusionEdge, MaskPoliciesAndSimdTail) {
+  // 37 voxels (SIMD blocks + scalar tail), all GT 0, pred alternating 0/1
+  std::vector<uint8_t> g(37, 0), p(37), mc(37), ml(37);
+  for (int i = 0; i < 37; ++i) { p[i] = i % 2; mc[i] = i % 3 == 0; ml[i] = i % 5 == 0; }
+  auto count_sel = [&](auto f) { uint64_t n = 0; for (int i = 0; i < 37; ++i) n += f(i); return n; };
+  const std::vector<std::pair<MaskPolicy, uint64_t>> cases = {
+      {MaskPolicy::kNone, 37}, {MaskPolicy::kCamera, count_sel([&](int i) { return mc[i] != 0; })},
+      {MaskPolicy::kLidar, count_sel([&](int i) { return ml[i] != 0; })},
+      {MaskPolicy::kCameraAndLidar, count_sel([&](int i) { return mc[i] && ml[i]; })}};
+  for (const auto& [pol, n] : cases) {
+    ConfusionAccumulator a(3, 2);
+    a.update(g.data(), p.data(), mc.data(), ml.data(), 37, pol);
+    EXPECT_EQ(a.total(), n) << to_string(pol);
+  }
+  ConfusionAccumulator a(3, 2);
+  EXPECT_THROW(a.update(g.data(), p.data(), nullptr, nullptr, 37, MaskPolicy::kCamera), std::invalid_argument);
+}
+
+TEST(ConfusionEdge, MergeEqualsSingleRunAndJson) {
+  std::vector<uint8_t> g(1000), p(1000);
+  for (int i = 0; i < 1000; ++i) { g[i] = (i * 7) % 5; p[i] = (i * 3) % 5; }
+  ConfusionAccumulator all(5, 0), a(5, 0), b(5, 0);
+  all.update(g.data(), p.data(), nullptr, nullptr, 1000, MaskPolicy::kNone);
+  a.update(g.data(), p.data(), nullptr, nullptr, 400, MaskPolicy::kNone);
+  b.update(g.data() + 400, p.data() + 400, nullptr, nullptr, 600, MaskPolicy::kNone);
+  b.merge(ConfusionAccumulator::from_json(a.to_json(), "test"));
+  EXPECT_TRUE(b == all);
+  EXPECT_THROW(ConfusionAccumulator::from_json(nlohmann::json::parse(R"({"num_ids":2,"free_id":0,"hist":[[1]]})"), "x"),
+               InputError);
+}
+
+TEST(RayCastEdge, OriginInsideOccupiedVoxel) {
+  // origin at x = 0.5 inside occupied voxel 0: depth = its exit distance (0.5 m), label of voxel 0
+  const GridSpec g = line_grid();
+  const uint8_t sem[] = {1, 0, 0, 0};  // free = 0
+  for (bool fast : {false, true}) {
+    const auto h = fast ? cast_rays(g, sem, 0, {{0.5, 0.5, 0.5}}, plus_x())
+                        : cast_rays_reference(g, sem, 0, {{0.5, 0.5, 0.5}}, plus_x());
+    ASSERT_EQ(h.size(), 1u);
+    EXPECT_EQ(h[0].label, 1);
+    EXPECT_FLOAT_EQ(h[0].depth_m, 0.5f);
+    EXPECT_EQ(h[0].voxel, 0u);
+  }
+}
+
+TEST(RayCastEdge, HitExitDistanceAndMiss) {
+  const GridSpec g = line_grid();
+  const uint8_t sem[] = {0, 0, 3, 0};
+  const auto h = cast_rays(g, sem, 0, {{0.5, 0.5, 0.5}}, plus_x());
+  EXPECT_EQ(h[0].label, 3);
+  EXPECT_FLOAT_EQ(h[0].depth_m, 2.5f);  // leaves voxel 2 at x = 3
+  const uint8_t empty[] = {0, 0, 0, 0};
+  const auto m = cast_rays(g, empty, 0, {{0.5, 0.5, 0.5}}, plus_x());
+  EXPECT_EQ(m[0].label, 0);             // last voxel, free
+  EXPECT_FLOAT_EQ(m[0].depth_m, 3.5f);  // exit of the grid
+  EXPECT_EQ(m[0].voxel, 3u);
+}
+
+TEST(RayCastEdge, RayNeverEntersGrid) {
+  // origin above the grid pointing further up: never inside -> depth -1 voxel, label sem[0,0,0]
+  const GridSpec g = line_grid();
+  const uint8_t sem[] = {5, 0, 0, 0};
+  const RayPattern up = RayPattern::from_angles("up", {1.2}, {0.0});
+  for (bool fast : {false, true}) {
+    const auto h = fast ? cast_rays(g, sem, 0, {{0.5, 0.5, 3.0}}, up) : cast_rays_reference(g, sem, 0, {{0.5, 0.5, 3.0}}, up);
+    EXPECT_EQ(h[0].entered, 0);
+    EXPECT_FLOAT_EQ(h[0].depth_m, -1.0f);
+    EXPECT_EQ(h[0].label, 5);
+  }
+  // its row is dropped by the tally only if the label is free; with sem[0] = free it is dropped
+  const uint8_t sem_free[] = {0, 0, 0, 0};
+  const auto h = cast_rays(g, sem_free, 0, {{0.5, 0.5, 3.0}}, up);
+  RayTally t(6, 0, {1});
+  t.update(h.data(), h.data(), 1);
+  EXPECT_EQ(t.rows(), 0u);
+}
+
+TEST(RayCastEdge, PairEqualsSingleAndReference) {
+  // random grid, both paths and the two-grid traversal agree row for row
+  const GridSpec g = GridSpec::from_range({-4, -4, -1}, {4, 4, 1}, 0.25);
+  std::vector<uint8_t> a(g.num_voxels()), b(g.num_voxels());
+  uint32_t s = 1;
+  for (size_t i = 0; i < a.size(); ++i) {
+    s = s * 1664525u + 1013904223u;
+    a[i] = (s >> 24) < 8 ? (s >> 8) % 4 + 1 : 0;
+    b[i] = (s >> 16) % 64 < 4 ? 255 : ((s >> 24) < 6 ? 2 : 0);  // pred 255 is occupied
+  }
+  const std::vector<Eigen::Vector3d> o = {{0.1, 0.2, 0.3}, {-3.9, 3.9, -0.9}, {5, 5, 0}};
+  const RayPattern pat = RayPattern::sparseocc();
+  const auto ra = cast_rays_reference(g, a.data(), 0, o, pat), rb = cast_rays_reference(g, b.data(), 0, o, pat);
+  std::vector<RayHit> pa, pb;
+  RayCastOptions opt;
+  opt.threads = 2;
+  cast_rays_pair(g, a.data(), b.data(), 0, o, pat, opt, pa, pb);
+  ASSERT_EQ(pa.size(), ra.size());
+  size_t labels255 = 0;
+  for (size_t k = 0; k < ra.size(); ++k) {
+    ASSERT_EQ(pa[k].label, ra[k].label) << k;
+    ASSERT_EQ(pa[k].depth_m, ra[k].depth_m) << k;
+    ASSERT_EQ(pb[k].label, rb[k].label) << k;
+    ASSERT_EQ(pb[k].depth_m, rb[k].depth_m) << k;
+    labels255 += pb[k].label == 255;
+  }
+  EXPECT_GT(labels255, 0u);
+}
+
+TEST(RayTallyEdge, StrictThresholdAndPred255) {
+  RayHit g1{0, 1.0f, 1, 1}, p1{0, 2.0f, 1, 1};   // |d| = 1: not < 1, TP at 2
+  RayHit g2{0, 1.0f, 1, 1}, p2{0, 1.0f, 255, 1}; // pred 255: FN for class 1, no FP
+  RayHit g3{0, 1.0f, 0, 1}, p3{0, 1.0f, 2, 1};   // GT free: dropped
+  const RayHit gt[] = {g1, g2, g3}, pr[] = {p1, p2, p3};
+  RayTally t(3, 0, {1, 2});
+  t.update(gt, pr, 3);
+  EXPECT_EQ(t.rows(), 2u);
+  EXPECT_EQ(t.gt_cnt(1), 2u);
+  EXPECT_EQ(t.pred_cnt(1), 1u);
+  EXPECT_EQ(t.pred_cnt(2), 0u);
+  EXPECT_EQ(t.tp(0, 1), 0u);
+  EXPECT_EQ(t.tp(1, 1), 1u);
+  const auto r = t.compute({1, 2});
+  EXPECT_DOUBLE_EQ(r.iou[1][1], 0.5);      // 1 / (2 + 1 - 1)
+  EXPECT_TRUE(std::isnan(r.iou[0][2]));    // absent from GT and pred
+  EXPECT_DOUBLE_EQ(r.ray_iou, 0.25);       // nanmean(0, 0.5)
+  EXPECT_TRUE(RayTally::from_json(t.to_json(), "t") == t);
+}
+
+TEST(FixedSumEdge, ExactAndOrderIndependent) {
+  FixedSum a, b;
+  const double xs[] = {0.1, 0.7, 1e-9, 123.456, 0.3333333333333333};
+  for (double x : xs) a.add(x);
+  for (int i = 4; i >= 0; --i) b.add(xs[i]);
+  EXPECT_TRUE(a == b);
+  EXPECT_NEAR(a.value(), 0.1 + 0.7 + 1e-9 + 123.456 + 0.3333333333333333, 1e-12);
+  EXPECT_TRUE(FixedSum::from_string(a.to_string(), "x") == a);
+  EXPECT_EQ(round_to_half(1.0f), 1.0f);
+  EXPECT_EQ(round_to_half(0.1f), 0.0999755859375f);
+  EXPECT_EQ(round_to_half(2049.0f), 2048.0f);  // tie to even
+}
+
+TEST(Presets, LoadAndRoundTrip) {
+  for (const char* name : {"occ3d", "humanoid", "humanoid-rig-lidar"}) {
+    const MetricConfig c = MetricConfig::preset_named(name);
+    EXPECT_EQ(c.preset, name);
+    const MetricConfig d = MetricConfig::from_json(c.to_json(), "t");
+    EXPECT_EQ(d.to_json(), c.to_json()) << name;
+  }
+  const MetricConfig o = MetricConfig::preset_named("occ3d");
+  EXPECT_EQ(o.grid, GridSpec::occ3d());
+  EXPECT_EQ(o.free_id, 17);
+  EXPECT_EQ(o.evaluated.size(), 17u);
+  EXPECT_EQ(o.pattern.dirs.size(), 14040u);
+  EXPECT_EQ(o.mask, MaskPolicy::kCamera);
+  const MetricConfig h = MetricConfig::preset_named("humanoid");
+  EXPECT_EQ(h.grid.dims, Eigen::Vector3i(200, 200, 24));
+  EXPECT_EQ(h.free_id, 0);
+  EXPECT_EQ(h.evaluated.front(), 1);
+  EXPECT_EQ(h.evaluated.back(), 12);
+  ASSERT_EQ(h.ray_variants.size(), 2u);
+  EXPECT_EQ(h.ray_variants[1].name, "RayIoU-fine");
+  EXPECT_EQ(h.bands.size(), 3u);
+  EXPECT_THROW(MetricConfig::preset_named("nope"), InputError);
+}
+
+TEST(Presets, BadConfigKeysAreErrors) {
+  const auto p = std::filesystem::temp_directory_path() / ("hocc_metric_cfg_" + std::to_string(::getpid()) + ".yaml");
+  std::ofstream(p) << "grid: {range_m: [-8, -8, -1.6, 8, 8, 1.6], voxel_m: 0.4}\nclasses: occ3d\nmaks: camera\n";
+  EXPECT_THROW(MetricConfig::load(p), InputError);
+  std::ofstream(p) << "grid: {range_m: [-8, -8, -1.6, 8, 8, 1.6], voxel_m: 0.4}\nclasses: occ3d\nmask: camera\n"
+                      "rays: {variants: [{name: RayIoU, thresholds_m: [1, 2, 4]}], fixed_origins: [[0, 0, 0]]}\n";
+  const MetricConfig c = MetricConfig::load(p);
+  EXPECT_EQ(c.grid.dims, Eigen::Vector3i(40, 40, 8));
+  EXPECT_EQ(c.fixed_origins.size(), 1u);
+  std::filesystem::remove(p);
+}
+
+TEST(EvaluatorEdge, ShardsMergeToSingleRunAndBootstrapIsSeeded) {
+  MetricConfig c;
+  c.preset = "tiny";
+  c.grid = GridSpec::from_range({-2, -2, 0}, {2, 2, 1}, 0.5);
+  c.class_names = {"free", "a", "b"};
+  c.free_id = 0;
+  c.evaluated = {1, 2};
+  c.mask = MaskPolicy::kNone;
+  c.bands = {{0, 1}, {1, 3}};
+  c.bootstrap_resamples = 50;
+  const size_t n = c.grid.num_voxels();
+  std::vector<std::vector<uint8_t>> gts, preds;
+  for (int f = 0; f < 6; ++f) {
+    std::vector<uint8_t> g(n), p(n);
+    for (size_t i = 0; i < n; ++i) { g[i] = (i * (f + 3)) % 7 < 2 ? 1 + (i + f) % 2 : 0; p[i] = (i * (f + 5)) % 7 < 2 ? 1 + i % 2 : 0; }
+    gts.push_back(g);
+    preds.push_back(p);
+  }
+  auto run = [&](int shard, int of) {
+    Evaluator e(c);
+    for (int f = 0; f < 6; ++f) {
+      if (f % of != shard) continue;
+      FrameInput in;
+      in.clip = "clip" + std::to_string(f / 2);
+      in.frame = std::to_string(f);
+      in.gt = gts[f].data();
+      in.pred = preds[f].data();
+      in.origins = {{0.1, 0.0, 0.5}};
+      e.add_frame(in, 1);
+    }
+    return e.result();
+  };
+  const auto single = run(0, 1);
+  const auto merged = Evaluator::merge_results({run(0, 2), run(1, 2)}, {"a", "b"}).result();
+  EXPECT_EQ(single.dump(), merged.dump());
+  EXPECT_EQ(single.dump(), run(0, 1).dump());  // deterministic, seeded bootstrap
+  EXPECT_FALSE(single["ci95"]["mIoU"].is_null());
+  EXPECT_TRUE(single["bands"].contains("0-1m"));
+  EXPECT_TRUE(single.contains("RayIoU@1"));
+}
