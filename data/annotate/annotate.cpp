@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "core/error.h"
+#include "data/annotate/parallel.h"
 #include "data/annotate/visibility.h"
 #include "data/annotate/voxelize.h"
 
@@ -30,12 +31,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 constexpr double kTimeStep_s = 2e-4;  // pose lattice within a sweep (see annotate.h)
-
-int num_threads(int requested) {
-  if (requested > 0) return requested;
-  const unsigned hw = std::thread::hardware_concurrency();
-  return hw == 0 ? 2 : int(hw);
-}
 
 struct ClipPoses {
   std::vector<double> ts;
@@ -201,32 +196,6 @@ void ordered_pipeline(size_t n, int threads, size_t window, Produce produce, Con
     if (!error) error = std::current_exception();
   }
   cv.notify_all();
-  for (auto& t : pool) t.join();
-  if (error) std::rethrow_exception(error);
-}
-
-// Runs fn(i, thread) for i in [0, n) on `threads` workers; rethrows the first exception.
-template <class Fn>
-void parallel_for(size_t n, int threads, Fn fn) {
-  std::atomic<size_t> next{0};
-  std::atomic<bool> stop{false};
-  std::exception_ptr error;
-  std::mutex m;
-  auto worker = [&](int t) {
-    while (!stop) {
-      const size_t i = next++;
-      if (i >= n) return;
-      try {
-        fn(i, t);
-      } catch (...) {
-        std::lock_guard<std::mutex> lk(m);
-        if (!error) error = std::current_exception();
-        stop = true;
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 0; t < threads; ++t) pool.emplace_back(worker, t);
   for (auto& t : pool) t.join();
   if (error) std::rethrow_exception(error);
 }

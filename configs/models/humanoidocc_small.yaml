@@ -1,0 +1,42 @@
+# HumanoidOcc, small CPU configuration (models.md 13.2 / 13.3): trains on 2 cores in minutes.
+# 6 cameras at 160x128, tiny ResNet + FPN (1 level at stride 16), PointPillars at 0.2 m,
+# BEV 100 x 100 (output_stride 2 on the 200 x 200 x 24 grid -> logits 100 x 100 x 12), 2 past frames.
+model: humanoidocc
+seed: 0
+network:
+  modality: both                 # both | camera | lidar
+  projection: distortion_aware   # distortion_aware | pinhole
+  image_input: raw               # raw | undistorted (then projection: pinhole)
+  past_frames: 2                 # 0..3 (T = past_frames + 1 frames)
+  image_size: [160, 128]         # network input W, H
+  output_stride: 2               # BEV cell / output voxel = 2 x dataset voxel
+  image_backbone:
+    block: basic
+    layers: [1, 1, 1, 1]
+    widths: [16, 32, 64, 128]
+    stem_channels: 16
+    stem_kernel: 3
+    out_stages: [2, 3]           # C4, C5
+  fpn: {out_channels: 64, num_outs: 1}
+  pillars: {max_points: 16, max_pillars: 6000}
+  pfn_channels: 32
+  second: {channels: [32, 64, 128], layers: [1, 2, 2], strides: [1, 2, 2], up_strides: [1, 2, 4], up_channels: 32}
+  query_channels: 64
+  cross_attention:
+    channels: 64
+    heads: 4
+    levels: 1
+    points_per_anchor: 2
+    z_anchors_m: [-1.2, -0.6, 0.0, 0.6]
+    dropout: 0.1
+  fused_channels: 64
+  bev_encoder: {channels: [32, 64, 128], blocks: [1, 1, 1], neck_mid: 128, out_channels: 64}
+  head: {height_channels: 8, blocks3d: 1}
+loss:
+  focal: 1.0
+  lovasz: 1.0
+  sem_scal: 1.0
+  geo_scal: 1.0
+  focal_alpha: 0.25
+  focal_gamma: 2.0
+  sem_scal_include_empty: false

@@ -1,0 +1,194 @@
+#include "data/annotate/fidelity.h"
+
+#include <cmath>
+#include <cstdio>
+#include <mutex>
+#include <sstream>
+
+#include "core/error.h"
+#include "data/annotate/parallel.h"
+#include "data/annotate/voxelize.h"
+
+#if HOCC_ANNOTATE_WITH_SIM
+#include "data/sim/simulator.h"
+#endif
+
+namespace hocc::annotate {
+
+FidelityStats::FidelityStats(const ClassSet& classes) : classes_(classes) {
+  for (int m = 0; m < 2; ++m) {
+    tp[m].assign(classes.num_ids(), 0);
+    fp[m].assign(classes.num_ids(), 0);
+    fn[m].assign(classes.num_ids(), 0);
+  }
+}
+
+void FidelityStats::add(const std::vector<uint8_t>& truth, const OccupancyFrame& a) {
+  if (truth.size() != a.semantics.size() || a.mask_camera.size() != a.semantics.size())
+    throw std::invalid_argument("FidelityStats::add: sizes differ or mask_camera missing");
+  const int n = classes_.num_ids();
+  const uint8_t free_id = classes_.free_id;
+  for (size_t v = 0; v < truth.size(); ++v) {
+    const uint8_t t = truth[v], p = a.semantics[v];
+    const bool t_occ = t != free_id, p_occ = p != free_id;
+    const int masks = a.mask_camera[v] ? 2 : 1;
+    for (int m = 0; m < masks; ++m) {
+      if (t_occ && p_occ) ++geo_tp[m];
+      else if (p_occ) ++geo_fp[m];
+      else if (t_occ) ++geo_fn[m];
+      if (t == p) {
+        if (t < n) ++tp[m][t];
+      } else {
+        if (p < n) ++fp[m][p];
+        if (t < n) ++fn[m][t];
+      }
+    }
+    if (t_occ) {
+      ++true_occupied;
+      never_observed += !p_occ;
+      outside_camera += !a.mask_camera[v];
+    }
+  }
+  ++frames;
+}
+
+void FidelityStats::merge(const FidelityStats& o) {
+  if (tp[0].empty()) {
+    *this = o;
+    return;
+  }
+  for (int m = 0; m < 2; ++m) {
+    for (size_t c = 0; c < tp[m].size(); ++c) {
+      tp[m][c] += o.tp[m][c];
+      fp[m][c] += o.fp[m][c];
+      fn[m][c] += o.fn[m][c];
+    }
+    geo_tp[m] += o.geo_tp[m];
+    geo_fp[m] += o.geo_fp[m];
+    geo_fn[m] += o.geo_fn[m];
+  }
+  true_occupied += o.true_occupied;
+  never_observed += o.never_observed;
+  outside_camera += o.outside_camera;
+  frames += o.frames;
+}
+
+double FidelityStats::class_iou(int c, bool in_mask) const {
+  const int m = in_mask ? 1 : 0;
+  const uint64_t d = tp[m][c] + fp[m][c] + fn[m][c];
+  return d == 0 ? std::nan("") : double(tp[m][c]) / double(d);
+}
+
+double FidelityStats::miou(bool in_mask) const {
+  double s = 0;
+  int k = 0;
+  for (uint8_t c : classes_.evaluated) {
+    const double x = class_iou(c, in_mask);
+    if (std::isnan(x)) continue;
+    s += x;
+    ++k;
+  }
+  return k ? s / k : std::nan("");
+}
+
+double FidelityStats::geometric_iou(bool in_mask) const {
+  const int m = in_mask ? 1 : 0;
+  const uint64_t d = geo_tp[m] + geo_fp[m] + geo_fn[m];
+  return d == 0 ? std::nan("") : double(geo_tp[m]) / double(d);
+}
+
+namespace {
+nlohmann::json num_or_null(double x) { return std::isnan(x) ? nlohmann::json(nullptr) : nlohmann::json(x); }
+std::string pct(double x) {
+  if (std::isnan(x)) return "n/a";
+  char b[32];
+  std::snprintf(b, sizeof b, "%.1f", 100 * x);
+  return b;
+}
+}  // namespace
+
+nlohmann::json FidelityStats::to_json() const {
+  nlohmann::json j;
+  j["frames"] = frames;
+  j["true_occupied_voxels"] = true_occupied;
+  j["never_observed"] = num_or_null(true_occupied ? double(never_observed) / true_occupied : std::nan(""));
+  j["outside_camera"] = num_or_null(true_occupied ? double(outside_camera) / true_occupied : std::nan(""));
+  for (int m = 0; m < 2; ++m) {
+    nlohmann::json s;
+    s["miou"] = num_or_null(miou(m == 1));
+    s["geometric_iou"] = num_or_null(geometric_iou(m == 1));
+    nlohmann::json per = nlohmann::json::object();
+    for (uint8_t c : classes_.evaluated) {
+      nlohmann::json e;
+      e["iou"] = num_or_null(class_iou(c, m == 1));
+      e["tp"] = tp[m][c];
+      e["fp"] = fp[m][c];
+      e["fn"] = fn[m][c];
+      per[classes_.name_of(c)] = e;
+    }
+    s["classes"] = per;
+    j[m == 0 ? "all_voxels" : "mask_camera"] = s;
+  }
+  return j;
+}
+
+std::string fidelity_markdown(const FidelityStats& s, const std::string& title) {
+  std::ostringstream o;
+  o << "### " << title << "\n\n";
+  o << "Frames: " << s.frames << "; true occupied voxels: " << s.true_occupied
+    << "; never observed: " << pct(s.true_occupied ? double(s.never_observed) / s.true_occupied : std::nan(""))
+    << " %; outside mask_camera: "
+    << pct(s.true_occupied ? double(s.outside_camera) / s.true_occupied : std::nan("")) << " %.\n\n";
+  o << "| class | IoU % (all voxels) | IoU % (in mask_camera) |\n|---|---:|---:|\n";
+  for (uint8_t c : s.classes().evaluated)
+    o << "| " << s.classes().name_of(c) << " | " << pct(s.class_iou(c, false)) << " | " << pct(s.class_iou(c, true))
+      << " |\n";
+  o << "| **mIoU** | " << pct(s.miou(false)) << " | " << pct(s.miou(true)) << " |\n";
+  o << "| **geometric IoU** | " << pct(s.geometric_iou(false)) << " | " << pct(s.geometric_iou(true)) << " |\n";
+  return o.str();
+}
+
+bool fidelity_available() { return HOCC_ANNOTATE_WITH_SIM != 0; }
+
+FidelityStats measure_fidelity(const Dataset& ds, const std::string& clip_name, const FidelityOptions& opt,
+                               Progress* progress) {
+#if !HOCC_ANNOTATE_WITH_SIM
+  (void)ds;
+  (void)clip_name;
+  (void)opt;
+  (void)progress;
+  throw InputError("--fidelity: this hocc was built without the simulator (data/sim), which rebuilds the scenes");
+#else
+  const ClipInfo& clip = ds.clip(clip_name);
+  const GridSpec& grid = ds.grid();
+  const sim::SimClip sc = sim::rebuild_clip(ds.root(), clip_name);
+  if (size_t(sc.num_frames()) != clip.frames.size())
+    throw InputError(clip_name + ": the rebuilt clip has " + std::to_string(sc.num_frames()) + " frames, clip.json " +
+                     std::to_string(clip.frames.size()));
+  if (opt.frame_stride < 1 || !(opt.spacing_fraction > 0 && opt.spacing_fraction <= 0.5))
+    throw InputError("--fidelity: frame stride must be >= 1 and spacing fraction in (0, 0.5]");
+  const double spacing = grid.voxel_m * opt.spacing_fraction;
+  const Eigen::AlignedBox3d crop(grid.min_m, grid.max_m);
+  std::vector<size_t> frames;
+  for (size_t f = 0; f < clip.frames.size(); f += size_t(opt.frame_stride)) frames.push_back(f);
+  const int threads = num_threads(opt.threads);
+  std::vector<FidelityStats> per(threads, FidelityStats(ds.classes()));
+  std::mutex m;
+  parallel_for(frames.size(), threads, [&](size_t i, int t) {
+    const size_t f = frames[i];
+    const sim::SurfaceSamples s = sc.sample_frame(int(f), spacing, sim::SimClip::OutFrame::kEgo, crop);
+    const std::vector<uint8_t> truth = voxelize_points(grid, ds.classes(), s.xyz_m, s.label);
+    const OccupancyFrame a = ds.read_labels(clip_name, clip.frames[f].id);
+    per[t].add(truth, a);
+    if (progress) {
+      std::lock_guard<std::mutex> lk(m);
+      progress->advance();
+    }
+  });
+  FidelityStats all(ds.classes());
+  for (const auto& p : per) all.merge(p);
+  return all;
+#endif
+}
+
+}  // namespace hocc::annotate

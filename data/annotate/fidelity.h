@@ -1,0 +1,70 @@
+// Fidelity of the annotation, measured against the true geometry (docs/ANNOTATION.md).
+//
+// For a simulated dataset the scene of every clip can be rebuilt (data/sim/simulator.h); its mesh
+// surfaces, sampled at a spacing well below the voxel (default voxel / 5) with static and dynamic
+// objects posed at the frame time, voxelized with the same majority vote and tie rule as the
+// pipeline, give the frame's "true" occupancy in its ego frame. Compared with labels.npz:
+//   - per-class IoU and mIoU over the class set's evaluated classes, all voxels of the grid;
+//   - geometric IoU (occupied vs free, any class);
+//   - never_observed: share of the true occupied voxels that the annotation leaves free, i.e.
+//     that no LiDAR point of the whole clip fell into (the accumulation cannot know them);
+//   - outside_camera: share of the true occupied voxels outside mask_camera;
+//   - the same IoUs restricted to mask_camera (how Occ3D scores).
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "core/classset.h"
+#include "core/occupancy.h"
+#include "data/annotate/annotate.h"
+#include "data/dataset.h"
+
+namespace hocc::annotate {
+
+/// Voxel counts comparing true and annotated occupancy, summed over frames.
+class FidelityStats {
+ public:
+  FidelityStats() = default;
+  explicit FidelityStats(const ClassSet& classes);
+  /// `truth`: x-major class ids (free id where empty); `annotated`: labels.npz of the same frame
+  /// with masks. Sizes must match.
+  void add(const std::vector<uint8_t>& truth, const OccupancyFrame& annotated);
+  void merge(const FidelityStats& o);
+
+  size_t frames = 0;
+  /// [in_mask][class] for class ids 0..num_ids-1; in_mask 0 = all voxels, 1 = inside mask_camera.
+  std::vector<uint64_t> tp[2], fp[2], fn[2];
+  uint64_t geo_tp[2] = {0, 0}, geo_fp[2] = {0, 0}, geo_fn[2] = {0, 0};
+  uint64_t true_occupied = 0, never_observed = 0, outside_camera = 0;
+
+  double class_iou(int c, bool in_mask) const;  ///< NaN when the class is absent from both
+  double miou(bool in_mask) const;              ///< mean over evaluated classes present
+  double geometric_iou(bool in_mask) const;
+  nlohmann::json to_json() const;
+  const ClassSet& classes() const { return classes_; }
+
+ private:
+  ClassSet classes_;
+};
+
+struct FidelityOptions {
+  double spacing_fraction = 0.2;  ///< surface sample spacing as a fraction of the voxel
+  int frame_stride = 1;           ///< every n-th frame of a clip
+  int threads = 0;                ///< 0 = all cores
+};
+
+/// True if this build can rebuild simulated scenes (hocc_sim was built).
+bool fidelity_available();
+/// Compares the labels.npz of `clip` (already annotated) with the clip's true surfaces. Throws
+/// InputError when the dataset was not simulated by hocc or the simulator is not built.
+FidelityStats measure_fidelity(const Dataset& ds, const std::string& clip, const FidelityOptions& opt,
+                               Progress* progress = nullptr);
+
+/// Markdown table of per-class and overall figures (one row per evaluated class).
+std::string fidelity_markdown(const FidelityStats& all, const std::string& title);
+
+}  // namespace hocc::annotate

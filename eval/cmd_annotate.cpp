@@ -1,0 +1,135 @@
+// hocc annotate: occupancy ground truth for a dataset (docs/ANNOTATION.md).
+//
+//   hocc annotate --data DATASET [--poses gt|odometry] [--clips a,b] [--fidelity OUT.json]
+//                 [--camera-stride N] [--threads N] [--fidelity-stride N]
+//
+// Writes DATASET/<clip>/<frame>/labels.npz for every frame of the chosen clips (each file
+// atomically). Warnings (frames without points, dropped points) go to stderr; one summary line
+// per clip to stdout. With --fidelity, the labels are compared with the true surfaces of the
+// simulated scenes and OUT.json plus OUT.md (Markdown table) are written.
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "core/progress.h"
+#include "data/annotate/annotate.h"
+#include "data/annotate/fidelity.h"
+#include "data/dataset.h"
+#include "eval/commands.h"
+
+namespace fs = std::filesystem;
+
+namespace hocc::cli {
+
+namespace {
+
+struct AnnotateArgs {
+  std::string data, poses = "gt", clips, fidelity;
+  int camera_stride = 2, threads = 0, fidelity_stride = 1;
+  double cell_fraction = 0.5, box_margin_m = 0.05;
+};
+
+std::vector<std::string> split_list(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ','))
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+void run_annotate(const AnnotateArgs& a) {
+  const Dataset ds = Dataset::open(a.data);
+  std::vector<std::string> clips = a.clips.empty() ? ds.meta().clips : split_list(a.clips);
+  if (clips.empty()) throw InputError("--clips: no clip named");
+  size_t frames = 0;
+  for (const auto& c : clips) frames += ds.clip(c).frames.size();  // InputError for an unknown clip
+  if (!a.fidelity.empty() && !annotate::fidelity_available())
+    throw InputError("--fidelity: this hocc was built without the simulator (data/sim), which rebuilds the scenes");
+
+  annotate::AnnotateOptions opt;
+  opt.poses = annotate::parse_pose_source(a.poses);
+  opt.camera_stride = a.camera_stride;
+  opt.threads = a.threads;
+  opt.cell_fraction = a.cell_fraction;
+  opt.box_margin_m = a.box_margin_m;
+
+  std::vector<annotate::ClipReport> reports;
+  {
+    Progress progress("annotate", 2 * frames, "frame passes");
+    for (const auto& c : clips) {
+      annotate::ClipReport r = annotate::annotate_clip(ds, c, opt, {}, &progress);
+      for (const auto& w : r.warnings) std::cerr << "hocc: warning: " << w << "\n";
+      reports.push_back(std::move(r));
+    }
+  }
+  for (const auto& r : reports)
+    std::cout << r.clip << ": " << r.frames_written << " frames, " << r.points << " points (" << r.points_static
+              << " static, " << r.points_dynamic << " dynamic, " << r.points_out_of_range << " out of range), "
+              << r.static_cells << " static cells, " << r.objects << " objects, " << r.warnings.size()
+              << " warnings, " << r.seconds_pass1 + r.seconds_pass2 << " s\n";
+
+  if (a.fidelity.empty()) return;
+  annotate::FidelityOptions fo;
+  fo.frame_stride = a.fidelity_stride;
+  fo.threads = a.threads;
+  size_t fframes = 0;
+  for (const auto& c : clips) fframes += (ds.clip(c).frames.size() + fo.frame_stride - 1) / fo.frame_stride;
+  nlohmann::json j;
+  j["dataset"] = ds.meta().name;
+  j["poses"] = a.poses;
+  j["voxel_m"] = ds.grid().voxel_m;
+  j["sample_spacing_m"] = ds.grid().voxel_m * fo.spacing_fraction;
+  j["frame_stride"] = fo.frame_stride;
+  j["camera_stride"] = a.camera_stride;
+  annotate::FidelityStats all(ds.classes());
+  std::string md = "# Annotation fidelity: " + ds.meta().name + " (poses: " + a.poses + ")\n\n" +
+                   "True occupancy: mesh surfaces sampled every " + std::to_string(ds.grid().voxel_m * fo.spacing_fraction) +
+                   " m, majority vote per voxel. IoU in %.\n\n";
+  {
+    Progress progress("fidelity", fframes);
+    for (const auto& c : clips) {
+      const annotate::FidelityStats s = annotate::measure_fidelity(ds, c, fo, &progress);
+      j["clips"][c] = s.to_json();
+      md += annotate::fidelity_markdown(s, "clip " + c) + "\n";
+      all.merge(s);
+    }
+  }
+  j["all"] = all.to_json();
+  md = md + annotate::fidelity_markdown(all, "all clips") + "\n";
+  fs::path json_path(a.fidelity), md_path(a.fidelity);
+  md_path.replace_extension(".md");
+  write_file_atomically(json_path, j.dump(2) + "\n");
+  write_file_atomically(md_path, md);
+  std::cout << "fidelity: mIoU " << all.miou(false) * 100 << " %, geometric IoU " << all.geometric_iou(false) * 100
+            << " %, never observed " << (all.true_occupied ? 100.0 * all.never_observed / all.true_occupied : 0)
+            << " % -> " << json_path.string() << ", " << md_path.string() << "\n";
+}
+
+}  // namespace
+
+void register_annotate(CLI::App& app, CommandContext& ctx) {
+  auto* cmd = app.add_subcommand("annotate", "Occupancy ground truth (labels.npz) from LiDAR, boxes and poses");
+  auto a = std::make_shared<AnnotateArgs>();
+  cmd->add_option("--data", a->data, "Dataset folder")->required();
+  cmd->add_option("--poses", a->poses, "Ego poses to accumulate with: gt | odometry")->capture_default_str();
+  cmd->add_option("--clips", a->clips, "Comma-separated clip names (default: all)");
+  cmd->add_option("--fidelity", a->fidelity,
+                  "Compare with the simulator's true surfaces; writes this JSON and a .md table next to it");
+  cmd->add_option("--fidelity-stride", a->fidelity_stride, "Fidelity on every n-th frame")->capture_default_str();
+  cmd->add_option("--camera-stride", a->camera_stride, "One camera ray per NxN pixels for mask_camera")
+      ->capture_default_str();
+  cmd->add_option("--cell-fraction", a->cell_fraction, "Accumulation cell edge as a fraction of the voxel")
+      ->capture_default_str();
+  cmd->add_option("--box-margin", a->box_margin_m, "Boxes grown by this (m) when splitting points")
+      ->capture_default_str();
+  cmd->add_option("--threads", a->threads, "Worker threads (0 = all cores)")->capture_default_str();
+  cmd->callback([a, &ctx]() {
+    run_annotate(*a);
+    ctx.exit_code = 0;
+  });
+}
+
+}  // namespace hocc::cli

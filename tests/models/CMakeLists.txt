@@ -1,0 +1,6 @@
+if(NOT TARGET hocc_models)
+  return()
+endif()
+file(GLOB HOCC_MODELS_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+hocc_add_test(NAME test_models SOURCES ${HOCC_MODELS_TESTS} LIBS hocc_models)
+target_precompile_headers(test_models PRIVATE <torch/torch.h>)

@@ -1,0 +1,221 @@
+// HumanoidOcc assembled from its config: shapes, parameter counts of the two configs, config
+// errors, ablation variants, determinism, model-info and overfitting a two-frame synthetic set.
+#include <gtest/gtest.h>
+
+#include "core/config.h"
+#include "models/humanoidocc.h"
+#include "models/losses.h"
+#include "test_util.h"
+
+namespace hocc::models {
+namespace {
+
+ModelContext home_context() {
+  ModelContext ctx;
+  ctx.grid = GridSpec::humanoid();
+  ctx.num_classes = 14;
+  ctx.free_id = 0;
+  ctx.ignore_id = 255;
+  return ctx;
+}
+
+std::string cfg_path(const std::string& name) { return std::string(HOCC_SOURCE_DIR) + "/configs/models/" + name; }
+
+// A tiny network on a 3.2 x 3.2 x 0.8 m grid (32 x 32 x 8 at 0.1 m; BEV 16 x 16).
+std::string tiny_yaml(const std::string& extra = "", const std::string& modality = "both", int past = 1) {
+  return "model: humanoidocc\nseed: 3\nnetwork:\n"
+         "  modality: " + modality + "\n  past_frames: " + std::to_string(past) + "\n" +
+         "  image_size: [64, 48]\n  output_stride: 2\n"
+         "  image_backbone: {block: basic, layers: [1, 1, 1, 1], widths: [8, 8, 16, 16], stem_channels: 8, stem_kernel: 3, out_stages: [2, 3]}\n"
+         "  fpn: {out_channels: 16, num_outs: 1}\n"
+         "  pillars: {max_points: 8, max_pillars: 1000}\n  pfn_channels: 8\n"
+         "  second: {channels: [8, 16, 16], layers: [0, 1, 1], strides: [1, 2, 2], up_strides: [1, 2, 4], up_channels: 8}\n"
+         "  query_channels: 16\n"
+         "  cross_attention: {channels: 16, heads: 2, levels: 1, points_per_anchor: 2, z_anchors_m: [-0.2, 0.2], dropout: 0.0}\n"
+         "  fused_channels: 16\n"
+         "  bev_encoder: {channels: [8, 16, 16], blocks: [1, 1, 1], neck_mid: 16, out_channels: 16}\n"
+         "  head: {height_channels: 4, blocks3d: 1}\n" + extra;
+}
+
+ModelContext tiny_context() {
+  ModelContext ctx;
+  ctx.grid = GridSpec::from_range(Eigen::Vector3d(-1.6, -1.6, -0.4), Eigen::Vector3d(1.6, 1.6, 0.4), 0.1);
+  ctx.num_classes = 4;
+  return ctx;
+}
+
+TEST(HumanoidOcc, SmallConfigForwardShapeAndParameterCount) {
+  auto ctx = home_context();
+  auto model = load_model(cfg_path("humanoidocc_small.yaml"), ctx);
+  const int64_t params = count_parameters(*model);
+  // models.md 13.3: 1.90 M (measured on the reference prototype).
+  EXPECT_GT(params, 1.75e6);
+  EXPECT_LT(params, 2.05e6);
+  std::vector<CameraModel> cams;
+  std::vector<Transform> T;
+  testing::make_ring(6, 960, 768, &cams, &T);
+  FrameBatch b = synthetic_batch(*model, ctx, cams, T, 1, 2000, 1);
+  model->eval();
+  torch::NoGradGuard ng;
+  ModelOutput out = model->forward(b);
+  EXPECT_EQ(out.logits.sizes(), (std::vector<int64_t>{1, 14, 100, 100, 12}));
+  EXPECT_EQ(model->output_grid().dims, Eigen::Vector3i(100, 100, 12));
+  EXPECT_TRUE(torch::isfinite(out.logits).all().item<bool>());
+}
+
+TEST(HumanoidOcc, PaperConfigParameterCountWithinTwoPercentOfReport) {
+  auto model = load_model(cfg_path("humanoidocc_paper.yaml"), home_context());
+  const double params = double(count_parameters(*model));
+  EXPECT_LT(std::abs(params - 40.5e6) / 40.5e6, 0.02) << params;
+  EXPECT_EQ(model->image_size(), (std::pair<int64_t, int64_t>{960, 768}));
+}
+
+TEST(HumanoidOcc, ConfigErrorsNameTheKey) {
+  auto expect_error = [](const std::string& yaml, const std::string& needle) {
+    try {
+      create_model(ConfigNode::parse(yaml, "m.yaml"), tiny_context());
+      ADD_FAILURE() << "no error for " << needle;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+  };
+  expect_error(tiny_yaml("  colour: red\n"), "network.colour");
+  expect_error(tiny_yaml("", "both", 4), "network.past_frames");
+  expect_error(tiny_yaml("", "radar"), "network.modality");
+  expect_error(tiny_yaml("  image_input: undistorted\n"), "network.image_input");
+  std::string y = tiny_yaml();
+  expect_error(y.replace(y.find("humanoidocc"), 11, "nosuchnet"), "model");
+}
+
+FrameBatch tiny_batch(const OccupancyModel& m, const ModelContext& ctx, uint64_t seed) {
+  std::vector<CameraModel> cams;
+  std::vector<Transform> T;
+  testing::make_ring(2, 320, 240, &cams, &T);
+  return synthetic_batch(m, ctx, cams, T, 2, 500, seed);
+}
+
+TEST(HumanoidOcc, AblationVariantsRunAndGradientsReachEveryBlock) {
+  auto ctx = tiny_context();
+  for (std::string modality : {"both", "camera", "lidar"}) {
+    for (std::string proj : {"distortion_aware", "pinhole"}) {
+      if (modality == "lidar" && proj == "pinhole") continue;
+      for (int past : {0, 2}) {
+        auto m = create_model(ConfigNode::parse(tiny_yaml("  projection: " + proj + "\n", modality, past), "t"), ctx);
+        FrameBatch b = tiny_batch(*m, ctx, 5);
+        ModelOutput o = m->forward(b);
+        ASSERT_EQ(o.logits.sizes(), (std::vector<int64_t>{2, 4, 16, 16, 4})) << modality;
+        o.logits.square().mean().backward();
+        for (const auto& blk : m->blocks()) {
+          if (blk == "bev_position") continue;  // zero-initialised offsets / attention: no gradient at step 0
+          double g = 0;
+          for (const auto& p : m->named_children()[blk]->parameters())
+            if (p.grad().defined()) g += p.grad().abs().sum().item<double>();
+          EXPECT_GT(g, 0.0) << modality << " " << proj << " past " << past << ": no gradient in " << blk;
+        }
+      }
+    }
+  }
+  // Undistorted input with pinhole projection is accepted.
+  auto m = create_model(ConfigNode::parse(tiny_yaml("  image_input: undistorted\n  projection: pinhole\n"), "t"), ctx);
+  EXPECT_EQ(m->forward(tiny_batch(*m, ctx, 2)).logits.size(1), 4);
+}
+
+TEST(HumanoidOcc, DeterministicForASeed) {
+  auto ctx = tiny_context();
+  auto a = create_model(ConfigNode::parse(tiny_yaml(), "t"), ctx);
+  auto b = create_model(ConfigNode::parse(tiny_yaml(), "t"), ctx);
+  a->eval();
+  b->eval();
+  FrameBatch x = tiny_batch(*a, ctx, 9);
+  torch::NoGradGuard ng;
+  EXPECT_TRUE(torch::equal(a->forward(x).logits, b->forward(x).logits));
+}
+
+TEST(HumanoidOcc, ModelInfoCoversEveryParameter) {
+  auto ctx = tiny_context();
+  auto m = create_model(ConfigNode::parse(tiny_yaml(), "t"), ctx);
+  auto info = model_info(*m, tiny_batch(*m, ctx, 1));
+  int64_t total = 0;
+  for (const auto& b : info) {
+    total += b.params;
+    if (b.name != "bev_position") {
+      EXPECT_GT(b.gflops, 0.0) << b.name;
+    }
+  }
+  EXPECT_EQ(total, count_parameters(*m));
+  EXPECT_NE(format_model_info(info).find("cross_attention"), std::string::npos);
+}
+
+TEST(Labels, DownsampleAndUpsample) {
+  torch::Tensor y = torch::zeros({1, 2, 2, 4}, torch::kLong);  // two coarse voxels along z
+  y[0][0][0][0] = 3;
+  y[0][1][1][1] = 3;
+  y[0][0][1][0] = 2;  // first coarse voxel: 3 x2, 2 x1 -> 3
+  y.select(3, 2).fill_(255);
+  y.select(3, 3).fill_(255);  // second: all ignore
+  torch::Tensor d = downsample_labels(y, 2, 0, 255);
+  EXPECT_TRUE(torch::equal(d, torch::tensor({3, 255}, torch::kLong).view({1, 1, 1, 2})));
+  torch::Tensor f = torch::zeros({1, 2, 2, 2}, torch::kLong);  // all free
+  EXPECT_EQ(downsample_labels(f, 2, 0, 255).item<int64_t>(), 0);
+  torch::Tensor l = torch::randn({1, 3, 2, 2, 2});
+  torch::Tensor u = upsample_logits(l, 2);
+  EXPECT_EQ(u.sizes(), (std::vector<int64_t>{1, 3, 4, 4, 4}));
+  EXPECT_TRUE(torch::equal(u.select(2, 3).select(2, 1).select(2, 2), l.select(2, 1).select(2, 0).select(2, 1)));
+}
+
+// Two frames of a synthetic scene: floor (class 1) and a box (class 2, 3 in the second frame),
+// LiDAR points on occupied voxels; the network must fit them.
+TEST(HumanoidOcc, OverfitsTwoFrames) {
+  auto ctx = tiny_context();
+  auto m = create_model(ConfigNode::parse(tiny_yaml(), "t"), ctx);
+  std::vector<CameraModel> cams;
+  std::vector<Transform> T;
+  testing::make_ring(2, 320, 240, &cams, &T);
+  torch::manual_seed(11);
+  std::vector<FrameBatch> frames;
+  std::vector<torch::Tensor> targets;
+  for (int f = 0; f < 2; ++f) {
+    torch::Tensor lab = torch::zeros({1, 32, 32, 8}, torch::kLong);
+    lab.narrow(3, 0, 2).fill_(1);                                         // floor, z < -0.2
+    lab.narrow(1, 8 + 8 * f, 8).narrow(2, 4, 10).narrow(3, 2, 4).fill_(2 + f);  // a box
+    torch::Tensor occ = (lab[0] != 0).nonzero().to(torch::kFloat);
+    torch::Tensor pts = torch::cat({(occ + torch::rand_like(occ)) * 0.1f - torch::tensor({1.6f, 1.6f, 0.4f}),
+                                    torch::rand({occ.size(0), 1})}, 1);
+    FrameBatch b = synthetic_batch(*m, ctx, cams, T, 1, 10, 100 + f);
+    b.points = {pts};
+    b.sequence_start = torch::tensor({f == 0});
+    frames.push_back(b);
+    targets.push_back(downsample_labels(lab, 2, 0, 255));
+  }
+  torch::optim::AdamW opt(m->parameters(), torch::optim::AdamWOptions(1e-2).weight_decay(1e-4));
+  LossConfig lc;
+  double first = 0, last = 0;
+  for (int step = 0; step < 60; ++step) {
+    const int f = step % 2;
+    opt.zero_grad();
+    LossTerms t = occupancy_loss(m->forward(frames[size_t(f)]).logits, targets[size_t(f)], lc, 0, 255);
+    t.total.backward();
+    opt.step();
+    if (step < 2) first += t.total.item<double>();
+    if (step >= 58) last += t.total.item<double>();
+  }
+  EXPECT_LT(last, 0.35 * first) << "first " << first << " last " << last;
+  // mIoU over the occupied classes on the training frames, eval mode.
+  m->eval();
+  m->reset_history();
+  torch::NoGradGuard ng;
+  std::vector<double> inter(4, 0), uni(4, 0);
+  for (int f = 0; f < 2; ++f) {
+    torch::Tensor pred = m->forward(frames[size_t(f)]).logits.argmax(1);
+    for (int k = 1; k < 4; ++k) {
+      inter[size_t(k)] += ((pred == k) & (targets[size_t(f)] == k)).sum().item<double>();
+      uni[size_t(k)] += ((pred == k) | (targets[size_t(f)] == k)).sum().item<double>();
+    }
+  }
+  double miou = 0;
+  for (int k = 1; k < 4; ++k) miou += inter[size_t(k)] / std::max(1.0, uni[size_t(k)]) / 3;
+  EXPECT_GT(miou, 0.6);
+}
+
+}  // namespace
+}  // namespace hocc::models

@@ -1,0 +1,47 @@
+// Shared fixtures of the models tests: a small camera ring with each camera model type.
+#pragma once
+
+#include <cmath>
+#include <vector>
+
+#include "core/camera.h"
+#include "core/transform.h"
+
+namespace hocc::models::testing {
+
+/// Camera body (x forward, y left, z up) yawed by `yaw` at height z -> OpenCV optical frame.
+inline Transform ring_extrinsic(double yaw, double z = 0.2) {
+  Eigen::Matrix3d body_from_optical;
+  body_from_optical << 0, 0, 1, -1, 0, 0, 0, -1, 0;  // optical z = body x, optical x = -body y, optical y = -body z
+  Transform T = Transform::Identity();
+  T.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() * body_from_optical;
+  T.translation() = Eigen::Vector3d(0.05 * std::cos(yaw), 0.05 * std::sin(yaw), z);
+  return T;
+}
+
+inline CameraModel make_camera(CameraModel::Type type, int w, int h) {
+  CameraModel c;
+  c.type = type;
+  c.width = w;
+  c.height = h;
+  c.fx = c.fy = 0.45 * w;
+  c.cx = 0.5 * w - 0.5;
+  c.cy = 0.5 * h - 0.5;
+  c.dist.fill(0);
+  if (type == CameraModel::Type::kRational) c.dist = {-0.3, 0.09, 0.001, -0.0005, -0.01, 0.05, 0.0, 0.0};
+  if (type == CameraModel::Type::kKannalaBrandt) c.dist = {-0.02, 0.004, -0.001, 0.0002, 0, 0, 0, 0};
+  c.max_theta_rad = 1.1;
+  return c;
+}
+
+/// N cameras around the head, cycling pinhole / rational / Kannala-Brandt.
+inline void make_ring(int n, int w, int h, std::vector<CameraModel>* cams, std::vector<Transform>* T) {
+  const CameraModel::Type types[3] = {CameraModel::Type::kRational, CameraModel::Type::kKannalaBrandt,
+                                      CameraModel::Type::kPinhole};
+  for (int i = 0; i < n; ++i) {
+    cams->push_back(make_camera(types[i % 3], w, h));
+    T->push_back(ring_extrinsic(2 * M_PI * i / n));
+  }
+}
+
+}  // namespace hocc::models::testing
