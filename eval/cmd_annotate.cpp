@@ -27,7 +27,7 @@ namespace {
 
 struct AnnotateArgs {
   std::string data, poses = "gt", clips, fidelity;
-  int camera_stride = 2, threads = 0, fidelity_stride = 1;
+  int camera_stride = 4, threads = 0, fidelity_stride = 1;
   double cell_fraction = 0.5, box_margin_m = 0.05;
 };
 

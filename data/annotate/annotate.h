@@ -46,7 +46,10 @@ struct AnnotateOptions {
   /// vote in the voxel of the cell's centroid, so a point can move by up to half a cell diagonal.
   double cell_fraction = 0.5;
   double box_margin_m = 0.05;   ///< boxes grown by this on every side to catch noisy surface points
-  int camera_stride = 2;        ///< one camera ray per stride x stride pixels (1 = every pixel)
+  /// One camera ray per stride x stride pixels (1 = every pixel). 4 on the report's rig
+  /// (0.12 deg per pixel): rays 0.5 deg apart, 8.6 cm at the grid's 10 m half-width, below the
+  /// 0.1 m voxel; 4x4 fewer rays than every pixel (bench/annotate: ~4x faster than stride 2).
+  int camera_stride = 4;
   int threads = 0;              ///< worker threads, 0 = all cores
   bool write_labels = true;     ///< write DATASET/<clip>/<frame>/labels.npz
 };
