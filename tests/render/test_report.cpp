@@ -1,0 +1,363 @@
+// The HTML report: tables hold the numbers of the result JSON files, bad input leaves nothing
+// behind, and the page works in headless Chromium (no console errors, images load, charts draw).
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <random>
+#include <regex>
+
+#include <nlohmann/json.hpp>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "core/occupancy.h"
+#include "render/report.h"
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+namespace hocc::render {
+namespace {
+
+const std::vector<std::string> kNames = {"free", "pedestrian", "robot", "chair", "table", "sofa",
+                                         "bed", "cabinet", "door", "wall", "floor", "plant", "appliance"};
+
+struct TempDir {
+  fs::path path;
+  TempDir() {
+    path = fs::temp_directory_path() / ("hocc_report_test_" + std::to_string(::getpid()) + "_" +
+                                        std::to_string(std::random_device{}()));
+    fs::create_directories(path);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+};
+
+// A result document shaped like `hocc eval`'s RESULT.json (docs/METRICS.md), values from `seed`.
+json make_result(unsigned seed, bool with_ci) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0.05, 0.8);
+  json r;
+  r["format"] = "hocc-metrics-result/1";
+  r["preset"] = "humanoid";
+  std::vector<int> ev;
+  for (int i = 1; i <= 12; ++i) ev.push_back(i);
+  r["config"] = {{"preset", "humanoid"}, {"classes", {{"names", kNames}, {"free_id", 0}, {"evaluated", ev}}}};
+  r["frames"] = {{"evaluated", 40}, {"skipped", 0}, {"clips", 4}};
+  json iou = json::object(), prec = json::object(), rec = json::object();
+  double sum = 0;
+  for (size_t i = 0; i < kNames.size(); ++i) {
+    const double v = u(rng);
+    iou[kNames[i]] = v;
+    prec[kNames[i]] = u(rng);
+    rec[kNames[i]] = u(rng);
+    if (i) sum += v;
+  }
+  iou["sofa"] = nullptr;  // a class absent from GT and prediction
+  sum -= 0;               // (the mean below is a given number, not recomputed from IoU)
+  r["IoU"] = iou;
+  r["precision"] = prec;
+  r["recall"] = rec;
+  r["mIoU"] = u(rng);
+  r["geometric_IoU"] = u(rng);
+  r["RayIoU"] = u(rng);
+  r["RayIoU@1"] = u(rng);
+  r["RayIoU@2"] = u(rng);
+  r["RayIoU@4"] = u(rng);
+  r["bands"] = {{"0-2m", {{"mIoU", u(rng)}, {"RayIoU", u(rng)}}}, {"2-5m", {{"mIoU", u(rng)}, {"RayIoU", u(rng)}}},
+                {"5-10m", {{"mIoU", u(rng)}, {"RayIoU", u(rng)}}}};
+  if (with_ci) {
+    const double m = r["mIoU"], ray = r["RayIoU"];
+    r["ci95"] = {{"mIoU", {m - 0.02, m + 0.03}}, {"RayIoU", {ray - 0.025, ray + 0.02}}, {"clips", 4}};
+  } else {
+    r["ci95"] = {{"mIoU", nullptr}, {"note", "needs at least 2 clips"}};
+  }
+  return r;
+}
+
+void write_json(const fs::path& p, const json& j) { write_file_atomically(p, j.dump(2)); }
+
+struct Fixture {
+  TempDir dir;
+  std::vector<json> results;
+  fs::path manifest;
+
+  Fixture() {
+    const fs::path d = dir.path;
+    const std::vector<std::tuple<std::string, std::string, std::string, int, double>> runs = {
+        {"bevdet", "BEVDet", "camera", 1, 48.2},       {"fbocc", "FB-Occ", "camera", 4, 61.0},
+        {"bevfusion", "BEVFusion", "camera+lidar", 1, 70.5}, {"humanoidocc", "HumanoidOcc", "camera+lidar", 4, 55.3},
+        {"hocc_f1", "HumanoidOcc", "camera+lidar", 1, 55.3},  {"hocc_f2", "HumanoidOcc", "camera+lidar", 2, 55.3}};
+    json mruns = json::array();
+    for (size_t i = 0; i < runs.size(); ++i) {
+      const auto& [name, method, modality, frames, params] = runs[i];
+      results.push_back(make_result(unsigned(11 + i), i % 2 == 0));
+      write_json(d / name / "RESULT.json", results.back());
+      json r = {{"name", name}, {"method", method}, {"modality", modality}, {"frames", frames},
+                {"params_m", params}, {"result", name + "/RESULT.json"}, {"seed", 0},
+                {"timings_s", {{"train", 100.0 + i}, {"predict", 4.5}, {"eval", 2.25}}}};
+      if (i >= 4) r["main"] = false;
+      mruns.push_back(r);
+    }
+    write_file_atomically(d / "humanoidocc" / "loss.csv", "step,loss_total,loss_occ\n0,3.2,2.9\n10,2.1,1.8\n20,1.5,1.3\n");
+    mruns[3]["loss_log"] = "humanoidocc/loss.csv";
+    write_file_atomically(d / "configs" / "humanoidocc.yaml", "model: humanoidocc\nbackbone: resnet18\n");
+    mruns[3]["config"] = "configs/humanoidocc.yaml";
+    write_json(d / "fidelity.json", {{"static_points_in_occupied_voxel", 0.981}, {"dynamic", {{"box_iou", 0.87}}}});
+    // A bare ground truth / prediction pair on the humanoid grid for the gallery.
+    const GridSpec g = GridSpec::humanoid();
+    OccupancyFrame gt = OccupancyFrame::empty(g, 0), pr;
+    for (int i = 0; i < 200; ++i)
+      for (int j = 0; j < 200; ++j) gt.semantics[g.flat(i, j, 0)] = 10;
+    for (int i = 80; i < 110; ++i)
+      for (int j = 90; j < 120; ++j)
+        for (int k = 1; k < 8; ++k) gt.semantics[g.flat(i, j, k)] = 4;
+    pr = gt;
+    pr.mask_camera.clear();
+    pr.mask_lidar.clear();
+    for (int i = 84; i < 114; ++i)
+      for (int j = 90; j < 120; ++j)
+        for (int k = 1; k < 8; ++k) pr.semantics[g.flat(i, j, k)] = (i < 110 ? 4 : 5);
+    gt.mask_camera.assign(g.num_voxels(), 1);
+    write_occupancy(d / "gallery" / "gt.npz", gt);
+    write_occupancy(d / "gallery" / "pred.npz", pr);
+    json m = {{"format", "hocc-report-manifest/1"},
+              {"title", "Test report"},
+              {"description", "fixture"},
+              {"runs", mruns},
+              {"ablations", {{{"name", "frames"}, {"title", "Temporal frames"}, {"variable", "frames"},
+                              {"runs", {"hocc_f1", "hocc_f2", "humanoidocc"}}}}},
+              {"fidelity", "fidelity.json"},
+              {"gallery", {{"frames", {{{"title", "bare pair"}, {"gt", "gallery/gt.npz"}, {"pred", "gallery/pred.npz"}}}}}},
+              {"provenance", {{"git_commit", "0123abcd"}, {"seed", 0}, {"machine", "ci box"}, {"command", "hocc run"},
+                              {"configs", {"configs/humanoidocc.yaml"}}, {"timings_s", {{"simulate", 12.5}, {"annotate", 30}}}}}};
+    manifest = d / "manifest.json";
+    write_json(manifest, m);
+  }
+};
+
+std::string slurp(const fs::path& p) { return read_file(p); }
+
+TEST(ReportTable, BestPerColumnAndFormats) {
+  Table t;
+  t.id = "t";
+  t.title = "T";
+  t.header = {"name", "a", "b"};
+  t.best = {0, 1, -1};
+  t.rows = {{{"x", NAN, false}, {"1.00", 1, false}, {"5", 5, false}},
+            {{"y, z", NAN, false}, {"2.00", 2, false}, {"-", NAN, false}},
+            {{"w", NAN, false}, {"2.00", 2, false}, {"3", 3, false}}};
+  t.mark_best();
+  EXPECT_FALSE(t.rows[0][1].best);
+  EXPECT_TRUE(t.rows[1][1].best);  // ties are all best
+  EXPECT_TRUE(t.rows[2][1].best);
+  EXPECT_TRUE(t.rows[2][2].best);  // smallest wins in a -1 column
+  EXPECT_NE(t.markdown().find("| w | **2.00** | **3** |"), std::string::npos) << t.markdown();
+  EXPECT_NE(t.csv().find("\"y, z\",2.00,\r\n"), std::string::npos) << t.csv();
+  EXPECT_NE(t.html().find("<td class=\"best num\">2.00</td>"), std::string::npos);
+  EXPECT_EQ(format_percent(0.35451), "35.45");
+  EXPECT_EQ(format_percent(NAN), "-");
+}
+
+TEST(Report, TablesHoldTheResultNumbers) {
+  Fixture f;
+  const fs::path out = f.dir.path / "report";
+  const ReportSummary s = write_report({f.manifest, out, false, 480, 270});
+  EXPECT_EQ(s.runs, 6u);
+  EXPECT_GE(s.charts, 5u);
+  EXPECT_GE(s.images, 2u);
+  const std::string html = slurp(out / "index.html");
+  const std::string md = slurp(out / "tables" / "main.md");
+  const std::string csv = slurp(out / "tables" / "main.csv");
+  for (size_t i = 0; i < 4; ++i) {
+    const json& r = f.results[i];
+    for (const char* k : {"mIoU", "RayIoU", "RayIoU@1", "RayIoU@2", "RayIoU@4"}) {
+      const std::string v = format_percent(r[k].get<double>());
+      EXPECT_NE(html.find(">" + v + "</td>"), std::string::npos) << k << " " << v;
+      EXPECT_NE(md.find(v), std::string::npos) << k;
+      EXPECT_NE(csv.find("," + v + ","), std::string::npos) << k;
+    }
+    for (const char* c : {"pedestrian", "wall", "appliance"})
+      EXPECT_NE(csv.find(format_percent(r["IoU"][c].get<double>())), std::string::npos) << c;
+  }
+  // The main table's header has the per-class columns and the best mIoU is highlighted.
+  EXPECT_NE(csv.find("Method,Run,Modality,Frames,Params (M),mIoU,RayIoU,RayIoU@1,RayIoU@2,RayIoU@4"),
+            std::string::npos) << csv;
+  double best = 0;
+  for (size_t i = 0; i < 4; ++i) best = std::max(best, f.results[i]["mIoU"].get<double>());
+  EXPECT_NE(html.find("<td class=\"best num\">" + format_percent(best) + "</td>"), std::string::npos);
+  EXPECT_NE(md.find("**" + format_percent(best) + "**"), std::string::npos);
+  // Runs outside the main table appear in their ablation only.
+  EXPECT_EQ(csv.find("hocc_f1"), std::string::npos);
+  const std::string abl = slurp(out / "tables" / "ablation_frames.csv");
+  EXPECT_NE(abl.find(format_percent(f.results[4]["mIoU"].get<double>())), std::string::npos);
+  for (const char* t : {"distance_bands", "precision_recall", "fidelity", "provenance", "timings"}) {
+    EXPECT_TRUE(fs::exists(out / "tables" / (std::string(t) + ".md"))) << t;
+    EXPECT_TRUE(fs::exists(out / "tables" / (std::string(t) + ".csv"))) << t;
+  }
+  EXPECT_NE(slurp(out / "tables" / "fidelity.csv").find("dynamic.box_iou,0.8700"), std::string::npos);
+  EXPECT_NE(slurp(out / "tables" / "provenance.csv").find("0123abcd"), std::string::npos);
+  EXPECT_TRUE(fs::exists(out / "assets" / "vega-lite.min.js"));
+  EXPECT_TRUE(fs::exists(out / "provenance" / "manifest.json"));
+  // Self-contained: no reference to the network.
+  EXPECT_EQ(std::regex_search(html, std::regex(R"((src|href)=\"(https?:)?//)")), false);
+  // Deterministic: the same input gives the same page.
+  const fs::path out2 = f.dir.path / "report2";
+  write_report({f.manifest, out2, false, 480, 270});
+  EXPECT_EQ(html, slurp(out2 / "index.html"));
+}
+
+void expect_error_and_nothing_written(const fs::path& manifest, const fs::path& out, const std::string& needle) {
+  try {
+    write_report({manifest, out, false, 320, 180});
+    ADD_FAILURE() << "no error for " << needle;
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(out));
+  for (const auto& e : fs::directory_iterator(out.parent_path()))
+    EXPECT_EQ(e.path().filename().string().find(out.filename().string() + "."), std::string::npos)
+        << "left behind: " << e.path();
+}
+
+TEST(Report, MissingOrMalformedResultsGiveAClearErrorAndNoReport) {
+  Fixture f;
+  const fs::path out = f.dir.path / "bad_report";
+  json m = json::parse(slurp(f.manifest));
+  // A missing result file.
+  json m1 = m;
+  m1["runs"][1]["result"] = "nowhere/RESULT.json";
+  write_json(f.dir.path / "m1.json", m1);
+  expect_error_and_nothing_written(f.dir.path / "m1.json", out, "runs[1] (fbocc): result");
+  // A malformed result file.
+  write_file_atomically(f.dir.path / "broken.json", "{\"mIoU\": 0.3,");
+  json m2 = m;
+  m2["runs"][2]["result"] = "broken.json";
+  write_json(f.dir.path / "m2.json", m2);
+  expect_error_and_nothing_written(f.dir.path / "m2.json", out, "invalid JSON");
+  // A JSON that is not a result.
+  write_json(f.dir.path / "notresult.json", {{"hello", 1}});
+  json m3 = m;
+  m3["runs"][0]["result"] = "notresult.json";
+  write_json(f.dir.path / "m3.json", m3);
+  expect_error_and_nothing_written(f.dir.path / "m3.json", out, "neither mIoU nor RayIoU");
+  // Unknown manifest field, unknown ablation run, missing gallery file (after rendering started).
+  json m4 = m;
+  m4["runs"][0]["paramz"] = 3;
+  write_json(f.dir.path / "m4.json", m4);
+  expect_error_and_nothing_written(f.dir.path / "m4.json", out, "unknown field 'paramz'");
+  json m5 = m;
+  m5["ablations"][0]["runs"][0] = "ghost";
+  write_json(f.dir.path / "m5.json", m5);
+  expect_error_and_nothing_written(f.dir.path / "m5.json", out, "'ghost' is not the name of a run");
+  json m6 = m;
+  m6["gallery"]["frames"][0]["gt"] = "gallery/none.npz";
+  write_json(f.dir.path / "m6.json", m6);
+  expect_error_and_nothing_written(f.dir.path / "m6.json", out, "none.npz");
+  expect_error_and_nothing_written(f.dir.path / "absent.json", out, "absent.json: file missing");
+}
+
+// ---- headless Chromium ----
+
+const char* kChromium = "/usr/bin/chromium";
+
+// Injected at the top of <head> of a copy of index.html: records console errors, failed loads and
+// uncaught errors; once the charts have drawn (or after a timeout) writes a JSON verdict into the DOM.
+const char* kCheckScript = R"JS(<script>
+(function () {
+  var errors = [];
+  var origError = console.error;
+  console.error = function () { errors.push(Array.prototype.join.call(arguments, ' ')); origError.apply(console, arguments); };
+  window.addEventListener('error', function (e) {
+    var t = e.target;
+    if (t && t !== window && (t.src || t.href)) errors.push('failed to load ' + (t.src || t.href));
+    else errors.push('error: ' + (e.message || e));
+  }, true);
+  window.addEventListener('unhandledrejection', function (e) { errors.push('unhandled rejection: ' + e.reason); });
+  function verdict() {
+    var charts = Array.prototype.map.call(document.querySelectorAll('div.chart'), function (d) {
+      var c = d.querySelector('canvas'), ink = 0;
+      if (c) {
+        var g = c.getContext('2d'), px = g.getImageData(0, 0, c.width, c.height).data;
+        for (var i = 0; i < px.length; i += 4) if (px[i + 3] > 0 && (px[i] < 235 || px[i + 1] < 235 || px[i + 2] < 235)) ink++;
+      }
+      return {id: d.id, drawn: d.getAttribute('data-drawn') === '1', ink: ink};
+    });
+    var images = Array.prototype.map.call(document.images, function (im) {
+      return {src: im.getAttribute('src'), ok: im.complete && im.naturalWidth > 0, w: im.naturalWidth};
+    });
+    var pre = document.createElement('pre');
+    pre.id = 'hocc-check';
+    pre.textContent = JSON.stringify({errors: errors, charts: charts, images: images});
+    document.body.appendChild(pre);
+  }
+  var tries = 0;
+  function poll() {
+    var all = document.querySelectorAll('div.chart'), done = 0;
+    all.forEach(function (d) { if (d.getAttribute('data-drawn') === '1' || d.textContent.indexOf('chart failed') >= 0) done++; });
+    var imgs = Array.prototype.every.call(document.images, function (im) { return im.complete; });
+    if ((done === all.length && imgs) || ++tries > 200) verdict(); else setTimeout(poll, 50);
+  }
+  window.addEventListener('load', function () { setTimeout(poll, 50); });
+})();
+</script>)JS";
+
+std::string run_capture(const std::string& cmd) {
+  std::string out;
+  FILE* p = ::popen(cmd.c_str(), "r");
+  if (!p) return out;
+  char buf[4096];
+  size_t n;
+  while ((n = std::fread(buf, 1, sizeof(buf), p)) > 0) out.append(buf, n);
+  ::pclose(p);
+  return out;
+}
+
+TEST(ReportBrowser, OpensInHeadlessChromiumWithChartsImagesAndNoErrors) {
+  if (!fs::exists(kChromium)) GTEST_SKIP() << "chromium is not installed";
+  Fixture f;
+  const fs::path out = f.dir.path / "report";
+  write_report({f.manifest, out, false, 480, 270});
+  std::string html = slurp(out / "index.html");
+  const size_t head = html.find("<head>");
+  ASSERT_NE(head, std::string::npos);
+  html.insert(head + 6, kCheckScript);
+  write_file_atomically(out / "index_check.html", html);
+  const fs::path profile = f.dir.path / "chromium-profile";
+  fs::create_directories(profile);
+  const std::string cmd = std::string(kChromium) +
+                          " --headless --no-sandbox --disable-gpu --disable-quic --no-first-run"
+                          " --disable-background-networking --disable-component-update --disable-sync"
+                          " --virtual-time-budget=30000 --user-data-dir='" +
+                          profile.string() + "' --dump-dom 'file://" + (out / "index_check.html").string() +
+                          "' 2>/dev/null";
+  const std::string dom = run_capture(cmd);
+  const size_t a = dom.find("<pre id=\"hocc-check\">");
+  ASSERT_NE(a, std::string::npos) << "no verdict in the DOM; got " << dom.substr(0, 500);
+  const size_t b = dom.find("</pre>", a);
+  std::string text = dom.substr(a + 21, b - a - 21);
+  for (const auto& [esc, ch] : std::vector<std::pair<std::string, std::string>>{{"&quot;", "\""}, {"&lt;", "<"}, {"&gt;", ">"}, {"&amp;", "&"}}) {
+    for (size_t p = 0; (p = text.find(esc, p)) != std::string::npos; p += ch.size()) text.replace(p, esc.size(), ch);
+  }
+  const json v = json::parse(text);
+  EXPECT_TRUE(v["errors"].empty()) << v["errors"].dump(2);
+  ASSERT_GE(v["charts"].size(), 5u);
+  for (const auto& c : v["charts"]) {
+    EXPECT_TRUE(c["drawn"].get<bool>()) << c.dump();
+    EXPECT_GT(c["ink"].get<int>(), 500) << c.dump();
+  }
+  ASSERT_GE(v["images"].size(), 2u);
+  for (const auto& im : v["images"]) EXPECT_TRUE(im["ok"].get<bool>()) << im.dump();
+  // The tables in the rendered DOM hold the numbers of the results.
+  for (size_t i = 0; i < 4; ++i)
+    EXPECT_NE(dom.find(">" + format_percent(f.results[i]["mIoU"].get<double>()) + "</td>"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace hocc::render
