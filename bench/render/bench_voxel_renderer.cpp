@@ -70,6 +70,23 @@ void run(benchmark::State& state, const ViewCamera& cam, const char* name) {
     cv::imwrite(std::string(dir) + "/" + name + "_msaa" + std::to_string(state.range(0)) + ".png", img);
 }
 
+// Worst case for the exposed-face mesh: 10 % of the voxels occupied at random (almost every face exposed).
+void BM_RenderNoiseChase(benchmark::State& state) {
+  const GridSpec g = GridSpec::humanoid();
+  std::vector<uint8_t> lab(g.num_voxels(), 0);
+  std::mt19937 rng(3);
+  std::uniform_int_distribution<int> d(0, 99), c(1, 12);
+  for (auto& v : lab) v = d(rng) < 10 ? uint8_t(c(rng)) : 0;
+  const VoxelPalette pal = VoxelPalette::from_classes(bench_classes());
+  static Renderer renderer;
+  RenderOptions opt;
+  opt.msaa_samples = int(state.range(0));
+  const ViewCamera cam = ViewCamera::chase(g);
+  for (auto _ : state) benchmark::DoNotOptimize(render_grid(renderer, g, lab, pal, cam, opt).data);
+  state.counters["faces"] = double(build_voxel_mesh(g, lab.data(), pal).num_faces());
+}
+BENCHMARK(BM_RenderNoiseChase)->Arg(0)->Arg(4)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 void BM_RenderChase(benchmark::State& s) { run(s, ViewCamera::chase(GridSpec::humanoid()), "chase"); }
 void BM_RenderBirdsEye(benchmark::State& s) {
   run(s, ViewCamera::birds_eye(GridSpec::humanoid(), 1280.0 / 720.0), "birds_eye");
