@@ -15,6 +15,7 @@ struct CommandContext {
 };
 
 void register_info(CLI::App& app, CommandContext& ctx);      // hocc info DATASET
+void register_simulate(CLI::App& app, CommandContext& ctx);  // hocc simulate --config C --out DIR
 void register_annotate(CLI::App& app, CommandContext& ctx);  // hocc annotate --data DATASET
 void register_eval(CLI::App& app, CommandContext& ctx);      // hocc eval --gt GT --pred PRED --out RESULT.json
 void register_merge(CLI::App& app, CommandContext& ctx);     // hocc merge RESULT... --out MERGED.json

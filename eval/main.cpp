@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   app.add_flag("-v,--verbose", ctx.verbose, "More detail on stderr");
 
   hocc::cli::register_info(app, ctx);
+  hocc::cli::register_simulate(app, ctx);
   hocc::cli::register_annotate(app, ctx);
   hocc::cli::register_eval(app, ctx);
   hocc::cli::register_merge(app, ctx);

@@ -1,0 +1,72 @@
+// Simulator speed: one frame (6 camera images + one LiDAR sweep + boxes + image encoding) of the
+// home scene, at the paper's 960 x 768 and at the quick profile's 240 x 192.
+// Counters report the per-frame breakdown in seconds: camera ray casting (primary, glass and
+// shadow rays), shading, LiDAR casting, LiDAR post-processing, dynamic BVH, image encoding.
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+#include <opencv2/imgcodecs.hpp>
+
+#include "data/sim/simulator.h"
+
+using namespace hocc;
+using namespace hocc::sim;
+
+namespace {
+
+void run_frames(benchmark::State& state, const char* config) {
+  const DataConfig cfg = DataConfig::load(std::string(HOCC_SOURCE_DIR) + "/configs/data/" + config);
+  const ClassSet cls = ClassSet::load(cfg.classes_path);
+  const SimClip clip(cfg, cls, 0);
+  const Rig rig = scaled_rig(Rig::load(cfg.rig_path), cfg.image_scale);
+  FrameSimulator sim(clip, rig, cfg);
+  SimStats st;
+  double encode_s = 0;
+  size_t bytes = 0;
+  int f = 0;
+  for (auto _ : state) {
+    auto o = sim.frame(f, &st);
+    const auto t0 = std::chrono::steady_clock::now();
+    std::vector<std::vector<uint8_t>> bufs(o.images.size());
+    parallel_for(o.images.size(), 1, [&](size_t b, size_t e) {
+      for (size_t i = b; i < e; ++i) {
+        std::vector<int> params = cfg.image_format == "jpg" ? std::vector<int>{cv::IMWRITE_JPEG_QUALITY, 92}
+                                                            : std::vector<int>{cv::IMWRITE_PNG_COMPRESSION, 3};
+        cv::imencode("." + cfg.image_format, o.images[i], bufs[i], params);
+      }
+    });
+    encode_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    for (const auto& b : bufs) bytes += b.size();
+    benchmark::DoNotOptimize(o.sweep.xyz_m.data());
+    f = (f + 1) % clip.num_frames();
+  }
+  const double n = double(st.frames);
+  state.counters["cam_cast_s"] = st.camera_cast_s / n;
+  state.counters["cam_shade_s"] = st.camera_shade_s / n;
+  state.counters["lidar_cast_s"] = st.lidar_cast_s / n;
+  state.counters["lidar_post_s"] = st.lidar_post_s / n;
+  state.counters["dynamic_s"] = st.dynamic_s / n;
+  state.counters["encode_s"] = encode_s / n;
+  state.counters["image_kB"] = double(bytes) / n / 1024;
+  state.counters["static_tris"] = double(clip.scene().static_mesh.num_triangles());
+  state.counters["fps"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
+}
+
+void BM_FramePaper960x768(benchmark::State& s) { run_frames(s, "home_paper.yaml"); }
+void BM_FrameQuick240x192(benchmark::State& s) { run_frames(s, "home_quick.yaml"); }
+
+void BM_SceneAndWalkHome(benchmark::State& state) {
+  const DataConfig cfg = DataConfig::load(std::string(HOCC_SOURCE_DIR) + "/configs/data/home_quick.yaml");
+  const ClassSet cls = ClassSet::load(cfg.classes_path);
+  int i = 0;
+  for (auto _ : state) {
+    const SimClip clip(cfg, cls, i++ % cfg.num_clips());
+    benchmark::DoNotOptimize(clip.frames().data());
+  }
+}
+
+}  // namespace
+
+BENCHMARK(BM_FramePaper960x768)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(5.0);
+BENCHMARK(BM_FrameQuick240x192)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3.0);
+BENCHMARK(BM_SceneAndWalkHome)->Unit(benchmark::kMillisecond)->UseRealTime();

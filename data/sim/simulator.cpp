@@ -1,0 +1,299 @@
+// Data configs, clips, frame simulation and dataset generation.
+#include "data/sim/simulator.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iomanip>
+#include <sstream>
+
+#include "core/atomic_file.h"
+#include "core/config.h"
+#include "core/error.h"
+#include "core/progress.h"
+
+namespace hocc::sim {
+
+namespace fs = std::filesystem;
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+/// Sub-seed `k` of clip `clip` (independent streams for scene, walk, odometry, sensor noise).
+uint64_t sub_seed(uint64_t seed, int clip, int k) {
+  std::seed_seq sq{uint32_t(seed), uint32_t(seed >> 32), uint32_t(clip), uint32_t(k), 0x68u};
+  std::mt19937_64 r(sq);
+  return r();
+}
+
+fs::path resolve(const ConfigNode& n, const std::string& key) {
+  const fs::path p = n.get<std::string>(key);
+  const fs::path full = p.is_absolute() ? p : config_dir() / p;
+  if (!fs::exists(full)) n.fail_key(key, "file not found: " + full.string() + " (paths are relative to " + config_dir().string() + ")");
+  return full;
+}
+}  // namespace
+
+std::string DataConfig::clip_name(int i) const {
+  char buf[32];
+  if (i < train_clips) std::snprintf(buf, sizeof buf, "train_%04d", i);
+  else std::snprintf(buf, sizeof buf, "val_%04d", i - train_clips);
+  return buf;
+}
+
+DataConfig DataConfig::load(const fs::path& path) {
+  return parse(read_file(path), path.string());
+}
+
+DataConfig DataConfig::parse(const std::string& text, const std::string& source) {
+  const ConfigNode n = ConfigNode::parse(text, source);
+  if (!n.yaml().IsMap()) throw InputError(source + ": expected a map of data-config keys");
+  DataConfig c;
+  c.source = source;
+  c.text = text;
+  c.name = n.get<std::string>("name");
+  c.scene_type = n.get<std::string>("scene_type");
+  if (c.scene_type != "home" && c.scene_type != "industrial" && c.scene_type != "outdoor")
+    n.fail_key("scene_type", "expected home, industrial or outdoor, got '" + c.scene_type + "'");
+  c.rig_path = resolve(n, "rig");
+  c.classes_path = resolve(n, "classes");
+  {
+    const ConfigNode g = n.child("grid");
+    c.grid = GridSpec::from_config(g);
+    g.finish();
+  }
+  if (n.has("images")) {
+    const ConfigNode im = n.child("images");
+    c.image_scale = im.get<double>("scale", 1.0);
+    c.image_format = im.get<std::string>("format", "png");
+    im.finish();
+    if (!(c.image_scale > 0.02 && c.image_scale <= 2)) im.fail_key("scale", "expected a factor in (0.02, 2]");
+    if (c.image_format != "png" && c.image_format != "jpg") im.fail_key("format", "expected png or jpg");
+  }
+  const long long seed = n.get<long long>("seed");
+  if (seed < 0) n.fail_key("seed", "expected a non-negative integer");
+  c.seed = static_cast<uint64_t>(seed);
+  {
+    const ConfigNode cl = n.child("clips");
+    c.train_clips = cl.get<int>("train");
+    c.val_clips = cl.get<int>("val", 0);
+    c.frames_per_clip = cl.get<int>("frames");
+    cl.finish();
+    if (c.train_clips < 0 || c.train_clips > 10000) cl.fail_key("train", "expected a count in [0, 10000]");
+    if (c.val_clips < 0 || c.val_clips > 10000) cl.fail_key("val", "expected a count in [0, 10000]");
+    if (c.train_clips + c.val_clips < 1) cl.fail_key("train", "need at least one clip");
+    if (c.frames_per_clip < 1 || c.frames_per_clip > 100000) cl.fail_key("frames", "expected a frame count in [1, 100000]");
+  }
+  const YAML::Node empty(YAML::NodeType::Map);
+  auto sub = [&](const char* k) { return n.has(k) ? n.child(k) : ConfigNode(empty, source, k); };
+  c.scene = SceneParams::from_config(sub("scene"), c.scene_type);
+  c.walk = WalkParams::from_config(sub("walk"));
+  c.odometry = OdometryParams::from_config(sub("odometry"));
+  c.camera = CameraSimParams::from_config(sub("camera"));
+  c.lidar = LidarSimParams::from_config(sub("lidar"));
+  n.finish();
+  // The walker's head sits at the ego origin: the floor must fall inside the grid.
+  if (c.grid.min_m.z() > -c.walk.head_height_m + 0.05)
+    n.fail_key("grid", "the grid's lowest layer (z = " + std::to_string(c.grid.min_m.z()) +
+                           " m) does not reach the floor at -head_height_m (" + std::to_string(-c.walk.head_height_m) + " m)");
+  return c;
+}
+
+// ---------------------------------------------------------------- SimClip
+
+SimClip::SimClip(const DataConfig& cfg, const ClassSet& classes, int index) : index_(index) {
+  if (index < 0 || index >= cfg.num_clips())
+    throw InputError(cfg.source + ": clip index " + std::to_string(index) + " out of range (" + std::to_string(cfg.num_clips()) + " clips)");
+  scene_ = generate_scene(cfg.scene, classes, sub_seed(cfg.seed, index, 0));
+  const FreeMap fm = FreeMap::build(scene_);
+  const double rate = 10.0;  // frames follow the LiDAR at 10 Hz (the rig's rate is checked by the writer)
+  const double duration = cfg.frames_per_clip / rate;
+  walk_ = Walk::simulate(fm, cfg.walk, duration, sub_seed(cfg.seed, index, 1));
+  const Transform T0 = walk_.T_scene_from_ego(0.0);
+  T_world_from_scene_ = T0.inverse();
+  std::vector<double> times;
+  for (int f = 0; f < cfg.frames_per_clip; ++f) times.push_back(f / rate);
+  const auto odo = odometry(walk_, times, T_world_from_scene_, cfg.odometry, sub_seed(cfg.seed, index, 2));
+  for (int f = 0; f < cfg.frames_per_clip; ++f) {
+    FrameInfo fi;
+    char buf[16];
+    std::snprintf(buf, sizeof buf, "%06d", f);
+    fi.id = buf;
+    fi.timestamp_s = times[f];
+    fi.T_world_from_ego = T_world_from_scene_ * walk_.T_scene_from_ego(times[f]);
+    fi.T_world_from_ego_odom = odo[f];
+    fi.T_ego_from_rig = walk_.T_ego_from_rig(times[f]);
+    frames_.push_back(fi);
+  }
+  noise_seed_ = sub_seed(cfg.seed, index, 3);
+}
+
+std::vector<Box> SimClip::boxes(int f) const {
+  const double t = frame_time(f);
+  return scene_.boxes(t, walk_.T_scene_from_ego(t).inverse());
+}
+
+SurfaceSamples SimClip::sample_frame(int f, double spacing, OutFrame out, const std::optional<Eigen::AlignedBox3d>& crop) const {
+  const double t = frame_time(f);
+  const Transform T_out_from_scene = out == OutFrame::kWorld ? T_world_from_scene_ : walk_.T_scene_from_ego(t).inverse();
+  SurfaceSamples s;
+  sample_surfaces(scene_.static_mesh, scene_.objects, spacing, T_out_from_scene, &s, crop);
+  sample_surfaces(scene_.dynamic_mesh(t), scene_.objects, spacing, T_out_from_scene, &s, crop);
+  return s;
+}
+
+// ---------------------------------------------------------------- provenance
+
+namespace {
+YAML::Node provenance_node(const fs::path& root) {
+  const fs::path p = root / "dataset.yaml";
+  YAML::Node y;
+  try {
+    y = YAML::LoadFile(p.string());
+  } catch (const YAML::Exception& e) {
+    throw InputError(p.string() + ": cannot read: " + e.what());
+  }
+  const YAML::Node pr = y["provenance"];
+  if (!pr || !pr["config_text"] || !pr["clip_index"])
+    throw InputError(p.string() + ": provenance: no simulator record (config_text, clip_index); was this dataset made by hocc simulate?");
+  return pr;
+}
+}  // namespace
+
+DataConfig config_from_provenance(const fs::path& root) {
+  const YAML::Node pr = provenance_node(root);
+  return DataConfig::parse(pr["config_text"].as<std::string>(), (root / "dataset.yaml").string() + ": provenance.config_text");
+}
+
+int clip_index_from_provenance(const fs::path& root, const std::string& clip) {
+  const YAML::Node pr = provenance_node(root);
+  const YAML::Node i = pr["clip_index"][clip];
+  if (!i) throw InputError((root / "dataset.yaml").string() + ": provenance.clip_index: no clip '" + clip + "'");
+  return i.as<int>();
+}
+
+SimClip rebuild_clip(const fs::path& root, const std::string& clip) {
+  const DataConfig cfg = config_from_provenance(root);
+  const ClassSet cls = ClassSet::load(root / "classes.yaml");
+  return SimClip(cfg, cls, clip_index_from_provenance(root, clip));
+}
+
+// ---------------------------------------------------------------- frames
+
+Rig scaled_rig(const Rig& rig, double scale) {
+  Rig r = rig;
+  if (scale != 1.0)
+    for (auto& c : r.cameras) {
+      c.model = c.model.scaled(scale);
+      c.model.validate("camera " + c.name + " scaled by " + std::to_string(scale));
+    }
+  return r;
+}
+
+FrameSimulator::FrameSimulator(const SimClip& clip, const Rig& rig, const DataConfig& config)
+    : clip_(clip), rig_(rig), config_(config) {
+  caster_.set_static(clip.scene().static_mesh);
+  for (const auto& c : rig.cameras) tables_.push_back(RayTable::build(c.model));
+}
+
+FrameSimulator::Output FrameSimulator::frame(int f, SimStats* st) {
+  const double t = clip_.frame_time(f);
+  Output out;
+  auto t0 = Clock::now();
+  caster_.set_dynamic(clip_.scene().dynamic_mesh(t));
+  if (st) st->dynamic_s += since(t0);
+  RenderStats cam, lid;
+  const Transform T_rig = clip_.T_scene_from_rig(t);
+  for (size_t i = 0; i < rig_.cameras.size(); ++i) {
+    const auto& c = rig_.cameras[i];
+    out.images.push_back(render_camera(caster_, clip_.scene(), c.model, tables_[i], T_rig * c.T_ego_from_cam, config_.camera,
+                                       clip_.noise_seed() ^ (uint64_t(f) << 20) ^ (uint64_t(i) << 8), &cam));
+  }
+  const auto& L = rig_.lidar;
+  out.sweep = simulate_lidar(
+      caster_, clip_.scene(), L, [&](double dt) { return clip_.T_scene_from_rig(t + dt) * L.T_ego_from_lidar; }, config_.lidar,
+      clip_.noise_seed() ^ (uint64_t(f) << 20) ^ 0xABCDull, &lid);
+  out.boxes = clip_.boxes(f);
+  if (st) {
+    st->camera_cast_s += cam.cast_s;
+    st->camera_shade_s += cam.shade_s;
+    st->lidar_cast_s += lid.cast_s;
+    st->lidar_post_s += lid.shade_s;
+    st->frames += 1;
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------- dataset
+
+SimStats simulate_dataset(const DataConfig& cfg, const fs::path& out) {
+  const auto t_start = Clock::now();
+  SimStats st;
+  if (fs::exists(out) && !(fs::is_directory(out) && fs::is_empty(out)))
+    throw InputError(out.string() + ": output folder exists and is not empty");
+  const Rig rig0 = Rig::load(cfg.rig_path);
+  if (std::abs(rig0.lidar.rate_hz - 10.0) > 1e-9)
+    throw InputError(cfg.rig_path.string() + ": lidar.rate_hz: the simulator writes 10 Hz frames, got " + std::to_string(rig0.lidar.rate_hz));
+  const Rig rig = scaled_rig(rig0, cfg.image_scale);
+  const ClassSet classes = ClassSet::load(cfg.classes_path);
+
+  StagingDir stage(out, /*replace=*/true);
+  DatasetMeta meta;
+  meta.name = cfg.name;
+  meta.scene_type = cfg.scene_type;
+  meta.frame_rate_hz = 10.0;
+  meta.image_format = cfg.image_format;
+  DatasetWriter writer(stage.path(), meta, cfg.classes_path, cfg.grid, rig);
+
+  Progress progress("simulate " + cfg.name, size_t(cfg.num_clips()) * cfg.frames_per_clip);
+  for (int ci = 0; ci < cfg.num_clips(); ++ci) {
+    auto ts = Clock::now();
+    const SimClip clip(cfg, classes, ci);
+    FrameSimulator sim(clip, rig, cfg);
+    st.scene_s += since(ts);
+    ClipInfo info;
+    info.name = cfg.clip_name(ci);
+    info.scene = clip.scene().description;
+    info.frames = clip.frames();
+    for (int f = 0; f < clip.num_frames(); ++f) {
+      FrameSimulator::Output o = sim.frame(f, &st);
+      auto tw = Clock::now();
+      const std::string& fid = info.frames[f].id;
+      parallel_for(rig.cameras.size(), 1, [&](size_t b, size_t e) {
+        for (size_t i = b; i < e; ++i) writer.write_image(info.name, fid, rig.cameras[i].name, o.images[i]);
+      });
+      writer.write_lidar(info.name, fid, o.sweep);
+      writer.write_boxes(info.name, fid, o.boxes);
+      st.encode_write_s += since(tw);
+      progress.advance();
+    }
+    writer.write_clip(info);
+    meta.clips.push_back(info.name);
+    meta.splits[ci < cfg.train_clips ? "train" : "val"].push_back(info.name);
+  }
+  writer.write_meta(meta);
+  // Provenance (free-form map that Dataset::open accepts): enough to rebuild every clip.
+  {
+    YAML::Emitter e;
+    e << YAML::BeginMap << YAML::Key << "provenance" << YAML::Value << YAML::BeginMap;
+    e << YAML::Key << "generator" << YAML::Value << "hocc simulate";
+    e << YAML::Key << "config_path" << YAML::Value << cfg.source;
+    e << YAML::Key << "seed" << YAML::Value << cfg.seed;
+    e << YAML::Key << "clip_index" << YAML::Value << YAML::BeginMap;
+    for (int ci = 0; ci < cfg.num_clips(); ++ci) e << YAML::Key << cfg.clip_name(ci) << YAML::Value << ci;
+    e << YAML::EndMap;
+    e << YAML::Key << "config_text" << YAML::Value << YAML::Literal << cfg.text;
+    e << YAML::EndMap << YAML::EndMap;
+    const fs::path p = stage.path() / "dataset.yaml";
+    write_file_atomically(p, read_file(p) + e.c_str() + "\n");
+  }
+  progress.finish();
+  stage.commit();
+  st.total_s = since(t_start);
+  return st;
+}
+
+}  // namespace hocc::sim
