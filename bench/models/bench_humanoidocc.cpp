@@ -1,0 +1,132 @@
+// HumanoidOcc speed on CPU: small-config training step and inference latency per frame, paper-config
+// inference latency per frame (run once: it is slow), the undistortion remap of the image-input
+// ablation, and the parameter / GFLOP table as counters. Results: results/models/.
+//
+//   bench_models --benchmark_out=results/models/bench.json --benchmark_out_format=json
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "core/config.h"
+#include "core/runtime.h"
+#include "models/humanoidocc.h"
+#include "models/losses.h"
+#include "models/undistort.h"
+
+namespace hocc::models {
+namespace {
+
+ModelContext home_context() {
+  ModelContext ctx;
+  ctx.grid = GridSpec::humanoid();
+  ctx.num_classes = 14;
+  return ctx;
+}
+
+// A 6-camera head ring like the report's rig: 960 x 768 distorted cameras every 60 degrees.
+void rig(std::vector<CameraModel>* cams, std::vector<Transform>* T) {
+  for (int i = 0; i < 6; ++i) {
+    CameraModel c;
+    c.type = i % 2 ? CameraModel::Type::kKannalaBrandt : CameraModel::Type::kRational;
+    c.width = 960;
+    c.height = 768;
+    c.fx = c.fy = 420;
+    c.cx = 479.5;
+    c.cy = 383.5;
+    c.dist.fill(0);
+    if (i % 2) c.dist = {-0.02, 0.004, -0.001, 0.0002, 0, 0, 0, 0};
+    else c.dist = {-0.3, 0.09, 0.001, -0.0005, -0.01, 0.05, 0, 0};
+    c.max_theta_rad = 1.1;
+    cams->push_back(c);
+    Eigen::Matrix3d body_from_optical;
+    body_from_optical << 0, 0, 1, -1, 0, 0, 0, -1, 0;
+    Transform t = Transform::Identity();
+    const double yaw = M_PI / 3 * i;
+    t.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() * body_from_optical;
+    t.translation() = Eigen::Vector3d(0.06 * std::cos(yaw), 0.06 * std::sin(yaw), 0.1);
+    T->push_back(t);
+  }
+}
+
+std::shared_ptr<OccupancyModel> load(const std::string& name) {
+  return load_model(std::string(HOCC_SOURCE_DIR) + "/configs/models/" + name, home_context());
+}
+
+void report_info(benchmark::State& state, const char* config, OccupancyModel& m, const FrameBatch& b) {
+  auto info = model_info(m, b);
+  // The per-block table (what `hocc model-info` prints) goes to stderr for results/models/.
+  std::fprintf(stderr, "%s\n%s", config, format_model_info(info).c_str());
+  double gflops = 0;
+  for (const auto& i : info) gflops += i.gflops;
+  state.counters["params_M"] = double(count_parameters(m)) / 1e6;
+  state.counters["GFLOPs_fwd"] = gflops;
+}
+
+void BM_SmallTrainStep(benchmark::State& state) {
+  init_runtime();
+  auto m = load("humanoidocc_small.yaml");
+  std::vector<CameraModel> cams;
+  std::vector<Transform> T;
+  rig(&cams, &T);
+  FrameBatch b = synthetic_batch(*m, home_context(), cams, T, 1, 20000, 1);
+  b.sequence_start = torch::zeros({1}, torch::kBool);
+  torch::Tensor labels = torch::randint(0, 14, {1, 100, 100, 12});
+  torch::optim::AdamW opt(m->parameters(), torch::optim::AdamWOptions(2e-4));
+  LossConfig lc;
+  m->train();
+  for (auto _ : state) {
+    opt.zero_grad();
+    LossTerms t = occupancy_loss(m->forward(b).logits, labels, lc, 0, 255);
+    t.total.backward();
+    opt.step();
+  }
+  state.counters["threads"] = torch::get_num_threads();
+  report_info(state, "humanoidocc_small.yaml", *m, b);
+}
+BENCHMARK(BM_SmallTrainStep)->Unit(benchmark::kMillisecond)->Iterations(10);
+
+void BM_SmallInference(benchmark::State& state) {
+  init_runtime();
+  auto m = load("humanoidocc_small.yaml");
+  std::vector<CameraModel> cams;
+  std::vector<Transform> T;
+  rig(&cams, &T);
+  FrameBatch b = synthetic_batch(*m, home_context(), cams, T, 1, 20000, 2);
+  b.sequence_start = torch::zeros({1}, torch::kBool);
+  m->eval();
+  torch::NoGradGuard ng;
+  m->forward(b);  // fills the history queue: per-frame cost with the queue cached
+  for (auto _ : state) benchmark::DoNotOptimize(m->forward(b).logits.data_ptr());
+  state.counters["threads"] = torch::get_num_threads();
+}
+BENCHMARK(BM_SmallInference)->Unit(benchmark::kMillisecond)->Iterations(10);
+
+void BM_PaperInference(benchmark::State& state) {
+  init_runtime();
+  auto m = load("humanoidocc_paper.yaml");
+  std::vector<CameraModel> cams;
+  std::vector<Transform> T;
+  rig(&cams, &T);
+  FrameBatch b = synthetic_batch(*m, home_context(), cams, T, 1, 60000, 3);
+  b.sequence_start = torch::zeros({1}, torch::kBool);
+  m->eval();
+  torch::NoGradGuard ng;
+  for (auto _ : state) benchmark::DoNotOptimize(m->forward(b).logits.data_ptr());
+  state.counters["threads"] = torch::get_num_threads();
+  report_info(state, "humanoidocc_paper.yaml", *m, b);
+}
+BENCHMARK(BM_PaperInference)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+void BM_UndistortRemap960x768(benchmark::State& state) {
+  std::vector<CameraModel> cams;
+  std::vector<Transform> T;
+  rig(&cams, &T);
+  ImageUndistorter u(cams[0]);
+  cv::Mat img(768, 960, CV_8UC3, cv::Scalar(10, 20, 30));
+  for (auto _ : state) benchmark::DoNotOptimize(u.apply(img).data);
+}
+BENCHMARK(BM_UndistortRemap960x768)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace hocc::models
