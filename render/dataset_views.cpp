@@ -7,6 +7,9 @@
 namespace hocc::render {
 
 namespace {
+// Depth colour range of LiDAR points drawn into images: the near field a humanoid acts in.
+constexpr double kDepthRange_m = 10.0;
+
 const FrameInfo& find_frame(const Dataset& ds, const std::string& clip, const std::string& frame) {
   for (const auto& f : ds.clip(clip).frames)
     if (f.id == frame) return f;
@@ -87,11 +90,11 @@ std::vector<NamedImage> frame_views(Renderer& renderer, const Dataset& ds, const
       for (size_t n = 0; n < imgs.size(); ++n) {
         cv::Mat im = imgs[n].clone();
         total += draw_points_in_image(im, rig.cameras[n].model, rig.cameras[n].T_ego_from_cam, fi.T_ego_from_rig,
-                                      pts_ego, nullptr, 20.0, std::max(1, im.cols / 480));
+                                      pts_ego, nullptr, kDepthRange_m, std::max(1, im.cols / 480));
         proj.push_back(im);
       }
       out.push_back({"lidar_in_images", where + ": LiDAR points projected through the distorted camera models (" +
-                                            std::to_string(total) + " projections, coloured by depth 0-20 m)",
+                                            std::to_string(total) + " projections, coloured by depth 0-10 m)",
                      camera_mosaic(proj, names, opt.tile_width)});
     }
   }

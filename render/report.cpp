@@ -901,11 +901,45 @@ struct Builder {
     Table t;
     t.id = "fidelity";
     t.title = "Annotation fidelity";
-    t.caption = "from " + m.fidelity.filename().string() + " (values as written; fractions shown as given).";
+    t.caption = "from " + m.fidelity.filename().string() + " (values as written).";
     t.header = {"Measure", "Value"};
     t.best = {0, 0};
+    std::vector<Table> matrices;  // objects of like records (e.g. per-class tp/fp/fn/iou) as their own tables
+    auto value_cell = [](const json& e) {
+      if (e.is_number_integer() || e.is_number_unsigned()) return num_cell(e.get<double>(), 0);
+      if (e.is_number()) return num_cell(e.get<double>(), 4);
+      return text_cell(e.is_string() ? e.get<std::string>() : e.dump());
+    };
+    auto is_matrix = [](const json& j) {
+      if (!j.is_object() || j.size() < 2) return false;
+      std::vector<std::string> keys;
+      for (auto it = j.begin(); it != j.end(); ++it) {
+        if (!it->is_object() || it->empty()) return false;
+        std::vector<std::string> k;
+        for (auto c = it->begin(); c != it->end(); ++c) {
+          if (!c->is_primitive()) return false;
+          k.push_back(c.key());
+        }
+        if (keys.empty()) keys = k;
+        else if (k != keys) return false;
+      }
+      return true;
+    };
     std::function<void(const json&, const std::string&)> walk = [&](const json& j, const std::string& key) {
-      if (j.is_object()) {
+      if (is_matrix(j)) {
+        Table mt;
+        mt.id = "fidelity_" + std::to_string(matrices.size() + 1);
+        mt.title = "Annotation fidelity: " + key;
+        mt.header = {"" };
+        for (auto c = j.begin()->begin(); c != j.begin()->end(); ++c) mt.header.push_back(c.key());
+        mt.best.assign(mt.header.size(), 0);
+        for (auto it = j.begin(); it != j.end(); ++it) {
+          std::vector<TableCell> row{text_cell(it.key())};
+          for (auto c = it->begin(); c != it->end(); ++c) row.push_back(value_cell(*c));
+          mt.rows.push_back(row);
+        }
+        matrices.push_back(mt);
+      } else if (j.is_object()) {
         for (auto it = j.begin(); it != j.end(); ++it) walk(*it, key.empty() ? it.key() : key + "." + it.key());
       } else if (j.is_array() && j.size() <= 16 && std::all_of(j.begin(), j.end(), [](const json& e) { return e.is_primitive(); })) {
         std::string s;
@@ -913,16 +947,15 @@ struct Builder {
         t.rows.push_back({text_cell(key), text_cell(s)});
       } else if (j.is_array()) {
         for (size_t i = 0; i < j.size(); ++i) walk(j[i], key + "[" + std::to_string(i) + "]");
-      } else if (j.is_number()) {
-        t.rows.push_back({text_cell(key), num_cell(j.get<double>(), 4)});
       } else {
-        t.rows.push_back({text_cell(key), text_cell(j.is_string() ? j.get<std::string>() : j.dump())});
+        t.rows.push_back({text_cell(key), value_cell(j)});
       }
     };
     walk(f, "");
-    if (t.rows.empty()) throw InputError(m.fidelity.string() + ": fidelity JSON holds no values");
+    if (t.rows.empty() && matrices.empty()) throw InputError(m.fidelity.string() + ": fidelity JSON holds no values");
     body << "<section id=\"fidelity\"><h2>Annotation fidelity</h2>\n";
-    emit_table(add_table(t));
+    if (!t.rows.empty()) emit_table(add_table(t));
+    for (auto& mt : matrices) emit_table(add_table(mt));
     body << "</section>\n";
   }
 
