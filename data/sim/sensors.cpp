@@ -22,9 +22,10 @@ inline uint64_t mix(uint64_t z) {
   return z ^ (z >> 31);
 }
 inline float u01(uint64_t h) { return float(h >> 40) * (1.0f / 16777216.0f); }
-/// Approximately standard normal from one hash (sum of four uniforms, variance matched).
+/// Approximately standard normal from one hash: the sum of its four 16-bit fields as uniforms
+/// (Irwin-Hall, variance matched); cheap enough for per-pixel sensor noise.
 inline float gauss(uint64_t h) {
-  const float s = u01(h) + u01(mix(h ^ 1)) + u01(mix(h ^ 2)) + u01(mix(h ^ 3));
+  const float s = float((h & 0xFFFF) + ((h >> 16) & 0xFFFF) + ((h >> 32) & 0xFFFF) + (h >> 48)) * (1.0f / 65536.0f);
   return (s - 2.0f) * 1.7320508f;
 }
 
@@ -174,6 +175,7 @@ cv::Mat render_camera(const RayCaster& caster, const Scene& scene, const CameraM
     std::vector<Hit> h(16 * tx), h2;
     std::vector<int> pix(16 * tx);
     std::vector<uint8_t> occ(16 * tx);
+    std::vector<Eigen::Vector3f> sdir(16 * tx, L);
     for (size_t row = b; row < e; ++row) {
       auto t0 = Clock::now();
       size_t n = 0;
@@ -215,8 +217,7 @@ cv::Mat render_camera(const RayCaster& caster, const Scene& scene, const CameraM
             sidx.push_back(k);
             ++ns;
           }
-        std::vector<Eigen::Vector3f> sd(ns, L);
-        caster.occluded(ns, so.data(), sd.data(), 0.0f, 1e4f, occ.data());
+        caster.occluded(ns, so.data(), sdir.data(), 0.0f, 1e4f, occ.data());
       }
       auto t1 = Clock::now();
       cast_t[row] = std::chrono::duration<double>(t1 - t0).count();
