@@ -1,0 +1,130 @@
+// The hocc CLI as a user meets it: help, exit statuses, one-line errors naming file and field.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+
+#include "core/atomic_file.h"
+#include "data/dataset.h"
+
+namespace fs = std::filesystem;
+using namespace hocc;
+
+namespace {
+
+struct Result {
+  int status;
+  std::string output;  // stdout + stderr
+};
+
+Result run(const std::string& args) {
+  const std::string cmd = std::string(HOCC_EXE) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) out.append(buf.data(), n);
+  const int st = pclose(p);
+  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
+}
+
+fs::path temp(const std::string& tag) {
+  fs::path d = fs::temp_directory_path() / ("hocc_cli_" + tag + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  return d;
+}
+
+fs::path tiny_dataset(const std::string& tag) {
+  const fs::path root = temp(tag);
+  const fs::path cfg = fs::path(HOCC_SOURCE_DIR) / "configs";
+  Rig rig = Rig::load(cfg / "rig" / "humanoid_head.yaml");
+  for (auto& c : rig.cameras) c.model = c.model.scaled(0.0625);
+  DatasetMeta meta;
+  meta.name = "cli";
+  meta.clips = {"c0"};
+  meta.splits = {{"val", {"c0"}}};
+  DatasetWriter w(root, meta, cfg / "classes" / "home.yaml", GridSpec::humanoid(), rig);
+  ClipInfo c;
+  c.name = "c0";
+  for (int f = 0; f < 2; ++f) {
+    FrameInfo fi;
+    fi.id = "00000" + std::to_string(f);
+    fi.timestamp_s = 0.1 * f;
+    c.frames.push_back(fi);
+    for (const auto& cam : rig.cameras)
+      w.write_image("c0", fi.id, cam.name, cv::Mat(cam.model.height, cam.model.width, CV_8UC3, cv::Scalar(1, 2, 3)));
+    LidarSweep s;
+    s.push_back({1, 0, -1.4f}, 0.3f, 2, -0.05f, 5, 0);
+    w.write_lidar("c0", fi.id, s);
+    w.write_boxes("c0", fi.id, {});
+  }
+  w.write_clip(c);
+  return root;
+}
+
+int count_lines(const std::string& s) {
+  int n = 0;
+  for (char ch : s) n += ch == '\n';
+  return n;
+}
+
+}  // namespace
+
+TEST(Cli, HelpListsCommands) {
+  const Result r = run("--help");
+  EXPECT_EQ(r.status, 0);
+  EXPECT_NE(r.output.find("info"), std::string::npos);
+  EXPECT_NE(r.output.find("run"), std::string::npos);
+  EXPECT_EQ(run("info --help").status, 0);
+  EXPECT_EQ(run("run --help").status, 0);
+}
+
+TEST(Cli, UnknownCommandOrOptionIsStatus2) {
+  EXPECT_EQ(run("no-such-command").status, 2);
+  EXPECT_EQ(run("info --no-such-flag x").status, 2);
+}
+
+TEST(Cli, InfoSummarisesAndValidates) {
+  const fs::path d = tiny_dataset("info");
+  const Result r = run("info " + d.string());
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("clips       1, frames 2"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("valid       every file"), std::string::npos) << r.output;
+  fs::remove_all(d);
+}
+
+TEST(Cli, InfoOnBrokenDatasetNamesTheFileInOneLine) {
+  const fs::path d = tiny_dataset("broken");
+  fs::remove(d / "c0" / "000001" / "boxes.json");
+  const Result r = run("info " + d.string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("c0/000001/boxes.json"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("hocc: error:"), std::string::npos) << r.output;
+  fs::remove_all(d);
+  const Result m = run("info /nonexistent/dataset");
+  EXPECT_EQ(m.status, 2);
+  EXPECT_EQ(count_lines(m.output), 1) << m.output;
+}
+
+TEST(Cli, RunRejectsBadExperimentConfigs) {
+  const fs::path dir = temp("runcfg");
+  fs::create_directories(dir);
+  write_file_atomically(dir / "typo.yaml", "name: x\nout_dir: " + (dir / "out").string() + "\nstages:\n  simulat: {}\n");
+  Result r = run("run --config " + (dir / "typo.yaml").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("stages.simulat: unknown stage"), std::string::npos) << r.output;
+  write_file_atomically(dir / "bad.yaml", "name: [x\n");
+  r = run("run --config " + (dir / "bad.yaml").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("invalid YAML"), std::string::npos) << r.output;
+  write_file_atomically(dir / "missing.yaml",
+                        "name: x\nout_dir: " + (dir / "out").string() + "\nstages:\n  simulate: {config: /nope.yaml}\n");
+  r = run("run --config " + (dir / "missing.yaml").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("/nope.yaml"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "out")) << "a rejected config must leave nothing behind";
+  fs::remove_all(dir);
+}
