@@ -1,6 +1,7 @@
 // Simulator speed: one frame (6 camera images + one LiDAR sweep + boxes + image encoding) of the
 // home scene, at the paper's 960 x 768 and at the quick profile's 240 x 192.
-// Counters report the per-frame breakdown in seconds: camera ray casting (primary, glass and
+// Time is wall time; CPU is the whole process (both threads), so on an otherwise idle 2-core
+// machine a frame takes about CPU / 2 of wall time. Counters report the per-frame breakdown in seconds: camera ray casting (primary, glass and
 // shadow rays), shading, LiDAR casting, LiDAR post-processing, dynamic BVH, image encoding.
 #include <benchmark/benchmark.h>
 
@@ -67,6 +68,6 @@ void BM_SceneAndWalkHome(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_FramePaper960x768)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(5.0);
-BENCHMARK(BM_FrameQuick240x192)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3.0);
+BENCHMARK(BM_FramePaper960x768)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime()->MinTime(5.0);
+BENCHMARK(BM_FrameQuick240x192)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime()->MinTime(3.0);
 BENCHMARK(BM_SceneAndWalkHome)->Unit(benchmark::kMillisecond)->UseRealTime();
