@@ -1,8 +1,9 @@
 // Simulator speed: one frame (6 camera images + one LiDAR sweep + boxes + image encoding) of the
 // home scene, at the paper's 960 x 768 and at the quick profile's 240 x 192.
 // Time is wall time; CPU is the whole process (both threads), so on an otherwise idle 2-core
-// machine a frame takes about CPU / 2 of wall time. Counters report the per-frame breakdown in seconds: camera ray casting (primary, glass and
-// shadow rays), shading, LiDAR casting, LiDAR post-processing, dynamic BVH, image encoding.
+// machine a frame takes about CPU / 2 of wall time. Counters give the per-frame breakdown in
+// thread-seconds (summed over both threads): camera ray casting (primary, glass and shadow rays),
+// shading, LiDAR casting, LiDAR post-processing, dynamic BVH; encode_s is wall time.
 #include <benchmark/benchmark.h>
 
 #include <chrono>
