@@ -109,7 +109,8 @@ void write_pcd(const fs::path& path, const LidarSweep& s) {
                             "1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 0\nDATA binary\n");
       return;
     }
-    if (w.writeBinary(tmp.string(), cloud) != 0) throw InputError(path.string() + ": writing PCD failed");
+    // LZF-compressed binary: about half the size of plain binary, read by PCL and Open3D alike.
+    if (w.writeBinaryCompressed(tmp.string(), cloud) != 0) throw InputError(path.string() + ": writing PCD failed");
   });
 }
 

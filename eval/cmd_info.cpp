@@ -60,7 +60,8 @@ void register_info(CLI::App& app, CommandContext& ctx) {
       std::printf("metadata    valid\n");
       return;
     }
-    // Full validation, clip by clip, with progress.
+    // Full validation, clip by clip, with progress (on stderr: flush the summary first).
+    std::fflush(stdout);
     Progress progress("validate", frames);
     std::map<int, size_t> label_points;
     for (const auto& c : d.clips()) {
