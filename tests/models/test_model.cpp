@@ -131,6 +131,25 @@ TEST(HumanoidOcc, DeterministicForASeed) {
   EXPECT_TRUE(torch::equal(a->forward(x).logits, b->forward(x).logits));
 }
 
+TEST(HumanoidOcc, WeightsRoundTripThroughTorchSaveAndLoad) {
+  auto ctx = tiny_context();
+  auto a = create_model(ConfigNode::parse(tiny_yaml(), "t"), ctx);
+  std::string y = tiny_yaml();
+  auto b = create_model(ConfigNode::parse(y.replace(y.find("seed: 3"), 7, "seed: 4"), "t"), ctx);
+  FrameBatch x = tiny_batch(*a, ctx, 9);
+  a->train();
+  a->forward(x);  // moves the BN running statistics away from their initial values
+  const std::string path = ::testing::TempDir() + "/hocc_models_weights.pt";
+  torch::save(std::static_pointer_cast<torch::nn::Module>(a), path);
+  std::shared_ptr<torch::nn::Module> bm = b;
+  torch::load(bm, path);
+  a->eval();
+  b->eval();
+  a->reset_history();
+  torch::NoGradGuard ng;
+  EXPECT_TRUE(torch::equal(a->forward(x).logits, b->forward(x).logits));
+}
+
 TEST(HumanoidOcc, ModelInfoCoversEveryParameter) {
   auto ctx = tiny_context();
   auto m = create_model(ConfigNode::parse(tiny_yaml(), "t"), ctx);
