@@ -15,7 +15,7 @@ scene:
   special_postures: 3
   robots: 1
   clutter: 1.2
-walk: {max_speed_mps: 1.2, max_turn_rate_radps: 0.4, head_height_m: 1.5}
+walk: {max_speed_mps: 1.2, max_turn_rate_radps: 0.4, head_height_m: 1.45}
 odometry: {scale_sigma: 0.01, yaw_bias_sigma_radpm: 0.003, trans_noise_m_per_sqrt_m: 0.01}
 camera: {noise_sigma: 2.0, shadows: true}
 lidar: {dropout_prob: 0.01, glass_return_prob: 0.12}

@@ -15,7 +15,7 @@ scene:
   special_postures: 3                # sitting, bending, carrying
   robots: 1
   clutter: 1.0
-walk: {max_speed_mps: 1.2, max_turn_rate_radps: 0.4, head_height_m: 1.5, bob_m: 0.025,
+walk: {max_speed_mps: 1.2, max_turn_rate_radps: 0.4, head_height_m: 1.45, bob_m: 0.025,
        pitch_sway_deg: 1.5, roll_sway_deg: 1.0, clearance_m: 0.3}
 odometry: {scale_sigma: 0.01, yaw_bias_sigma_radpm: 0.003, trans_noise_m_per_sqrt_m: 0.01,
            yaw_noise_rad_per_sqrt_m: 0.002, z_noise_m_per_sqrt_m: 0.003, tilt_noise_rad: 0.002}

@@ -58,7 +58,8 @@ class FreeMap {
 struct WalkParams {
   double max_speed_mps = 1.2;
   double max_turn_rate_radps = 0.4;
-  double head_height_m = 1.5;         ///< ego origin above the floor, standing
+  double head_height_m = 1.45;        ///< ego origin above the floor at the top of the bob: with
+                                      ///< the bob the floor stays inside the grid's lowest layer
   double bob_m = 0.025;               ///< vertical gait bob amplitude at full speed
   double pitch_sway_deg = 1.5;        ///< head pitch sway amplitude (the neck stabiliser's residual)
   double roll_sway_deg = 1.0;

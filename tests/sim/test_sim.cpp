@@ -270,6 +270,20 @@ TEST(SimWalk, RespectsSpeedTurnRateAndNeverEntersGeometry) {
   const double err = (fr.back().T_world_from_ego.translation() - fr.back().T_world_from_ego_odom.translation()).norm();
   EXPECT_GT(err, 1e-4);
   EXPECT_LT(err, 0.1 * dist + 0.05);
+  // The floor falls in the grid's lowest layer at every frame (ego frame, gravity-aligned).
+  for (int f = 0; f < clip.num_frames(); f += 30) {
+    const Eigen::AlignedBox3d near(Eigen::Vector3d(-3, -3, -2), Eigen::Vector3d(3, 3, -1));
+    const SurfaceSamples ss = clip.sample_frame(f, 0.2, SimClip::OutFrame::kEgo, near);
+    size_t n = 0;
+    for (size_t i = 0; i < ss.size(); ++i) {
+      if (ss.label[i] != cls.id_of("floor") || std::abs(ss.xyz_m[i].z() + cfg.walk.head_height_m) > 0.04) continue;  // top faces only
+      const auto v = cfg.grid.voxel_of(ss.xyz_m[i].cast<double>());
+      ASSERT_TRUE(v.has_value());
+      ASSERT_EQ(v->z(), 0) << "floor at ego z " << ss.xyz_m[i].z();
+      ++n;
+    }
+    EXPECT_GT(n, 100u);
+  }
   // Head tilt is a pure small rotation.
   for (const auto& f : fr) {
     EXPECT_LT(f.T_ego_from_rig.translation().norm(), 1e-12);
