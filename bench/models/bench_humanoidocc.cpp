@@ -1,3 +1,4 @@
+// CPU time of the small benchmarks is the whole process (all torch threads), wall time is real.
 // HumanoidOcc speed on CPU: small-config training step and inference latency per frame, paper-config
 // inference latency per frame (run once: it is slow), the undistortion remap of the image-input
 // ablation, and the parameter / GFLOP table as counters. Results: results/models/.
@@ -84,7 +85,7 @@ void BM_SmallTrainStep(benchmark::State& state) {
   state.counters["threads"] = torch::get_num_threads();
   report_info(state, "humanoidocc_small.yaml", *m, b);
 }
-BENCHMARK(BM_SmallTrainStep)->Unit(benchmark::kMillisecond)->Iterations(10);
+BENCHMARK(BM_SmallTrainStep)->Unit(benchmark::kMillisecond)->Iterations(10)->MeasureProcessCPUTime()->UseRealTime();
 
 void BM_SmallInference(benchmark::State& state) {
   init_runtime();
@@ -100,7 +101,7 @@ void BM_SmallInference(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(m->forward(b).logits.data_ptr());
   state.counters["threads"] = torch::get_num_threads();
 }
-BENCHMARK(BM_SmallInference)->Unit(benchmark::kMillisecond)->Iterations(10);
+BENCHMARK(BM_SmallInference)->Unit(benchmark::kMillisecond)->Iterations(10)->MeasureProcessCPUTime()->UseRealTime();
 
 void BM_PaperInference(benchmark::State& state) {
   init_runtime();
