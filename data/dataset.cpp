@@ -145,7 +145,11 @@ Dataset Dataset::open(const fs::path& root) {
       d.meta_.splits[k] = std::move(names);
     }
   }
-  meta.has("provenance");  // free-form record of how the data was made; not interpreted
+  if (meta.has("provenance")) {  // free-form record of how the data was made; kept, not interpreted
+    const YAML::Node prov = meta.child("provenance").yaml();
+    if (!prov.IsMap()) meta.fail_key("provenance", "expected a map");
+    d.meta_.provenance_yaml = YAML::Dump(prov);
+  }
   meta.finish();
 
   d.classes_ = ClassSet::load(root / "classes.yaml");
@@ -320,6 +324,11 @@ std::string meta_yaml(const DatasetMeta& m, const GridSpec& g) {
     for (size_t i = 0; i < v.size(); ++i) o << (i ? ", " : "") << v[i];
     o << "]\n";
   }
+  if (!m.provenance_yaml.empty()) {
+    o << "provenance:\n";
+    std::istringstream lines(m.provenance_yaml);
+    for (std::string line; std::getline(lines, line);) o << "  " << line << "\n";
+  }
   return o.str();
 }
 }  // namespace
@@ -337,6 +346,11 @@ DatasetWriter::DatasetWriter(fs::path root, DatasetMeta meta, const fs::path& cl
 
 void DatasetWriter::write_meta(const DatasetMeta& meta) const {
   write_file_atomically(root_ / "dataset.yaml", meta_yaml(meta, grid_));
+}
+
+void DatasetWriter::rewrite_meta(const fs::path& root, const DatasetMeta& meta, const GridSpec& grid) {
+  if (!fs::exists(root / "dataset.yaml")) throw InputError(root.string() + ": not a dataset (no dataset.yaml)");
+  write_file_atomically(root / "dataset.yaml", meta_yaml(meta, grid));
 }
 
 void DatasetWriter::write_clip(const ClipInfo& c) const {

@@ -85,6 +85,9 @@ struct DatasetMeta {
   std::string image_format = "png";  ///< png | jpg
   std::map<std::string, std::vector<std::string>> splits;  ///< split name -> clip names
   std::vector<std::string> clips;    ///< all clips, in order
+  /// Free-form record of how the data was made (config, seed, tool versions), as YAML text of a
+  /// map; empty when absent. Read back verbatim and written again by DatasetWriter::write_meta.
+  std::string provenance_yaml;
 };
 
 class Dataset {
@@ -140,6 +143,8 @@ class DatasetWriter {
                    const cv::Mat& bgr) const;
   /// Rewrites dataset.yaml (after the clip list or splits change).
   void write_meta(const DatasetMeta& meta) const;
+  /// Rewrites dataset.yaml of an existing dataset (keeps every other file), e.g. to change splits.
+  static void rewrite_meta(const std::filesystem::path& root, const DatasetMeta& meta, const GridSpec& grid);
   const std::filesystem::path& root() const { return root_; }
 
  private:

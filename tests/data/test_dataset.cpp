@@ -184,6 +184,18 @@ TEST(Dataset, ErrorsNameClipFrameFileAndField) {
   }
 }
 
+TEST(Dataset, ProvenanceSurvivesRewritingTheMetadata) {
+  TinyDataset t("prov");
+  DatasetMeta meta = Dataset::open(t.root).meta();
+  meta.provenance_yaml = "seed: 42\nconfig_text: |\n  a: 1\n  b: [2, 3]\n";
+  DatasetWriter::rewrite_meta(t.root, meta, GridSpec::humanoid());
+  const Dataset d = Dataset::open(t.root);
+  EXPECT_NE(d.meta().provenance_yaml.find("seed: 42"), std::string::npos) << d.meta().provenance_yaml;
+  EXPECT_NE(d.meta().provenance_yaml.find("b: [2, 3]"), std::string::npos) << d.meta().provenance_yaml;
+  DatasetWriter::rewrite_meta(t.root, d.meta(), d.grid());  // a second round trip keeps it too
+  EXPECT_EQ(Dataset::open(t.root).meta().provenance_yaml, d.meta().provenance_yaml);
+}
+
 TEST(Dataset, WriterRefusesANonEmptyFolder) {
   TinyDataset t("nonempty");
   DatasetMeta meta;
