@@ -105,7 +105,7 @@ ViewCamera ViewCamera::orbit(const GridSpec& grid, double azimuth_deg, double el
   const Eigen::Vector3d ctr = (grid.min_m + grid.max_m) / 2;
   const double diag = (grid.max_m - grid.min_m).norm();
   c.fov_y_deg = 45;
-  const double dist = 0.62 * diag / std::tan(c.fov_y_deg * M_PI / 360.0);
+  const double dist = 0.45 * diag / std::tan(c.fov_y_deg * M_PI / 360.0);
   const double a = azimuth_deg * M_PI / 180, e = elevation_deg * M_PI / 180;
   c.target_m = ctr;
   c.eye_m = ctr + dist * Eigen::Vector3d(std::cos(e) * std::cos(a), std::cos(e) * std::sin(a), std::sin(e));
@@ -131,59 +131,106 @@ ViewCamera view_by_name(const std::string& name, const GridSpec& grid, double as
 
 namespace {
 
-// The 6 faces of a unit cube: outward normal and the 4 corners (counter-clockwise seen from
-// outside), as offsets in {0, 1}^3 from the voxel's lower corner.
-struct FaceDef {
-  int nx, ny, nz;
-  int c[4][3];
-};
-constexpr FaceDef kFaces[6] = {
-    {-1, 0, 0, {{0, 0, 0}, {0, 0, 1}, {0, 1, 1}, {0, 1, 0}}},
-    {1, 0, 0, {{1, 0, 0}, {1, 1, 0}, {1, 1, 1}, {1, 0, 1}}},
-    {0, -1, 0, {{0, 0, 0}, {1, 0, 0}, {1, 0, 1}, {0, 0, 1}}},
-    {0, 1, 0, {{0, 1, 0}, {0, 1, 1}, {1, 1, 1}, {1, 1, 0}}},
-    {0, 0, -1, {{0, 0, 0}, {0, 1, 0}, {1, 1, 0}, {1, 0, 0}}},
-    {0, 0, 1, {{0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}}},
-};
-constexpr uint8_t kCornerUv[4][2] = {{0, 0}, {255, 0}, {255, 255}, {0, 255}};
-
-void add_quad(VoxelMesh& m, const Eigen::Vector3f q[4], const Rgb& col, int nx, int ny, int nz, bool lit) {
+void add_quad(VoxelMesh& m, const Eigen::Vector3f q[4], const Rgb& col, int nx, int ny, int nz, bool lit,
+              const uint16_t uv[4][2]) {
   const uint32_t base = static_cast<uint32_t>(m.vertices.size());
   for (int k = 0; k < 4; ++k)
     m.vertices.push_back({q[k].x(), q[k].y(), q[k].z(), col[0], col[1], col[2], 255, int8_t(nx * 127),
-                          int8_t(ny * 127), int8_t(nz * 127), int8_t(lit ? 1 : 0), kCornerUv[k][0],
-                          kCornerUv[k][1], 0, 0});
+                          int8_t(ny * 127), int8_t(nz * 127), int8_t(lit ? 1 : 0), uv[k][0], uv[k][1]});
   for (uint32_t k : {0u, 1u, 2u, 0u, 2u, 3u}) m.indices.push_back(base + k);
+}
+
+void add_quad(VoxelMesh& m, const Eigen::Vector3f q[4], const Rgb& col, int nx, int ny, int nz, bool lit) {
+  const uint16_t uv[4][2] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+  add_quad(m, q, col, nx, ny, nz, lit, uv);
 }
 
 }  // namespace
 
-VoxelMesh build_voxel_mesh(const GridSpec& grid, const uint8_t* labels, const VoxelPalette& palette) {
+VoxelMesh build_voxel_mesh(const GridSpec& grid, const uint8_t* labels, const VoxelPalette& palette, bool merge) {
   VoxelMesh m;
   if (!labels) return m;
-  const int X = grid.dims.x(), Y = grid.dims.y(), Z = grid.dims.z();
-  const float v = static_cast<float>(grid.voxel_m);
+  const int dims[3] = {grid.dims.x(), grid.dims.y(), grid.dims.z()};
+  const float vox = static_cast<float>(grid.voxel_m);
   const Eigen::Vector3f mn = grid.min_m.cast<float>();
-  auto drawn = [&](int i, int j, int k) {
-    return grid.contains_index(i, j, k) && palette.drawn[labels[grid.flat(i, j, k)]];
-  };
-  size_t estimate = 0;
-  for (size_t n = 0; n < grid.num_voxels(); ++n) estimate += palette.drawn[labels[n]];
-  m.vertices.reserve(estimate * 8);  // ~2 exposed faces per occupied voxel on typical scenes
-  m.indices.reserve(estimate * 12);
-  for (int i = 0; i < X; ++i)
-    for (int j = 0; j < Y; ++j)
-      for (int k = 0; k < Z; ++k) {
-        const uint8_t id = labels[grid.flat(i, j, k)];
-        if (!palette.drawn[id]) continue;
-        for (const FaceDef& f : kFaces) {
-          if (drawn(i + f.nx, j + f.ny, k + f.nz)) continue;
-          Eigen::Vector3f q[4];
-          for (int c = 0; c < 4; ++c)
-            q[c] = mn + v * Eigen::Vector3f(float(i + f.c[c][0]), float(j + f.c[c][1]), float(k + f.c[c][2]));
-          add_quad(m, q, palette.color[id], f.nx, f.ny, f.nz, true);
-        }
+  std::vector<uint8_t> drawn(grid.num_voxels());
+  for (size_t n = 0; n < drawn.size(); ++n) drawn[n] = palette.drawn[labels[n]];
+  // For each face direction (axis a, sign s): one pass over the grid in memory order marks the
+  // exposed faces by class in per-slice 2D masks over the other two axes (u, v); each slice's mask
+  // is then covered with rectangles.
+  std::vector<int16_t> masks(grid.num_voxels());
+  const int X = dims[0], Y = dims[1], Z = dims[2];
+  for (int a = 0; a < 3; ++a) {
+    const int ua = (a + 1) % 3, va = (a + 2) % 3;
+    const int U = dims[ua], V = dims[va];
+    for (int s = -1; s <= 1; s += 2) {
+      int nrm[3] = {0, 0, 0};
+      nrm[a] = s;
+      const Eigen::Vector3f n = Eigen::Vector3i(nrm[0], nrm[1], nrm[2]).cast<float>();
+      const ptrdiff_t step = a == 0 ? ptrdiff_t(Y) * Z : a == 1 ? Z : 1;  // flat offset of the neighbour
+      std::vector<uint8_t> slice_any(dims[a], 0);
+      size_t f = 0;
+      for (int i = 0; i < X; ++i)
+        for (int j = 0; j < Y; ++j)
+          for (int k = 0; k < Z; ++k, ++f) {
+            const int p[3] = {i, j, k};
+            int16_t id = -1;
+            if (drawn[f]) {
+              const int q = p[a] + s;
+              if (q < 0 || q >= dims[a] || !drawn[size_t(ptrdiff_t(f) + s * step)]) {
+                id = labels[f];
+                slice_any[p[a]] = 1;
+              }
+            }
+            masks[(size_t(p[a]) * V + p[va]) * U + p[ua]] = id;
+          }
+      for (int c = 0; c < dims[a]; ++c) {
+        if (!slice_any[c]) continue;
+        int16_t* mask = masks.data() + size_t(c) * U * V;
+        const float plane = float(c + (s > 0 ? 1 : 0));
+        for (int iv = 0; iv < V; ++iv)
+          for (int iu = 0; iu < U;) {
+            const int id = mask[size_t(iv) * U + iu];
+            if (id < 0) {
+              ++iu;
+              continue;
+            }
+            int w = 1, h = 1;
+            if (merge) {
+              while (iu + w < U && mask[size_t(iv) * U + iu + w] == id && w < 65535) ++w;
+              for (bool grow = true; grow && iv + h < V && h < 65535;) {
+                for (int k = 0; k < w; ++k)
+                  if (mask[size_t(iv + h) * U + iu + k] != id) {
+                    grow = false;
+                    break;
+                  }
+                if (grow) ++h;
+              }
+            }
+            for (int dv = 0; dv < h; ++dv)
+              for (int k = 0; k < w; ++k) mask[size_t(iv + dv) * U + iu + k] = -1;
+            m.voxel_faces += size_t(w) * h;
+            // Corners (u, v) offsets (0,0), (w,0), (w,h), (0,h); reversed when that is clockwise from outside.
+            const int off[4][2] = {{0, 0}, {w, 0}, {w, h}, {0, h}};
+            Eigen::Vector3f q[4];
+            uint16_t uv[4][2];
+            for (int k = 0; k < 4; ++k) {
+              float g[3];
+              g[a] = plane, g[ua] = float(iu + off[k][0]), g[va] = float(iv + off[k][1]);
+              q[k] = mn + vox * Eigen::Vector3f(g[0], g[1], g[2]);
+              uv[k][0] = uint16_t(off[k][0]);
+              uv[k][1] = uint16_t(off[k][1]);
+            }
+            if ((q[1] - q[0]).cross(q[2] - q[0]).dot(n) < 0) {
+              std::swap(q[1], q[3]);
+              std::swap(uv[1], uv[3]);
+            }
+            add_quad(m, q, palette.color[id], nrm[0], nrm[1], nrm[2], true, uv);
+            iu += w;
+          }
       }
+    }
+  }
   return m;
 }
 
@@ -195,7 +242,7 @@ const char* kVertexShader = R"(#version 450 core
 layout(location = 0) in vec3 pos;
 layout(location = 1) in vec4 color;
 layout(location = 2) in vec4 normal_lit;
-layout(location = 3) in vec2 uv;
+layout(location = 3) in vec2 uv;  // voxels along the face rectangle
 uniform mat4 mvp;
 uniform float point_size;
 out vec4 v_color;
@@ -228,7 +275,8 @@ void main() {
       c *= s;
     }
     if (edges != 0) {
-      float d = min(min(v_uv.x, 1.0 - v_uv.x), min(v_uv.y, 1.0 - v_uv.y));
+      vec2 f = fract(v_uv);
+      float d = min(min(f.x, 1.0 - f.x), min(f.y, 1.0 - f.y));
       float w = max(fwidth(v_uv.x), fwidth(v_uv.y));
       float e = smoothstep(0.5 * w, 1.5 * w, d);
       // Faces only a few pixels wide would turn into a dark moire: fade the rim out there.
@@ -265,7 +313,7 @@ void append_lines_box(VoxelMesh& lines, const Eigen::Vector3f& a, const Eigen::V
     for (int s = 0; s < 2; ++s) {
       const Eigen::Vector3f p = P(r[3 * s], r[3 * s + 1], r[3 * s + 2]);
       lines.indices.push_back(static_cast<uint32_t>(lines.vertices.size()));
-      lines.vertices.push_back({p.x(), p.y(), p.z(), col[0], col[1], col[2], 255, 0, 0, 0, 0, 128, 128, 0, 0});
+      lines.vertices.push_back({p.x(), p.y(), p.z(), col[0], col[1], col[2], 255, 0, 0, 0, 0, 0, 0});
     }
 }
 
@@ -284,7 +332,6 @@ void append_ego_marker(VoxelMesh& tris, const GridSpec& grid) {
   add_quad(tmp, pole_b, col, 0, 0, 1, false);
   const uint32_t base = static_cast<uint32_t>(tris.vertices.size());
   for (auto& vtx : tmp.vertices) {
-    vtx.u = vtx.v = 128;  // no edges on the marker
     tris.vertices.push_back(vtx);
   }
   for (uint32_t idx : tmp.indices) tris.indices.push_back(base + idx);
@@ -340,7 +387,7 @@ struct Renderer::Impl {
     glEnableVertexAttribArray(2);
     glVertexAttribPointer(2, 4, GL_BYTE, GL_TRUE, stride, reinterpret_cast<void*>(16));
     glEnableVertexAttribArray(3);
-    glVertexAttribPointer(3, 2, GL_UNSIGNED_BYTE, GL_TRUE, stride, reinterpret_cast<void*>(20));
+    glVertexAttribPointer(3, 2, GL_UNSIGNED_SHORT, GL_FALSE, stride, reinterpret_cast<void*>(20));
     glBindVertexArray(0);
   }
 
@@ -415,7 +462,7 @@ cv::Mat Renderer::render(const RenderScene& scene, const ViewCamera& camera, con
     for (size_t i = 0; i < scene.points->xyz_ego_m.size(); ++i) {
       const auto& p = scene.points->xyz_ego_m[i];
       const Rgb& c = scene.points->rgb[i];
-      pts.vertices.push_back({p.x(), p.y(), p.z(), c[0], c[1], c[2], 255, 0, 0, 0, 0, 128, 128, 0, 0});
+      pts.vertices.push_back({p.x(), p.y(), p.z(), c[0], c[1], c[2], 255, 0, 0, 0, 0, 0, 0});
     }
   }
 

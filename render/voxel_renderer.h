@@ -94,21 +94,27 @@ struct RenderScene {
 };
 
 /// Triangle mesh of the exposed faces of a grid (interleaved vertices; see voxel_renderer.cpp).
+/// Coplanar exposed faces of one class are merged into rectangles (greedy meshing), which cuts
+/// floors and walls to a few quads; each vertex carries its position on the rectangle in voxel
+/// units so that the shader still outlines every voxel face.
 struct VoxelMesh {
   struct Vertex {
     float x, y, z;           ///< ego frame, metres
     uint8_t r, g, b, a;      ///< colour
     int8_t nx, ny, nz, lit;  ///< face normal (unit, *127); lit = 0 for unshaded geometry
-    uint8_t u, v, pad0, pad1;  ///< position within the face (0 or 255 at the corners), for edges
+    uint16_t u, v;           ///< position on the rectangle, voxels (edges where u or v is whole)
   };
-  std::vector<Vertex> vertices;   ///< 4 per face
-  std::vector<uint32_t> indices;  ///< 6 per face (two triangles)
-  size_t num_faces() const { return vertices.size() / 4; }
+  std::vector<Vertex> vertices;   ///< 4 per quad
+  std::vector<uint32_t> indices;  ///< 6 per quad (two triangles)
+  size_t voxel_faces = 0;         ///< exposed voxel faces the quads cover
+  size_t num_quads() const { return vertices.size() / 4; }
 };
 
 /// Builds the exposed faces of every drawn voxel of `labels` (grid.num_voxels() ids, x-major). A
-/// face is exposed when the neighbour across it is outside the grid or not drawn.
-VoxelMesh build_voxel_mesh(const GridSpec& grid, const uint8_t* labels, const VoxelPalette& palette);
+/// face is exposed when the neighbour across it is outside the grid or not drawn. `merge` = greedy
+/// merging of coplanar same-class faces (off: one quad per voxel face).
+VoxelMesh build_voxel_mesh(const GridSpec& grid, const uint8_t* labels, const VoxelPalette& palette,
+                           bool merge = true);
 
 /// An OSMesa context with the shaders of the voxel view. One renderer per thread: render() makes
 /// its context current on the calling thread. Throws std::runtime_error when OSMesa cannot

@@ -65,7 +65,11 @@ void run(benchmark::State& state, const ViewCamera& cam, const char* name) {
     img = render_grid(renderer, g, lab, pal, cam, opt);
     benchmark::DoNotOptimize(img.data);
   }
-  state.counters["faces"] = double(build_voxel_mesh(g, lab.data(), pal).num_faces());
+  {
+    const VoxelMesh mesh = build_voxel_mesh(g, lab.data(), pal);
+    state.counters["faces"] = double(mesh.voxel_faces);
+    state.counters["quads"] = double(mesh.num_quads());
+  }
   if (const char* dir = std::getenv("HOCC_BENCH_DUMP"))
     cv::imwrite(std::string(dir) + "/" + name + "_msaa" + std::to_string(state.range(0)) + ".png", img);
 }
@@ -83,7 +87,11 @@ void BM_RenderNoiseChase(benchmark::State& state) {
   opt.msaa_samples = int(state.range(0));
   const ViewCamera cam = ViewCamera::chase(g);
   for (auto _ : state) benchmark::DoNotOptimize(render_grid(renderer, g, lab, pal, cam, opt).data);
-  state.counters["faces"] = double(build_voxel_mesh(g, lab.data(), pal).num_faces());
+  {
+    const VoxelMesh mesh = build_voxel_mesh(g, lab.data(), pal);
+    state.counters["faces"] = double(mesh.voxel_faces);
+    state.counters["quads"] = double(mesh.num_quads());
+  }
 }
 BENCHMARK(BM_RenderNoiseChase)->Arg(0)->Arg(4)->Unit(benchmark::kMillisecond)->UseRealTime();
 

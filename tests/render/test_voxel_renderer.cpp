@@ -1,6 +1,7 @@
 // The OSMesa voxel renderer, checked by image content: where a voxel lands, which colour it has.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <opencv2/imgproc.hpp>
 
 #include "render/voxel_renderer.h"
@@ -46,22 +47,41 @@ Renderer& shared_renderer() {
   return r;
 }
 
-TEST(VoxelMesh, OnlyExposedFaces) {
+TEST(VoxelMesh, OnlyExposedFacesMergedPerClass) {
   const GridSpec g = small_grid();
   const VoxelPalette pal = VoxelPalette::from_classes(small_classes());
   std::vector<uint8_t> lab(g.num_voxels(), 0);
-  EXPECT_EQ(build_voxel_mesh(g, lab.data(), pal).num_faces(), 0u);
+  auto faces = [&](bool merge) { return build_voxel_mesh(g, lab.data(), pal, merge).voxel_faces; };
+  auto quads = [&](bool merge) { return build_voxel_mesh(g, lab.data(), pal, merge).num_quads(); };
+  EXPECT_EQ(faces(true), 0u);
   lab[g.flat(3, 3, 1)] = 1;
-  EXPECT_EQ(build_voxel_mesh(g, lab.data(), pal).num_faces(), 6u);
+  EXPECT_EQ(faces(true), 6u);
+  EXPECT_EQ(quads(true), 6u);
   lab[g.flat(4, 3, 1)] = 2;  // neighbour along x: the shared face pair disappears
-  EXPECT_EQ(build_voxel_mesh(g, lab.data(), pal).num_faces(), 10u);
+  EXPECT_EQ(faces(true), 10u);
+  EXPECT_EQ(quads(true), 10u);  // different classes: nothing merges
+  lab[g.flat(4, 3, 1)] = 1;
+  EXPECT_EQ(quads(true), 6u);   // same class: a 2x1x1 box is 6 rectangles
   std::fill(lab.begin(), lab.end(), 0);
   for (int i = 5; i < 8; ++i)
     for (int j = 5; j < 8; ++j)
       for (int k = 0; k < 3; ++k) lab[g.flat(i, j, k)] = 3;
-  EXPECT_EQ(build_voxel_mesh(g, lab.data(), pal).num_faces(), 54u);  // 3x3x3 block: 6 * 9 faces
-  lab[g.flat(6, 6, 1)] = 255;  // ignore inside the block: hidden, and exposes no inner faces
-  EXPECT_EQ(build_voxel_mesh(g, lab.data(), pal).num_faces(), 60u);
+  EXPECT_EQ(faces(true), 54u);  // 3x3x3 block: 6 * 9 faces
+  EXPECT_EQ(quads(true), 6u);
+  EXPECT_EQ(quads(false), 54u);
+  lab[g.flat(6, 6, 1)] = 255;  // ignore inside the block: hidden, and exposes the cavity's faces
+  EXPECT_EQ(faces(true), 60u);
+  EXPECT_EQ(quads(true), 12u);
+  EXPECT_EQ(faces(false), 60u);
+  // Every quad is counter-clockwise seen from outside (its normal agrees with its winding).
+  const VoxelMesh m = build_voxel_mesh(g, lab.data(), pal);
+  for (size_t q = 0; q < m.num_quads(); ++q) {
+    const auto& v = m.vertices;
+    const Eigen::Vector3f a(v[4 * q].x, v[4 * q].y, v[4 * q].z), b(v[4 * q + 1].x, v[4 * q + 1].y, v[4 * q + 1].z),
+        c(v[4 * q + 2].x, v[4 * q + 2].y, v[4 * q + 2].z);
+    const Eigen::Vector3f n(v[4 * q].nx, v[4 * q].ny, v[4 * q].nz);
+    EXPECT_GT((b - a).cross(c - a).dot(n), 0.f) << "quad " << q;
+  }
 }
 
 TEST(ViewCamera, BirdsEyeMapsForwardUpAndLeftLeft) {
