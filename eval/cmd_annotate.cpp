@@ -11,7 +11,6 @@
 #include <memory>
 #include <sstream>
 
-#include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/progress.h"
 #include "data/annotate/annotate.h"
@@ -67,7 +66,8 @@ void run_annotate(const AnnotateArgs& a) {
   }
   for (const auto& r : reports)
     std::cout << r.clip << ": " << r.frames_written << " frames, " << r.points << " points (" << r.points_static
-              << " static, " << r.points_dynamic << " dynamic, " << r.points_out_of_range << " out of range), "
+              << " static, " << r.points_dynamic << " dynamic, " << r.points_out_of_range << " out of range, "
+              << r.points_stray << " of objects outside their boxes), "
               << r.static_cells << " static cells, " << r.objects << " objects, " << r.warnings.size()
               << " warnings, " << r.seconds_pass1 + r.seconds_pass2 << " s\n";
 
@@ -75,34 +75,11 @@ void run_annotate(const AnnotateArgs& a) {
   annotate::FidelityOptions fo;
   fo.frame_stride = a.fidelity_stride;
   fo.threads = a.threads;
-  size_t fframes = 0;
-  for (const auto& c : clips) fframes += (ds.clip(c).frames.size() + fo.frame_stride - 1) / fo.frame_stride;
-  nlohmann::json j;
-  j["dataset"] = ds.meta().name;
-  j["poses"] = a.poses;
-  j["voxel_m"] = ds.grid().voxel_m;
-  j["sample_spacing_m"] = ds.grid().voxel_m * fo.spacing_fraction;
-  j["frame_stride"] = fo.frame_stride;
-  j["camera_stride"] = a.camera_stride;
-  annotate::FidelityStats all(ds.classes());
-  std::string md = "# Annotation fidelity: " + ds.meta().name + " (poses: " + a.poses + ")\n\n" +
-                   "True occupancy: mesh surfaces sampled every " + std::to_string(ds.grid().voxel_m * fo.spacing_fraction) +
-                   " m, majority vote per voxel. IoU in %.\n\n";
-  {
-    Progress progress("fidelity", fframes);
-    for (const auto& c : clips) {
-      const annotate::FidelityStats s = annotate::measure_fidelity(ds, c, fo, &progress);
-      j["clips"][c] = s.to_json();
-      md += annotate::fidelity_markdown(s, "clip " + c) + "\n";
-      all.merge(s);
-    }
-  }
-  j["all"] = all.to_json();
-  md = md + annotate::fidelity_markdown(all, "all clips") + "\n";
-  fs::path json_path(a.fidelity), md_path(a.fidelity);
+  const fs::path json_path(a.fidelity);
+  fs::path md_path(json_path);
   md_path.replace_extension(".md");
-  write_file_atomically(json_path, j.dump(2) + "\n");
-  write_file_atomically(md_path, md);
+  const annotate::FidelityStats all =
+      annotate::write_fidelity_report(ds, clips, fo, a.poses, a.camera_stride, json_path);
   std::cout << "fidelity: mIoU " << all.miou(false) * 100 << " %, geometric IoU " << all.geometric_iou(false) * 100
             << " %, never observed " << (all.true_occupied ? 100.0 * all.never_observed / all.true_occupied : 0)
             << " % -> " << json_path.string() << ", " << md_path.string() << "\n";

@@ -5,21 +5,24 @@
 // pedestrians walking straight lines back and forth; the ego walks a rounded loop at 1 m/s while
 // turning; the report's head rig (configs/rig/humanoid_head.yaml: 6 cameras 960 x 768, a 40-beam
 // LiDAR at 0.2 deg, ~70k returns per sweep with per-point times over 0.1 s); the humanoid grid
-// 200 x 200 x 24. Generated once into a temporary folder (not timed).
+// 200 x 200 x 24. Generated once into $TMP/hocc_bench_annotate_<frames> (not timed; reused).
 //
-// Environment: HOCC_BENCH_FRAMES (default 200).
+// Environment: HOCC_BENCH_FRAMES (default 200); HOCC_FIDELITY_* (BM_SimulatedDatasetFidelity, below).
 #include <benchmark/benchmark.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <random>
 
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include "core/grid.h"
 #include "core/rig.h"
 #include "data/annotate/annotate.h"
+#include "data/annotate/fidelity.h"
 #include "data/annotate/visibility.h"
 #include "data/annotate/voxelize.h"
 #include "data/dataset.h"
@@ -52,8 +55,9 @@ int frames_wanted() {
 }
 
 fs::path generate(int frames) {
-  const fs::path root = fs::temp_directory_path() / ("hocc_bench_annotate_" + std::to_string(frames) + "_" +
-                                                    std::to_string(::getpid()));
+  // Reused by later runs: clip.json is written last, so its presence means the clip is complete.
+  const fs::path root = fs::temp_directory_path() / ("hocc_bench_annotate_" + std::to_string(frames));
+  if (fs::exists(root / "c0" / "clip.json")) return root;
   fs::remove_all(root);
   const Rig rig = Rig::load(fs::path(HOCC_SOURCE_DIR) / "configs/rig/humanoid_head.yaml");
   const GridSpec grid = GridSpec::humanoid();
@@ -151,6 +155,14 @@ fs::path generate(int frames) {
   return root;
 }
 
+// Process CPU time (all threads, user + system), seconds: on a shared, loaded machine wall time
+// says little; CPU time / 2 is the wall time on 2 idle cores for perfectly parallel work.
+double process_cpu_s() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
 const fs::path& dataset() {
   static const fs::path root = generate(frames_wanted());
   return root;
@@ -163,7 +175,13 @@ void BM_AnnotateClip(benchmark::State& state) {
   opt.threads = 2;
   opt.camera_stride = int(state.range(0));
   annotate::ClipReport rep;
-  for (auto _ : state) rep = annotate::annotate_clip(ds, "c0", opt);
+  double cpu = 0;
+  for (auto _ : state) {
+    const double c0 = process_cpu_s();
+    rep = annotate::annotate_clip(ds, "c0", opt);
+    cpu += process_cpu_s() - c0;
+  }
+  state.counters["process_cpu_s"] = cpu / double(state.iterations());
   state.counters["frames"] = double(rep.frames);
   state.counters["points_per_frame"] = double(rep.points) / rep.frames;
   state.counters["static_cells"] = double(rep.static_cells);
@@ -193,5 +211,52 @@ void BM_CameraMask(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_CameraMask)->Arg(1)->Arg(2)->Arg(4)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+namespace {
+
+// A simulated dataset end to end (annotate every clip, then fidelity against the true surfaces),
+// the figures of results/annotate/fidelity_*.{json,md}. Runs only when HOCC_FIDELITY_DATASET names
+// a dataset made by `hocc simulate` (its labels.npz are (re)written) and HOCC_FIDELITY_OUT the
+// JSON to write; HOCC_FIDELITY_POSES = gt (default) | odometry; HOCC_FIDELITY_STRIDE = every n-th
+// frame for the comparison (default 1).
+void BM_SimulatedDatasetFidelity(benchmark::State& state) {
+  const char* data = std::getenv("HOCC_FIDELITY_DATASET");
+  const char* out = std::getenv("HOCC_FIDELITY_OUT");
+  if (!data || !out) {
+    state.SkipWithError("set HOCC_FIDELITY_DATASET and HOCC_FIDELITY_OUT");
+    for (auto _ : state) {
+    }
+    return;
+  }
+  const char* poses_env = std::getenv("HOCC_FIDELITY_POSES");
+  const std::string poses = poses_env ? poses_env : "gt";
+  const Dataset ds = Dataset::open(data);
+  annotate::AnnotateOptions opt;
+  opt.threads = 2;
+  opt.poses = annotate::parse_pose_source(poses);
+  annotate::FidelityOptions fo;
+  fo.threads = 2;
+  if (const char* st = std::getenv("HOCC_FIDELITY_STRIDE")) fo.frame_stride = std::max(1, std::atoi(st));
+  double cpu = 0, annotate_s = 0;
+  uint64_t frames = 0;
+  annotate::FidelityStats all;
+  for (auto _ : state) {
+    const double c0 = process_cpu_s();
+    const auto t0 = std::chrono::steady_clock::now();
+    for (const auto& c : ds.meta().clips) frames += annotate::annotate_clip(ds, c, opt).frames_written;
+    annotate_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    cpu += process_cpu_s() - c0;
+    all = annotate::write_fidelity_report(ds, ds.meta().clips, fo, poses, opt.camera_stride, out);
+  }
+  state.counters["frames"] = double(frames);
+  state.counters["annotate_wall_s"] = annotate_s;
+  state.counters["annotate_process_cpu_s"] = cpu;
+  state.counters["miou"] = all.miou(false);
+  state.counters["geometric_iou"] = all.geometric_iou(false);
+  state.counters["never_observed"] = all.true_occupied ? double(all.never_observed) / all.true_occupied : 0;
+}
+BENCHMARK(BM_SimulatedDatasetFidelity)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 
 }  // namespace

@@ -132,7 +132,7 @@ struct FramePrep {
   std::vector<Eigen::Vector3d> dyn_p;
   std::vector<uint8_t> dyn_slot;
   std::vector<uint64_t> lidar_bits;
-  uint64_t points = 0, out_of_range = 0, uncovered = 0;
+  uint64_t points = 0, out_of_range = 0, uncovered = 0, stray = 0;
   std::vector<std::string> warnings;
 };
 
@@ -318,11 +318,15 @@ ClipReport annotate_clip(const Dataset& ds, const std::string& clip_name, const 
         out.dyn_id.push_back(bx[claimed].id);
         out.dyn_p.push_back(q);
         out.dyn_slot.push_back(uint8_t(slot));
-      } else if (coverage.contains(pw)) {
+      } else {
+        // A point that names a dynamic object but lies outside all of this frame's boxes.
+        if (sw.instance[i] > 0 && class_of_id.count(sw.instance[i])) ++out.stray;
+        if (!coverage.contains(pw)) {
+          ++out.uncovered;
+          continue;
+        }
         out.static_p.push_back(pw);
         out.static_slot.push_back(uint8_t(slot));
-      } else {
-        ++out.uncovered;
       }
     }
     out.lidar_bits = pack_bits(mask);
@@ -345,18 +349,20 @@ ClipReport annotate_clip(const Dataset& ds, const std::string& clip_name, const 
   std::vector<std::vector<uint64_t>> lidar_bits(n);
   std::mutex report_mutex;
   ordered_pipeline<FramePrep>(n, threads, size_t(2 * threads + 2), prepare, [&](size_t f, FramePrep& fp) {
-    for (size_t i = 0; i < fp.static_p.size(); ++i)
-      if (!static_map.add(fp.static_p[i], fp.static_slot[i])) ++rep.points_uncovered;
+    for (size_t i = 0; i < fp.static_p.size(); ++i) {
+      if (static_map.add(fp.static_p[i], fp.static_slot[i])) ++rep.points_static;
+      else ++rep.points_uncovered;  // beyond the cell range (+-52 km)
+    }
     for (size_t i = 0; i < fp.dyn_p.size(); ++i) {
       auto it = objects.find(fp.dyn_id[i]);
       if (it == objects.end()) it = objects.emplace(fp.dyn_id[i], CellCloud(cell_m, S)).first;
       it->second.add(fp.dyn_p[i], fp.dyn_slot[i]);
     }
     rep.points += fp.points;
-    rep.points_static += fp.static_p.size();
     rep.points_dynamic += fp.dyn_p.size();
     rep.points_out_of_range += fp.out_of_range;
     rep.points_uncovered += fp.uncovered;
+    rep.points_stray += fp.stray;
     for (auto& w : fp.warnings) rep.warnings.push_back(std::move(w));
     lidar_bits[f] = std::move(fp.lidar_bits);
     if (progress) progress->advance();

@@ -63,6 +63,9 @@ struct ClipReport {
   uint64_t points_dynamic = 0;      ///< accumulated into an object
   uint64_t points_out_of_range = 0; ///< dropped: outside the LiDAR's range
   uint64_t points_uncovered = 0;    ///< static points that no frame's grid can contain (not kept)
+  /// Points whose `instance` is a box id of the clip but that lie in none of the frame's boxes
+  /// (accumulated as static: a box too tight or missing smears them; a data-quality figure).
+  uint64_t points_stray = 0;
   size_t static_cells = 0;
   size_t objects = 0;
   uint64_t occupied_voxels = 0;     ///< summed over frames

@@ -5,6 +5,7 @@
 #include <mutex>
 #include <sstream>
 
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "data/annotate/parallel.h"
 #include "data/annotate/voxelize.h"
@@ -189,6 +190,44 @@ FidelityStats measure_fidelity(const Dataset& ds, const std::string& clip_name, 
   for (const auto& p : per) all.merge(p);
   return all;
 #endif
+}
+
+FidelityStats write_fidelity_report(const Dataset& ds, const std::vector<std::string>& clips,
+                                    const FidelityOptions& opt, const std::string& poses, int camera_stride,
+                                    const std::filesystem::path& json_path) {
+  size_t frames = 0;
+  for (const auto& c : clips) frames += (ds.clip(c).frames.size() + opt.frame_stride - 1) / opt.frame_stride;
+  const double spacing = ds.grid().voxel_m * opt.spacing_fraction;
+  nlohmann::json j;
+  j["dataset"] = ds.meta().name;
+  j["poses"] = poses;
+  j["voxel_m"] = ds.grid().voxel_m;
+  j["sample_spacing_m"] = spacing;
+  j["frame_stride"] = opt.frame_stride;
+  j["camera_stride"] = camera_stride;
+  char sp[32];
+  std::snprintf(sp, sizeof sp, "%.3f", spacing);
+  std::string md = "Poses: " + poses + ". True occupancy: mesh surfaces sampled every " + sp +
+                   " m, majority vote per voxel (same tie rule). IoU in %; camera ray stride " +
+                   std::to_string(camera_stride) + ".\n\n";
+  FidelityStats all(ds.classes());
+  Progress progress("fidelity", frames);
+  for (const auto& c : clips) {
+    const FidelityStats s = measure_fidelity(ds, c, opt, &progress);
+    j["clips"][c] = s.to_json();
+    md += fidelity_markdown(s, "clip " + c) + "\n";
+    all.merge(s);
+  }
+  progress.finish();
+  j["all"] = all.to_json();
+  const auto head = md.find("\n\n") + 2;  // settings line first, then the overall table
+  md = "# Annotation fidelity: " + ds.meta().name + "\n\n" + md.substr(0, head) +
+       fidelity_markdown(all, "all clips") + "\n" + md.substr(head);
+  std::filesystem::path md_path(json_path);
+  md_path.replace_extension(".md");
+  write_file_atomically(json_path, j.dump(2) + "\n");
+  write_file_atomically(md_path, md);
+  return all;
 }
 
 }  // namespace hocc::annotate

@@ -67,4 +67,12 @@ FidelityStats measure_fidelity(const Dataset& ds, const std::string& clip, const
 /// Markdown table of per-class and overall figures (one row per evaluated class).
 std::string fidelity_markdown(const FidelityStats& all, const std::string& title);
 
+/// Measures every clip of `clips` (already annotated) and writes `json_path` (per clip and overall
+/// counts and IoUs, with the settings) and the same path with extension .md (Markdown tables),
+/// both atomically. `poses` and `camera_stride` record how the labels were made. Returns the
+/// overall figures.
+FidelityStats write_fidelity_report(const Dataset& ds, const std::vector<std::string>& clips,
+                                    const FidelityOptions& opt, const std::string& poses, int camera_stride,
+                                    const std::filesystem::path& json_path);
+
 }  // namespace hocc::annotate
