@@ -15,8 +15,10 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <thread>
 
 #include "core/atomic_file.h"
+#include "core/classset.h"
 #include "core/config.h"
 #include "core/error.h"
 #include "eval/commands.h"
@@ -66,12 +68,104 @@ int run_child(const std::vector<std::string>& args) {
   return 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
 }
 
+std::string shell_line(const std::string& cmd) {
+  std::string out;
+  if (FILE* p = popen(cmd.c_str(), "r")) {
+    char buf[512];
+    while (fgets(buf, sizeof buf, p)) out += buf;
+    pclose(p);
+  }
+  while (!out.empty() && (out.back() == '\n' || out.back() == ' ')) out.pop_back();
+  return out;
+}
+
+nlohmann::json read_json_or_null(const fs::path& p) {
+  if (!fs::exists(p)) return nullptr;
+  try {
+    return nlohmann::json::parse(read_file(p));
+  } catch (const nlohmann::json::exception&) {
+    return nullptr;
+  }
+}
+
 struct Stage {
   std::string name;
   std::vector<std::string> args;  // with the output path filled in
   fs::path out;                   // folder or file the stage produces
   std::string hash;
 };
+
+// The report manifest (docs/REPORT.md) of one experiment: its run, dataset, fidelity, provenance.
+nlohmann::json make_manifest(const std::string& name, const std::string& exp_config, const std::string& data_config,
+                             const std::string& model_config, const fs::path& dataset, const fs::path& run_dir,
+                             const fs::path& pred_dir, const fs::path& result, const fs::path& fidelity,
+                             const nlohmann::json& timings) {
+  using nlohmann::json;
+  auto abs = [](const fs::path& p) { return fs::absolute(p).lexically_normal().string(); };
+  json m;
+  m["format"] = "hocc-report-manifest/1";
+  m["title"] = "hocc experiment '" + name + "'";
+  m["description"] = "Simulated humanoid-rig data, occupancy ground truth from the annotation pipeline, the "
+                     "model trained and evaluated by `hocc run --config " + exp_config + "`.";
+  json runs = json::array();
+  if (!result.empty() && fs::exists(result)) {
+    json r;
+    r["name"] = model_config.empty() ? "model" : fs::path(model_config).stem().string();
+    r["result"] = abs(result);
+    r["main"] = true;
+    if (!model_config.empty()) {
+      r["config"] = abs(model_config);
+      const ConfigNode mc = ConfigNode::load_file(model_config);
+      const std::string model = mc.get<std::string>("model", "model");
+      r["method"] = model == "humanoidocc" ? "HumanoidOcc" : model;
+      if (mc.has("seed")) r["seed"] = mc.get<int>("seed");
+      if (mc.has("network")) {
+        const ConfigNode net = mc.child("network");
+        const std::string mod = net.get<std::string>("modality", "both");
+        r["modality"] = mod == "both" ? "camera+lidar" : mod;
+        if (net.has("past_frames")) r["frames"] = net.get<int>("past_frames") + 1;
+      }
+    }
+    const json tj = read_json_or_null(run_dir / "train.json");
+    if (tj.is_object()) {
+      for (const char* k : {"params", "parameters", "num_params"})
+        if (tj.contains(k) && tj[k].is_number()) r["params_m"] = tj[k].get<double>() / 1e6;
+    }
+    if (fs::exists(run_dir / "loss.csv")) r["loss_log"] = abs(run_dir / "loss.csv");
+    if (fs::exists(pred_dir)) r["predictions"] = abs(pred_dir);
+    json t = json::object();
+    for (const char* st : {"train", "predict", "eval"})
+      if (timings.contains(st)) t[st] = timings[st]["seconds"];
+    r["timings_s"] = t;
+    runs.push_back(r);
+  }
+  m["runs"] = runs;
+  if (!dataset.empty()) m["dataset"] = {{"path", abs(dataset)}, {"split", "val"}, {"max_frames", 200}};
+  if (!fidelity.empty() && fs::exists(fidelity)) m["fidelity"] = abs(fidelity);
+  if (!runs.empty() && runs[0].contains("predictions"))
+    m["gallery"] = {{"run", runs[0]["name"]}, {"view", "chase"}, {"max_frames", 3}, {"animate", true}};
+  json prov;
+  const std::string src = (config_dir() / "..").lexically_normal().string();
+  const std::string commit = shell_line("git -C '" + src + "' rev-parse HEAD 2>/dev/null");
+  if (!commit.empty()) prov["git_commit"] = commit;
+  prov["machine"] = shell_line("uname -srm") + ", " + std::to_string(std::thread::hardware_concurrency()) + " cores, " +
+                    shell_line("awk '/MemTotal/ {printf \"%.0f GB\", $2/1048576}' /proc/meminfo");
+  prov["command"] = "hocc run --config " + exp_config;
+  prov["profile"] = name;
+  json configs = json::array({exp_config});
+  for (const auto& c : {data_config, model_config})
+    if (!c.empty()) configs.push_back(c);
+  prov["configs"] = configs;
+  json st = json::object();
+  for (auto it = timings.begin(); it != timings.end(); ++it) st[it.key()] = it.value()["seconds"];
+  prov["timings_s"] = st;
+  if (!data_config.empty()) {
+    const ConfigNode dc = ConfigNode::load_file(data_config);
+    if (dc.has("seed")) prov["seed"] = dc.get<long long>("seed");
+  }
+  m["provenance"] = prov;
+  return m;
+}
 
 }  // namespace
 
@@ -103,7 +197,8 @@ void register_run(CLI::App& app, CommandContext& ctx) {
 
     std::vector<Stage> plan;
     std::string upstream = "hocc-0.1.0";
-    fs::path dataset, run_dir, pred_dir, result, fidelity;
+    fs::path dataset, run_dir, pred_dir, result, fidelity, manifest;
+    std::string model_config, data_config;
     const std::vector<std::string> order = {"simulate", "annotate", "train", "predict", "eval", "report"};
     for (const auto& k : stages.keys())
       if (std::find(order.begin(), order.end(), k) == order.end())
@@ -120,6 +215,7 @@ void register_run(CLI::App& app, CommandContext& ctx) {
         g.hash = fnv1a_hex(key);
         g.out = out_dir / ("data-" + g.hash);
         g.args = {"simulate", "--config", c, "--out", g.out.string()};
+        data_config = c;
         dataset = g.out;
       } else if (st == "annotate") {
         const std::string poses = s.get<std::string>("poses", "gt");
@@ -138,6 +234,7 @@ void register_run(CLI::App& app, CommandContext& ctx) {
         g.hash = fnv1a_hex(key);
         g.out = out_dir / ("run-" + g.hash);
         g.args = {"train", "--config", c, "--data", dataset.string(), "--out", g.out.string()};
+        model_config = c;
         run_dir = g.out;
       } else if (st == "predict") {
         const std::string split = s.get<std::string>("split", "val");
@@ -158,8 +255,8 @@ void register_run(CLI::App& app, CommandContext& ctx) {
       } else if (st == "report") {
         g.hash = fnv1a_hex(key);
         g.out = out_dir / ("report-" + g.hash);
-        g.args = {"report", "--results", result.string(), "--dataset", dataset.string(), "--out", g.out.string()};
-        if (!fidelity.empty()) g.args.insert(g.args.end(), {"--fidelity", fidelity.string()});
+        manifest = out_dir / ("manifest-" + g.hash + ".json");
+        g.args = {"report", "--results", manifest.string(), "--out", g.out.string(), "--force"};
       }
       s.finish();
       upstream = g.hash;
@@ -187,6 +284,11 @@ void register_run(CLI::App& app, CommandContext& ctx) {
       for (const auto& a : g.args) std::fprintf(stderr, " %s", a.c_str());
       std::fprintf(stderr, "\n");
       if (g.name != "annotate" && fs::exists(g.out)) fs::remove_all(g.out);
+      if (g.name == "report") {
+        write_file_atomically(manifest, make_manifest(name, o->config, data_config, model_config, dataset, run_dir,
+                                                      pred_dir, result, fidelity, timings)
+                                                .dump(1) + "\n");
+      }
       const auto t0 = std::chrono::steady_clock::now();
       const int rc = run_child(g.args);
       const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
