@@ -8,6 +8,13 @@
 #include <stdexcept>
 #include <thread>
 
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#include <immintrin.h>
+#define HOCC_RAY_AVX2 1
+#else
+#define HOCC_RAY_AVX2 0
+#endif
+
 namespace hocc::metrics {
 
 namespace {
@@ -169,6 +176,253 @@ void parallel_for(size_t n, int threads, F&& body) {
   for (auto& t : pool) t.join();
 }
 
+// Everything a range of rays needs: inputs, the packed occupancy and the output rows.
+struct CastCtx {
+  const GridF* g;
+  const uint8_t* occ2;  // bit 0: grid a occupied, bit 1: grid b occupied (scalar traversal)
+  const uint8_t* occ_padded;  // the same with a one-voxel kOutside border (AVX2 kernel)
+  uint8_t planes;
+  const std::vector<Eigen::Vector3d>* origins;
+  const RayPattern* pattern;
+  const RayCastOptions* opt;
+  const uint8_t* sem_a;
+  const uint8_t* sem_b;
+  RayHit* out_a;
+  RayHit* out_b;
+  size_t nr;
+};
+
+inline void write_rows(const CastCtx& c, size_t k, const uint32_t hv[2], const double hd[2], bool entered) {
+  RayHit& ha = c.out_a[k];
+  ha.voxel = hv[0];
+  ha.depth_m = depth_m(hd[0], c.g->voxel_f);
+  ha.label = c.sem_a[hv[0]];
+  ha.entered = entered;
+  if (c.out_b) {
+    RayHit& hb = c.out_b[k];
+    hb.voxel = hv[1];
+    hb.depth_m = depth_m(hd[1], c.g->voxel_f);
+    hb.label = c.sem_b[hv[1]];
+    hb.entered = entered;
+  }
+}
+
+inline RaySetup setup_of(const CastCtx& c, size_t k) {
+  return setup_from(*c.g, (*c.origins)[k / c.nr], c.pattern->dirs[k % c.nr], *c.opt);
+}
+
+inline void cast_one_scalar(const CastCtx& c, size_t k, const RaySetup& s) {
+  uint32_t hv[2];
+  double hd[2];
+  bool entered;
+  traverse(s, *c.g, c.occ2, c.planes, c.opt->max_step, hv, hd, entered);
+  write_rows(c, k, hv, hd, entered);
+}
+
+void cast_range_scalar(const CastCtx& c, size_t b, size_t e) {
+  for (size_t k = b; k < e; ++k) cast_one_scalar(c, k, setup_of(c, k));
+}
+
+#if HOCC_RAY_AVX2
+// Four rays per AVX2 vector (one double lane each), two vectors in flight so that their
+// dependency chains (compare -> select -> add of tMax) overlap. Every lane performs exactly the
+// scalar kernel's operations on its own ray: the same strict '<' compares, the same tMax +=
+// tDelta additions in the same order (the sum is computed and then selected, never "+ 0.0"), so
+// the rows are bit-identical. Occupancy is gathered from a byte grid padded by one voxel on every
+// side: bits 0/1 = voxel occupied in grid a/b, bit 2 = outside (the padding), so one gather tests
+// both grids and the exit; the gather is off the tMax chain. A lane whose voxel is occupied in a
+// needed grid or lies outside drops to the scalar bookkeeping, which records hits, writes the
+// rows of finished rays and refills the lane with the next ray.
+//
+// Only rays whose origin voxel is inside the grid take this path (they are inside from the first
+// step and finish when they first step out, at most X+Y+Z-2 steps later, so MAX_STEP cannot
+// trigger when X+Y+Z <= max_step); all other rays run the scalar traversal.
+constexpr int kLanes = 4;
+constexpr int kGroups = 2;
+constexpr int kSlots = kLanes * kGroups;
+constexpr int32_t kOutside = 4;
+
+struct alignas(32) LaneState {
+  double tx[kSlots], ty[kSlots], tz[kSlots];
+  double dx[kSlots], dy[kSlots], dz[kSlots];
+  int64_t idx[kSlots], sx[kSlots], sy[kSlots], sz[kSlots];  // padded index, signed strides
+  int64_t pidx[kSlots];   // previous voxel (padded index) and the distance at which it was left
+  double pdist[kSlots];
+  double dist[kSlots];    // exit distance of voxel idx (slow path only)
+  int64_t nidx[kSlots];   // state after the step (slow path only)
+  double ntx[kSlots], nty[kSlots], ntz[kSlots];
+  int32_t need[kSlots];   // planes still without a hit | kOutside; 0 = parked slot
+  int32_t occ[kSlots];
+  size_t ray[kSlots];
+  uint32_t hv[kSlots][2];
+  double hd[kSlots][2];
+  bool active[kSlots];
+};
+
+struct Group {
+  __m256d tx, ty, tz, pdist;
+  __m256i idx, pidx;
+  __m128i need;
+};
+
+__attribute__((target("avx2"), always_inline)) inline Group load_group(const LaneState& L, int gi) {
+  const int o = gi * kLanes;
+  Group G;
+  G.tx = _mm256_load_pd(L.tx + o);
+  G.ty = _mm256_load_pd(L.ty + o);
+  G.tz = _mm256_load_pd(L.tz + o);
+  G.pdist = _mm256_load_pd(L.pdist + o);
+  G.idx = _mm256_load_si256(reinterpret_cast<const __m256i*>(L.idx + o));
+  G.pidx = _mm256_load_si256(reinterpret_cast<const __m256i*>(L.pidx + o));
+  G.need = _mm_load_si128(reinterpret_cast<const __m128i*>(L.need + o));
+  return G;
+}
+
+// One traversal step of the four lanes of group gi. Returns true (after spilling the group) when
+// some lane's voxel is occupied in a needed grid or outside the grid.
+__attribute__((target("avx2"), always_inline)) inline bool step_group(Group& G, LaneState& L, int gi,
+                                                                       const uint8_t* occ) {
+  const int o = gi * kLanes;
+  const __m128i oc = _mm_and_si128(_mm256_i64gather_epi32(reinterpret_cast<const int*>(occ), G.idx, 1), G.need);
+  const __m256d xy = _mm256_cmp_pd(G.tx, G.ty, _CMP_LT_OQ);
+  const __m256d xz = _mm256_cmp_pd(G.tx, G.tz, _CMP_LT_OQ);
+  const __m256d yz = _mm256_cmp_pd(G.ty, G.tz, _CMP_LT_OQ);
+  const __m256d cx = _mm256_and_pd(xy, xz);
+  const __m256d cy = _mm256_andnot_pd(xy, yz);
+  const __m256d cxy = _mm256_or_pd(cx, cy);  // z steps where neither x nor y does
+  const __m256d dist = _mm256_blendv_pd(_mm256_blendv_pd(G.tz, G.ty, cy), G.tx, cx);
+  const __m256d ntx = _mm256_blendv_pd(G.tx, _mm256_add_pd(G.tx, _mm256_load_pd(L.dx + o)), cx);
+  const __m256d nty = _mm256_blendv_pd(G.ty, _mm256_add_pd(G.ty, _mm256_load_pd(L.dy + o)), cy);
+  const __m256d ntz = _mm256_blendv_pd(_mm256_add_pd(G.tz, _mm256_load_pd(L.dz + o)), G.tz, cxy);
+  const __m256d sx = _mm256_load_pd(reinterpret_cast<const double*>(L.sx + o));
+  const __m256d sy = _mm256_load_pd(reinterpret_cast<const double*>(L.sy + o));
+  const __m256d sz = _mm256_load_pd(reinterpret_cast<const double*>(L.sz + o));
+  const __m256i sel = _mm256_castpd_si256(_mm256_blendv_pd(_mm256_blendv_pd(sz, sy, cy), sx, cx));
+  const __m256i nidx = _mm256_add_epi64(G.idx, sel);
+  if (!_mm_testz_si128(oc, oc)) {
+    _mm256_store_si256(reinterpret_cast<__m256i*>(L.idx + o), G.idx);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(L.pidx + o), G.pidx);
+    _mm256_store_pd(L.pdist + o, G.pdist);
+    _mm256_store_pd(L.dist + o, dist);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(L.nidx + o), nidx);
+    _mm256_store_pd(L.ntx + o, ntx);
+    _mm256_store_pd(L.nty + o, nty);
+    _mm256_store_pd(L.ntz + o, ntz);
+    _mm_store_si128(reinterpret_cast<__m128i*>(L.occ + o), oc);
+    return true;
+  }
+  G.pidx = G.idx;
+  G.pdist = dist;
+  G.tx = ntx;
+  G.ty = nty;
+  G.tz = ntz;
+  G.idx = nidx;
+  return false;
+}
+
+__attribute__((target("avx2"))) void cast_range_avx2(const CastCtx& c, size_t b, size_t e) {
+  LaneState L;
+  const int X = c.g->dims[0], Y = c.g->dims[1], Z = c.g->dims[2];
+  const int64_t PY = Y + 2, PZ = Z + 2;
+  const int64_t stride[3] = {PY * PZ, PZ, 1};
+  const int dims[3] = {X, Y, Z};
+  (void)dims;
+  size_t next = b;
+  int nactive = 0;
+  const auto unpad = [&](int64_t p) {
+    const int64_t x = p / (PY * PZ) - 1, rem = p % (PY * PZ);
+    const int64_t y = rem / PZ - 1, z = rem % PZ - 1;
+    return static_cast<uint32_t>((x * Y + y) * Z + z);
+  };
+  // Loads the next ray that starts inside the grid into slot l (others are cast scalar here);
+  // parks the slot (need = 0: never leaves the fast loop, never moves) when the range is done.
+  auto refill = [&](int l) {
+    while (next < e) {
+      const size_t k = next++;
+      const RaySetup s = setup_of(c, k);
+      if (!(unsigned(s.v[0]) < unsigned(X) && unsigned(s.v[1]) < unsigned(Y) && unsigned(s.v[2]) < unsigned(Z))) {
+        cast_one_scalar(c, k, s);
+        continue;
+      }
+      L.tx[l] = s.t_max[0]; L.ty[l] = s.t_max[1]; L.tz[l] = s.t_max[2];
+      L.dx[l] = s.t_delta[0]; L.dy[l] = s.t_delta[1]; L.dz[l] = s.t_delta[2];
+      L.idx[l] = ((s.v[0] + 1) * PY + (s.v[1] + 1)) * PZ + (s.v[2] + 1);
+      L.sx[l] = stride[0] * s.step[0];
+      L.sy[l] = stride[1] * s.step[1];
+      L.sz[l] = stride[2] * s.step[2];
+      L.pidx[l] = L.idx[l];
+      L.pdist[l] = 0;
+      L.need[l] = c.planes | kOutside;
+      L.ray[l] = k;
+      L.active[l] = true;
+      return;
+    }
+    L.tx[l] = L.ty[l] = L.tz[l] = 0;
+    L.dx[l] = L.dy[l] = L.dz[l] = 0;
+    L.idx[l] = L.sx[l] = L.sy[l] = L.sz[l] = L.pidx[l] = 0;
+    L.pdist[l] = 0;
+    L.need[l] = 0;
+    L.active[l] = false;
+  };
+  for (int l = 0; l < kSlots; ++l) {
+    refill(l);
+    nactive += L.active[l];
+  }
+  auto finish = [&](int l) {
+    if (c.planes == 1) L.hv[l][1] = 0, L.hd[l][1] = -1.0;
+    write_rows(c, L.ray[l], L.hv[l], L.hd[l], true);
+    refill(l);
+    if (!L.active[l]) --nactive;
+  };
+  // Scalar bookkeeping of the lanes of group gi after a slow step.
+  auto handle = [&](int gi) {
+    for (int l = gi * kLanes; l < (gi + 1) * kLanes; ++l) {
+      const int32_t o = L.occ[l];
+      if (o & kOutside) {  // left the grid: planes without a hit end at the last voxel of the path
+        for (int p = 0; p < 2; ++p)
+          if (L.need[l] & (1 << p)) {
+            L.hv[l][p] = unpad(L.pidx[l]);
+            L.hd[l][p] = L.pdist[l];
+          }
+        finish(l);
+        continue;
+      }
+      if (o) {
+        for (int p = 0; p < 2; ++p)
+          if (o & (1 << p)) {
+            L.hv[l][p] = unpad(L.idx[l]);
+            L.hd[l][p] = L.dist[l];
+          }
+        L.need[l] &= ~o;
+        if (!(L.need[l] & 3)) { finish(l); continue; }
+      }
+      // the lane goes on: commit its step
+      L.pidx[l] = L.idx[l];
+      L.pdist[l] = L.dist[l];
+      L.idx[l] = L.nidx[l];
+      L.tx[l] = L.ntx[l];
+      L.ty[l] = L.nty[l];
+      L.tz[l] = L.ntz[l];
+    }
+  };
+  Group g0 = load_group(L, 0), g1 = load_group(L, 1);
+  while (nactive > 0) {
+    const bool s0 = step_group(g0, L, 0, c.occ_padded);
+    const bool s1 = step_group(g1, L, 1, c.occ_padded);
+    if (s0) { handle(0); g0 = load_group(L, 0); }
+    if (s1) { handle(1); g1 = load_group(L, 1); }
+  }
+}
+
+bool cpu_has_avx2() {
+  static const bool has = [] {
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("avx2") != 0;
+  }();
+  return has;
+}
+#endif
+
 void cast_impl(const GridSpec& grid, const uint8_t* sem_a, const uint8_t* sem_b, uint8_t free_id,
                const std::vector<Eigen::Vector3d>& origins, const RayPattern& pattern, const RayCastOptions& opt,
                std::vector<RayHit>* out_a, std::vector<RayHit>* out_b) {
@@ -183,28 +437,32 @@ void cast_impl(const GridSpec& grid, const uint8_t* sem_a, const uint8_t* sem_b,
   const size_t n = origins.size() * nr;
   out_a->resize(n);
   if (out_b) out_b->resize(n);
-  // Set-up of the origin part is per origin; the rest is per ray.
-  parallel_for(n, opt.threads, [&](size_t b, size_t e) {
-    for (size_t k = b; k < e; ++k) {
-      const size_t t = k / nr, r = k % nr;
-      const RaySetup s = setup_from(g, origins[t], pattern.dirs[r], opt);
-      uint32_t hv[2];
-      double hd[2];
-      bool entered;
-      traverse(s, g, occ2.data(), planes, opt.max_step, hv, hd, entered);
-      RayHit& ha = (*out_a)[k];
-      ha.voxel = hv[0];
-      ha.depth_m = depth_m(hd[0], g.voxel_f);
-      ha.label = sem_a[hv[0]];
-      ha.entered = entered;
-      if (out_b) {
-        RayHit& hb = (*out_b)[k];
-        hb.voxel = hv[1];
-        hb.depth_m = depth_m(hd[1], g.voxel_f);
-        hb.label = sem_b[hv[1]];
-        hb.entered = entered;
+  CastCtx c{&g, occ2.data(), nullptr, planes, &origins, &pattern, &opt,
+            sem_a, sem_b, out_a->data(), out_b ? out_b->data() : nullptr, nr};
+  bool simd = false;
+#if HOCC_RAY_AVX2
+  simd = opt.simd && cpu_has_avx2() && int64_t(g.dims[0]) + g.dims[1] + g.dims[2] <= opt.max_step;
+  std::vector<uint8_t> padded;
+  if (simd) {
+    // bits 0/1 occupancy as occ2, bit 2 (kOutside) on the one-voxel border; + 4 bytes for the gather
+    const int X = g.dims[0], Y = g.dims[1], Z = g.dims[2];
+    const size_t PY = Y + 2, PZ = Z + 2;
+    padded.assign((X + 2) * PY * PZ + 4, kOutside);
+    for (int x = 0; x < X; ++x)
+      for (int y = 0; y < Y; ++y) {
+        uint8_t* dst = &padded[((x + 1) * PY + (y + 1)) * PZ + 1];
+        const uint8_t* src = &occ2[(size_t(x) * Y + y) * Z];
+        std::copy(src, src + Z, dst);
       }
-    }
+    c.occ_padded = padded.data();
+  }
+#endif
+  parallel_for(n, opt.threads, [&](size_t b, size_t e) {
+#if HOCC_RAY_AVX2
+    if (simd) { cast_range_avx2(c, b, e); return; }
+#endif
+    (void)simd;
+    cast_range_scalar(c, b, e);
   });
 }
 

@@ -37,6 +37,9 @@ struct RayCastOptions {
   int max_step = 1000;  ///< the kernel's MAX_STEP
   /// Worker threads for the fast path (1 = the calling thread only; 0 = hardware concurrency).
   int threads = 0;
+  /// Fast path only: use the AVX2 kernel (4 rays per vector) when the CPU has AVX2. Same rows as
+  /// the scalar fast path; false forces the scalar traversal (tests, benchmarks).
+  bool simd = true;
 };
 
 /// A set of ray directions, the same for every origin and sample (unit vectors, ego frame,

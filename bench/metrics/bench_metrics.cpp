@@ -1,7 +1,10 @@
 // Speed of the metrics on the Occ3D reference sample (200x200x16, 8 origins, 224,640 rays):
 //   BM_RayCastReferencePort  - plain single-threaded port of the dvr kernel, one grid
 //   BM_RayIoUReferencePort   - the reference port on GT and pred + tallies (one sample)
-//   BM_RayIoUFast/threads    - fast exact path (two grids in one traversal, early exit) + tallies
+//   BM_RayCastFastOneGrid/threads/simd - fast exact path, one grid
+//   BM_RayIoUFast/threads/simd - fast exact path (two grids in one traversal, early exit) + tallies;
+//                              simd = 1: AVX2 kernel (8 rays in flight), 0: scalar traversal
+// Fast-path benchmarks measure process CPU time (all threads) next to wall time.
 //   BM_MIoUCamera            - confusion-matrix update with the camera mask (one sample)
 // Inputs: sample 1 of ../shared/reference/metrics/rayiou_occ3d_full (T = 8) and of miou_occ3d_full.
 #include <benchmark/benchmark.h>
@@ -77,13 +80,19 @@ void BM_RayCastFastOneGrid(benchmark::State& st) {
   const auto& s = ray_sample();
   RayCastOptions opt;
   opt.threads = static_cast<int>(st.range(0));
+  opt.simd = st.range(1) != 0;
   for (auto _ : st) {
     auto h = cast_rays(s.grid, s.gt.data(), 17, s.origins, s.pattern, opt);
     benchmark::DoNotOptimize(h.data());
   }
   set_counters(st, double(s.origins.size() * s.pattern.dirs.size()));
 }
-BENCHMARK(BM_RayCastFastOneGrid)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_RayCastFastOneGrid)
+    ->ArgsProduct({{1, 2}, {0, 1}})
+    ->ArgNames({"threads", "simd"})
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
 
 void BM_RayIoUFast(benchmark::State& st) {
   const auto& s = ray_sample();
@@ -98,7 +107,12 @@ void BM_RayIoUFast(benchmark::State& st) {
   }
   set_counters(st, 2.0 * double(s.origins.size() * s.pattern.dirs.size()));
 }
-BENCHMARK(BM_RayIoUFast)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_RayIoUFast)
+    ->ArgsProduct({{1, 2}, {0, 1}})
+    ->ArgNames({"threads", "simd"})
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
 
 void BM_MIoUCamera(benchmark::State& st) {
   static const auto in = read_npz(std::filesystem::path(HOCC_SHARED_DIR) / "reference" / "metrics" /

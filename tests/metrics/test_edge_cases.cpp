@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <fstream>
 
 #include "core/error.h"
@@ -264,4 +265,48 @@ TEST(EvaluatorEdge, ShardsMergeToSingleRunAndBootstrapIsSeeded) {
   EXPECT_FALSE(single["ci95"]["mIoU"].is_null());
   EXPECT_TRUE(single["bands"].contains("0-1m"));
   EXPECT_TRUE(single.contains("RayIoU@1"));
+}
+
+TEST(RayCastEdge, SimdKernelEqualsScalarAndReference) {
+  // The AVX2 kernel (default) against the scalar fast path and the reference port: random grids,
+  // origins inside, on voxel faces/corners, on the grid boundary and outside, axis-aligned rays
+  // (zero direction components, DBL_MAX tMax) and the SparseOcc pattern; one and two grids.
+  const GridSpec g = GridSpec::from_range({-4, -4, -1}, {4, 4, 1}, 0.25);
+  std::vector<uint8_t> a(g.num_voxels()), b(g.num_voxels());
+  uint32_t s = 7;
+  for (size_t i = 0; i < a.size(); ++i) {
+    s = s * 1664525u + 1013904223u;
+    a[i] = (s >> 24) < 5 ? (s >> 8) % 4 + 1 : 0;
+    b[i] = (s >> 16) % 64 < 3 ? 255 : ((s >> 24) > 250 ? 2 : 0);
+  }
+  const std::vector<Eigen::Vector3d> o = {{0.1, 0.2, 0.3}, {0, 0, 0},    {0.25, -0.5, 0.75}, {-4, -4, -1},
+                                          {3.99, 3.99, 0.99}, {4, 0, 0}, {-3.9, 3.9, -0.9},   {5, 5, 0}};
+  RayPattern pat = RayPattern::sparseocc();
+  for (const auto& d : {Eigen::Vector3f(1, 0, 0), Eigen::Vector3f(-1, 0, 0), Eigen::Vector3f(0, 1, 0),
+                        Eigen::Vector3f(0, -1, 0), Eigen::Vector3f(0, 0, 1), Eigen::Vector3f(0, 0, -1)})
+    pat.dirs.push_back(d);
+  const auto ra = cast_rays_reference(g, a.data(), 0, o, pat), rb = cast_rays_reference(g, b.data(), 0, o, pat);
+  for (int threads : {1, 2}) {
+    for (bool simd : {false, true}) {
+      RayCastOptions opt;
+      opt.threads = threads;
+      opt.simd = simd;
+      std::vector<RayHit> pa, pb;
+      cast_rays_pair(g, a.data(), b.data(), 0, o, pat, opt, pa, pb);
+      const auto sa = cast_rays(g, a.data(), 0, o, pat, opt);
+      ASSERT_EQ(pa.size(), ra.size());
+      for (size_t k = 0; k < ra.size(); ++k) {
+        ASSERT_EQ(pa[k].label, ra[k].label) << k << " simd " << simd;
+        ASSERT_EQ(std::memcmp(&pa[k].depth_m, &ra[k].depth_m, 4), 0) << k << " simd " << simd;
+        ASSERT_EQ(pa[k].voxel, ra[k].voxel) << k << " simd " << simd;
+        ASSERT_EQ(pa[k].entered, ra[k].entered) << k;
+        ASSERT_EQ(pb[k].label, rb[k].label) << k << " simd " << simd;
+        ASSERT_EQ(std::memcmp(&pb[k].depth_m, &rb[k].depth_m, 4), 0) << k << " simd " << simd;
+        ASSERT_EQ(pb[k].voxel, rb[k].voxel) << k << " simd " << simd;
+        ASSERT_EQ(sa[k].label, ra[k].label) << k;
+        ASSERT_EQ(std::memcmp(&sa[k].depth_m, &ra[k].depth_m, 4), 0) << k;
+        ASSERT_EQ(sa[k].voxel, ra[k].voxel) << k;
+      }
+    }
+  }
 }
