@@ -23,6 +23,9 @@ int main(int argc, char** argv) {
   hocc::cli::register_run(app, ctx);
   hocc::cli::register_render(app, ctx);
   hocc::cli::register_report(app, ctx);
+  hocc::cli::register_train(app, ctx);
+  hocc::cli::register_predict(app, ctx);
+  hocc::cli::register_model_info(app, ctx);
 
   try {
     app.parse(argc, argv);

@@ -31,3 +31,14 @@ loss:
   lovasz: 1.0
   sem_scal: 1.0
   geo_scal: 1.0
+# Training (hocc train; keys in docs/TRAINING.md): the report's recipe (AdamW lr 2e-4, cosine with
+# warm-up, 20 epochs, temporal fusion from the second epoch; the report's batch 4 ran on 8 GPUs).
+train:
+  lr: 2.0e-4
+  weight_decay: 0.01
+  epochs: 20
+  warmup_steps: 500
+  grad_clip: 35.0
+  batch_size: 1
+  history_from_epoch: 2
+  checkpoint_every: 500
