@@ -41,15 +41,19 @@ GridF grid_f(const GridSpec& g) {
 }
 
 // Why: nvcc contracts a*b + c into fma by default; the reference rows were matched with this.
-inline double length3(double rx, double ry, double rz, bool fma) {
-  if (fma) return std::sqrt(std::fma(rz, rz, std::fma(ry, ry, rx * rx)));
+__attribute__((always_inline)) inline double length3(double rx, double ry, double rz, bool fma) {
+  // __builtin_fma is one instruction where the caller is compiled for FMA (setup_from_fma), the
+  // correctly rounded libm fma elsewhere: the same value either way.
+  if (fma) return std::sqrt(__builtin_fma(rz, rz, __builtin_fma(ry, ry, rx * rx)));
   volatile double a = rx * rx;  // volatile keeps the compiler from contracting on FMA targets
   volatile double b = ry * ry;
   volatile double c = rz * rz;
   return std::sqrt((a + b) + c);
 }
 
-RaySetup setup_from(const GridF& g, const Eigen::Vector3d& o, const Eigen::Vector3f& dir, const RayCastOptions& opt) {
+// No a * b + c appears below (only the explicit fma), so FP contraction cannot change a value.
+__attribute__((always_inline)) inline RaySetup setup_from_impl(const GridF& g, const Eigen::Vector3d& o,
+                                                               const Eigen::Vector3f& dir, const RayCastOptions& opt) {
   float ov[3], ev[3];
   if (opt.origin_precision == OriginPrecision::kFloat64) {
     for (int a = 0; a < 3; ++a) {
@@ -80,6 +84,10 @@ RaySetup setup_from(const GridF& g, const Eigen::Vector3d& o, const Eigen::Vecto
     s.t_delta[a] = s.d[a] != 0 ? s.step[a] / s.d[a] : DBL_MAX;
   }
   return s;
+}
+
+RaySetup setup_from(const GridF& g, const Eigen::Vector3d& o, const Eigen::Vector3f& dir, const RayCastOptions& opt) {
+  return setup_from_impl(g, o, dir, opt);
 }
 
 inline float depth_m(double depth_vox, float voxel_f) {
@@ -224,6 +232,11 @@ void cast_range_scalar(const CastCtx& c, size_t b, size_t e) {
 }
 
 #if HOCC_RAY_AVX2
+__attribute__((target("avx2,fma"))) RaySetup setup_from_fma(const GridF& g, const Eigen::Vector3d& o,
+                                                            const Eigen::Vector3f& dir, const RayCastOptions& opt) {
+  return setup_from_impl(g, o, dir, opt);
+}
+
 // Four rays per AVX2 vector (one double lane each), two vectors in flight so that their
 // dependency chains (compare -> select -> add of tMax) overlap. Every lane performs exactly the
 // scalar kernel's operations on its own ray: the same strict '<' compares, the same tMax +=
@@ -329,17 +342,19 @@ __attribute__((target("avx2"))) void cast_range_avx2(const CastCtx& c, size_t b,
   (void)dims;
   size_t next = b;
   int nactive = 0;
-  const auto unpad = [&](int64_t p) {
-    const int64_t x = p / (PY * PZ) - 1, rem = p % (PY * PZ);
-    const int64_t y = rem / PZ - 1, z = rem % PZ - 1;
-    return static_cast<uint32_t>((x * Y + y) * Z + z);
+  const uint32_t PYZ32 = static_cast<uint32_t>(PY * PZ), PZ32 = static_cast<uint32_t>(PZ);
+  const auto unpad = [&](int64_t p) {  // padded index -> x-major index of the grid (32-bit divisions)
+    const uint32_t q = static_cast<uint32_t>(p);
+    const uint32_t x = q / PYZ32 - 1, rem = q % PYZ32;
+    const uint32_t y = rem / PZ32 - 1, z = rem % PZ32 - 1;
+    return (x * uint32_t(Y) + y) * uint32_t(Z) + z;
   };
   // Loads the next ray that starts inside the grid into slot l (others are cast scalar here);
   // parks the slot (need = 0: never leaves the fast loop, never moves) when the range is done.
   auto refill = [&](int l) {
     while (next < e) {
       const size_t k = next++;
-      const RaySetup s = setup_of(c, k);
+      const RaySetup s = setup_from_fma(*c.g, (*c.origins)[k / c.nr], c.pattern->dirs[k % c.nr], *c.opt);
       if (!(unsigned(s.v[0]) < unsigned(X) && unsigned(s.v[1]) < unsigned(Y) && unsigned(s.v[2]) < unsigned(Z))) {
         cast_one_scalar(c, k, s);
         continue;
@@ -417,7 +432,7 @@ __attribute__((target("avx2"))) void cast_range_avx2(const CastCtx& c, size_t b,
 bool cpu_has_avx2() {
   static const bool has = [] {
     __builtin_cpu_init();
-    return __builtin_cpu_supports("avx2") != 0;
+    return __builtin_cpu_supports("avx2") != 0 && __builtin_cpu_supports("fma") != 0;
   }();
   return has;
 }

@@ -98,6 +98,7 @@ void BM_RayIoUFast(benchmark::State& st) {
   const auto& s = ray_sample();
   RayCastOptions opt;
   opt.threads = static_cast<int>(st.range(0));
+  opt.simd = st.range(1) != 0;
   std::vector<RayHit> hg, hp;
   for (auto _ : st) {
     RayTally tally(18, 17, {1, 2, 4});
