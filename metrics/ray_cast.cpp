@@ -237,6 +237,82 @@ __attribute__((target("avx2,fma"))) RaySetup setup_from_fma(const GridF& g, cons
   return setup_from_impl(g, o, dir, opt);
 }
 
+// Set-up of a batch of rays, SoA, for the AVX2 kernel.
+constexpr int kBatch = 64;
+struct alignas(32) SetupBatch {
+  double t_max[3][kBatch], t_delta[3][kBatch];
+  int32_t v[3][kBatch], step[3][kBatch];
+};
+
+inline void store_setup(SetupBatch& B, int j, const RaySetup& s) {
+  for (int a = 0; a < 3; ++a) {
+    B.t_max[a][j] = s.t_max[a];
+    B.t_delta[a][j] = s.t_delta[a];
+    B.v[a][j] = s.v[a];
+    B.step[a][j] = s.step[a];
+  }
+}
+
+// Rays k0 .. k0+n-1, four at a time with the scalar set-up's operations lane by lane (float32
+// rounding by cvtpd_ps, correctly rounded div/sqrt/fma, the same selects). Only for the default
+// options (float64 origins, FMA length); otherwise the scalar set-up fills the batch. No
+// multiply-add appears except the explicit fma, so FP contraction cannot change a value.
+__attribute__((target("avx2,fma"))) void setup_batch(const CastCtx& c, size_t k0, int n, SetupBatch& B) {
+  const RayCastOptions& opt = *c.opt;
+  if (opt.origin_precision != OriginPrecision::kFloat64 || !opt.fma_length) {
+    for (int j = 0; j < n; ++j) store_setup(B, j, setup_from_fma(*c.g, (*c.origins)[(k0 + j) / c.nr],
+                                                               c.pattern->dirs[(k0 + j) % c.nr], opt));
+    return;
+  }
+  const GridF& g = *c.g;
+  const __m256d voxel = _mm256_set1_pd(g.voxel);
+  const __m256d one = _mm256_set1_pd(1.0), dmax = _mm256_set1_pd(DBL_MAX), zero = _mm256_setzero_pd();
+  for (int j = 0; j < n; j += 4) {
+    size_t k[4];
+    for (int l = 0; l < 4; ++l) k[l] = k0 + std::min(j + l, n - 1);
+    const Eigen::Vector3d* o[4];
+    const Eigen::Vector3f* dr[4];
+    for (int l = 0; l < 4; ++l) {
+      o[l] = &(*c.origins)[k[l] / c.nr];
+      dr[l] = &c.pattern->dirs[k[l] % c.nr];
+    }
+    __m256d ov[3], r[3];
+    for (int a = 0; a < 3; ++a) {
+      const __m256d oa = _mm256_setr_pd((*o[0])[a], (*o[1])[a], (*o[2])[a], (*o[3])[a]);
+      const __m256d da = _mm256_setr_pd((*dr[0])[a], (*dr[1])[a], (*dr[2])[a], (*dr[3])[a]);
+      const __m256d mn = _mm256_set1_pd(g.min[a]);
+      ov[a] = _mm256_cvtps_pd(_mm256_cvtpd_ps(_mm256_div_pd(_mm256_sub_pd(oa, mn), voxel)));
+      const __m256d ev = _mm256_cvtps_pd(_mm256_cvtpd_ps(_mm256_div_pd(_mm256_sub_pd(_mm256_add_pd(da, oa), mn), voxel)));
+      r[a] = _mm256_sub_pd(ev, ov[a]);
+    }
+    const __m256d len =
+        _mm256_sqrt_pd(_mm256_fmadd_pd(r[2], r[2], _mm256_fmadd_pd(r[1], r[1], _mm256_mul_pd(r[0], r[0]))));
+    const int m = std::min(4, n - j);
+    for (int a = 0; a < 3; ++a) {
+      const __m256d d = _mm256_div_pd(r[a], len);
+      const __m128i v = _mm256_cvttpd_epi32(ov[a]);
+      const __m256d ge = _mm256_cmp_pd(d, zero, _CMP_GE_OQ);         // step = d >= 0 ? 1 : -1
+      const __m256d stepd = _mm256_blendv_pd(_mm256_set1_pd(-1.0), one, ge);
+      const __m256d next = _mm256_add_pd(_mm256_cvtepi32_pd(v), _mm256_and_pd(ge, one));
+      const __m256d nz = _mm256_cmp_pd(d, zero, _CMP_NEQ_UQ);        // d != 0
+      const __m256d tm = _mm256_blendv_pd(dmax, _mm256_div_pd(_mm256_sub_pd(next, ov[a]), d), nz);
+      const __m256d td = _mm256_blendv_pd(dmax, _mm256_div_pd(stepd, d), nz);
+      alignas(32) double tmv[4], tdv[4], sv[4];
+      alignas(16) int32_t vv[4];
+      _mm256_store_pd(tmv, tm);
+      _mm256_store_pd(tdv, td);
+      _mm256_store_pd(sv, stepd);
+      _mm_store_si128(reinterpret_cast<__m128i*>(vv), v);
+      for (int l = 0; l < m; ++l) {
+        B.t_max[a][j + l] = tmv[l];
+        B.t_delta[a][j + l] = tdv[l];
+        B.v[a][j + l] = vv[l];
+        B.step[a][j + l] = static_cast<int32_t>(sv[l]);
+      }
+    }
+  }
+}
+
 // Four rays per AVX2 vector (one double lane each), two vectors in flight so that their
 // dependency chains (compare -> select -> add of tMax) overlap. Every lane performs exactly the
 // scalar kernel's operations on its own ray: the same strict '<' compares, the same tMax +=
@@ -351,13 +427,27 @@ __attribute__((target("avx2"))) void cast_range_avx2(const CastCtx& c, size_t b,
   };
   // Loads the next ray that starts inside the grid into slot l (others are cast scalar here);
   // parks the slot (need = 0: never leaves the fast loop, never moves) when the range is done.
+  SetupBatch B;
+  int bpos = 0, bn = 0;
   auto refill = [&](int l) {
     while (next < e) {
+      if (bpos == bn) {
+        bn = static_cast<int>(std::min<size_t>(kBatch, e - next));
+        setup_batch(c, next, bn, B);
+        bpos = 0;
+      }
       const size_t k = next++;
-      const RaySetup s = setup_from_fma(*c.g, (*c.origins)[k / c.nr], c.pattern->dirs[k % c.nr], *c.opt);
-      if (!(unsigned(s.v[0]) < unsigned(X) && unsigned(s.v[1]) < unsigned(Y) && unsigned(s.v[2]) < unsigned(Z))) {
-        cast_one_scalar(c, k, s);
+      const int j = bpos++;
+      if (!(unsigned(B.v[0][j]) < unsigned(X) && unsigned(B.v[1][j]) < unsigned(Y) && unsigned(B.v[2][j]) < unsigned(Z))) {
+        cast_one_scalar(c, k, setup_of(c, k));
         continue;
+      }
+      RaySetup s;
+      for (int a = 0; a < 3; ++a) {
+        s.t_max[a] = B.t_max[a][j];
+        s.t_delta[a] = B.t_delta[a][j];
+        s.v[a] = B.v[a][j];
+        s.step[a] = B.step[a][j];
       }
       L.tx[l] = s.t_max[0]; L.ty[l] = s.t_max[1]; L.tz[l] = s.t_max[2];
       L.dx[l] = s.t_delta[0]; L.dy[l] = s.t_delta[1]; L.dz[l] = s.t_delta[2];

@@ -285,27 +285,33 @@ TEST(RayCastEdge, SimdKernelEqualsScalarAndReference) {
   for (const auto& d : {Eigen::Vector3f(1, 0, 0), Eigen::Vector3f(-1, 0, 0), Eigen::Vector3f(0, 1, 0),
                         Eigen::Vector3f(0, -1, 0), Eigen::Vector3f(0, 0, 1), Eigen::Vector3f(0, 0, -1)})
     pat.dirs.push_back(d);
-  const auto ra = cast_rays_reference(g, a.data(), 0, o, pat), rb = cast_rays_reference(g, b.data(), 0, o, pat);
-  for (int threads : {1, 2}) {
-    for (bool simd : {false, true}) {
-      RayCastOptions opt;
-      opt.threads = threads;
-      opt.simd = simd;
-      std::vector<RayHit> pa, pb;
-      cast_rays_pair(g, a.data(), b.data(), 0, o, pat, opt, pa, pb);
-      const auto sa = cast_rays(g, a.data(), 0, o, pat, opt);
-      ASSERT_EQ(pa.size(), ra.size());
-      for (size_t k = 0; k < ra.size(); ++k) {
-        ASSERT_EQ(pa[k].label, ra[k].label) << k << " simd " << simd;
-        ASSERT_EQ(std::memcmp(&pa[k].depth_m, &ra[k].depth_m, 4), 0) << k << " simd " << simd;
-        ASSERT_EQ(pa[k].voxel, ra[k].voxel) << k << " simd " << simd;
-        ASSERT_EQ(pa[k].entered, ra[k].entered) << k;
-        ASSERT_EQ(pb[k].label, rb[k].label) << k << " simd " << simd;
-        ASSERT_EQ(std::memcmp(&pb[k].depth_m, &rb[k].depth_m, 4), 0) << k << " simd " << simd;
-        ASSERT_EQ(pb[k].voxel, rb[k].voxel) << k << " simd " << simd;
-        ASSERT_EQ(sa[k].label, ra[k].label) << k;
-        ASSERT_EQ(std::memcmp(&sa[k].depth_m, &ra[k].depth_m, 4), 0) << k;
-        ASSERT_EQ(sa[k].voxel, ra[k].voxel) << k;
+  for (int variant = 0; variant < 4; ++variant) {
+    RayCastOptions base;  // variant 1: no FMA length, 2: float32 origins, 3: both (scalar set-up)
+    base.fma_length = !(variant & 1);
+    base.origin_precision = (variant & 2) ? OriginPrecision::kFloat32 : OriginPrecision::kFloat64;
+    const auto ra = cast_rays_reference(g, a.data(), 0, o, pat, base);
+    const auto rb = cast_rays_reference(g, b.data(), 0, o, pat, base);
+    for (int threads : {1, 2}) {
+      for (bool simd : {false, true}) {
+        RayCastOptions opt = base;
+        opt.threads = threads;
+        opt.simd = simd;
+        std::vector<RayHit> pa, pb;
+        cast_rays_pair(g, a.data(), b.data(), 0, o, pat, opt, pa, pb);
+        const auto sa = cast_rays(g, a.data(), 0, o, pat, opt);
+        ASSERT_EQ(pa.size(), ra.size());
+        for (size_t k = 0; k < ra.size(); ++k) {
+          ASSERT_EQ(pa[k].label, ra[k].label) << k << " simd " << simd;
+          ASSERT_EQ(std::memcmp(&pa[k].depth_m, &ra[k].depth_m, 4), 0) << k << " simd " << simd;
+          ASSERT_EQ(pa[k].voxel, ra[k].voxel) << k << " simd " << simd;
+          ASSERT_EQ(pa[k].entered, ra[k].entered) << k;
+          ASSERT_EQ(pb[k].label, rb[k].label) << k << " simd " << simd;
+          ASSERT_EQ(std::memcmp(&pb[k].depth_m, &rb[k].depth_m, 4), 0) << k << " simd " << simd;
+          ASSERT_EQ(pb[k].voxel, rb[k].voxel) << k << " simd " << simd;
+          ASSERT_EQ(sa[k].label, ra[k].label) << k;
+          ASSERT_EQ(std::memcmp(&sa[k].depth_m, &ra[k].depth_m, 4), 0) << k;
+          ASSERT_EQ(sa[k].voxel, ra[k].voxel) << k;
+        }
       }
     }
   }
