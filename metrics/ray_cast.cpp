@@ -267,14 +267,22 @@ __attribute__((target("avx2,fma"))) void setup_batch(const CastCtx& c, size_t k0
   const GridF& g = *c.g;
   const __m256d voxel = _mm256_set1_pd(g.voxel);
   const __m256d one = _mm256_set1_pd(1.0), dmax = _mm256_set1_pd(DBL_MAX), zero = _mm256_setzero_pd();
+  // origin / direction of every ray of the batch without a division per ray
+  const Eigen::Vector3d* ob[kBatch];
+  const Eigen::Vector3f* db[kBatch];
+  size_t t = k0 / c.nr, r = k0 % c.nr;
+  for (int j = 0; j < n; ++j) {
+    ob[j] = &(*c.origins)[t];
+    db[j] = &c.pattern->dirs[r];
+    if (++r == c.nr) r = 0, ++t;
+  }
   for (int j = 0; j < n; j += 4) {
-    size_t k[4];
-    for (int l = 0; l < 4; ++l) k[l] = k0 + std::min(j + l, n - 1);
     const Eigen::Vector3d* o[4];
     const Eigen::Vector3f* dr[4];
     for (int l = 0; l < 4; ++l) {
-      o[l] = &(*c.origins)[k[l] / c.nr];
-      dr[l] = &c.pattern->dirs[k[l] % c.nr];
+      const int jj = std::min(j + l, n - 1);
+      o[l] = ob[jj];
+      dr[l] = db[jj];
     }
     __m256d ov[3], r[3];
     for (int a = 0; a < 3; ++a) {
