@@ -339,7 +339,8 @@ constexpr int kGroups = 2;
 constexpr int kSlots = kLanes * kGroups;
 constexpr int32_t kOutside = 4;
 
-struct alignas(32) LaneState {
+template <int kSlots>
+struct alignas(64) LaneStateT {
   double tx[kSlots], ty[kSlots], tz[kSlots];
   double dx[kSlots], dy[kSlots], dz[kSlots];
   int64_t idx[kSlots], sx[kSlots], sy[kSlots], sz[kSlots];  // padded index, signed strides
@@ -355,6 +356,7 @@ struct alignas(32) LaneState {
   double hd[kSlots][2];
   bool active[kSlots];
 };
+using LaneState = LaneStateT<kSlots>;
 
 struct Group {
   __m256d tx, ty, tz, pdist;
@@ -527,6 +529,188 @@ __attribute__((target("avx2"))) void cast_range_avx2(const CastCtx& c, size_t b,
   }
 }
 
+// AVX-512 variant of the same kernel: 8 rays per vector, mask registers instead of blends; the
+// masked adds leave the other lanes' tMax untouched (no "+ 0.0"), so the values are the same.
+constexpr int kLanes512 = 8;
+constexpr int kSlots512 = kLanes512 * kGroups;
+
+struct Group512 {
+  __m512d tx, ty, tz, pdist;
+  __m512i idx, pidx;
+  __m256i need;
+};
+
+__attribute__((target("avx512f,avx2,fma"), always_inline)) inline Group512 load_group512(const LaneStateT<kSlots512>& L,
+                                                                                         int gi) {
+  const int o = gi * kLanes512;
+  Group512 G;
+  G.tx = _mm512_load_pd(L.tx + o);
+  G.ty = _mm512_load_pd(L.ty + o);
+  G.tz = _mm512_load_pd(L.tz + o);
+  G.pdist = _mm512_load_pd(L.pdist + o);
+  G.idx = _mm512_load_si512(L.idx + o);
+  G.pidx = _mm512_load_si512(L.pidx + o);
+  G.need = _mm256_load_si256(reinterpret_cast<const __m256i*>(L.need + o));
+  return G;
+}
+
+__attribute__((target("avx512f,avx2,fma"), always_inline)) inline bool step_group512(Group512& G, LaneStateT<kSlots512>& L,
+                                                                                     int gi, const uint8_t* occ) {
+  const int o = gi * kLanes512;
+  const __m256i oc = _mm256_and_si256(_mm512_i64gather_epi32(G.idx, occ, 1), G.need);
+  const __mmask8 xy = _mm512_cmp_pd_mask(G.tx, G.ty, _CMP_LT_OQ);
+  const __mmask8 xz = _mm512_cmp_pd_mask(G.tx, G.tz, _CMP_LT_OQ);
+  const __mmask8 yz = _mm512_cmp_pd_mask(G.ty, G.tz, _CMP_LT_OQ);
+  const __mmask8 cx = xy & xz;
+  const __mmask8 cy = static_cast<__mmask8>(~xy & yz);
+  const __mmask8 cz = static_cast<__mmask8>(~(cx | cy));
+  const __m512d dist = _mm512_mask_blend_pd(cx, _mm512_mask_blend_pd(cy, G.tz, G.ty), G.tx);
+  const __m512d ntx = _mm512_mask_add_pd(G.tx, cx, G.tx, _mm512_load_pd(L.dx + o));
+  const __m512d nty = _mm512_mask_add_pd(G.ty, cy, G.ty, _mm512_load_pd(L.dy + o));
+  const __m512d ntz = _mm512_mask_add_pd(G.tz, cz, G.tz, _mm512_load_pd(L.dz + o));
+  const __m512i sel = _mm512_mask_blend_epi64(cx, _mm512_mask_blend_epi64(cy, _mm512_load_si512(L.sz + o),
+                                                                          _mm512_load_si512(L.sy + o)),
+                                              _mm512_load_si512(L.sx + o));
+  const __m512i nidx = _mm512_add_epi64(G.idx, sel);
+  if (!_mm256_testz_si256(oc, oc)) {
+    _mm512_store_si512(L.idx + o, G.idx);
+    _mm512_store_si512(L.pidx + o, G.pidx);
+    _mm512_store_pd(L.pdist + o, G.pdist);
+    _mm512_store_pd(L.dist + o, dist);
+    _mm512_store_si512(L.nidx + o, nidx);
+    _mm512_store_pd(L.ntx + o, ntx);
+    _mm512_store_pd(L.nty + o, nty);
+    _mm512_store_pd(L.ntz + o, ntz);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(L.occ + o), oc);
+    return true;
+  }
+  G.pidx = G.idx;
+  G.pdist = dist;
+  G.tx = ntx;
+  G.ty = nty;
+  G.tz = ntz;
+  G.idx = nidx;
+  return false;
+}
+
+__attribute__((target("avx512f,avx2,fma"))) void cast_range_avx512(const CastCtx& c, size_t b, size_t e) {
+  LaneStateT<kSlots512> L;
+  const int X = c.g->dims[0], Y = c.g->dims[1], Z = c.g->dims[2];
+  const int64_t PY = Y + 2, PZ = Z + 2;
+  const int64_t stride[3] = {PY * PZ, PZ, 1};
+  const int dims[3] = {X, Y, Z};
+  (void)dims;
+  size_t next = b;
+  int nactive = 0;
+  const uint32_t PYZ32 = static_cast<uint32_t>(PY * PZ), PZ32 = static_cast<uint32_t>(PZ);
+  const auto unpad = [&](int64_t p) {  // padded index -> x-major index of the grid (32-bit divisions)
+    const uint32_t q = static_cast<uint32_t>(p);
+    const uint32_t x = q / PYZ32 - 1, rem = q % PYZ32;
+    const uint32_t y = rem / PZ32 - 1, z = rem % PZ32 - 1;
+    return (x * uint32_t(Y) + y) * uint32_t(Z) + z;
+  };
+  // Loads the next ray that starts inside the grid into slot l (others are cast scalar here);
+  // parks the slot (need = 0: never leaves the fast loop, never moves) when the range is done.
+  SetupBatch B;
+  int bpos = 0, bn = 0;
+  auto refill = [&](int l) {
+    while (next < e) {
+      if (bpos == bn) {
+        bn = static_cast<int>(std::min<size_t>(kBatch, e - next));
+        setup_batch(c, next, bn, B);
+        bpos = 0;
+      }
+      const size_t k = next++;
+      const int j = bpos++;
+      if (!(unsigned(B.v[0][j]) < unsigned(X) && unsigned(B.v[1][j]) < unsigned(Y) && unsigned(B.v[2][j]) < unsigned(Z))) {
+        cast_one_scalar(c, k, setup_of(c, k));
+        continue;
+      }
+      RaySetup s;
+      for (int a = 0; a < 3; ++a) {
+        s.t_max[a] = B.t_max[a][j];
+        s.t_delta[a] = B.t_delta[a][j];
+        s.v[a] = B.v[a][j];
+        s.step[a] = B.step[a][j];
+      }
+      L.tx[l] = s.t_max[0]; L.ty[l] = s.t_max[1]; L.tz[l] = s.t_max[2];
+      L.dx[l] = s.t_delta[0]; L.dy[l] = s.t_delta[1]; L.dz[l] = s.t_delta[2];
+      L.idx[l] = ((s.v[0] + 1) * PY + (s.v[1] + 1)) * PZ + (s.v[2] + 1);
+      L.sx[l] = stride[0] * s.step[0];
+      L.sy[l] = stride[1] * s.step[1];
+      L.sz[l] = stride[2] * s.step[2];
+      L.pidx[l] = L.idx[l];
+      L.pdist[l] = 0;
+      L.need[l] = c.planes | kOutside;
+      L.ray[l] = k;
+      L.active[l] = true;
+      return;
+    }
+    L.tx[l] = L.ty[l] = L.tz[l] = 0;
+    L.dx[l] = L.dy[l] = L.dz[l] = 0;
+    L.idx[l] = L.sx[l] = L.sy[l] = L.sz[l] = L.pidx[l] = 0;
+    L.pdist[l] = 0;
+    L.need[l] = 0;
+    L.active[l] = false;
+  };
+  for (int l = 0; l < kSlots512; ++l) {
+    refill(l);
+    nactive += L.active[l];
+  }
+  auto finish = [&](int l) {
+    if (c.planes == 1) L.hv[l][1] = 0, L.hd[l][1] = -1.0;
+    write_rows(c, L.ray[l], L.hv[l], L.hd[l], true);
+    refill(l);
+    if (!L.active[l]) --nactive;
+  };
+  // Scalar bookkeeping of the lanes of group gi after a slow step.
+  auto handle = [&](int gi) {
+    for (int l = gi * kLanes512; l < (gi + 1) * kLanes512; ++l) {
+      const int32_t o = L.occ[l];
+      if (o & kOutside) {  // left the grid: planes without a hit end at the last voxel of the path
+        for (int p = 0; p < 2; ++p)
+          if (L.need[l] & (1 << p)) {
+            L.hv[l][p] = unpad(L.pidx[l]);
+            L.hd[l][p] = L.pdist[l];
+          }
+        finish(l);
+        continue;
+      }
+      if (o) {
+        for (int p = 0; p < 2; ++p)
+          if (o & (1 << p)) {
+            L.hv[l][p] = unpad(L.idx[l]);
+            L.hd[l][p] = L.dist[l];
+          }
+        L.need[l] &= ~o;
+        if (!(L.need[l] & 3)) { finish(l); continue; }
+      }
+      // the lane goes on: commit its step
+      L.pidx[l] = L.idx[l];
+      L.pdist[l] = L.dist[l];
+      L.idx[l] = L.nidx[l];
+      L.tx[l] = L.ntx[l];
+      L.ty[l] = L.nty[l];
+      L.tz[l] = L.ntz[l];
+    }
+  };
+  Group512 g0 = load_group512(L, 0), g1 = load_group512(L, 1);
+  while (nactive > 0) {
+    const bool s0 = step_group512(g0, L, 0, c.occ_padded);
+    const bool s1 = step_group512(g1, L, 1, c.occ_padded);
+    if (s0) { handle(0); g0 = load_group512(L, 0); }
+    if (s1) { handle(1); g1 = load_group512(L, 1); }
+  }
+}
+
+bool cpu_has_avx512() {
+  static const bool has = [] {
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("avx512f") != 0;
+  }();
+  return has;
+}
+
 bool cpu_has_avx2() {
   static const bool has = [] {
     __builtin_cpu_init();
@@ -555,6 +739,7 @@ void cast_impl(const GridSpec& grid, const uint8_t* sem_a, const uint8_t* sem_b,
   bool simd = false;
 #if HOCC_RAY_AVX2
   simd = opt.simd && cpu_has_avx2() && int64_t(g.dims[0]) + g.dims[1] + g.dims[2] <= opt.max_step;
+  const bool avx512 = simd && opt.avx512 && cpu_has_avx512();
   std::vector<uint8_t> padded;
   if (simd) {
     // bits 0/1 occupancy as occ2, bit 2 (kOutside) on the one-voxel border; + 4 bytes for the gather
@@ -572,6 +757,7 @@ void cast_impl(const GridSpec& grid, const uint8_t* sem_a, const uint8_t* sem_b,
 #endif
   parallel_for(n, opt.threads, [&](size_t b, size_t e) {
 #if HOCC_RAY_AVX2
+    if (simd && avx512) { cast_range_avx512(c, b, e); return; }
     if (simd) { cast_range_avx2(c, b, e); return; }
 #endif
     (void)simd;

@@ -37,9 +37,12 @@ struct RayCastOptions {
   int max_step = 1000;  ///< the kernel's MAX_STEP
   /// Worker threads for the fast path (1 = the calling thread only; 0 = hardware concurrency).
   int threads = 0;
-  /// Fast path only: use the AVX2 kernel (4 rays per vector) when the CPU has AVX2. Same rows as
-  /// the scalar fast path; false forces the scalar traversal (tests, benchmarks).
+  /// Fast path only: use the SIMD kernel when the CPU has AVX2 + FMA (4 rays per vector) or
+  /// AVX-512F (8 rays per vector). Same rows as the scalar fast path; false forces the scalar
+  /// traversal (tests, benchmarks).
   bool simd = true;
+  /// With simd: prefer the AVX-512 kernel where available (false: the AVX2 kernel).
+  bool avx512 = true;
 };
 
 /// A set of ray directions, the same for every origin and sample (unit vectors, ego frame,

@@ -3,7 +3,8 @@
 //   BM_RayIoUReferencePort   - the reference port on GT and pred + tallies (one sample)
 //   BM_RayCastFastOneGrid/threads/simd - fast exact path, one grid
 //   BM_RayIoUFast/threads/simd - fast exact path (two grids in one traversal, early exit) + tallies;
-//                              simd = 1: AVX2 kernel (8 rays in flight), 0: scalar traversal
+//                              simd = 0: scalar traversal, 1: AVX2 kernel (8 rays in flight),
+//                              2: AVX-512 kernel (16 rays in flight; = AVX2 where unsupported)
 // Fast-path benchmarks measure process CPU time (all threads) next to wall time.
 //   BM_MIoUCamera            - confusion-matrix update with the camera mask (one sample)
 // Inputs: sample 1 of ../shared/reference/metrics/rayiou_occ3d_full (T = 8) and of miou_occ3d_full.
@@ -81,6 +82,7 @@ void BM_RayCastFastOneGrid(benchmark::State& st) {
   RayCastOptions opt;
   opt.threads = static_cast<int>(st.range(0));
   opt.simd = st.range(1) != 0;
+  opt.avx512 = st.range(1) == 2;
   for (auto _ : st) {
     auto h = cast_rays(s.grid, s.gt.data(), 17, s.origins, s.pattern, opt);
     benchmark::DoNotOptimize(h.data());
@@ -88,7 +90,7 @@ void BM_RayCastFastOneGrid(benchmark::State& st) {
   set_counters(st, double(s.origins.size() * s.pattern.dirs.size()));
 }
 BENCHMARK(BM_RayCastFastOneGrid)
-    ->ArgsProduct({{1, 2}, {0, 1}})
+    ->ArgsProduct({{1, 2}, {0, 1, 2}})
     ->ArgNames({"threads", "simd"})
     ->Unit(benchmark::kMillisecond)
     ->MeasureProcessCPUTime()
@@ -99,6 +101,7 @@ void BM_RayIoUFast(benchmark::State& st) {
   RayCastOptions opt;
   opt.threads = static_cast<int>(st.range(0));
   opt.simd = st.range(1) != 0;
+  opt.avx512 = st.range(1) == 2;
   std::vector<RayHit> hg, hp;
   for (auto _ : st) {
     RayTally tally(18, 17, {1, 2, 4});
@@ -109,7 +112,7 @@ void BM_RayIoUFast(benchmark::State& st) {
   set_counters(st, 2.0 * double(s.origins.size() * s.pattern.dirs.size()));
 }
 BENCHMARK(BM_RayIoUFast)
-    ->ArgsProduct({{1, 2}, {0, 1}})
+    ->ArgsProduct({{1, 2}, {0, 1, 2}})
     ->ArgNames({"threads", "simd"})
     ->Unit(benchmark::kMillisecond)
     ->MeasureProcessCPUTime()

@@ -292,10 +292,12 @@ TEST(RayCastEdge, SimdKernelEqualsScalarAndReference) {
     const auto ra = cast_rays_reference(g, a.data(), 0, o, pat, base);
     const auto rb = cast_rays_reference(g, b.data(), 0, o, pat, base);
     for (int threads : {1, 2}) {
-      for (bool simd : {false, true}) {
+      for (int kernel : {0, 1, 2}) {  // scalar, AVX2, AVX-512 (falls back where the CPU lacks it)
+        const bool simd = kernel > 0;
         RayCastOptions opt = base;
         opt.threads = threads;
         opt.simd = simd;
+        opt.avx512 = kernel == 2;
         std::vector<RayHit> pa, pb;
         cast_rays_pair(g, a.data(), b.data(), 0, o, pat, opt, pa, pb);
         const auto sa = cast_rays(g, a.data(), 0, o, pat, opt);

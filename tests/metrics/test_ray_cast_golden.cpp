@@ -41,7 +41,7 @@ size_t compare_rows(const std::vector<RayHit>& hits, const NpyArray& ref, size_t
   return bad;
 }
 
-void run_case(const Case& c, bool reference_port, bool fma = true, bool simd = true) {
+void run_case(const Case& c, bool reference_port, bool fma = true, bool simd = true, bool avx512 = true) {
   const auto dir = ref_dir() / c.name;
   const Npz in = read_npz(dir / "inputs.npz");
   const Npz mid = read_npz(dir / "intermediate.npz");
@@ -58,6 +58,7 @@ void run_case(const Case& c, bool reference_port, bool fma = true, bool simd = t
   RayCastOptions opt;
   opt.fma_length = fma;
   opt.simd = simd;
+  opt.avx512 = avx512;
   for (size_t s = 0; s < gt.shape[0]; ++s) {
     const auto g = test::sample_u8(gt, s), p = test::sample_u8(pr, s);
     const auto origins = origins_of(in, s);
@@ -85,6 +86,8 @@ const Case kOpenOcc{"rayiou_openocc_challenge", GridSpec::occ3d(), 16};
 TEST(RayCastGolden, FastPathOcc3dFull) { run_case(kFull, false); }
 TEST(RayCastGolden, FastPathOcc3dSmall) { run_case(kSmall, false); }
 TEST(RayCastGolden, FastPathOpenOcc) { run_case(kOpenOcc, false); }
+TEST(RayCastGolden, Avx2FastPathOcc3dFull) { run_case(kFull, false, true, true, false); }
+TEST(RayCastGolden, Avx2FastPathOcc3dSmall) { run_case(kSmall, false, true, true, false); }
 TEST(RayCastGolden, ScalarFastPathOcc3dFull) { run_case(kFull, false, true, false); }
 TEST(RayCastGolden, ScalarFastPathOcc3dSmall) { run_case(kSmall, false, true, false); }
 TEST(RayCastGolden, ReferencePortOcc3dFull) { run_case(kFull, true); }
