@@ -220,13 +220,15 @@ void register_run(CLI::App& app, CommandContext& ctx) {
       } else if (st == "annotate") {
         const std::string poses = s.get<std::string>("poses", "gt");
         const bool fid = s.get<bool>("fidelity", false);
-        key += poses + (fid ? "+fidelity" : "");
+        const int fid_stride = s.get<int>("fidelity_stride", 6);
+        if (fid_stride < 1) s.fail_key("fidelity_stride", "expected a positive frame stride");
+        key += poses + (fid ? "+fidelity/" + std::to_string(fid_stride) : "");
         g.hash = fnv1a_hex(key);
         g.out = dataset / (".annotate-" + g.hash);
         g.args = {"annotate", "--data", dataset.string(), "--poses", poses};
         if (fid) {
           fidelity = out_dir / ("fidelity-" + g.hash + ".json");
-          g.args.insert(g.args.end(), {"--fidelity", fidelity.string()});
+          g.args.insert(g.args.end(), {"--fidelity", fidelity.string(), "--fidelity-stride", std::to_string(fid_stride)});
         }
       } else if (st == "train") {
         const std::string c = s.get<std::string>("config");

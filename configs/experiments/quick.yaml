@@ -9,7 +9,8 @@ stages:
     config: configs/data/home_quick.yaml
   annotate:
     poses: gt
-    fidelity: true
+    fidelity: true                 # compare with the simulator's true surfaces
+    fidelity_stride: 6             # on every 6th frame (about 2 s per compared frame)
   train:
     config: configs/models/humanoidocc_small.yaml
   predict:
