@@ -94,12 +94,28 @@ void BM_SmallInferencePerFrame(benchmark::State& state) {
   for (auto _ : state) {
     const auto b = s.loader->collate({frames[f % frames.size()]}, {false});
     const auto logits = s.model->forward(b).logits;
-    benchmark::DoNotOptimize(models::upsample_logits(logits, st).argmax(1).to(torch::kUInt8).data_ptr());
+    benchmark::DoNotOptimize(labels_from_logits(logits, st).data_ptr());
     ++f;
   }
   state.counters["threads"] = torch::get_num_threads();
 }
 BENCHMARK(BM_SmallInferencePerFrame)->Unit(benchmark::kMillisecond)->Iterations(16);
+
+// The MODELS.md recipe on the dataset grid (upsample the logits, then argmax) against the runner's
+// argmax-then-repeat (identical labels): what hocc predict saves per frame.
+void BM_UpsampleThenArgmax(benchmark::State& state) {
+  torch::manual_seed(0);
+  const torch::Tensor logits = torch::randn({1, 14, 100, 100, 12});
+  for (auto _ : state) benchmark::DoNotOptimize(models::upsample_logits(logits, 2).argmax(1).to(torch::kUInt8).data_ptr());
+}
+BENCHMARK(BM_UpsampleThenArgmax)->Unit(benchmark::kMillisecond)->Iterations(8);
+
+void BM_ArgmaxThenRepeat(benchmark::State& state) {
+  torch::manual_seed(0);
+  const torch::Tensor logits = torch::randn({1, 14, 100, 100, 12});
+  for (auto _ : state) benchmark::DoNotOptimize(labels_from_logits(logits, 2).data_ptr());
+}
+BENCHMARK(BM_ArgmaxThenRepeat)->Unit(benchmark::kMillisecond)->Iterations(8);
 
 }  // namespace
 }  // namespace hocc::runner

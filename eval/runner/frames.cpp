@@ -156,6 +156,12 @@ FrameSample FrameLoader::load(int clip, int frame) const {
   return s;
 }
 
+torch::Tensor labels_from_logits(const torch::Tensor& logits, int64_t s) {
+  torch::Tensor l = logits.argmax(1).to(torch::kUInt8);
+  if (s == 1) return l.contiguous();
+  return l.repeat_interleave(s, 1).repeat_interleave(s, 2).repeat_interleave(s, 3).contiguous();
+}
+
 models::FrameBatch FrameLoader::collate(const std::vector<FrameSample>& samples,
                                         const std::vector<bool>& sequence_start) const {
   models::FrameBatch b;

@@ -68,6 +68,11 @@ class FrameLoader {
   std::map<std::pair<int, int>, FrameSample> cache_;
 };
 
+/// Logits [B, K, X', Y', Z'] -> labels [B, X' s, Y' s, Z' s] uint8: argmax on the output grid,
+/// then nearest repetition. Identical to argmax(models::upsample_logits(logits, s)) (the repeated
+/// logits are equal, ties included) and s^3 times cheaper.
+torch::Tensor labels_from_logits(const torch::Tensor& logits, int64_t s);
+
 /// The odometry pose and head tilt of a clip at time `t_s` (seconds from the clip start),
 /// interpolated between the frames around it (clamped to the first / last frame).
 std::pair<Transform, Transform> odometry_at(const ClipInfo& clip, double t_s);

@@ -155,8 +155,7 @@ PredictResult predict(const PredictOptions& opt) {
         throw InputError(where_what(use_script ? opt.torchscript.string() : cfg_path.string(),
                                     "logits " + c10::str(logits.sizes()) + " are not the dataset grid coarsened by one "
                                                                            "stride on every axis"));
-      const torch::Tensor labels =
-          (st == 1 ? logits : models::upsample_logits(logits, st)).argmax(1)[0].to(torch::kUInt8).contiguous();
+      const torch::Tensor labels = labels_from_logits(logits, st)[0];
       const auto t2 = std::chrono::steady_clock::now();
       OccupancyFrame occ;
       occ.dims = dims;
@@ -182,7 +181,7 @@ PredictResult predict(const PredictOptions& opt) {
                             {"clips", per_clip},
                             {"frames", r.frames},
                             {"latency_ms", {{"median", r.median_ms}, {"p90", r.p90_ms}, {"mean", r.mean_ms},
-                                            {"what", "forward + upsample + argmax, batch 1, history on"}}},
+                                            {"what", "forward + argmax + nearest upsampling to the dataset grid, batch 1, history on"}}},
                             {"load_ms", {{"median", percentile(load_ms, 0.5)}}},
                             {"threads", torch::get_num_threads()}};
   write_file_atomically(stage.path() / "predict.json", j.dump(1) + "\n");

@@ -6,8 +6,11 @@
 #include <torch/script.h>
 #include <unistd.h>
 
+#include <chrono>
+#include <csignal>
 #include <cstdlib>
 #include <fstream>
+#include <thread>
 
 #include <nlohmann/json.hpp>
 
@@ -281,6 +284,17 @@ TEST(Loader, LidarInEgoFrameDeskewedAndCamerasWithHeadTilt) {
   EXPECT_EQ(b.sequence_start[1].item<bool>(), false);
 }
 
+TEST(Loader, LabelsFromLogitsEqualUpsampleThenArgmax) {
+  torch::manual_seed(5);
+  torch::Tensor l = torch::randn({2, 5, 3, 4, 2});
+  l.select(1, 3).select(1, 0).fill_(10);  // ties between classes 3 and 4 at x = 0
+  l.select(1, 4).select(1, 0).fill_(10);
+  for (int64_t s : {1, 2, 3}) {
+    const torch::Tensor ref = (s == 1 ? l : models::upsample_logits(l, s)).argmax(1).to(torch::kUInt8);
+    EXPECT_TRUE(torch::equal(labels_from_logits(l, s), ref)) << s;
+  }
+}
+
 // ------------------------------------------------------------------ end to end
 
 double miou_against(const TinySet& t, const fs::path& pred, const std::string& clip, int frames, int first_label) {
@@ -398,6 +412,40 @@ TEST(Train, ResumeGivesTheSameWeightsAsAnUninterruptedRun) {
   const fs::path cfg2 = write_config(dir / "other", tiny_config("  lr: 0.004\n  epochs: 3\n  label_mask: none\n"));
   b.config = cfg2;
   EXPECT_NE(error_of([&] { train(b); }).find("differs from"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+// SIGINT stops after the current step with a checkpoint (exit status 130 from the CLI);
+// --resume then ends where an uninterrupted run ends.
+TEST(Train, SigintCheckpointsAndResumes) {
+  TinySet t("sigint", 2, 3);
+  const fs::path dir = temp_dir("sigint_run");
+  const fs::path cfg = write_config(dir, tiny_config(
+      "  lr: 0.005\n  epochs: 4\n  warmup_steps: 3\n  label_mask: none\n  history_from_epoch: 99\n"
+      "  checkpoint_every: 1000\n", 0.1));
+  TrainOptions a{cfg, t.root, dir / "a", false, 0, "train", true};
+  ASSERT_TRUE(train(a).finished);
+  TrainOptions b{cfg, t.root, dir / "b", false, 0, "train", true};
+  std::thread killer([&] {
+    for (int i = 0; i < 2000; ++i) {  // wait for three logged steps
+      if (fs::exists(b.out / "loss.csv") && read_csv(b.out / "loss.csv").size() >= 4) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    ::kill(::getpid(), SIGINT);
+  });
+  TrainResult r = train(b);
+  killer.join();
+  ASSERT_EQ(r.interrupted_by, SIGINT);
+  EXPECT_FALSE(r.finished);
+  EXPECT_GE(r.steps_done, 3);
+  EXPECT_LT(r.steps_done, 24);
+  EXPECT_TRUE(fs::exists(b.out / "checkpoint.pt"));
+  b.resume = true;
+  r = train(b);
+  EXPECT_TRUE(r.finished);
+  const auto wa = weights_of(a.out, t.root), wb = weights_of(b.out, t.root);
+  ASSERT_EQ(wa.size(), wb.size());
+  for (size_t i = 0; i < wa.size(); ++i) ASSERT_TRUE(torch::equal(wa[i], wb[i])) << "tensor " << i;
   fs::remove_all(dir);
 }
 
