@@ -41,16 +41,17 @@ loss:
   focal_gamma: 2.0
   sem_scal_include_empty: false
 # Training (hocc train; keys in docs/TRAINING.md). Sized for the quick home dataset (4 train clips
-# x 36 frames) to finish in about 8 minutes on 2 cores: 2 epochs x 144 steps, temporal fusion in
-# the second epoch (the report: lr 2e-4, 20 epochs, batch 4 on 8 GPUs).
+# x 36 frames): 3 epochs x 144 steps at ~0.5 s per step on 2 idle cores (results/runner/), about
+# 4 minutes (2-3x that on a shared, loaded machine); temporal fusion from the second epoch (the
+# report: lr 2e-4, 20 epochs, batch 4 on 8 GPUs).
 train:
   lr: 2.0e-3
   weight_decay: 0.01
-  epochs: 2
+  epochs: 3
   warmup_steps: 30
   min_lr_ratio: 0.05
   grad_clip: 10.0
   batch_size: 1
   history_from_epoch: 2
-  checkpoint_every: 50
+  checkpoint_every: 100
   label_mask: camera
