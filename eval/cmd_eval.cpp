@@ -27,7 +27,7 @@ namespace hocc::cli {
 namespace {
 
 struct EvalArgs {
-  std::string gt, pred, preset, metric_config, out, shard;
+  std::string gt, pred, preset, metric_config, out, shard, split;
   bool allow_missing = false;
   int threads = 0;
 };
@@ -89,10 +89,14 @@ void run_eval(const EvalArgs& a, CommandContext& ctx) {
     throw InputError(a.gt + ": dataset grid " + ds->grid().describe() + " differs from the metric grid " + cfg.grid.describe());
   // frames
   std::vector<FrameRef> frames;
+  if (!a.split.empty() && !ds) throw InputError("--split " + a.split + ": splits need a hocc dataset as --gt");
   if (ds) {
+    const std::vector<std::string> split = ds->split(a.split.empty() ? "all" : a.split);
+    const std::set<std::string> in_split(split.begin(), split.end());
     for (size_t c = 0; c < ds->clips().size(); ++c)
       for (size_t f = 0; f < ds->clips()[c].frames.size(); ++f) {
         const auto& clip = ds->clips()[c];
+        if (!in_split.count(clip.name)) continue;
         frames.push_back({clip.name, clip.frames[f].id, ds->labels_path(clip.name, clip.frames[f].id), c, f});
       }
   } else {
@@ -180,6 +184,7 @@ void register_eval(CLI::App& app, CommandContext& ctx) {
   cmd->add_option("--metric-config", a->metric_config, "Metric configuration YAML (docs/METRICS.md)");
   cmd->add_option("--out", a->out, "RESULT.json")->required();
   cmd->add_option("--shard", a->shard, "Evaluate only frames k with k % N == i (i/N); merge with `hocc merge`");
+  cmd->add_option("--split", a->split, "With a hocc dataset as --gt: evaluate only this split's clips (train, val, ...; default all)");
   cmd->add_flag("--allow-missing", a->allow_missing, "Skip frames with missing / malformed files (counted in the result)");
   cmd->add_option("--threads", a->threads, "Ray casting threads (0 = all cores)");
   cmd->callback([a, &ctx]() { run_eval(*a, ctx); });

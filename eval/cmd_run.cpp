@@ -152,9 +152,9 @@ nlohmann::json make_manifest(const std::string& name, const std::string& exp_con
                     shell_line("awk '/MemTotal/ {printf \"%.0f GB\", $2/1048576}' /proc/meminfo");
   prov["command"] = "hocc run --config " + exp_config;
   prov["profile"] = name;
-  json configs = json::array({exp_config});
+  json configs = json::array({abs(exp_config)});
   for (const auto& c : {data_config, model_config})
-    if (!c.empty()) configs.push_back(c);
+    if (!c.empty()) configs.push_back(abs(c));
   prov["configs"] = configs;
   json st = json::object();
   for (auto it = timings.begin(); it != timings.end(); ++it) st[it.key()] = it.value()["seconds"];
@@ -174,16 +174,19 @@ void register_run(CLI::App& app, CommandContext& ctx) {
                                         "reusing cached stages");
   struct Opts {
     std::string config;
+    std::string out_dir;
     bool force = false;
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--config", o->config, "Experiment YAML (configs/experiments/*.yaml)")->required();
   cmd->add_flag("--force", o->force, "Re-run every stage even when its cached output exists");
+  cmd->add_option("--out-dir", o->out_dir, "Override the experiment's out_dir");
   CLI::App* root = &app;
   cmd->callback([o, &ctx, root]() {
     const ConfigNode cfg = ConfigNode::load_file(o->config);
     const std::string name = cfg.get<std::string>("name");
-    const fs::path out_dir = cfg.get<std::string>("out_dir", "out/" + name);
+    const std::string configured_out = cfg.get<std::string>("out_dir", "out/" + name);
+    const fs::path out_dir = o->out_dir.empty() ? configured_out : o->out_dir;
     const ConfigNode stages = cfg.child("stages");
     cfg.finish();
     auto read_text = [&](const std::string& p, const std::string& key) {
@@ -198,7 +201,7 @@ void register_run(CLI::App& app, CommandContext& ctx) {
     std::vector<Stage> plan;
     std::string upstream = "hocc-0.1.0";
     fs::path dataset, run_dir, pred_dir, result, fidelity, manifest;
-    std::string model_config, data_config;
+    std::string model_config, data_config, pred_split = "val";
     const std::vector<std::string> order = {"simulate", "annotate", "train", "predict", "eval", "report"};
     for (const auto& k : stages.keys())
       if (std::find(order.begin(), order.end(), k) == order.end())
@@ -232,14 +235,18 @@ void register_run(CLI::App& app, CommandContext& ctx) {
         }
       } else if (st == "train") {
         const std::string c = s.get<std::string>("config");
-        key += read_text(c, "train.config");
+        const int max_steps = s.get<int>("max_steps", 0);  // 0: as the model config's train section says
+        if (max_steps < 0) s.fail_key("max_steps", "expected a number of steps >= 0");
+        key += read_text(c, "train.config") + "|steps=" + std::to_string(max_steps);
         g.hash = fnv1a_hex(key);
         g.out = out_dir / ("run-" + g.hash);
         g.args = {"train", "--config", c, "--data", dataset.string(), "--out", g.out.string()};
+        if (max_steps > 0) g.args.insert(g.args.end(), {"--max-steps", std::to_string(max_steps)});
         model_config = c;
         run_dir = g.out;
       } else if (st == "predict") {
         const std::string split = s.get<std::string>("split", "val");
+        pred_split = split;
         key += split;
         g.hash = fnv1a_hex(key);
         g.out = out_dir / ("pred-" + g.hash);
@@ -251,8 +258,8 @@ void register_run(CLI::App& app, CommandContext& ctx) {
         key += preset;
         g.hash = fnv1a_hex(key);
         g.out = out_dir / ("result-" + g.hash + ".json");
-        g.args = {"eval", "--gt", dataset.string(), "--pred", pred_dir.string(), "--preset", preset, "--out",
-                  g.out.string()};
+        g.args = {"eval", "--gt", dataset.string(), "--pred", pred_dir.string(), "--split", pred_split, "--preset",
+                  preset, "--out", g.out.string()};
         result = g.out;
       } else if (st == "report") {
         g.hash = fnv1a_hex(key);

@@ -128,3 +128,42 @@ TEST(Cli, RunRejectsBadExperimentConfigs) {
   EXPECT_FALSE(fs::exists(dir / "out")) << "a rejected config must leave nothing behind";
   fs::remove_all(dir);
 }
+
+// The main job's chain on a tiny dataset: every stage runs, the report is written, and a second
+// run reuses every cached stage.
+TEST(Cli, RunSmokeExperimentEndToEndThenFromCache) {
+  const fs::path out = temp("smoke");
+  const std::string cfg = std::string(HOCC_SOURCE_DIR) + "/configs/experiments/smoke.yaml";
+  const std::string cmd = "cd " + std::string(HOCC_SOURCE_DIR) + " && " + HOCC_EXE + " run --config " + cfg +
+                          " --out-dir " + out.string() + " 2>&1";
+  auto run_in_source = [&]() {
+    FILE* p = popen(cmd.c_str(), "r");
+    std::string s;
+    std::array<char, 4096> buf;
+    size_t n;
+    while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) s.append(buf.data(), n);
+    const int st = pclose(p);
+    return Result{WIFEXITED(st) ? WEXITSTATUS(st) : -1, s};
+  };
+  const Result first = run_in_source();
+  ASSERT_EQ(first.status, 0) << first.output;
+  const std::string last_line = first.output.substr(first.output.rfind('\n', first.output.size() - 2) + 1);
+  const fs::path index = last_line.substr(0, last_line.size() - 1);
+  EXPECT_EQ(index.filename(), "index.html") << first.output;
+  EXPECT_TRUE(fs::exists(index)) << index;
+  bool result_found = false;
+  for (const auto& e : fs::directory_iterator(out))
+    if (e.path().filename().string().rfind("result-", 0) == 0 && e.path().extension() == ".json") {
+      const std::string text = read_file(e.path());
+      EXPECT_NE(text.find("\"mIoU\""), std::string::npos);
+      EXPECT_NE(text.find("\"RayIoU\""), std::string::npos);
+      result_found = true;
+    }
+  EXPECT_TRUE(result_found);
+  const Result second = run_in_source();
+  ASSERT_EQ(second.status, 0) << second.output;
+  for (const char* st : {"simulate", "annotate", "train", "predict", "eval", "report"})
+    EXPECT_NE(second.output.find(std::string("hocc run: ") + st), std::string::npos) << st;
+  EXPECT_EQ(second.output.find("running:"), std::string::npos) << "second run re-ran a stage:\n" << second.output;
+  fs::remove_all(out);
+}
