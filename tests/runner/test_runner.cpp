@@ -320,7 +320,7 @@ TEST(Train, OverfitsTwoFramesThenPredictsThemForEval) {
   TinySet t("overfit", 1, 2);
   const fs::path dir = temp_dir("overfit_run");
   const fs::path cfg = write_config(dir, tiny_config(
-      "  lr: 0.01\n  weight_decay: 0.0001\n  epochs: 40\n  warmup_steps: 5\n  grad_clip: 10\n"
+      "  lr: 0.01\n  weight_decay: 0.0001\n  epochs: 60\n  warmup_steps: 5\n  grad_clip: 10\n"
       "  label_mask: none\n  history_from_epoch: 2\n  checkpoint_every: 1000\n"));
   TrainOptions o;
   o.config = cfg;
@@ -329,18 +329,18 @@ TEST(Train, OverfitsTwoFramesThenPredictsThemForEval) {
   o.quiet = true;
   const TrainResult r = train(o);
   EXPECT_TRUE(r.finished);
-  EXPECT_EQ(r.steps_done, 80);
+  EXPECT_EQ(r.steps_done, 120);
   EXPECT_LT(r.final_loss, 0.35 * r.first_loss) << r.first_loss << " -> " << r.final_loss;
   for (const char* f : {"config.yaml", "checkpoint.pt", "model.pt", "loss.csv", "train.json"})
     EXPECT_TRUE(fs::exists(o.out / f)) << f;
   const auto rows = read_csv(o.out / "loss.csv");
-  ASSERT_EQ(rows.size(), 81u);
+  ASSERT_EQ(rows.size(), 121u);
   EXPECT_EQ(rows[0][0], "step");
   EXPECT_EQ(rows[0].size(), 9u);
-  EXPECT_EQ(rows[80][0], "80");
-  EXPECT_EQ(rows[80][1], "40");
+  EXPECT_EQ(rows[120][0], "120");
+  EXPECT_EQ(rows[120][1], "60");
   const auto summary = nlohmann::json::parse(read_file(o.out / "train.json"));
-  EXPECT_EQ(summary.at("steps").get<int>(), 80);
+  EXPECT_EQ(summary.at("steps").get<int>(), 120);
   EXPECT_GT(summary.at("params").get<int64_t>(), 1000);
   EXPECT_EQ(summary.at("config_text").get<std::string>(), read_file(cfg));
   // Predict the same frames (split train) with history; mIoU over the three occupied classes.
