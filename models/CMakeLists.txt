@@ -8,7 +8,7 @@ endif()
 find_package(Torch REQUIRED GLOBAL)
 file(GLOB HOCC_MODELS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(hocc_models ${HOCC_MODELS_SOURCES})
-target_link_libraries(hocc_models PUBLIC hocc_core ${TORCH_LIBRARIES})
+target_link_libraries(hocc_models PUBLIC hocc_core ${TORCH_LIBRARIES} PRIVATE ${CMAKE_DL_LIBS})
 # Torch's headers are not -Wextra clean: include them as system headers.
 target_include_directories(hocc_models SYSTEM PUBLIC ${TORCH_INCLUDE_DIRS})
 target_compile_options(hocc_models PUBLIC ${TORCH_CXX_FLAGS})

@@ -1,5 +1,9 @@
 #include "models/common.h"
 
+#include <dlfcn.h>
+
+#include <cstdlib>
+#include <string>
 #include <thread>
 
 #include "core/config.h"
@@ -9,7 +13,22 @@ namespace hocc::models {
 
 void install_runtime() {
   unsigned n = std::thread::hardware_concurrency();
+  if (const char* env = std::getenv("HOCC_THREADS")) {
+    char* end = nullptr;
+    const long v = std::strtol(env, &end, 10);
+    if (end != env && *end == '\0' && v > 0 && v <= 1024) n = unsigned(v);
+  }
   torch::set_num_threads(n == 0 ? 2 : static_cast<int>(n));
+  // Training must give the same bytes for a config and seed. Without this, the backward of
+  // advanced indexing (index_put_ with accumulate) adds with parallel float atomics on CPU: two
+  // trainings of 12 steps, four run side by side on the 2 cores, gave four different weight files
+  // (measured); with it, the same file, at no measured cost (4.5 s for those 12 steps either way).
+  at::globalContext().setDeterministicAlgorithms(true, false);
+  // One OpenBLAS thread under torch's intra-op pool: no second pool competing for the 2 cores
+  // (those 12 steps took 4.7 s instead of 5.8 s). Looked up at run time because libtorch reaches
+  // BLAS through the libblas.so.3 alternative, which may not be OpenBLAS.
+  using SetThreads = void (*)(int);
+  if (auto f = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) f(1);
 }
 
 namespace {

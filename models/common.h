@@ -23,7 +23,8 @@ class ConfigNode;
 namespace hocc::models {
 
 /// Sets torch's intra-op thread count to the number of hardware threads (libtorch defaults to 1
-/// on the 2-core machines hocc targets). Also installed as core's runtime hook by a static
+/// on the 2-core machines hocc targets), or to $HOCC_THREADS when set, and pins OpenBLAS to one
+/// thread so that training is bit-reproducible (docs/TRAINING.md). Also installed as core's runtime hook by a static
 /// initialiser of this library, so init_runtime() calls it.
 void install_runtime();
 

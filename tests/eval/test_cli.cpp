@@ -20,8 +20,8 @@ struct Result {
   std::string output;  // stdout + stderr
 };
 
-Result run(const std::string& args) {
-  const std::string cmd = std::string(HOCC_EXE) + " " + args + " 2>&1";
+/// Runs a shell command line, stdout and stderr captured together.
+Result sh(const std::string& cmd) {
   FILE* p = popen(cmd.c_str(), "r");
   std::string out;
   std::array<char, 4096> buf;
@@ -30,6 +30,8 @@ Result run(const std::string& args) {
   const int st = pclose(p);
   return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
 }
+
+Result run(const std::string& args) { return sh(std::string(HOCC_EXE) + " " + args + " 2>&1"); }
 
 fs::path temp(const std::string& tag) {
   fs::path d = fs::temp_directory_path() / ("hocc_cli_" + tag + "_" + std::to_string(::getpid()));
@@ -136,15 +138,7 @@ TEST(Cli, RunSmokeExperimentEndToEndThenFromCache) {
   const std::string cfg = std::string(HOCC_SOURCE_DIR) + "/configs/experiments/smoke.yaml";
   const std::string cmd = "cd " + std::string(HOCC_SOURCE_DIR) + " && " + HOCC_EXE + " run --config " + cfg +
                           " --out-dir " + out.string() + " 2>&1";
-  auto run_in_source = [&]() {
-    FILE* p = popen(cmd.c_str(), "r");
-    std::string s;
-    std::array<char, 4096> buf;
-    size_t n;
-    while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) s.append(buf.data(), n);
-    const int st = pclose(p);
-    return Result{WIFEXITED(st) ? WEXITSTATUS(st) : -1, s};
-  };
+  auto run_in_source = [&]() { return sh(cmd); };
   const Result first = run_in_source();
   ASSERT_EQ(first.status, 0) << first.output;
   const std::string last_line = first.output.substr(first.output.rfind('\n', first.output.size() - 2) + 1);
@@ -165,5 +159,24 @@ TEST(Cli, RunSmokeExperimentEndToEndThenFromCache) {
   for (const char* st : {"simulate", "annotate", "train", "predict", "eval", "report"})
     EXPECT_NE(second.output.find(std::string("hocc run: ") + st), std::string::npos) << st;
   EXPECT_EQ(second.output.find("running:"), std::string::npos) << "second run re-ran a stage:\n" << second.output;
+
+  // Same config and seed, two processes at once: the same weights, byte for byte. Side by side
+  // and 12 steps long because that is how the thread races this guards against (parallel float
+  // atomics in torch's CPU backward) changed the bytes when they were not switched off.
+  fs::path data;
+  for (const auto& e : fs::directory_iterator(out))
+    if (e.path().filename().string().rfind("data-", 0) == 0) data = e.path();
+  ASSERT_FALSE(data.empty());
+  const std::string model_cfg = std::string(HOCC_SOURCE_DIR) + "/configs/models/humanoidocc_small.yaml";
+  auto train_cmd = [&](int k) {
+    return std::string(HOCC_EXE) + " train --config " + model_cfg + " --data " + data.string() + " --out " +
+           (out / ("det" + std::to_string(k))).string() + " --max-steps 12";
+  };
+  const Result both = sh("(" + train_cmd(0) + ") 2>&1 & (" + train_cmd(1) + ") 2>&1 & wait %1 && wait %2");
+  ASSERT_EQ(both.status, 0) << both.output;
+  std::string weights[2];
+  for (int k = 0; k < 2; ++k) weights[k] = read_file(out / ("det" + std::to_string(k)) / "model.pt");
+  EXPECT_FALSE(weights[0].empty());
+  EXPECT_TRUE(weights[0] == weights[1]) << "two trainings with one seed gave different weights";
   fs::remove_all(out);
 }
