@@ -3,7 +3,7 @@
 // inference latency per frame (run once: it is slow), the undistortion remap of the image-input
 // ablation, and the parameter / GFLOP table as counters. Results: results/models/.
 //
-//   bench_models --benchmark_out=results/models/bench.json --benchmark_out_format=json
+//   bench_models --benchmark_repetitions=3 --benchmark_out=results/models/bench.json --benchmark_out_format=json
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -113,11 +113,13 @@ void BM_PaperInference(benchmark::State& state) {
   b.sequence_start = torch::zeros({1}, torch::kBool);
   m->eval();
   torch::NoGradGuard ng;
+  m->forward(b);  // warm-up (allocator, oneDNN primitives) and the history queue, as in the small one
   for (auto _ : state) benchmark::DoNotOptimize(m->forward(b).logits.data_ptr());
   state.counters["threads"] = torch::get_num_threads();
   report_info(state, "humanoidocc_paper.yaml", *m, b);
 }
-BENCHMARK(BM_PaperInference)->Unit(benchmark::kMillisecond)->Iterations(1);
+// One frame per repetition (it is slow): run with --benchmark_repetitions for a median.
+BENCHMARK(BM_PaperInference)->Unit(benchmark::kMillisecond)->Iterations(1)->MeasureProcessCPUTime()->UseRealTime();
 
 void BM_UndistortRemap960x768(benchmark::State& state) {
   std::vector<CameraModel> cams;
