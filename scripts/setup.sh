@@ -16,8 +16,9 @@ PACKAGES=(
   libtorch-dev libopenblas0-pthread
   # off-screen rendering, animations
   libosmesa6-dev libwebp-dev
-  # tests and benchmarks; numpy to check that written files read back in numpy
-  libgtest-dev libgmock-dev libbenchmark-dev python3-numpy
+  # tests and benchmarks; numpy to check that written files read back in numpy; PyTorch to export
+  # the TorchScript module that `hocc predict --torchscript` is tested with (~30 s to install)
+  libgtest-dev libgmock-dev libbenchmark-dev python3-numpy python3-torch
   # the HTML report is checked in headless Chromium
   chromium
 )
