@@ -1,11 +1,13 @@
 // hocc run --config EXPERIMENT.yaml: the whole loop (simulate, annotate, train, predict, eval,
-// report) as a chain of hocc subcommands, each cached by a hash of its inputs.
+// gate, report) as a chain of hocc subcommands, each cached by a hash of its inputs.
 //
 // Each stage runs this same binary as a child process with the stage's documented CLI, so a stage
 // here is exactly what a user can run by hand. A stage's output lives in out_dir/<stage>-<hash>,
 // where the hash covers the stage's options, the text of the config files it reads and the hashes
 // of the stages it depends on; a finished stage leaves a `.done` marker and is skipped next time.
-// Stages whose subcommand is not part of this build are reported and end the chain.
+// Stages whose subcommand is not part of this build are reported and end the chain. A failed gate
+// (exit 1: a metric regressed) does not end it: the report is still written, showing the gate, and
+// `hocc run` exits with status 1 after printing the report's path.
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -99,7 +101,7 @@ struct Stage {
 nlohmann::json make_manifest(const std::string& name, const std::string& exp_config, const std::string& data_config,
                              const std::string& model_config, const fs::path& dataset, const fs::path& run_dir,
                              const fs::path& pred_dir, const fs::path& result, const fs::path& fidelity,
-                             const nlohmann::json& timings) {
+                             const fs::path& gate, const nlohmann::json& timings) {
   using nlohmann::json;
   auto abs = [](const fs::path& p) { return fs::absolute(p).lexically_normal().string(); };
   json m;
@@ -142,6 +144,7 @@ nlohmann::json make_manifest(const std::string& name, const std::string& exp_con
   m["runs"] = runs;
   if (!dataset.empty()) m["dataset"] = {{"path", abs(dataset)}, {"split", "val"}, {"max_frames", 200}};
   if (!fidelity.empty() && fs::exists(fidelity)) m["fidelity"] = abs(fidelity);
+  if (!gate.empty() && fs::exists(gate)) m["gate"] = abs(gate);
   if (!runs.empty() && runs[0].contains("predictions"))
     m["gallery"] = {{"run", runs[0]["name"]}, {"view", "chase"}, {"max_frames", 3}, {"animate", true}};
   json prov;
@@ -170,7 +173,7 @@ nlohmann::json make_manifest(const std::string& name, const std::string& exp_con
 }  // namespace
 
 void register_run(CLI::App& app, CommandContext& ctx) {
-  auto* cmd = app.add_subcommand("run", "Run an experiment end to end (simulate, annotate, train, predict, eval, report), "
+  auto* cmd = app.add_subcommand("run", "Run an experiment end to end (simulate, annotate, train, predict, eval, gate, report), "
                                         "reusing cached stages");
   struct Opts {
     std::string config;
@@ -200,12 +203,12 @@ void register_run(CLI::App& app, CommandContext& ctx) {
 
     std::vector<Stage> plan;
     std::string upstream = "hocc-0.1.0";
-    fs::path dataset, run_dir, pred_dir, result, fidelity, manifest;
+    fs::path dataset, run_dir, pred_dir, result, fidelity, gate, manifest;
     std::string model_config, data_config, pred_split = "val";
-    const std::vector<std::string> order = {"simulate", "annotate", "train", "predict", "eval", "report"};
+    const std::vector<std::string> order = {"simulate", "annotate", "train", "predict", "eval", "gate", "report"};
     for (const auto& k : stages.keys())
       if (std::find(order.begin(), order.end(), k) == order.end())
-        stages.fail_key(k, "unknown stage (stages: simulate, annotate, train, predict, eval, report)");
+        stages.fail_key(k, "unknown stage (stages: simulate, annotate, train, predict, eval, gate, report)");
     for (const auto& st : order) {
       if (!stages.has(st)) continue;
       const ConfigNode s = stages.child(st);
@@ -261,6 +264,15 @@ void register_run(CLI::App& app, CommandContext& ctx) {
         g.args = {"eval", "--gt", dataset.string(), "--pred", pred_dir.string(), "--split", pred_split, "--preset",
                   preset, "--out", g.out.string()};
         result = g.out;
+      } else if (st == "gate") {
+        if (result.empty()) s.fail("the gate stage needs an eval stage before it");
+        const std::string c = s.get<std::string>("config");
+        const std::string b = s.get<std::string>("baseline");
+        key += read_text(c, "gate.config") + "|" + read_text(b, "gate.baseline");
+        g.hash = fnv1a_hex(key);
+        g.out = out_dir / ("gate-" + g.hash + ".json");
+        g.args = {"gate", "--result", result.string(), "--baseline", b, "--config", c, "--out", g.out.string()};
+        gate = g.out;  // the report's hash follows this one: the report shows the gate's outcome
       } else if (st == "report") {
         g.hash = fnv1a_hex(key);
         g.out = out_dir / ("report-" + g.hash);
@@ -276,6 +288,7 @@ void register_run(CLI::App& app, CommandContext& ctx) {
     fs::create_directories(out_dir);
     nlohmann::json timings = nlohmann::json::object();
     fs::path last_output;
+    bool gate_failed = false;
     for (const auto& g : plan) {
       const fs::path marker = g.out.extension() == ".json" ? fs::path(g.out.string() + ".done")
                                                            : (g.name == "annotate" ? g.out : g.out / ".done");
@@ -295,12 +308,20 @@ void register_run(CLI::App& app, CommandContext& ctx) {
       if (g.name != "annotate" && fs::exists(g.out)) fs::remove_all(g.out);
       if (g.name == "report") {
         write_file_atomically(manifest, make_manifest(name, o->config, data_config, model_config, dataset, run_dir,
-                                                      pred_dir, result, fidelity, timings)
+                                                      pred_dir, result, fidelity, gate, timings)
                                                 .dump(1) + "\n");
       }
       const auto t0 = std::chrono::steady_clock::now();
       const int rc = run_child(g.args);
       const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      if (g.name == "gate" && rc == 1) {
+        // A regression, not an error: no .done marker (the gate runs again next time), the
+        // report still shows it.
+        std::fprintf(stderr, "hocc run: gate     FAILED in %.1f s (%s)\n", secs, g.out.c_str());
+        gate_failed = true;
+        last_output = g.out;
+        continue;
+      }
       if (rc != 0) {
         std::fprintf(stderr, "hocc run: stage '%s' failed with exit status %d\n", g.name.c_str(), rc);
         ctx.exit_code = rc;
@@ -316,6 +337,7 @@ void register_run(CLI::App& app, CommandContext& ctx) {
     if (last_output.empty()) throw InputError(o->config + ": no stage could run in this build");
     const fs::path report_index = last_output / "index.html";
     std::printf("%s\n", fs::absolute(fs::exists(report_index) ? report_index : last_output).c_str());
+    if (gate_failed) ctx.exit_code = 1;
   });
 }
 

@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   hocc::cli::register_train(app, ctx);
   hocc::cli::register_predict(app, ctx);
   hocc::cli::register_model_info(app, ctx);
+  hocc::cli::register_gate(app, ctx);
 
   try {
     app.parse(argc, argv);

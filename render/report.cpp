@@ -241,6 +241,7 @@ struct Manifest {
   std::string split = "all";
   int dataset_max_frames = 200;
   fs::path fidelity;
+  fs::path gate;  // `hocc gate --out` JSON (hocc-gate/1)
   std::string gallery_run, gallery_view = "chase";
   int gallery_max = 3;
   bool gallery_animate = true;
@@ -368,6 +369,8 @@ Manifest read_manifest(const fs::path& path) {
   }
   if (o.has("fidelity")) m.fidelity = resolve(m, o.str("fidelity"));
   else o.used.insert("fidelity");
+  if (o.has("gate")) m.gate = resolve(m, o.str("gate"));
+  else o.used.insert("gate");
   if (const json* g = o.opt("gallery")) {
     m.has_gallery = true;
     Obj go(*g, W + ": gallery");
@@ -408,6 +411,7 @@ Manifest read_manifest(const fs::path& path) {
   o.finish();
   if (!m.fidelity.empty() && !fs::exists(m.fidelity))
     throw InputError(W + ": fidelity " + m.fidelity.string() + ": file missing");
+  if (!m.gate.empty() && !fs::exists(m.gate)) throw InputError(W + ": gate " + m.gate.string() + ": file missing");
   return m;
 }
 
@@ -895,6 +899,48 @@ struct Builder {
     body << "</section>\n";
   }
 
+  // The regression gate's outcome: a PASS / FAIL line a CI reader sees first, then every check.
+  void gate() {
+    if (m.gate.empty()) return;
+    const std::string where = m.path.string() + ": gate " + m.gate.string();
+    const json g = read_json_file(m.gate, m.path.string() + ": gate");
+    if (!g.is_object() || g.value("format", "") != "hocc-gate/1" || !g.contains("checks") || !g["checks"].is_array() ||
+        !g.contains("pass") || !g["pass"].is_boolean())
+      throw InputError(where + ": expected `hocc gate --out` JSON (\"format\": \"hocc-gate/1\", pass, checks)");
+    const bool pass = g["pass"].get<bool>();
+    Table t;
+    t.id = "gate";
+    t.title = "Regression gate";
+    t.caption = "result " + g.value("result", std::string("?")) + " against baseline " +
+                g.value("baseline", std::string("?")) + ", rules from " + g.value("config", std::string("?")) +
+                ". Values in %, delta in percentage points.";
+    t.header = {"Metric", "Baseline", "Result", "Delta (pp)", "Rule", "Outcome"};
+    t.best.assign(t.header.size(), 0);
+    size_t failed = 0;
+    for (size_t i = 0; i < g["checks"].size(); ++i) {
+      const json& c = g["checks"][i];
+      if (!c.is_object() || !c.contains("metric") || !c.contains("pass"))
+        throw InputError(where + ": checks[" + std::to_string(i) + "]: needs metric and pass");
+      const bool ok = c["pass"].is_boolean() && c["pass"].get<bool>();
+      failed += !ok;
+      const json* b = jptr(c, "baseline");
+      const json* r = jptr(c, "result");
+      const json* d = jptr(c, "delta_pp");
+      std::string outcome = ok ? "pass" : "FAIL";
+      if (c.contains("reason") && c["reason"].is_string()) outcome += ": " + c["reason"].get<std::string>();
+      t.rows.push_back({text_cell(c["metric"].is_string() ? c["metric"].get<std::string>() : c["metric"].dump()),
+                        pct_cell(json_num(b)), pct_cell(json_num(r)), num_cell(json_num(d), 2),
+                        text_cell(c.value("rule", std::string())), text_cell(outcome)});
+    }
+    body << "<section id=\"gate\"><h2>Regression gate</h2>\n<p class=\"" << (pass ? "gate-pass" : "gate-fail")
+         << "\"><b>" << (pass ? "PASS" : "FAIL") << "</b>: "
+         << (pass ? "every check passed (" + std::to_string(t.rows.size()) + ")"
+                  : std::to_string(failed) + " of " + std::to_string(t.rows.size()) + " checks failed")
+         << "</p>\n";
+    emit_table(add_table(t));
+    body << "</section>\n";
+  }
+
   void fidelity() {
     if (m.fidelity.empty()) return;
     const json f = read_json_file(m.fidelity, m.path.string() + ": fidelity");
@@ -1316,6 +1362,8 @@ struct Builder {
          "th,td{border:1px solid #ccc;padding:3px 7px;white-space:nowrap} th{background:#f2f2f2}\n"
          "td.num{text-align:right;font-variant-numeric:tabular-nums}\n"
          "td.best{font-weight:bold;background:#dcefd8}\n"
+         ".gate-pass{background:#dcefd8;padding:6px 10px;display:inline-block}\n"
+         ".gate-fail{background:#f7d4d0;padding:6px 10px;display:inline-block}\n"
          ".files{font-size:12px} .chart-box{display:inline-block;vertical-align:top;margin-right:20px}\n"
          ".img img{max-width:100%;border:1px solid #ddd} .frame{margin-bottom:28px}\n"
          "pre{background:#f7f7f7;padding:8px;overflow-x:auto;font-size:12px}\n"
@@ -1326,7 +1374,8 @@ struct Builder {
          "</head><body>\n<h1>"
       << html_escape(m.title) << "</h1>\n";
     if (!m.description.empty()) o << "<p>" << html_escape(m.description) << "</p>\n";
-    o << "<nav><a href=\"#benchmark\">Benchmark</a><a href=\"#charts\">Charts</a>"
+    o << "<nav><a href=\"#benchmark\">Benchmark</a>" << (m.gate.empty() ? "" : "<a href=\"#gate\">Gate</a>")
+      << "<a href=\"#charts\">Charts</a>"
       << (m.ablations.empty() ? "" : "<a href=\"#ablations\">Ablations</a>")
       << (m.dataset.empty() ? "" : "<a href=\"#dataset\">Dataset</a>")
       << (m.fidelity.empty() ? "" : "<a href=\"#fidelity\">Fidelity</a>")
@@ -1371,6 +1420,7 @@ ReportSummary write_report(const ReportOptions& opt) {
   for (const auto& e : fs::directory_iterator(report_asset_dir()))
     if (e.is_regular_file()) fs::copy_file(e.path(), b.out / "assets" / e.path().filename());
   b.main_table();
+  b.gate();
   b.charts_section();
   b.ablations();
 #ifdef HOCC_RENDER_HAS_DATA

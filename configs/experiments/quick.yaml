@@ -1,5 +1,6 @@
 # The main job on the embedded default: simulated home data (quick profile), ground truth,
-# HumanoidOcc small, evaluation with the humanoid preset, HTML report.
+# HumanoidOcc small, evaluation with the humanoid preset, the regression gate against the committed
+# baseline (a sanity gate: docs/GATES.md), HTML report.
 # `hocc run --config configs/experiments/quick.yaml` runs every stage in order; each stage's output
 # is cached under out_dir by a hash of its inputs, so a second run reuses what is done.
 name: quick
@@ -17,4 +18,7 @@ stages:
     split: val
   eval:
     preset: humanoid
+  gate:
+    config: configs/gates/quick.yaml
+    baseline: results/baselines/quick.json
   report: {}

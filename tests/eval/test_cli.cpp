@@ -5,7 +5,10 @@
 
 #include <array>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
+
+#include <nlohmann/json.hpp>
 
 #include "core/atomic_file.h"
 #include "data/dataset.h"
@@ -178,5 +181,62 @@ TEST(Cli, RunSmokeExperimentEndToEndThenFromCache) {
   for (int k = 0; k < 2; ++k) weights[k] = read_file(out / ("det" + std::to_string(k)) / "model.pt");
   EXPECT_FALSE(weights[0].empty());
   EXPECT_TRUE(weights[0] == weights[1]) << "two trainings with one seed gave different weights";
+
+  // The regression gate, by hand and as a stage: the result against itself passes (exit 0); a
+  // baseline 50 pp better makes it fail (exit 1) while the chain still writes the report, which
+  // shows the failure, and prints its path last.
+  fs::path result;
+  for (const auto& e : fs::directory_iterator(out))
+    if (e.path().filename().string().rfind("result-", 0) == 0 && e.path().extension() == ".json") result = e.path();
+  ASSERT_FALSE(result.empty());
+  const std::string src = HOCC_SOURCE_DIR;
+  const fs::path gate_cfg = out / "gate.yaml";
+  write_file_atomically(gate_cfg, "checks:\n  - metric: mIoU\n    max_drop_pp: 1\n  - metric: IoU/*\n    max_drop_pp: 5\n");
+  Result g = run("gate --result " + result.string() + " --baseline " + result.string() + " --config " +
+                 gate_cfg.string() + " --out " + (out / "g.json").string());
+  EXPECT_EQ(g.status, 0) << g.output;
+  EXPECT_NE(g.output.find("gate: PASS"), std::string::npos) << g.output;
+  nlohmann::json better = nlohmann::json::parse(read_file(result));
+  better["mIoU"] = better["mIoU"].get<double>() + 0.5;
+  write_file_atomically(out / "better.json", better.dump());
+  g = run("gate --result " + result.string() + " --baseline " + (out / "better.json").string() + " --config " +
+          gate_cfg.string());
+  EXPECT_EQ(g.status, 1) << g.output;
+  EXPECT_NE(g.output.find("dropped 50.00 pp"), std::string::npos) << g.output;
+  EXPECT_EQ(run("gate --result " + (out / "missing.json").string() + " --baseline " + result.string() + " --config " +
+                gate_cfg.string())
+                .status,
+            2);
+
+  std::string exp = read_file(src + "/configs/experiments/smoke.yaml");
+  for (const char* c : {"configs/data/", "configs/models/"})
+    for (size_t pos = 0; (pos = exp.find(c, pos)) != std::string::npos; pos += src.size() + 1 + std::strlen(c))
+      exp.insert(pos, src + "/");
+  const std::string gate_stage = "  gate:\n    config: " + gate_cfg.string() + "\n    baseline: BASELINE\n  report: {}";
+  auto gated = [&](const fs::path& baseline) {
+    std::string e = exp;
+    std::string st = gate_stage;
+    st.replace(st.find("BASELINE"), 8, baseline.string());
+    e.replace(e.find("  report: {}"), 12, st);
+    write_file_atomically(out / "gated.yaml", e);
+    return sh(std::string(HOCC_EXE) + " run --config " + (out / "gated.yaml").string() + " --out-dir " + out.string() +
+              " 2>&1");
+  };
+  const Result failing = gated(out / "better.json");
+  EXPECT_EQ(failing.status, 1) << failing.output;
+  EXPECT_NE(failing.output.find("hocc run: gate     FAILED"), std::string::npos) << failing.output;
+  EXPECT_EQ(failing.output.find("hocc run: train    running"), std::string::npos) << "the gate re-ran training";
+  const std::string fail_line = failing.output.substr(failing.output.rfind('\n', failing.output.size() - 2) + 1);
+  const fs::path fail_index = fail_line.substr(0, fail_line.size() - 1);
+  ASSERT_TRUE(fs::exists(fail_index)) << failing.output;
+  const std::string fail_html = read_file(fail_index);
+  EXPECT_NE(fail_html.find("<section id=\"gate\">"), std::string::npos);
+  EXPECT_NE(fail_html.find("class=\"gate-fail\"><b>FAIL</b>: 1 of"), std::string::npos);
+  const Result passing = gated(result);
+  EXPECT_EQ(passing.status, 0) << passing.output;
+  const std::string pass_line = passing.output.substr(passing.output.rfind('\n', passing.output.size() - 2) + 1);
+  EXPECT_NE(read_file(pass_line.substr(0, pass_line.size() - 1)).find("class=\"gate-pass\"><b>PASS</b>"),
+            std::string::npos)
+      << passing.output;
   fs::remove_all(out);
 }
