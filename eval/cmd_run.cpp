@@ -11,7 +11,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <chrono>
+#include <cstdlib>
 #include <cstdio>
 #include <iomanip>
 #include <iostream>
@@ -91,62 +93,124 @@ nlohmann::json read_json_or_null(const fs::path& p) {
 }
 
 struct Stage {
-  std::string name;
+  std::string name;               // "train", or "train[lidar_only]" in a multi-model experiment
+  std::string kind;               // the subcommand
   std::vector<std::string> args;  // with the output path filled in
   fs::path out;                   // folder or file the stage produces
   std::string hash;
 };
 
-// The report manifest (docs/REPORT.md) of one experiment: its run, dataset, fidelity, provenance.
+// One model of the experiment: a `train` stage, or an entry of `models:`.
+struct ModelRun {
+  std::string name;
+  std::string config;       // the file `hocc train` reads (the generated one when there is an override)
+  std::string base_config;  // the file the experiment names
+  std::string config_text;  // what `config` holds (written there after planning, when generated)
+  bool generated = false;
+  bool main = true;
+  nlohmann::json settings = nlohmann::json::object();
+  fs::path run_dir, pred_dir, result;
+  std::string eval_hash;
+};
+
+// Recursively overlays `over` on `base` (maps merge key by key; scalars and lists replace).
+YAML::Node overlay(const YAML::Node& base, const YAML::Node& over) {
+  if (!base.IsMap() || !over.IsMap()) return YAML::Clone(over);
+  YAML::Node out = YAML::Clone(base);
+  for (auto it = over.begin(); it != over.end(); ++it) {
+    const std::string k = it->first.as<std::string>();
+    out[k] = out[k] ? overlay(out[k], it->second) : YAML::Clone(it->second);
+  }
+  return out;
+}
+
+// The leaves of an override as settings ("network.modality": "lidar"), for the ablation tables.
+void flatten(const YAML::Node& n, const std::string& prefix, nlohmann::json* out) {
+  if (n.IsMap()) {
+    for (auto it = n.begin(); it != n.end(); ++it)
+      flatten(it->second, prefix.empty() ? it->first.as<std::string>() : prefix + "." + it->first.as<std::string>(), out);
+  } else if (n.IsScalar()) {
+    const std::string v = n.as<std::string>();
+    char* end = nullptr;
+    const double d = std::strtod(v.c_str(), &end);
+    if (!v.empty() && end && *end == '\0') (*out)[prefix] = d;
+    else if (v == "true" || v == "false") (*out)[prefix] = v == "true";
+    else (*out)[prefix] = v;
+  } else {
+    (*out)[prefix] = YAML::Dump(n);
+  }
+}
+
+// The report manifest (docs/REPORT.md) of one experiment: its runs, ablations, dataset, fidelity,
+// gate, provenance.
 nlohmann::json make_manifest(const std::string& name, const std::string& exp_config, const std::string& data_config,
-                             const std::string& model_config, const fs::path& dataset, const fs::path& run_dir,
-                             const fs::path& pred_dir, const fs::path& result, const fs::path& fidelity,
-                             const fs::path& gate, const nlohmann::json& timings) {
+                             const std::vector<ModelRun>& models, const nlohmann::json& ablations,
+                             const fs::path& dataset, const fs::path& fidelity, const fs::path& gate,
+                             const nlohmann::json& timings) {
   using nlohmann::json;
   auto abs = [](const fs::path& p) { return fs::absolute(p).lexically_normal().string(); };
   json m;
   m["format"] = "hocc-report-manifest/1";
   m["title"] = "hocc experiment '" + name + "'";
   m["description"] = "Simulated humanoid-rig data, occupancy ground truth from the annotation pipeline, the "
-                     "model trained and evaluated by `hocc run --config " + exp_config + "`.";
+                     "model" + std::string(models.size() > 1 ? "s" : "") +
+                     " trained and evaluated by `hocc run --config " + exp_config + "`.";
   json runs = json::array();
-  if (!result.empty() && fs::exists(result)) {
+  std::string first_with_predictions;
+  for (const ModelRun& mr : models) {
+    if (mr.result.empty() || !fs::exists(mr.result)) continue;
     json r;
-    r["name"] = model_config.empty() ? "model" : fs::path(model_config).stem().string();
-    r["result"] = abs(result);
-    r["main"] = true;
-    if (!model_config.empty()) {
-      r["config"] = abs(model_config);
-      const ConfigNode mc = ConfigNode::load_file(model_config);
-      const std::string model = mc.get<std::string>("model", "model");
-      r["method"] = model == "humanoidocc" ? "HumanoidOcc" : model;
-      if (mc.has("seed")) r["seed"] = mc.get<int>("seed");
-      if (mc.has("network")) {
-        const ConfigNode net = mc.child("network");
-        const std::string mod = net.get<std::string>("modality", "both");
-        r["modality"] = mod == "both" ? "camera+lidar" : mod;
-        if (net.has("past_frames")) r["frames"] = net.get<int>("past_frames") + 1;
-      }
+    r["name"] = mr.name;
+    r["result"] = abs(mr.result);
+    r["main"] = mr.main;
+    if (!mr.settings.empty()) r["settings"] = mr.settings;
+    r["config"] = abs(mr.config);
+    const ConfigNode mc = ConfigNode::load_file(mr.config);
+    const std::string model = mc.get<std::string>("model", "model");
+    r["method"] = model == "humanoidocc" ? "HumanoidOcc" : model;
+    if (mc.has("seed")) r["seed"] = mc.get<int>("seed");
+    if (mc.has("network")) {
+      const ConfigNode net = mc.child("network");
+      const std::string mod = net.get<std::string>("modality", "both");
+      r["modality"] = mod == "both" ? "camera+lidar" : mod;
+      if (net.has("past_frames")) r["frames"] = net.get<int>("past_frames") + 1;
     }
-    const json tj = read_json_or_null(run_dir / "train.json");
+    const json tj = read_json_or_null(mr.run_dir / "train.json");
     if (tj.is_object()) {
       for (const char* k : {"params", "parameters", "num_params"})
         if (tj.contains(k) && tj[k].is_number()) r["params_m"] = tj[k].get<double>() / 1e6;
     }
-    if (fs::exists(run_dir / "loss.csv")) r["loss_log"] = abs(run_dir / "loss.csv");
-    if (fs::exists(pred_dir)) r["predictions"] = abs(pred_dir);
+    if (fs::exists(mr.run_dir / "loss.csv")) r["loss_log"] = abs(mr.run_dir / "loss.csv");
+    if (fs::exists(mr.pred_dir)) {
+      r["predictions"] = abs(mr.pred_dir);
+      if (first_with_predictions.empty()) first_with_predictions = mr.name;
+    }
     json t = json::object();
-    for (const char* st : {"train", "predict", "eval"})
-      if (timings.contains(st)) t[st] = timings[st]["seconds"];
+    for (const char* st : {"train", "predict", "eval"}) {
+      const std::string key = models.size() > 1 ? std::string(st) + "[" + mr.name + "]" : std::string(st);
+      if (timings.contains(key)) t[st] = timings[key]["seconds"];
+    }
     r["timings_s"] = t;
     runs.push_back(r);
   }
   m["runs"] = runs;
+  // Only ablations whose runs all finished (a build without the runner has none).
+  json abl = json::array();
+  for (const auto& a : ablations) {
+    bool ok = true;
+    for (const auto& rn : a["runs"]) {
+      bool found = false;
+      for (const auto& r : runs) found = found || r["name"] == rn;
+      ok = ok && found;
+    }
+    if (ok) abl.push_back(a);
+  }
+  if (!abl.empty()) m["ablations"] = abl;
   if (!dataset.empty()) m["dataset"] = {{"path", abs(dataset)}, {"split", "val"}, {"max_frames", 200}};
   if (!fidelity.empty() && fs::exists(fidelity)) m["fidelity"] = abs(fidelity);
   if (!gate.empty() && fs::exists(gate)) m["gate"] = abs(gate);
-  if (!runs.empty() && runs[0].contains("predictions"))
-    m["gallery"] = {{"run", runs[0]["name"]}, {"view", "chase"}, {"max_frames", 3}, {"animate", true}};
+  if (!first_with_predictions.empty())
+    m["gallery"] = {{"run", first_with_predictions}, {"view", "chase"}, {"max_frames", 3}, {"animate", true}};
   json prov;
   const std::string src = (config_dir() / "..").lexically_normal().string();
   const std::string commit = shell_line("git -C '" + src + "' rev-parse HEAD 2>/dev/null");
@@ -156,8 +220,11 @@ nlohmann::json make_manifest(const std::string& name, const std::string& exp_con
   prov["command"] = "hocc run --config " + exp_config;
   prov["profile"] = name;
   json configs = json::array({abs(exp_config)});
-  for (const auto& c : {data_config, model_config})
-    if (!c.empty()) configs.push_back(abs(c));
+  if (!data_config.empty()) configs.push_back(abs(data_config));
+  for (const ModelRun& mr : models) {
+    const std::string c = abs(mr.config);
+    if (std::find(configs.begin(), configs.end(), json(c)) == configs.end()) configs.push_back(c);
+  }
   prov["configs"] = configs;
   json st = json::object();
   for (auto it = timings.begin(); it != timings.end(); ++it) st[it.key()] = it.value()["seconds"];
@@ -168,6 +235,13 @@ nlohmann::json make_manifest(const std::string& name, const std::string& exp_con
   }
   m["provenance"] = prov;
   return m;
+}
+
+bool valid_run_name(const std::string& n) {
+  if (n.empty() || n.size() > 64) return false;
+  for (char c : n)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-')) return false;
+  return true;
 }
 
 }  // namespace
@@ -191,9 +265,8 @@ void register_run(CLI::App& app, CommandContext& ctx) {
     const std::string configured_out = cfg.get<std::string>("out_dir", "out/" + name);
     const fs::path out_dir = o->out_dir.empty() ? configured_out : o->out_dir;
     const ConfigNode stages = cfg.child("stages");
-    cfg.finish();
-    auto read_text = [&](const std::string& p, const std::string& key) {
-      if (!fs::exists(p)) stages.fail_key(key, "file '" + p + "' not found");
+    auto read_text = [&](const std::string& p, const ConfigNode& node, const std::string& key) {
+      if (!fs::exists(p)) node.fail_key(key, "file '" + p + "' not found");
       return read_file(p);
     };
     auto has_cmd = [&](const std::string& sub) {
@@ -201,120 +274,255 @@ void register_run(CLI::App& app, CommandContext& ctx) {
       return false;
     };
 
+    const std::vector<std::string> known = {"simulate", "annotate", "train", "models", "predict", "eval", "gate", "report"};
+    for (const auto& k : stages.keys())
+      if (std::find(known.begin(), known.end(), k) == known.end())
+        stages.fail_key(k, "unknown stage (stages: simulate, annotate, train or models, predict, eval, gate, report)");
+    if (stages.has("train") && stages.has("models"))
+      stages.fail_key("models", "give either one `train` stage or a `models` list, not both");
+
     std::vector<Stage> plan;
     std::string upstream = "hocc-0.1.0";
-    fs::path dataset, run_dir, pred_dir, result, fidelity, gate, manifest;
-    std::string model_config, data_config, pred_split = "val";
-    const std::vector<std::string> order = {"simulate", "annotate", "train", "predict", "eval", "gate", "report"};
-    for (const auto& k : stages.keys())
-      if (std::find(order.begin(), order.end(), k) == order.end())
-        stages.fail_key(k, "unknown stage (stages: simulate, annotate, train, predict, eval, gate, report)");
-    for (const auto& st : order) {
-      if (!stages.has(st)) continue;
-      const ConfigNode s = stages.child(st);
-      Stage g;
-      g.name = st;
-      std::string key = upstream + "|" + st;
-      if (st == "simulate") {
-        const std::string c = s.get<std::string>("config");
-        key += read_text(c, "simulate.config");
-        g.hash = fnv1a_hex(key);
-        g.out = out_dir / ("data-" + g.hash);
-        g.args = {"simulate", "--config", c, "--out", g.out.string()};
-        data_config = c;
-        dataset = g.out;
-      } else if (st == "annotate") {
-        const std::string poses = s.get<std::string>("poses", "gt");
-        const bool fid = s.get<bool>("fidelity", false);
-        const int fid_stride = s.get<int>("fidelity_stride", 6);
-        if (fid_stride < 1) s.fail_key("fidelity_stride", "expected a positive frame stride");
-        key += poses + (fid ? "+fidelity/" + std::to_string(fid_stride) : "");
-        g.hash = fnv1a_hex(key);
-        g.out = dataset / (".annotate-" + g.hash);
-        g.args = {"annotate", "--data", dataset.string(), "--poses", poses};
-        if (fid) {
-          fidelity = out_dir / ("fidelity-" + g.hash + ".json");
-          g.args.insert(g.args.end(), {"--fidelity", fidelity.string(), "--fidelity-stride", std::to_string(fid_stride)});
-        }
-      } else if (st == "train") {
-        const std::string c = s.get<std::string>("config");
-        const int max_steps = s.get<int>("max_steps", 0);  // 0: as the model config's train section says
-        if (max_steps < 0) s.fail_key("max_steps", "expected a number of steps >= 0");
-        key += read_text(c, "train.config") + "|steps=" + std::to_string(max_steps);
-        g.hash = fnv1a_hex(key);
-        g.out = out_dir / ("run-" + g.hash);
-        g.args = {"train", "--config", c, "--data", dataset.string(), "--out", g.out.string()};
-        if (max_steps > 0) g.args.insert(g.args.end(), {"--max-steps", std::to_string(max_steps)});
-        model_config = c;
-        run_dir = g.out;
-      } else if (st == "predict") {
-        const std::string split = s.get<std::string>("split", "val");
-        pred_split = split;
-        key += split;
-        g.hash = fnv1a_hex(key);
-        g.out = out_dir / ("pred-" + g.hash);
-        g.args = {"predict", "--run", run_dir.string(), "--data", dataset.string(), "--split", split, "--out",
-                  g.out.string()};
-        pred_dir = g.out;
-      } else if (st == "eval") {
-        const std::string preset = s.get<std::string>("preset", "humanoid");
-        key += preset;
-        g.hash = fnv1a_hex(key);
-        g.out = out_dir / ("result-" + g.hash + ".json");
-        g.args = {"eval", "--gt", dataset.string(), "--pred", pred_dir.string(), "--split", pred_split, "--preset",
-                  preset, "--out", g.out.string()};
-        result = g.out;
-      } else if (st == "gate") {
-        if (result.empty()) s.fail("the gate stage needs an eval stage before it");
-        const std::string c = s.get<std::string>("config");
-        const std::string b = s.get<std::string>("baseline");
-        key += read_text(c, "gate.config") + "|" + read_text(b, "gate.baseline");
-        g.hash = fnv1a_hex(key);
-        g.out = out_dir / ("gate-" + g.hash + ".json");
-        g.args = {"gate", "--result", result.string(), "--baseline", b, "--config", c, "--out", g.out.string()};
-        gate = g.out;  // the report's hash follows this one: the report shows the gate's outcome
-      } else if (st == "report") {
-        g.hash = fnv1a_hex(key);
-        g.out = out_dir / ("report-" + g.hash);
-        manifest = out_dir / ("manifest-" + g.hash + ".json");
-        g.args = {"report", "--results", manifest.string(), "--out", g.out.string(), "--force"};
+    fs::path dataset, fidelity, gate, manifest;
+    std::string data_config;
+
+    if (stages.has("simulate")) {
+      const ConfigNode s = stages.child("simulate");
+      const std::string c = s.get<std::string>("config");
+      Stage g{"simulate", "simulate", {}, {}, fnv1a_hex(upstream + "|simulate" + read_text(c, s, "config"))};
+      g.out = out_dir / ("data-" + g.hash);
+      g.args = {"simulate", "--config", c, "--out", g.out.string()};
+      data_config = c;
+      dataset = g.out;
+      s.finish();
+      upstream = g.hash;
+      plan.push_back(g);
+    }
+    if (stages.has("annotate")) {
+      const ConfigNode s = stages.child("annotate");
+      if (dataset.empty()) s.fail("the annotate stage needs a simulate stage before it");
+      const std::string poses = s.get<std::string>("poses", "gt");
+      const bool fid = s.get<bool>("fidelity", false);
+      const int fid_stride = s.get<int>("fidelity_stride", 6);
+      if (fid_stride < 1) s.fail_key("fidelity_stride", "expected a positive frame stride");
+      Stage g{"annotate", "annotate", {}, {},
+              fnv1a_hex(upstream + "|annotate" + poses + (fid ? "+fidelity/" + std::to_string(fid_stride) : ""))};
+      g.out = dataset / (".annotate-" + g.hash);
+      g.args = {"annotate", "--data", dataset.string(), "--poses", poses};
+      if (fid) {
+        fidelity = out_dir / ("fidelity-" + g.hash + ".json");
+        g.args.insert(g.args.end(), {"--fidelity", fidelity.string(), "--fidelity-stride", std::to_string(fid_stride)});
       }
       s.finish();
       upstream = g.hash;
-      plan.push_back(std::move(g));
+      plan.push_back(g);
+    }
+    const std::string data_hash = upstream;
+
+    // The models: one `train` stage (run name = the config's stem), or `models:` entries with an
+    // optional override of the base config written to out_dir/configs/ (docs/EXPERIMENTS.md).
+    std::vector<ModelRun> models;
+    std::vector<int> max_steps;
+    auto add_model = [&](const ConfigNode& s, ModelRun mr) {
+      const int steps = s.get<int>("max_steps", 0);  // 0: as the model config's train section says
+      if (steps < 0) s.fail_key("max_steps", "expected a number of steps >= 0");
+      for (const auto& other : models)
+        if (other.name == mr.name) s.fail_key("name", "run name '" + mr.name + "' is used twice");
+      models.push_back(mr);
+      max_steps.push_back(steps);
+    };
+    if (stages.has("train")) {
+      const ConfigNode s = stages.child("train");
+      ModelRun mr;
+      mr.base_config = mr.config = s.get<std::string>("config");
+      mr.config_text = read_text(mr.config, s, "config");
+      mr.name = fs::path(mr.config).stem().string();
+      add_model(s, mr);
+      s.finish();
+    } else if (stages.has("models")) {
+      const std::vector<ConfigNode> list = stages.list("models");
+      if (list.empty()) stages.fail_key("models", "expected at least one model");
+      for (const ConfigNode& s : list) {
+        ModelRun mr;
+        mr.name = s.get<std::string>("name");
+        if (!valid_run_name(mr.name)) s.fail_key("name", "expected 1-64 letters, digits, '_' or '-'");
+        mr.base_config = mr.config = s.get<std::string>("config");
+        const std::string base_text = read_text(mr.config, s, "config");
+        mr.main = s.get<bool>("main", true);
+        if (s.has("override")) {
+          const ConfigNode ov = s.child("override");
+          if (!ov.yaml().IsMap()) ov.fail("expected a map of the model config's keys to replace");
+          YAML::Node base;
+          try {
+            base = YAML::Load(base_text);
+          } catch (const YAML::Exception& e) {
+            s.fail_key("config", "'" + mr.config + "' is not valid YAML: " + e.what());
+          }
+          YAML::Emitter em;
+          em << overlay(base, ov.yaml());
+          const std::string text = "# " + mr.base_config + " with the override of run '" + mr.name + "' in " +
+                                   o->config + " (hocc run)\n" + std::string(em.c_str()) + "\n";
+          // The model config's own reader checks the override's keys when `hocc train` loads it.
+          mr.config = (out_dir / "configs" / (mr.name + "-" + fnv1a_hex(text) + ".yaml")).string();
+          mr.config_text = text;
+          mr.generated = true;
+          flatten(ov.yaml(), "", &mr.settings);
+        } else {
+          mr.config_text = base_text;
+        }
+        if (s.has("settings")) {
+          const ConfigNode st = s.child("settings");
+          if (!st.yaml().IsMap()) st.fail("expected a map of setting names to values (ablation variables)");
+          for (const auto& k : st.keys()) flatten(st.yaml()[k], k, &mr.settings);
+        }
+        add_model(s, mr);
+        s.finish();
+      }
+    }
+    const bool multi = models.size() > 1;
+    auto stage_name = [&](const char* st, const ModelRun& mr) {
+      return multi ? std::string(st) + "[" + mr.name + "]" : std::string(st);
+    };
+
+    std::string pred_split = "val", preset = "humanoid";
+    bool has_predict = false, has_eval = false;
+    if (stages.has("predict")) {
+      const ConfigNode s = stages.child("predict");
+      pred_split = s.get<std::string>("split", "val");
+      s.finish();
+      has_predict = true;
+    }
+    if (stages.has("eval")) {
+      const ConfigNode s = stages.child("eval");
+      preset = s.get<std::string>("preset", "humanoid");
+      s.finish();
+      has_eval = true;
+    }
+    if (!models.empty() && dataset.empty()) stages.fail("training needs a simulate stage (the dataset)");
+    if (has_predict && models.empty()) stages.fail_key("predict", "the predict stage needs a train stage or models");
+    if (has_eval && !has_predict) stages.fail_key("eval", "the eval stage needs a predict stage");
+    for (size_t i = 0; i < models.size(); ++i) {
+      ModelRun& mr = models[i];
+      Stage t{stage_name("train", mr), "train", {}, {},
+              fnv1a_hex(data_hash + "|train" + mr.config_text + "|steps=" + std::to_string(max_steps[i]))};
+      t.out = out_dir / ("run-" + t.hash);
+      t.args = {"train", "--config", mr.config, "--data", dataset.string(), "--out", t.out.string()};
+      if (max_steps[i] > 0) t.args.insert(t.args.end(), {"--max-steps", std::to_string(max_steps[i])});
+      mr.run_dir = t.out;
+      plan.push_back(t);
+      if (!has_predict) continue;
+      Stage p{stage_name("predict", mr), "predict", {}, {}, fnv1a_hex(t.hash + "|predict" + pred_split)};
+      p.out = out_dir / ("pred-" + p.hash);
+      p.args = {"predict", "--run", mr.run_dir.string(), "--data", dataset.string(), "--split", pred_split, "--out",
+                p.out.string()};
+      mr.pred_dir = p.out;
+      plan.push_back(p);
+      if (!has_eval) continue;
+      Stage e{stage_name("eval", mr), "eval", {}, {}, fnv1a_hex(p.hash + "|eval" + preset)};
+      e.out = out_dir / ("result-" + e.hash + ".json");
+      e.args = {"eval", "--gt", dataset.string(), "--pred", mr.pred_dir.string(), "--split", pred_split, "--preset",
+                preset, "--out", e.out.string()};
+      mr.result = e.out;
+      mr.eval_hash = e.hash;
+      plan.push_back(e);
+    }
+
+    std::string report_key = data_hash;
+    for (const auto& mr : models) report_key += "|" + mr.name + ":" + (mr.eval_hash.empty() ? mr.config : mr.eval_hash);
+    if (stages.has("gate")) {
+      const ConfigNode s = stages.child("gate");
+      if (!has_eval) s.fail("the gate stage needs an eval stage before it");
+      const std::string c = s.get<std::string>("config");
+      const std::string b = s.get<std::string>("baseline");
+      const ModelRun* gated = nullptr;
+      if (s.has("run")) {
+        const std::string rn = s.get<std::string>("run");
+        for (const auto& mr : models) if (mr.name == rn) gated = &mr;
+        if (!gated) s.fail_key("run", "'" + rn + "' is not the name of a model of this experiment");
+      } else {
+        for (const auto& mr : models) if (!gated && mr.main) gated = &mr;
+        if (!gated) gated = &models.front();
+      }
+      Stage g{"gate", "gate", {}, {},
+              fnv1a_hex(gated->eval_hash + "|gate" + read_text(c, s, "config") + "|" + read_text(b, s, "baseline"))};
+      g.out = out_dir / ("gate-" + g.hash + ".json");
+      g.args = {"gate", "--result", gated->result.string(), "--baseline", b, "--config", c, "--out", g.out.string()};
+      gate = g.out;  // the report's hash follows this one: the report shows the gate's outcome
+      report_key += "|gate:" + g.hash;
+      s.finish();
+      plan.push_back(g);
+    }
+
+    // Ablations of the report (docs/REPORT.md): checked here so that a typo fails before training.
+    nlohmann::json ablations = nlohmann::json::array();
+    if (cfg.has("ablations")) {
+      for (const ConfigNode& a : cfg.list("ablations")) {
+        nlohmann::json j;
+        j["name"] = a.get<std::string>("name");
+        j["title"] = a.get<std::string>("title", j["name"].get<std::string>());
+        j["variable"] = a.get<std::string>("variable");
+        const auto runs = a.get<std::vector<std::string>>("runs");
+        if (runs.empty()) a.fail_key("runs", "expected the names of the runs compared");
+        for (const auto& rn : runs) {
+          bool found = false;
+          for (const auto& mr : models) found = found || mr.name == rn;
+          if (!found) a.fail_key("runs", "'" + rn + "' is not the name of a model of this experiment");
+        }
+        j["runs"] = runs;
+        a.finish();
+        ablations.push_back(j);
+      }
+      report_key += "|ablations:" + ablations.dump();
+    }
+    if (stages.has("report")) {
+      const ConfigNode s = stages.child("report");
+      Stage g{"report", "report", {}, {}, fnv1a_hex(report_key + "|report")};
+      g.out = out_dir / ("report-" + g.hash);
+      manifest = out_dir / ("manifest-" + g.hash + ".json");
+      g.args = {"report", "--results", manifest.string(), "--out", g.out.string(), "--force"};
+      s.finish();
+      plan.push_back(g);
     }
     stages.finish();
+    cfg.finish();
 
     fs::create_directories(out_dir);
+    for (const auto& mr : models)
+      if (mr.generated && (!fs::exists(mr.config) || read_file(mr.config) != mr.config_text))
+        write_file_atomically(mr.config, mr.config_text);
     nlohmann::json timings = nlohmann::json::object();
     fs::path last_output;
     bool gate_failed = false;
     for (const auto& g : plan) {
       const fs::path marker = g.out.extension() == ".json" ? fs::path(g.out.string() + ".done")
-                                                           : (g.name == "annotate" ? g.out : g.out / ".done");
-      if (!has_cmd(g.name)) {
+                                                           : (g.kind == "annotate" ? g.out : g.out / ".done");
+      if (!has_cmd(g.kind)) {
         std::fprintf(stderr, "hocc run: stage '%s' is not part of this build; stopping after the stages before it\n",
                      g.name.c_str());
         break;
       }
       if (!o->force && fs::exists(marker)) {
         std::fprintf(stderr, "hocc run: %-8s cached (%s)\n", g.name.c_str(), g.out.c_str());
+        // The time it took when it ran (the marker keeps it), so the report's timings stay whole.
+        const nlohmann::json done = read_json_or_null(marker);
+        if (done.is_object() && done.contains("seconds") && done["seconds"].is_number())
+          timings[g.name] = {{"seconds", done["seconds"]}, {"output", g.out.string()}, {"hash", g.hash}, {"cached", true}};
         last_output = g.out;
         continue;
       }
       std::fprintf(stderr, "hocc run: %-8s running: hocc", g.name.c_str());
       for (const auto& a : g.args) std::fprintf(stderr, " %s", a.c_str());
       std::fprintf(stderr, "\n");
-      if (g.name != "annotate" && fs::exists(g.out)) fs::remove_all(g.out);
-      if (g.name == "report") {
-        write_file_atomically(manifest, make_manifest(name, o->config, data_config, model_config, dataset, run_dir,
-                                                      pred_dir, result, fidelity, gate, timings)
+      if (g.kind != "annotate" && fs::exists(g.out)) fs::remove_all(g.out);
+      if (g.kind == "report") {
+        write_file_atomically(manifest, make_manifest(name, o->config, data_config, models, ablations, dataset,
+                                                      fidelity, gate, timings)
                                                 .dump(1) + "\n");
       }
       const auto t0 = std::chrono::steady_clock::now();
       const int rc = run_child(g.args);
       const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      if (g.name == "gate" && rc == 1) {
+      if (g.kind == "gate" && rc == 1) {
         // A regression, not an error: no .done marker (the gate runs again next time), the
         // report still shows it.
         std::fprintf(stderr, "hocc run: gate     FAILED in %.1f s (%s)\n", secs, g.out.c_str());

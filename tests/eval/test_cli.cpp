@@ -238,5 +238,43 @@ TEST(Cli, RunSmokeExperimentEndToEndThenFromCache) {
   EXPECT_NE(read_file(pass_line.substr(0, pass_line.size() - 1)).find("class=\"gate-pass\"><b>PASS</b>"),
             std::string::npos)
       << passing.output;
+
+  // Several models with an override and an ablation: the unchanged model is reused from the
+  // cache, the variant is trained from a generated config, the report holds the ablation table.
+  const std::string models_exp =
+      "name: smoke_models\nstages:\n  simulate: {config: " + src + "/configs/data/home_smoke.yaml}\n"
+      "  annotate: {poses: gt, fidelity: true, fidelity_stride: 4}\n  models:\n"
+      "    - {name: humanoidocc_small, config: " + src + "/configs/models/humanoidocc_small.yaml, max_steps: 3}\n"
+      "    - {name: lidar_only, config: " + src + "/configs/models/humanoidocc_small.yaml, max_steps: 3, main: false,\n"
+      "       override: {network: {modality: lidar}}}\n"
+      "  predict: {split: val}\n  eval: {preset: humanoid}\n  report: {}\n"
+      "ablations:\n  - {name: modality, variable: modality, runs: [RUNS]}\n";
+  auto run_models = [&](const std::string& runs) {
+    std::string e = models_exp;
+    e.replace(e.find("RUNS"), 4, runs);
+    write_file_atomically(out / "models.yaml", e);
+    return sh(std::string(HOCC_EXE) + " run --config " + (out / "models.yaml").string() + " --out-dir " +
+              out.string() + " 2>&1");
+  };
+  const Result typo = run_models("lidar_only, humanoidocc_smal");
+  EXPECT_EQ(typo.status, 2) << typo.output;
+  EXPECT_NE(typo.output.find("'humanoidocc_smal' is not the name of a model"), std::string::npos) << typo.output;
+  EXPECT_FALSE(fs::exists(out / "configs")) << "a rejected experiment wrote a generated config";
+  const Result multi = run_models("lidar_only, humanoidocc_small");
+  ASSERT_EQ(multi.status, 0) << multi.output;
+  EXPECT_NE(multi.output.find("hocc run: train[humanoidocc_small] cached"), std::string::npos) << multi.output;
+  EXPECT_NE(multi.output.find("hocc run: train[lidar_only] running"), std::string::npos) << multi.output;
+  fs::path generated;
+  for (const auto& e : fs::directory_iterator(out / "configs")) generated = e.path();
+  ASSERT_FALSE(generated.empty());
+  EXPECT_EQ(generated.filename().string().rfind("lidar_only-", 0), 0u) << generated;
+  EXPECT_NE(read_file(generated).find("modality: lidar"), std::string::npos);
+  const std::string multi_line = multi.output.substr(multi.output.rfind('\n', multi.output.size() - 2) + 1);
+  const fs::path multi_index = multi_line.substr(0, multi_line.size() - 1);
+  ASSERT_TRUE(fs::exists(multi_index)) << multi.output;
+  EXPECT_TRUE(fs::exists(multi_index.parent_path() / "tables" / "ablation_modality.md"));
+  const std::string abl = read_file(multi_index.parent_path() / "tables" / "ablation_modality.md");
+  EXPECT_NE(abl.find("lidar"), std::string::npos) << abl;
+  EXPECT_NE(abl.find("camera+lidar"), std::string::npos) << abl;
   fs::remove_all(out);
 }

@@ -1,0 +1,37 @@
+# The report's modality ablation on the quick profile: HumanoidOcc small with camera + LiDAR (the
+# main job's model), camera only and LiDAR only, trained and evaluated alike. Shares out/quick with
+# the main job, so the dataset and the camera + LiDAR run are reused from it.
+#   hocc run --config configs/experiments/ablation_modality.yaml
+# The quick model's training is chaotic under float rounding (docs/GATES.md): differences of a few
+# points between these rows are within what rounding alone gives.
+name: ablation_modality
+out_dir: out/quick
+stages:
+  simulate:
+    config: configs/data/home_quick.yaml
+  annotate:
+    poses: gt
+    fidelity: true
+    fidelity_stride: 6
+  models:
+    - name: humanoidocc_small
+      config: configs/models/humanoidocc_small.yaml
+      settings: {modality: camera+lidar}
+    - name: camera_only
+      config: configs/models/humanoidocc_small.yaml
+      override: {network: {modality: camera}}
+      main: false
+    - name: lidar_only
+      config: configs/models/humanoidocc_small.yaml
+      override: {network: {modality: lidar}}
+      main: false
+  predict:
+    split: val
+  eval:
+    preset: humanoid
+  report: {}
+ablations:
+  - name: modality
+    title: Input modality
+    variable: modality
+    runs: [camera_only, lidar_only, humanoidocc_small]
