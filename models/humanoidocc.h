@@ -57,6 +57,7 @@ class HumanoidOccImpl : public OccupancyModel {
   GridSpec output_grid() const override;
   int64_t output_stride() const override { return cfg_.output_stride; }
   std::pair<int64_t, int64_t> image_size() const override;
+  bool undistorted_input() const override { return cfg_.use_camera && cfg_.undistorted_input; }
   std::vector<std::string> blocks() const override { return blocks_; }
   std::string name() const override { return "humanoidocc"; }
   const HumanoidOccConfig& config() const { return cfg_; }

@@ -83,6 +83,9 @@ class OccupancyModel : public torch::nn::Module {
   virtual GridSpec output_grid() const = 0;
   virtual int64_t output_stride() const = 0;
   /// Network input image size (W, H); (0, 0) when the model takes no images.
+  /// True when the model expects images remapped to pinhole cameras (image_input: undistorted):
+  /// the runners then apply models::ImageUndistorter to every raw image before the resize.
+  virtual bool undistorted_input() const { return false; }
   virtual std::pair<int64_t, int64_t> image_size() const = 0;
   /// Top-level blocks in forward order (names of registered child modules).
   virtual std::vector<std::string> blocks() const = 0;

@@ -41,6 +41,7 @@ bool setup(benchmark::State& state, Setup* s) {
   if (root.has("loss")) s->lc = models::LossConfig::from_config(root.child("loss"));
   LoaderOptions lo;
   lo.image_size = s->model->image_size();
+  lo.undistort_images = s->model->undistorted_input();
   lo.output_stride = s->model->output_stride();
   lo.label_mask = s->ts.label_mask;
   s->loader = std::make_unique<FrameLoader>(*s->ds, s->ds->split("train"), lo);

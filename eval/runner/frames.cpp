@@ -47,6 +47,8 @@ std::pair<Transform, Transform> odometry_at(const ClipInfo& clip, double t_s) {
 FrameLoader::FrameLoader(const Dataset& dataset, std::vector<std::string> clips, LoaderOptions opt)
     : dataset_(dataset), clips_(std::move(clips)), opt_(std::move(opt)) {
   for (const auto& c : dataset_.rig().cameras) cameras_.push_back(c.model);
+  if (opt_.undistort_images)
+    for (const auto& c : cameras_) undistorters_.emplace_back(c);  // the remap tables, built once
   for (const auto& c : clips_) dataset_.clip(c);  // throws for an unknown clip
   // Cache when the decoded set fits: images + LiDAR (a full sweep) + targets per frame.
   const auto& lidar = dataset_.rig().lidar;
@@ -121,7 +123,11 @@ FrameSample FrameLoader::load(int clip, int frame) const {
   const auto [W, H] = opt_.image_size;
   if (W > 0 && H > 0) {
     std::vector<torch::Tensor> imgs;
-    for (const auto& c : cams) imgs.push_back(models::image_to_tensor(dataset_.read_image(ci.name, fi.id, c.name), W, H));
+    for (size_t i = 0; i < cams.size(); ++i) {
+      cv::Mat raw = dataset_.read_image(ci.name, fi.id, cams[i].name);
+      if (!undistorters_.empty()) raw = undistorters_[i].apply(raw);
+      imgs.push_back(models::image_to_tensor(raw, W, H));
+    }
     s.images = torch::stack(imgs);
   }
   s.points = lidar_points(clip, frame);

@@ -16,11 +16,15 @@
 
 #include "data/dataset.h"
 #include "models/model.h"
+#include "models/undistort.h"
 
 namespace hocc::runner {
 
 struct LoaderOptions {
   std::pair<int64_t, int64_t> image_size{0, 0};  ///< (W, H); (0, 0): the model takes no images
+  /// Remap every raw image to its pinhole camera (models::ImageUndistorter) before the resize:
+  /// the model's `image_input: undistorted` (OccupancyModel::undistorted_input()).
+  bool undistort_images = false;
   int64_t output_stride = 1;
   bool motion_compensation = true;
   std::string label_mask = "camera";  ///< camera | lidar | camera_and_lidar | none
@@ -64,6 +68,7 @@ class FrameLoader {
   std::vector<std::string> clips_;
   LoaderOptions opt_;
   std::vector<CameraModel> cameras_;
+  std::vector<models::ImageUndistorter> undistorters_;  ///< per camera, when undistort_images
   bool cache_enabled_ = false;
   std::map<std::pair<int, int>, FrameSample> cache_;
 };

@@ -13,6 +13,7 @@
 #include "core/progress.h"
 #include "eval/runner/frames.h"
 #include "eval/runner/runner.h"
+#include "baselines/bevdet.h"
 #include "models/losses.h"
 
 namespace fs = std::filesystem;
@@ -61,6 +62,7 @@ PredictResult predict(const PredictOptions& opt) {
   const std::string cfg_text = read_file(cfg_path);
   const ConfigNode root = ConfigNode::parse(cfg_text, cfg_path.string());
   models::ModelContext ctx{ds.grid(), ds.classes().num_ids(), ds.classes().free_id, ds.classes().ignore_id};
+  baselines::register_baselines();
   auto model = models::create_model(root, ctx);
   if (root.has("loss")) models::LossConfig::from_config(root.child("loss"));
   const TrainSettings ts = root.has("train") ? TrainSettings::from_config(root.child("train")) : TrainSettings{};
@@ -110,6 +112,7 @@ PredictResult predict(const PredictOptions& opt) {
 
   LoaderOptions lo;
   lo.image_size = model->image_size();
+  lo.undistort_images = model->undistorted_input();
   lo.output_stride = model->output_stride();
   lo.motion_compensation = ts.motion_compensation;
   lo.need_labels = false;
@@ -205,6 +208,7 @@ std::string model_info_report(const fs::path& config, const fs::path& data, cons
     ctx = {GridSpec::humanoid(), cs.num_ids(), cs.free_id, cs.ignore_id};
     rig = Rig::load(config_dir() / "rig" / "humanoid_head.yaml");
   }
+  baselines::register_baselines();
   const auto model = models::load_model(config.string(), ctx);
   std::vector<CameraModel> cams;
   std::vector<Transform> T;

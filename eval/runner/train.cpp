@@ -18,6 +18,7 @@
 #include "core/progress.h"
 #include "eval/runner/frames.h"
 #include "eval/runner/runner.h"
+#include "baselines/bevdet.h"
 #include "models/losses.h"
 
 namespace fs = std::filesystem;
@@ -82,6 +83,7 @@ TrainResult train(const TrainOptions& opt) {
   const ConfigNode root = ConfigNode::parse(cfg_text, opt.config.string());
   const Dataset ds = Dataset::open(opt.data);
   models::ModelContext ctx{ds.grid(), ds.classes().num_ids(), ds.classes().free_id, ds.classes().ignore_id};
+  baselines::register_baselines();
   auto model = models::create_model(root, ctx);
   const models::LossConfig loss_cfg =
       root.has("loss") ? models::LossConfig::from_config(root.child("loss")) : models::LossConfig{};
@@ -105,6 +107,7 @@ TrainResult train(const TrainOptions& opt) {
     }
   LoaderOptions lo;
   lo.image_size = model->image_size();
+  lo.undistort_images = model->undistorted_input();
   lo.output_stride = model->output_stride();
   lo.motion_compensation = ts.motion_compensation;
   lo.label_mask = ts.label_mask;

@@ -284,6 +284,36 @@ TEST(Loader, LidarInEgoFrameDeskewedAndCamerasWithHeadTilt) {
   EXPECT_EQ(b.sequence_start[1].item<bool>(), false);
 }
 
+// image_input: undistorted: the loader remaps each raw image to its pinhole camera before the
+// resize, exactly as models::ImageUndistorter does; raw images otherwise.
+TEST(Loader, UndistortsImagesWhenTheModelAsksForIt) {
+  TinySet t("undistort", 1, 1);
+  const Dataset d = Dataset::open(t.root);
+  LoaderOptions lo;
+  lo.image_size = {64, 48};
+  lo.label_mask = "none";
+  lo.need_labels = false;
+  FrameLoader raw(d, {"clip_0"}, lo);
+  lo.undistort_images = true;
+  FrameLoader und(d, {"clip_0"}, lo);
+  const torch::Tensor a = raw.load(0, 0).images, b = und.load(0, 0).images;
+  for (size_t i = 0; i < d.rig().cameras.size(); ++i) {
+    const auto& cam = d.rig().cameras[i];
+    const cv::Mat img = d.read_image("clip_0", d.clip("clip_0").frames[0].id, cam.name);
+    const torch::Tensor want = models::image_to_tensor(models::ImageUndistorter(cam.model).apply(img), 64, 48);
+    EXPECT_TRUE(torch::equal(b[int64_t(i)], want)) << cam.name;
+    EXPECT_TRUE(torch::equal(a[int64_t(i)], models::image_to_tensor(img, 64, 48))) << cam.name;
+    EXPECT_FALSE(torch::equal(a[int64_t(i)], b[int64_t(i)])) << cam.name << ": the remap changed nothing";
+  }
+  // The model tells the runner.
+  models::ModelContext ctx{d.grid(), d.classes().num_ids(), d.classes().free_id, d.classes().ignore_id};
+  std::string cfg = read_file(kConfigs / "models" / "humanoidocc_small.yaml");
+  EXPECT_FALSE(models::create_model(ConfigNode::parse(cfg, "m"), ctx)->undistorted_input());
+  cfg.replace(cfg.find("projection: distortion_aware"), 28, "projection: pinhole");
+  cfg.replace(cfg.find("image_input: raw"), 16, "image_input: undistorted");
+  EXPECT_TRUE(models::create_model(ConfigNode::parse(cfg, "m"), ctx)->undistorted_input());
+}
+
 TEST(Loader, LabelsFromLogitsEqualUpsampleThenArgmax) {
   torch::manual_seed(5);
   torch::Tensor l = torch::randn({2, 5, 3, 4, 2});

@@ -1,0 +1,235 @@
+// The BEVDet4D-style baseline: frustum rays against the core camera model, LSS pooling against
+// hand-computed sums, the lift putting a one-hot depth where the geometry says, shapes, gradient
+// flow, config errors and overfitting two frames.
+#include <gtest/gtest.h>
+
+#include "baselines/bevdet.h"
+#include "core/config.h"
+#include "core/error.h"
+#include "models/losses.h"
+#include "models/test_util.h"
+
+namespace hocc::baselines {
+namespace {
+
+using models::FrameBatch;
+using models::ModelContext;
+
+models::ModelContext tiny_context() {
+  ModelContext ctx;
+  ctx.grid = GridSpec::from_range(Eigen::Vector3d(-1.6, -1.6, -0.4), Eigen::Vector3d(1.6, 1.6, 0.4), 0.1);
+  ctx.num_classes = 4;
+  return ctx;
+}
+
+std::string tiny_yaml(const std::string& extra = "", int past = 1) {
+  return "model: bevdet\nseed: 3\nnetwork:\n  past_frames: " + std::to_string(past) +
+         "\n  image_size: [64, 48]\n  output_stride: 2\n"
+         "  image_backbone: {block: basic, layers: [1, 1, 1, 1], widths: [8, 8, 16, 16], stem_channels: 8, stem_kernel: 3, out_stages: [2, 3]}\n"
+         "  fpn: {out_channels: 16, num_outs: 1}\n"
+         "  depth: {min_m: 0.1, max_m: 2.5, bins: 12}\n  context_channels: 8\n"
+         "  bev_encoder: {channels: [8, 16, 16], blocks: [1, 1, 1], neck_mid: 16, out_channels: 16}\n"
+         "  head: {height_channels: 4, blocks3d: 1}\n" + extra;
+}
+
+std::shared_ptr<models::OccupancyModel> tiny_model(const std::string& extra = "", int past = 1) {
+  register_baselines();
+  return models::create_model(ConfigNode::parse(tiny_yaml(extra, past), "bevdet.yaml"), tiny_context());
+}
+
+TEST(BevDetFrustum, RaysProjectBackToTheirFullResolutionPixel) {
+  std::vector<CameraModel> cams;
+  std::vector<Transform> T;
+  models::testing::make_ring(3, 320, 240, &cams, &T);  // rational, Kannala-Brandt, pinhole
+  const int64_t W = 64, H = 48, fW = 8, fH = 6;
+  for (auto mode : {models::ProjectionMode::kDistortionAware, models::ProjectionMode::kPinhole}) {
+    Frustum f = frustum_rays(cams, torch::Tensor(), 1, W, H, fW, fH, mode);
+    ASSERT_EQ(f.rays.sizes(), (std::vector<int64_t>{1, 3, fW * fH, 3}));
+    for (int n = 0; n < 3; ++n) {
+      const CameraModel& c = cams[size_t(n)];
+      CameraModel pin = c;
+      pin.type = CameraModel::Type::kPinhole;
+      pin.dist.fill(0);
+      const CameraModel& model = mode == models::ProjectionMode::kPinhole ? pin : c;
+      int checked = 0;
+      for (int64_t i = 0; i < fH; ++i)
+        for (int64_t j = 0; j < fW; ++j) {
+          const int64_t p = i * fW + j;
+          if (!f.valid[0][n][p].item<bool>()) continue;
+          // linspace over the input image, then the resize back: u = (u_in + 0.5) / s - 0.5.
+          const double u_in = double(j) * (W - 1) / (fW - 1), v_in = double(i) * (H - 1) / (fH - 1);
+          const Eigen::Vector2d want((u_in + 0.5) * c.width / W - 0.5, (v_in + 0.5) * c.height / H - 0.5);
+          Eigen::Vector3d ray(f.rays[0][n][p][0].item<double>(), f.rays[0][n][p][1].item<double>(),
+                              f.rays[0][n][p][2].item<double>());
+          EXPECT_NEAR(ray.norm(), 1.0, 1e-12);
+          Eigen::Vector2d uv;
+          ASSERT_TRUE(model.project(ray, &uv, false)) << n << " " << p;
+          EXPECT_NEAR(uv.x(), want.x(), 1e-6) << "camera " << n << " pixel " << p;
+          EXPECT_NEAR(uv.y(), want.y(), 1e-6) << "camera " << n << " pixel " << p;
+          ++checked;
+        }
+      EXPECT_GT(checked, fW * fH / 2) << "camera " << n;
+    }
+  }
+}
+
+TEST(BevDetPool, SumsDepthTimesContextPerCellAndDropsOutsiders) {
+  // B = 1, N = 1, D = 2, one row of P = 2 pixels, C = 2; a 2 x 2 BEV of 1 m cells from (0, 0).
+  models::BevGrid bev{0.0, 0.0, 1.0, 2, 2};
+  torch::Tensor depth = torch::tensor({0.25f, 0.5f, 0.75f, 0.5f}).view({1, 2, 1, 2});   // [BN, D, fH, fW]
+  torch::Tensor ctx = torch::tensor({1.f, 2.f, 10.f, 20.f}).view({1, 2, 1, 2});         // [BN, C, fH, fW]
+  torch::Tensor pts = torch::zeros({1, 1, 2, 2, 3}, torch::kDouble);                    // [B, N, D, P, 3]
+  auto set = [&](int d, int p, double x, double y, double z) {
+    pts[0][0][d][p][0] = x;
+    pts[0][0][d][p][1] = y;
+    pts[0][0][d][p][2] = z;
+  };
+  set(0, 0, 0.5, 0.5, 0.0);   // cell (0, 0): depth 0.25 x ctx (1, 10)
+  set(1, 0, 1.5, 0.5, 0.0);   // cell (1, 0): depth 0.75 x ctx (1, 10)
+  set(0, 1, 0.2, 0.9, 0.0);   // cell (0, 0): depth 0.5 x ctx (2, 20)
+  set(1, 1, 1.5, 1.5, 5.0);   // above the z range: dropped
+  torch::Tensor valid = torch::ones({1, 1, 2}, torch::kBool);
+  torch::Tensor out = lss_pool(depth, ctx, pts, valid, bev, -1.0, 1.0);
+  ASSERT_EQ(out.sizes(), (std::vector<int64_t>{1, 2, 2, 2}));
+  EXPECT_FLOAT_EQ(out[0][0][0][0].item<float>(), 0.25f * 1 + 0.5f * 2);
+  EXPECT_FLOAT_EQ(out[0][1][0][0].item<float>(), 0.25f * 10 + 0.5f * 20);
+  EXPECT_FLOAT_EQ(out[0][0][1][0].item<float>(), 0.75f * 1);
+  EXPECT_FLOAT_EQ(out[0][1][1][0].item<float>(), 0.75f * 10);
+  EXPECT_FLOAT_EQ(out[0][0][1][1].item<float>(), 0.0f);
+  EXPECT_FLOAT_EQ(out[0][0][0][1].item<float>(), 0.0f);
+  // An invalid pixel contributes nothing.
+  valid[0][0][1] = false;
+  EXPECT_FLOAT_EQ(lss_pool(depth, ctx, pts, valid, bev, -1.0, 1.0)[0][0][0][0].item<float>(), 0.25f);
+  // Gradients: d out(0,0,c0) / d depth(d0,p0) = ctx(c0, p0) = 1.
+  torch::Tensor dg = depth.clone().requires_grad_(true);
+  lss_pool(dg, ctx, pts, torch::ones({1, 1, 2}, torch::kBool), bev, -1.0, 1.0)[0][0][0][0].backward();
+  EXPECT_FLOAT_EQ(dg.grad()[0][0][0][0].item<float>(), 1.0f);
+  EXPECT_FLOAT_EQ(dg.grad()[0][1][0][0].item<float>(), 0.0f);
+}
+
+TEST(BevDetLift, APixelsRayAtEachBinLandsWhereTheCameraModelSays) {
+  // One Kannala-Brandt camera of the ring, yawed 60 degrees, lifted at 3 distances; every lifted
+  // point must project back to its pixel and lie at its bin's distance from the camera centre.
+  std::vector<CameraModel> cams;
+  std::vector<Transform> T;
+  models::testing::make_ring(6, 320, 240, &cams, &T);
+  const CameraModel cam = cams[1];
+  const Transform Tc = T[1];
+  Frustum f = frustum_rays({cam}, torch::Tensor(), 1, 64, 48, 8, 6, models::ProjectionMode::kDistortionAware);
+  torch::Tensor Tt = torch::zeros({1, 1, 4, 4}, torch::kDouble);
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) Tt[0][0][i][j] = Tc.matrix()(i, j);
+  torch::Tensor bins = torch::tensor({0.5, 1.0, 2.0}, torch::kDouble);
+  torch::Tensor pts = lift_points(f.rays, Tt, bins, torch::Tensor());
+  ASSERT_EQ(pts.sizes(), (std::vector<int64_t>{1, 1, 3, 48, 3}));
+  for (int64_t p = 0; p < 48; p += 7) {
+    if (!f.valid[0][0][p].item<bool>()) continue;
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3d P(pts[0][0][k][p][0].item<double>(), pts[0][0][k][p][1].item<double>(),
+                              pts[0][0][k][p][2].item<double>());
+      const Eigen::Vector3d pc = Tc.inverse() * P;
+      EXPECT_NEAR(pc.norm(), bins[k].item<double>(), 1e-9);
+      Eigen::Vector2d uv, uv0;
+      ASSERT_TRUE(cam.project(pc, &uv, false));
+      const Eigen::Vector3d r0(f.rays[0][0][p][0].item<double>(), f.rays[0][0][p][1].item<double>(),
+                               f.rays[0][0][p][2].item<double>());
+      ASSERT_TRUE(cam.project(r0, &uv0, false));
+      EXPECT_NEAR((uv - uv0).norm(), 0.0, 1e-6);
+    }
+  }
+  // A BEV augmentation (a shift by +1 m in x) moves every point by it.
+  torch::Tensor aug = torch::eye(4, torch::kDouble).unsqueeze(0);
+  aug[0][0][3] = 1.0;
+  torch::Tensor moved = lift_points(f.rays, Tt, bins, aug);
+  EXPECT_NEAR((moved.select(4, 0) - pts.select(4, 0) - 1.0).abs().max().item<double>(), 0.0, 1e-12);
+  EXPECT_NEAR((moved.select(4, 1) - pts.select(4, 1)).abs().max().item<double>(), 0.0, 1e-12);
+}
+
+TEST(BevDet, ForwardShapesGradientFlowAndHistory) {
+  auto m = tiny_model();
+  const ModelContext ctx = tiny_context();
+  std::vector<CameraModel> cams;
+  std::vector<Transform> T;
+  models::testing::make_ring(3, 320, 240, &cams, &T);
+  FrameBatch b = models::synthetic_batch(*m, ctx, cams, T, 2, 10, 5);
+  b.points.clear();  // camera-only: no LiDAR needed
+  auto out = m->forward(b);
+  EXPECT_EQ(out.logits.sizes(), (std::vector<int64_t>{2, 4, 16, 16, 4}));
+  out.logits.sum().backward();
+  for (const auto& kv : m->named_parameters()) {
+    if (kv.key().rfind("depth_net", 0) == 0 || kv.key().rfind("image_backbone.stem", 0) == 0) {
+      ASSERT_TRUE(kv.value().grad().defined()) << kv.key();
+      EXPECT_GT(kv.value().grad().abs().sum().item<double>(), 0) << kv.key();
+    }
+  }
+  EXPECT_EQ(m->name(), "bevdet");
+  EXPECT_EQ(m->output_stride(), 2);
+  EXPECT_EQ(m->blocks().front(), "image_backbone");
+}
+
+TEST(BevDet, ConfigErrorsNameTheKey) {
+  register_baselines();
+  auto expect_error = [](const std::string& yaml, const std::string& needle) {
+    try {
+      models::create_model(ConfigNode::parse(yaml, "m.yaml"), tiny_context());
+      ADD_FAILURE() << "no error for " << needle;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+  };
+  expect_error(tiny_yaml("  modality: lidar\n"), "network.modality");
+  expect_error(tiny_yaml("", 4), "network.past_frames");
+  std::string y = tiny_yaml();
+  expect_error(y.replace(y.find("min_m: 0.1"), 10, "min_m: 9.0"), "network.depth");
+  expect_error(tiny_yaml("  projection: fisheye\n"), "network.projection");
+}
+
+TEST(BevDet, OverfitsTwoFrames) {
+  auto m = tiny_model("", 1);
+  const ModelContext ctx = tiny_context();
+  std::vector<CameraModel> cams;
+  std::vector<Transform> T;
+  models::testing::make_ring(2, 320, 240, &cams, &T);
+  torch::manual_seed(11);
+  std::vector<FrameBatch> frames;
+  std::vector<torch::Tensor> targets;
+  for (int f = 0; f < 2; ++f) {
+    torch::Tensor lab = torch::zeros({1, 32, 32, 8}, torch::kLong);
+    lab.narrow(3, 0, 2).fill_(1);
+    lab.narrow(1, 8 + 8 * f, 8).narrow(2, 4, 10).narrow(3, 2, 4).fill_(2 + f);
+    FrameBatch b = models::synthetic_batch(*m, ctx, cams, T, 1, 10, 100 + f);
+    b.sequence_start = torch::tensor({f == 0});
+    frames.push_back(b);
+    targets.push_back(models::downsample_labels(lab, 2, 0, 255));
+  }
+  torch::optim::AdamW opt(m->parameters(), torch::optim::AdamWOptions(1e-2).weight_decay(1e-4));
+  models::LossConfig lc;
+  double first = 0, last = 0;
+  for (int step = 0; step < 60; ++step) {
+    const int f = step % 2;
+    opt.zero_grad();
+    models::LossTerms t = models::occupancy_loss(m->forward(frames[size_t(f)]).logits, targets[size_t(f)], lc, 0, 255);
+    t.total.backward();
+    opt.step();
+    if (step < 2) first += t.total.item<double>();
+    if (step >= 58) last += t.total.item<double>();
+  }
+  EXPECT_LT(last, 0.5 * first) << "first " << first << " last " << last;
+  m->eval();
+  m->reset_history();
+  torch::NoGradGuard ng;
+  std::vector<double> inter(4, 0), uni(4, 0);
+  for (int f = 0; f < 2; ++f) {
+    torch::Tensor pred = m->forward(frames[size_t(f)]).logits.argmax(1);
+    for (int k = 1; k < 4; ++k) {
+      inter[size_t(k)] += ((pred == k) & (targets[size_t(f)] == k)).sum().item<double>();
+      uni[size_t(k)] += ((pred == k) | (targets[size_t(f)] == k)).sum().item<double>();
+    }
+  }
+  double miou = 0;
+  for (int k = 1; k < 4; ++k) miou += inter[size_t(k)] / std::max(1.0, uni[size_t(k)]) / 3;
+  EXPECT_GT(miou, 0.5);
+}
+
+}  // namespace
+}  // namespace hocc::baselines
