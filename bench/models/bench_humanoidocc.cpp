@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "bench/common/head_ring.h"
 #include "core/config.h"
 #include "core/runtime.h"
 #include "models/humanoidocc.h"
@@ -25,30 +26,6 @@ ModelContext home_context() {
   return ctx;
 }
 
-// A 6-camera head ring like the report's rig: 960 x 768 distorted cameras every 60 degrees.
-void rig(std::vector<CameraModel>* cams, std::vector<Transform>* T) {
-  for (int i = 0; i < 6; ++i) {
-    CameraModel c;
-    c.type = i % 2 ? CameraModel::Type::kKannalaBrandt : CameraModel::Type::kRational;
-    c.width = 960;
-    c.height = 768;
-    c.fx = c.fy = 420;
-    c.cx = 479.5;
-    c.cy = 383.5;
-    c.dist.fill(0);
-    if (i % 2) c.dist = {-0.02, 0.004, -0.001, 0.0002, 0, 0, 0, 0};
-    else c.dist = {-0.3, 0.09, 0.001, -0.0005, -0.01, 0.05, 0, 0};
-    c.max_theta_rad = 1.1;
-    cams->push_back(c);
-    Eigen::Matrix3d body_from_optical;
-    body_from_optical << 0, 0, 1, -1, 0, 0, 0, -1, 0;
-    Transform t = Transform::Identity();
-    const double yaw = M_PI / 3 * i;
-    t.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() * body_from_optical;
-    t.translation() = Eigen::Vector3d(0.06 * std::cos(yaw), 0.06 * std::sin(yaw), 0.1);
-    T->push_back(t);
-  }
-}
 
 std::shared_ptr<OccupancyModel> load(const std::string& name) {
   return load_model(std::string(HOCC_SOURCE_DIR) + "/configs/models/" + name, home_context());
@@ -69,7 +46,7 @@ void BM_SmallTrainStep(benchmark::State& state) {
   auto m = load("humanoidocc_small.yaml");
   std::vector<CameraModel> cams;
   std::vector<Transform> T;
-  rig(&cams, &T);
+  bench::head_ring(&cams, &T);
   FrameBatch b = synthetic_batch(*m, home_context(), cams, T, 1, 20000, 1);
   b.sequence_start = torch::zeros({1}, torch::kBool);
   torch::Tensor labels = torch::randint(0, 14, {1, 100, 100, 12});
@@ -92,7 +69,7 @@ void BM_SmallInference(benchmark::State& state) {
   auto m = load("humanoidocc_small.yaml");
   std::vector<CameraModel> cams;
   std::vector<Transform> T;
-  rig(&cams, &T);
+  bench::head_ring(&cams, &T);
   FrameBatch b = synthetic_batch(*m, home_context(), cams, T, 1, 20000, 2);
   b.sequence_start = torch::zeros({1}, torch::kBool);
   m->eval();
@@ -108,7 +85,7 @@ void BM_PaperInference(benchmark::State& state) {
   auto m = load("humanoidocc_paper.yaml");
   std::vector<CameraModel> cams;
   std::vector<Transform> T;
-  rig(&cams, &T);
+  bench::head_ring(&cams, &T);
   FrameBatch b = synthetic_batch(*m, home_context(), cams, T, 1, 60000, 3);
   b.sequence_start = torch::zeros({1}, torch::kBool);
   m->eval();
@@ -124,7 +101,7 @@ BENCHMARK(BM_PaperInference)->Unit(benchmark::kMillisecond)->Iterations(1)->Meas
 void BM_UndistortRemap960x768(benchmark::State& state) {
   std::vector<CameraModel> cams;
   std::vector<Transform> T;
-  rig(&cams, &T);
+  bench::head_ring(&cams, &T);
   ImageUndistorter u(cams[0]);
   cv::Mat img(768, 960, CV_8UC3, cv::Scalar(10, 20, 30));
   for (auto _ : state) benchmark::DoNotOptimize(u.apply(img).data);
