@@ -46,8 +46,12 @@ std::string fnv1a_hex(const std::string& s) {
 
 fs::path self_exe() {
   std::error_code ec;
-  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
+  fs::path p = fs::read_symlink("/proc/self/exe", ec);
   if (ec) throw std::runtime_error("cannot find the hocc executable (/proc/self/exe)");
+  // Rebuilt while this run goes on: the kernel marks the old file deleted; run the new one.
+  const std::string s = p.string(), del = " (deleted)";
+  if (s.size() > del.size() && s.compare(s.size() - del.size(), del.size(), del) == 0)
+    p = s.substr(0, s.size() - del.size());
   return p;
 }
 
