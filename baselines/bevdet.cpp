@@ -14,17 +14,9 @@ BevDetConfig BevDetConfig::from_config(const ConfigNode& node, const models::Mod
   c.projection = models::parse_projection_mode(
       models::get_choice(node, "projection", "distortion_aware", {"distortion_aware", "pinhole"}), node.where("projection"));
   c.past_frames = models::get_int_in(node, "past_frames", c.past_frames, 0, 3);
-  if (node.has("image_size")) {
-    auto s = models::get_int_list(node, "image_size");
-    if (s.size() != 2 || s[0] < 32 || s[1] < 32) node.fail_key("image_size", "expected [W, H], each >= 32");
-    c.image_w = s[0];
-    c.image_h = s[1];
-  }
-  c.output_stride = node.get<int64_t>("output_stride", c.output_stride);
-  if (c.output_stride != 1 && c.output_stride != 2 && c.output_stride != 4) node.fail_key("output_stride", "expected 1, 2 or 4");
+  models::read_image_size(node, &c.image_w, &c.image_h);
+  c.output_stride = models::read_output_stride(node, ctx.grid, c.output_stride);
   const auto& d = ctx.grid.dims;
-  if (d.x() % c.output_stride || d.y() % c.output_stride || d.z() % c.output_stride)
-    node.fail_key("output_stride", "the grid " + ctx.grid.describe() + " is not a whole number of strides on every axis");
   if (!node.has("image_backbone")) node.fail_key("image_backbone", "required (BEVDet is camera-only)");
   c.backbone = models::ResNetConfig::from_config(node.child("image_backbone"));
   if (node.has("fpn")) c.fpn = models::FPNConfig::from_config(node.child("fpn"));

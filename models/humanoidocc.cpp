@@ -17,17 +17,9 @@ HumanoidOccConfig HumanoidOccConfig::from_config(const ConfigNode& node, const M
   if (c.undistorted_input && c.projection != ProjectionMode::kPinhole)
     node.fail_key("image_input", "undistorted images are pinhole images: use projection: pinhole with them");
   c.past_frames = get_int_in(node, "past_frames", c.past_frames, 0, 3);
-  if (node.has("image_size")) {
-    auto s = get_int_list(node, "image_size");
-    if (s.size() != 2 || s[0] < 32 || s[1] < 32) node.fail_key("image_size", "expected [W, H], each >= 32");
-    c.image_w = s[0];
-    c.image_h = s[1];
-  }
-  c.output_stride = node.get<int64_t>("output_stride", c.output_stride);
-  if (c.output_stride != 1 && c.output_stride != 2 && c.output_stride != 4) node.fail_key("output_stride", "expected 1, 2 or 4");
+  read_image_size(node, &c.image_w, &c.image_h);
+  c.output_stride = read_output_stride(node, ctx.grid, c.output_stride);
   const auto& d = ctx.grid.dims;
-  if (d.x() % c.output_stride || d.y() % c.output_stride || d.z() % c.output_stride)
-    node.fail_key("output_stride", "the grid " + ctx.grid.describe() + " is not a whole number of strides on every axis");
   if (node.has("image_backbone")) c.backbone = ResNetConfig::from_config(node.child("image_backbone"));
   else if (c.use_camera) node.fail_key("image_backbone", "required when the model uses cameras");
   if (node.has("fpn")) c.fpn = FPNConfig::from_config(node.child("fpn"));

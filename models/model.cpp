@@ -33,6 +33,23 @@ std::mutex& registry_mutex() {
 }
 }  // namespace
 
+void read_image_size(const ConfigNode& node, int64_t* w, int64_t* h) {
+  if (!node.has("image_size")) return;
+  auto s = get_int_list(node, "image_size");
+  if (s.size() != 2 || s[0] < 32 || s[1] < 32) node.fail_key("image_size", "expected [W, H], each >= 32");
+  *w = s[0];
+  *h = s[1];
+}
+
+int64_t read_output_stride(const ConfigNode& node, const GridSpec& grid, int64_t fallback) {
+  const int64_t s = node.get<int64_t>("output_stride", fallback);
+  if (s != 1 && s != 2 && s != 4) node.fail_key("output_stride", "expected 1, 2 or 4");
+  const auto& d = grid.dims;
+  if (d.x() % s || d.y() % s || d.z() % s)
+    node.fail_key("output_stride", "the grid " + grid.describe() + " is not a whole number of strides on every axis");
+  return s;
+}
+
 void register_model(const std::string& name, ModelFactory factory) {
   std::lock_guard<std::mutex> lock(registry_mutex());
   registry()[name] = std::move(factory);

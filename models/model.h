@@ -94,6 +94,12 @@ class OccupancyModel : public torch::nn::Module {
 
 using ModelFactory = std::function<std::shared_ptr<OccupancyModel>(const ConfigNode& cfg, const ModelContext& ctx)>;
 
+/// Reads `image_size: [W, H]` (pixels, each >= 32) into *w, *h when the key is present.
+void read_image_size(const ConfigNode& node, int64_t* w, int64_t* h);
+/// Reads `output_stride` (1, 2 or 4; `fallback` when absent) and checks that it divides the grid
+/// on every axis; errors name the key.
+int64_t read_output_stride(const ConfigNode& node, const GridSpec& grid, int64_t fallback);
+
 /// Registers a model under `name` (static initialisers of model libraries).
 void register_model(const std::string& name, ModelFactory factory);
 std::vector<std::string> registered_models();

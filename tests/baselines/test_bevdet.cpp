@@ -202,33 +202,9 @@ TEST(BevDet, OverfitsTwoFrames) {
     frames.push_back(b);
     targets.push_back(models::downsample_labels(lab, 2, 0, 255));
   }
-  torch::optim::AdamW opt(m->parameters(), torch::optim::AdamWOptions(1e-2).weight_decay(1e-4));
-  models::LossConfig lc;
-  double first = 0, last = 0;
-  for (int step = 0; step < 60; ++step) {
-    const int f = step % 2;
-    opt.zero_grad();
-    models::LossTerms t = models::occupancy_loss(m->forward(frames[size_t(f)]).logits, targets[size_t(f)], lc, 0, 255);
-    t.total.backward();
-    opt.step();
-    if (step < 2) first += t.total.item<double>();
-    if (step >= 58) last += t.total.item<double>();
-  }
-  EXPECT_LT(last, 0.5 * first) << "first " << first << " last " << last;
-  m->eval();
-  m->reset_history();
-  torch::NoGradGuard ng;
-  std::vector<double> inter(4, 0), uni(4, 0);
-  for (int f = 0; f < 2; ++f) {
-    torch::Tensor pred = m->forward(frames[size_t(f)]).logits.argmax(1);
-    for (int k = 1; k < 4; ++k) {
-      inter[size_t(k)] += ((pred == k) & (targets[size_t(f)] == k)).sum().item<double>();
-      uni[size_t(k)] += ((pred == k) | (targets[size_t(f)] == k)).sum().item<double>();
-    }
-  }
-  double miou = 0;
-  for (int k = 1; k < 4; ++k) miou += inter[size_t(k)] / std::max(1.0, uni[size_t(k)]) / 3;
-  EXPECT_GT(miou, 0.5);
+  const models::testing::OverfitResult r = models::testing::overfit(*m, frames, targets, 60, 4);
+  EXPECT_LT(r.last_loss, 0.5 * r.first_loss) << "first " << r.first_loss << " last " << r.last_loss;
+  EXPECT_GT(r.miou, 0.5);
 }
 
 }  // namespace

@@ -6,6 +6,8 @@
 
 #include "core/camera.h"
 #include "core/transform.h"
+#include "models/losses.h"
+#include "models/model.h"
 
 namespace hocc::models::testing {
 
@@ -42,6 +44,41 @@ inline void make_ring(int n, int w, int h, std::vector<CameraModel>* cams, std::
     cams->push_back(make_camera(types[i % 3], w, h));
     T->push_back(ring_extrinsic(2 * M_PI * i / n));
   }
+}
+
+/// Trains `model` on the frames in turn (AdamW, lr 1e-2) for `steps` steps; returns the summed
+/// loss of the first two and of the last two steps, and the mIoU over classes 1..K-1 on the
+/// frames afterwards (eval mode, history reset). The overfit tests of every network use it.
+struct OverfitResult {
+  double first_loss = 0, last_loss = 0, miou = 0;
+};
+inline OverfitResult overfit(OccupancyModel& model, const std::vector<FrameBatch>& frames,
+                             const std::vector<torch::Tensor>& targets, int steps, int64_t num_classes) {
+  torch::optim::AdamW opt(model.parameters(), torch::optim::AdamWOptions(1e-2).weight_decay(1e-4));
+  LossConfig lc;
+  OverfitResult r;
+  for (int step = 0; step < steps; ++step) {
+    const size_t f = size_t(step) % frames.size();
+    opt.zero_grad();
+    LossTerms t = occupancy_loss(model.forward(frames[f]).logits, targets[f], lc, 0, 255);
+    t.total.backward();
+    opt.step();
+    if (step < 2) r.first_loss += t.total.item<double>();
+    if (step >= steps - 2) r.last_loss += t.total.item<double>();
+  }
+  model.eval();
+  model.reset_history();
+  torch::NoGradGuard ng;
+  std::vector<double> inter(size_t(num_classes), 0), uni(size_t(num_classes), 0);
+  for (size_t f = 0; f < frames.size(); ++f) {
+    torch::Tensor pred = model.forward(frames[f]).logits.argmax(1);
+    for (int64_t k = 1; k < num_classes; ++k) {
+      inter[size_t(k)] += ((pred == k) & (targets[f] == k)).sum().item<double>();
+      uni[size_t(k)] += ((pred == k) | (targets[f] == k)).sum().item<double>();
+    }
+  }
+  for (int64_t k = 1; k < num_classes; ++k) r.miou += inter[size_t(k)] / std::max(1.0, uni[size_t(k)]) / double(num_classes - 1);
+  return r;
 }
 
 }  // namespace hocc::models::testing
