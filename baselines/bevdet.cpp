@@ -13,6 +13,8 @@ BevDetConfig BevDetConfig::from_config(const ConfigNode& node, const models::Mod
   BevDetConfig c;
   c.projection = models::parse_projection_mode(
       models::get_choice(node, "projection", "distortion_aware", {"distortion_aware", "pinhole"}), node.where("projection"));
+  // Camera-only by construction; the key is accepted so that configs (and the report) can say so.
+  models::get_choice(node, "modality", "camera", {"camera"});
   c.past_frames = models::get_int_in(node, "past_frames", c.past_frames, 0, 3);
   models::read_image_size(node, &c.image_w, &c.image_h);
   c.output_stride = models::read_output_stride(node, ctx.grid, c.output_stride);

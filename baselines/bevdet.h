@@ -14,7 +14,7 @@
 // augmentation of the camera branch beyond what FrameBatch carries.
 //
 // Config keys (configs/models/bevdet_small.yaml):
-//   model: bevdet             seed: 0
+//   model: bevdet             seed: 0           modality: camera (the only choice)
 //   projection: distortion_aware | pinhole
 //   past_frames: 0..3         image_size: [W, H]        output_stride: 1 | 2 | 4
 //   image_backbone: ResNetConfig   fpn: FPNConfig (num_outs 1: the stride-16 level is lifted)

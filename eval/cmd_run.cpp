@@ -171,12 +171,12 @@ nlohmann::json make_manifest(const std::string& name, const std::string& exp_con
     r["config"] = abs(mr.config);
     const ConfigNode mc = ConfigNode::load_file(mr.config);
     const std::string model = mc.get<std::string>("model", "model");
-    // Display names of the registered models; BEVDet is camera-only by construction.
+    // Display names of the registered models.
     r["method"] = model == "humanoidocc" ? "HumanoidOcc" : model == "bevdet" ? "BEVDet4D" : model;
     if (mc.has("seed")) r["seed"] = mc.get<int>("seed");
     if (mc.has("network")) {
       const ConfigNode net = mc.child("network");
-      const std::string mod = model == "bevdet" ? "camera" : net.get<std::string>("modality", "both");
+      const std::string mod = net.get<std::string>("modality", "both");
       r["modality"] = mod == "both" ? "camera+lidar" : mod;
       if (net.has("past_frames")) r["frames"] = net.get<int>("past_frames") + 1;
     }

@@ -9,7 +9,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "bench/common/head_ring.h"
+#include "bench/common/model_bench.h"
 #include "core/config.h"
 #include "core/runtime.h"
 #include "models/humanoidocc.h"
@@ -19,12 +19,7 @@
 namespace hocc::models {
 namespace {
 
-ModelContext home_context() {
-  ModelContext ctx;
-  ctx.grid = GridSpec::humanoid();
-  ctx.num_classes = 14;
-  return ctx;
-}
+using bench::home_context;
 
 
 std::shared_ptr<OccupancyModel> load(const std::string& name) {
@@ -44,22 +39,8 @@ void report_info(benchmark::State& state, const char* config, OccupancyModel& m,
 void BM_SmallTrainStep(benchmark::State& state) {
   init_runtime();
   auto m = load("humanoidocc_small.yaml");
-  std::vector<CameraModel> cams;
-  std::vector<Transform> T;
-  bench::head_ring(&cams, &T);
-  FrameBatch b = synthetic_batch(*m, home_context(), cams, T, 1, 20000, 1);
-  b.sequence_start = torch::zeros({1}, torch::kBool);
-  torch::Tensor labels = torch::randint(0, 14, {1, 100, 100, 12});
-  torch::optim::AdamW opt(m->parameters(), torch::optim::AdamWOptions(2e-4));
-  LossConfig lc;
-  m->train();
-  for (auto _ : state) {
-    opt.zero_grad();
-    LossTerms t = occupancy_loss(m->forward(b).logits, labels, lc, 0, 255);
-    t.total.backward();
-    opt.step();
-  }
-  state.counters["threads"] = torch::get_num_threads();
+  const FrameBatch b = bench::ring_batch(*m, 20000, 1);
+  bench::run_train_steps(state, *m, b);
   report_info(state, "humanoidocc_small.yaml", *m, b);
 }
 BENCHMARK(BM_SmallTrainStep)->Unit(benchmark::kMillisecond)->Iterations(10)->MeasureProcessCPUTime()->UseRealTime();
@@ -67,32 +48,15 @@ BENCHMARK(BM_SmallTrainStep)->Unit(benchmark::kMillisecond)->Iterations(10)->Mea
 void BM_SmallInference(benchmark::State& state) {
   init_runtime();
   auto m = load("humanoidocc_small.yaml");
-  std::vector<CameraModel> cams;
-  std::vector<Transform> T;
-  bench::head_ring(&cams, &T);
-  FrameBatch b = synthetic_batch(*m, home_context(), cams, T, 1, 20000, 2);
-  b.sequence_start = torch::zeros({1}, torch::kBool);
-  m->eval();
-  torch::NoGradGuard ng;
-  m->forward(b);  // fills the history queue: per-frame cost with the queue cached
-  for (auto _ : state) benchmark::DoNotOptimize(m->forward(b).logits.data_ptr());
-  state.counters["threads"] = torch::get_num_threads();
+  bench::run_inference(state, *m, bench::ring_batch(*m, 20000, 2));
 }
 BENCHMARK(BM_SmallInference)->Unit(benchmark::kMillisecond)->Iterations(10)->MeasureProcessCPUTime()->UseRealTime();
 
 void BM_PaperInference(benchmark::State& state) {
   init_runtime();
   auto m = load("humanoidocc_paper.yaml");
-  std::vector<CameraModel> cams;
-  std::vector<Transform> T;
-  bench::head_ring(&cams, &T);
-  FrameBatch b = synthetic_batch(*m, home_context(), cams, T, 1, 60000, 3);
-  b.sequence_start = torch::zeros({1}, torch::kBool);
-  m->eval();
-  torch::NoGradGuard ng;
-  m->forward(b);  // warm-up (allocator, oneDNN primitives) and the history queue, as in the small one
-  for (auto _ : state) benchmark::DoNotOptimize(m->forward(b).logits.data_ptr());
-  state.counters["threads"] = torch::get_num_threads();
+  const FrameBatch b = bench::ring_batch(*m, 60000, 3);
+  bench::run_inference(state, *m, b);
   report_info(state, "humanoidocc_paper.yaml", *m, b);
 }
 // One frame per repetition (it is slow): run with --benchmark_repetitions for a median.

@@ -7,6 +7,7 @@
 model: bevdet
 seed: 0
 network:
+  modality: camera               # camera only (the only choice)
   projection: distortion_aware   # distortion_aware | pinhole (rays of the feature pixels)
   past_frames: 1                 # 0..3 (BEVDet4D: current + 1 warped)
   image_size: [160, 128]         # network input W, H
