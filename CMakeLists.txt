@@ -42,7 +42,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
 find_package(Threads REQUIRED)
 
-set(HOCC_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH "The shared/ folder with specs and reference cases")
+set(HOCC_REFERENCE_DIR "${CMAKE_SOURCE_DIR}/tests/data/reference")
 set(HOCC_SOURCE_DIR "${CMAKE_SOURCE_DIR}")
 
 include(cmake/hocc_module.cmake)

@@ -5,7 +5,7 @@ function(hocc_add_test)
   add_executable(${T_NAME} ${T_SOURCES})
   target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} GTest::gtest_main GTest::gmock)
   target_compile_definitions(${T_NAME} PRIVATE
-    HOCC_SHARED_DIR="${HOCC_SHARED_DIR}" HOCC_SOURCE_DIR="${HOCC_SOURCE_DIR}"
+    HOCC_REFERENCE_DIR="${HOCC_REFERENCE_DIR}" HOCC_SOURCE_DIR="${HOCC_SOURCE_DIR}"
     HOCC_BINARY_DIR="${CMAKE_BINARY_DIR}")
   gtest_discover_tests(${T_NAME} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()

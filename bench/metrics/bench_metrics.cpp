@@ -7,7 +7,7 @@
 //                              2: AVX-512 kernel (16 rays in flight; = AVX2 where unsupported)
 // Fast-path benchmarks measure process CPU time (all threads) next to wall time.
 //   BM_MIoUCamera            - confusion-matrix update with the camera mask (one sample)
-// Inputs: sample 1 of ../shared/reference/metrics/rayiou_occ3d_full (T = 8) and of miou_occ3d_full.
+// Inputs: sample 1 of tests/data/reference/metrics/rayiou_occ3d_full (T = 8) and of miou_occ3d_full.
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
@@ -38,7 +38,7 @@ std::vector<uint8_t> slice(const NpyArray& a, size_t s) {
 const RaySample& ray_sample() {
   static const RaySample s = [] {
     RaySample r;
-    const auto dir = std::filesystem::path(HOCC_SHARED_DIR) / "reference" / "metrics" / "rayiou_occ3d_full";
+    const auto dir = std::filesystem::path(HOCC_REFERENCE_DIR) / "metrics" / "rayiou_occ3d_full";
     const Npz in = read_npz(dir / "inputs.npz");
     r.gt = slice(in.at("sem_gt"), 1);
     r.pred = slice(in.at("sem_pred"), 1);
@@ -119,7 +119,7 @@ BENCHMARK(BM_RayIoUFast)
     ->UseRealTime();
 
 void BM_MIoUCamera(benchmark::State& st) {
-  static const auto in = read_npz(std::filesystem::path(HOCC_SHARED_DIR) / "reference" / "metrics" /
+  static const auto in = read_npz(std::filesystem::path(HOCC_REFERENCE_DIR) / "metrics" /
                                   "miou_occ3d_full" / "inputs.npz");
   const auto g = slice(in.at("sem_gt"), 0), p = slice(in.at("sem_pred"), 0), mc = slice(in.at("mask_camera"), 0);
   for (auto _ : st) {

@@ -15,7 +15,7 @@ fs::path tmpdir() {
   fs::create_directories(d);
   return d;
 }
-const fs::path kRef = fs::path(HOCC_SHARED_DIR) / "reference" / "metrics";
+const fs::path kRef = fs::path(HOCC_REFERENCE_DIR) / "metrics";
 }  // namespace
 
 TEST(Npz, ReadsEveryReferenceFile) {

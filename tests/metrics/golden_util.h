@@ -1,4 +1,4 @@
-// Helpers for the golden tests against ../shared/reference/metrics/<case>/.
+// Helpers for the golden tests against tests/data/reference/metrics/<case>/ (README there).
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -15,7 +15,7 @@
 namespace hocc::test {
 
 inline const std::filesystem::path& ref_dir() {
-  static const std::filesystem::path p = std::filesystem::path(HOCC_SHARED_DIR) / "reference" / "metrics";
+  static const std::filesystem::path p = std::filesystem::path(HOCC_REFERENCE_DIR) / "metrics";
   return p;
 }
 
