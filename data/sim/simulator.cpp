@@ -22,9 +22,13 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-/// Sub-seed `k` of clip `clip` (independent streams for scene, walk, odometry, sensor noise).
-uint64_t sub_seed(uint64_t seed, int clip, int k) {
-  std::seed_seq sq{uint32_t(seed), uint32_t(seed >> 32), uint32_t(clip), uint32_t(k), 0x68u};
+/// Sub-seed `k` of a clip (independent streams for scene, walk, odometry, sensor noise). A clip's
+/// seed depends on its split and its index within the split, never on the other split's size, so
+/// a config with more train clips never trains on another config's validation clips.
+uint64_t sub_seed(uint64_t seed, const DataConfig& cfg, int clip, int k) {
+  const bool val = clip >= cfg.train_clips;
+  const uint32_t in_split = uint32_t(val ? clip - cfg.train_clips : clip);
+  std::seed_seq sq{uint32_t(seed), uint32_t(seed >> 32), in_split, uint32_t(val ? 0x76u : 0x74u), uint32_t(k), 0x68u};
   std::mt19937_64 r(sq);
   return r();
 }
@@ -91,6 +95,7 @@ DataConfig DataConfig::parse(const std::string& text, const std::string& source)
   auto sub = [&](const char* k) { return n.has(k) ? n.child(k) : ConfigNode(empty, source, k); };
   c.scene = SceneParams::from_config(sub("scene"), c.scene_type);
   c.walk = WalkParams::from_config(sub("walk"));
+  c.traffic = TrafficParams::from_config(sub("traffic"));
   c.odometry = OdometryParams::from_config(sub("odometry"));
   c.camera = CameraSimParams::from_config(sub("camera"));
   c.lidar = LidarSimParams::from_config(sub("lidar"));
@@ -107,16 +112,21 @@ DataConfig DataConfig::parse(const std::string& text, const std::string& source)
 SimClip::SimClip(const DataConfig& cfg, const ClassSet& classes, int index) : index_(index) {
   if (index < 0 || index >= cfg.num_clips())
     throw InputError(cfg.source + ": clip index " + std::to_string(index) + " out of range (" + std::to_string(cfg.num_clips()) + " clips)");
-  scene_ = generate_scene(cfg.scene, classes, sub_seed(cfg.seed, index, 0));
-  const FreeMap fm = FreeMap::build(scene_);
+  scene_ = generate_scene(cfg.scene, classes, sub_seed(cfg.seed, cfg, index, 0));
+  FreeMap fm = FreeMap::build(scene_);
+  // Standing, sitting and parked objects are obstacles of the walk: grown so that the walk's own
+  // margin to blocked cells (clearance_m - 0.1, one cell of slack) leaves ego_clearance_m.
+  block_stationary_objects(scene_, std::max(0.0, cfg.traffic.ego_clearance_m - (cfg.walk.clearance_m - 0.1) + 0.1), &fm);
   const double rate = 10.0;  // frames follow the LiDAR at 10 Hz (the rig's rate is checked by the writer)
   const double duration = cfg.frames_per_clip / rate;
-  walk_ = Walk::simulate(fm, cfg.walk, duration, sub_seed(cfg.seed, index, 1));
+  walk_ = Walk::simulate(fm, cfg.walk, duration, sub_seed(cfg.seed, cfg, index, 1));
+  // Moving objects are re-timed on their paths so that none walks through the robot.
+  keep_clear(&scene_, walk_, duration, cfg.traffic);
   const Transform T0 = walk_.T_scene_from_ego(0.0);
   T_world_from_scene_ = T0.inverse();
   std::vector<double> times;
   for (int f = 0; f < cfg.frames_per_clip; ++f) times.push_back(f / rate);
-  const auto odo = odometry(walk_, times, T_world_from_scene_, cfg.odometry, sub_seed(cfg.seed, index, 2));
+  const auto odo = odometry(walk_, times, T_world_from_scene_, cfg.odometry, sub_seed(cfg.seed, cfg, index, 2));
   for (int f = 0; f < cfg.frames_per_clip; ++f) {
     FrameInfo fi;
     char buf[16];
@@ -128,7 +138,7 @@ SimClip::SimClip(const DataConfig& cfg, const ClassSet& classes, int index) : in
     fi.T_ego_from_rig = walk_.T_ego_from_rig(times[f]);
     frames_.push_back(fi);
   }
-  noise_seed_ = sub_seed(cfg.seed, index, 3);
+  noise_seed_ = sub_seed(cfg.seed, cfg, index, 3);
 }
 
 std::vector<Box> SimClip::boxes(int f) const {

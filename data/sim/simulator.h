@@ -12,7 +12,7 @@
 //   images: {scale: 0.25, format: png}
 //   seed: 1
 //   clips: {train: 4, val: 2, frames: 32}
-//   scene: {...}  walk: {...}  odometry: {...}  camera: {...}  lidar: {...}
+//   scene: {...}  walk: {...}  traffic: {...}  odometry: {...}  camera: {...}  lidar: {...}
 #pragma once
 
 #include <filesystem>
@@ -26,6 +26,7 @@
 #include "data/sim/raycaster.h"
 #include "data/sim/scene.h"
 #include "data/sim/sensors.h"
+#include "data/sim/traffic.h"
 #include "data/sim/walk.h"
 
 namespace hocc::sim {
@@ -44,6 +45,7 @@ struct DataConfig {
   int train_clips = 1, val_clips = 0, frames_per_clip = 20;
   SceneParams scene;
   WalkParams walk;
+  TrafficParams traffic;
   OdometryParams odometry;
   CameraSimParams camera;
   LidarSimParams lidar;
