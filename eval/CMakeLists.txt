@@ -1,13 +1,16 @@
 # eval: the `hocc` CLI (one cmd_*.cpp per subcommand), runners and orchestration.
 # Command files link the libraries of the pieces they drive; add them to HOCC_EVAL_LIBS.
 add_subdirectory(gate)
+if(TARGET hocc_metrics AND TARGET hocc_data)
+  add_subdirectory(evaluate)
+endif()
 if(TARGET hocc_models)
   add_subdirectory(runner)
 endif()
 file(GLOB HOCC_CMD_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
 add_executable(hocc main.cpp ${HOCC_CMD_SOURCES})
 set(HOCC_EVAL_LIBS hocc_core)
-foreach(lib hocc_gate hocc_data hocc_sim hocc_annotate hocc_metrics hocc_render hocc_models hocc_baselines hocc_runner)
+foreach(lib hocc_gate hocc_evaluate hocc_data hocc_sim hocc_annotate hocc_metrics hocc_render hocc_models hocc_baselines hocc_runner)
   if(TARGET ${lib})
     list(APPEND HOCC_EVAL_LIBS ${lib})
   endif()
