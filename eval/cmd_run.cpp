@@ -15,6 +15,8 @@
 #include <chrono>
 #include <cstdlib>
 #include <cstdio>
+#include <cstring>
+#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -53,6 +55,32 @@ fs::path self_exe() {
   if (s.size() > del.size() && s.compare(s.size() - del.size(), del.size(), del) == 0)
     p = s.substr(0, s.size() - del.size());
   return p;
+}
+
+// Identity of this hocc build: a 64-bit FNV-1a over the executable's bytes (8 at a time), hex.
+// Stage outputs record it, so that a stage made by another build (other code) is not reused.
+const std::string& build_id() {
+  static const std::string id = [] {
+    std::ifstream f(self_exe(), std::ios::binary);
+    if (!f) throw std::runtime_error("cannot read the hocc executable to identify the build");
+    uint64_t h = 1469598103934665603ull;
+    std::vector<char> buf(size_t(1) << 20);
+    while (f) {
+      f.read(buf.data(), std::streamsize(buf.size()));
+      const size_t n = size_t(f.gcount());
+      size_t i = 0;
+      for (; i + 8 <= n; i += 8) {
+        uint64_t w;
+        std::memcpy(&w, buf.data() + i, 8);
+        h = (h ^ w) * 1099511628211ull;
+      }
+      for (; i < n; ++i) h = (h ^ uint8_t(buf[i])) * 1099511628211ull;
+    }
+    std::ostringstream o;
+    o << std::hex << std::setw(16) << std::setfill('0') << h;
+    return o.str();
+  }();
+  return id;
 }
 
 // Runs `hocc args...`; returns the exit status.
@@ -258,10 +286,13 @@ void register_run(CLI::App& app, CommandContext& ctx) {
     std::string config;
     std::string out_dir;
     bool force = false;
+    bool reuse_stale = false;
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--config", o->config, "Experiment YAML (configs/experiments/*.yaml)")->required();
   cmd->add_flag("--force", o->force, "Re-run every stage even when its cached output exists");
+  cmd->add_flag("--reuse-stale-cache", o->reuse_stale,
+                "Reuse cached stages made by another hocc build (by default they are re-run: other code may give other output)");
   cmd->add_option("--out-dir", o->out_dir, "Override the experiment's out_dir");
   CLI::App* root = &app;
   cmd->callback([o, &ctx, root]() {
@@ -506,10 +537,14 @@ void register_run(CLI::App& app, CommandContext& ctx) {
                      g.name.c_str());
         break;
       }
-      if (!o->force && fs::exists(marker)) {
+      const nlohmann::json done = fs::exists(marker) ? read_json_or_null(marker) : nlohmann::json();
+      const bool same_build = done.is_object() && done.value("build", "") == build_id();
+      if (!o->force && fs::exists(marker) && !same_build && !o->reuse_stale)
+        std::fprintf(stderr, "hocc run: %-8s made by another hocc build: running it again (--reuse-stale-cache keeps it)\n",
+                     g.name.c_str());
+      if (!o->force && fs::exists(marker) && (same_build || o->reuse_stale)) {
         std::fprintf(stderr, "hocc run: %-8s cached (%s)\n", g.name.c_str(), g.out.c_str());
         // The time it took when it ran (the marker keeps it), so the report's timings stay whole.
-        const nlohmann::json done = read_json_or_null(marker);
         if (done.is_object() && done.contains("seconds") && done["seconds"].is_number())
           timings[g.name] = {{"seconds", done["seconds"]}, {"output", g.out.string()}, {"hash", g.hash}, {"cached", true}};
         last_output = g.out;
@@ -541,7 +576,7 @@ void register_run(CLI::App& app, CommandContext& ctx) {
         return;
       }
       timings[g.name] = {{"seconds", secs}, {"output", g.out.string()}, {"hash", g.hash}};
-      write_file_atomically(marker, nlohmann::json({{"stage", g.name}, {"seconds", secs}}).dump() + "\n");
+      write_file_atomically(marker, nlohmann::json({{"stage", g.name}, {"seconds", secs}, {"build", build_id()}}).dump() + "\n");
       write_file_atomically(out_dir / "timings.json", timings.dump(1) + "\n");  // read by the report stage
       std::fprintf(stderr, "hocc run: %-8s done in %.1f s\n", g.name.c_str(), secs);
       last_output = g.out;
