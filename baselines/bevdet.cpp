@@ -3,6 +3,7 @@
 #include <cmath>
 #include <mutex>
 
+#include "baselines/references.h"
 #include "core/config.h"
 
 namespace hocc::baselines {
@@ -18,6 +19,7 @@ BevDetConfig BevDetConfig::from_config(const ConfigNode& node, const models::Mod
   c.past_frames = models::get_int_in(node, "past_frames", c.past_frames, 0, 3);
   models::read_image_size(node, &c.image_w, &c.image_h);
   c.output_stride = models::read_output_stride(node, ctx.grid, c.output_stride);
+  c.bev_stride = models::read_bev_stride(node, ctx.grid, c.output_stride);
   const auto& d = ctx.grid.dims;
   if (!node.has("image_backbone")) node.fail_key("image_backbone", "required (BEVDet is camera-only)");
   c.backbone = models::ResNetConfig::from_config(node.child("image_backbone"));
@@ -35,6 +37,7 @@ BevDetConfig BevDetConfig::from_config(const ConfigNode& node, const models::Mod
   if (node.has("bev_encoder")) c.bev = models::BevEncoderConfig::from_config(node.child("bev_encoder"));
   if (node.has("head")) c.head = models::OccHeadConfig::from_config(node.child("head"));
   c.head.z_bins = d.z() / c.output_stride;
+  c.head.upsample = c.bev_stride / c.output_stride;
   return c;
 }
 
@@ -128,7 +131,7 @@ torch::Tensor lss_pool(const torch::Tensor& depth, const torch::Tensor& context,
 BevDetImpl::BevDetImpl(const BevDetConfig& cfg, const models::ModelContext& ctx)
     : cfg_(cfg), ctx_(ctx), history_(cfg.past_frames, models::BevGrid{}) {
   const GridSpec& g = ctx.grid;
-  const int64_t s = cfg.output_stride;
+  const int64_t s = cfg.bev_stride;
   bev_ = models::BevGrid{g.min_m.x(), g.min_m.y(), g.voxel_m * double(s), g.dims.x() / s, g.dims.y() / s};
   history_ = models::HistoryQueue(cfg.past_frames, bev_);
   backbone_ = register_module("image_backbone", models::ResNet(cfg.backbone));
@@ -200,6 +203,7 @@ void register_baselines() {
                                          -> std::shared_ptr<models::OccupancyModel> {
       return std::make_shared<BevDetImpl>(BevDetConfig::from_config(cfg, ctx), ctx);
     });
+    register_references();
   });
 }
 

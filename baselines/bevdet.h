@@ -17,6 +17,7 @@
 //   model: bevdet             seed: 0           modality: camera (the only choice)
 //   projection: distortion_aware | pinhole
 //   past_frames: 0..3         image_size: [W, H]        output_stride: 1 | 2 | 4
+//   bev_stride: output_stride x 1 | 2 | 4 (BEV cell; the head upsamples to the output grid)
 //   image_backbone: ResNetConfig   fpn: FPNConfig (num_outs 1: the stride-16 level is lifted)
 //   depth: {min_m, max_m, bins}    distance range along the ray, metres, and number of bins D
 //   context_channels (C)           bev_encoder: BevEncoderConfig   head: {height_channels, blocks3d}
@@ -34,6 +35,7 @@ struct BevDetConfig {
   int64_t past_frames = 1;
   int64_t image_w = 704, image_h = 256;
   int64_t output_stride = 1;
+  int64_t bev_stride = 1;
   models::ResNetConfig backbone;
   models::FPNConfig fpn;
   double depth_min_m = 0.3, depth_max_m = 10.3;

@@ -118,26 +118,49 @@ OccHeadConfig OccHeadConfig::from_config(const ConfigNode& node) {
   c.height_channels = get_int_in(node, "height_channels", c.height_channels, 1, 1024);
   c.z_bins = get_int_in(node, "z_bins", c.z_bins, 1, 256);
   c.blocks3d = get_int_in(node, "blocks3d", c.blocks3d, 0, 8);
+  c.c2h_kernel = get_int_in(node, "c2h_kernel", c.c2h_kernel, 1, 3);
+  if (c.c2h_kernel == 2) node.fail_key("c2h_kernel", "expected 1 or 3");
   node.finish();
   return c;
 }
 
 ChannelToHeightHeadImpl::ChannelToHeightHeadImpl(int64_t in, int64_t K, const OccHeadConfig& c) : cfg(c) {
   const int64_t Ch = cfg.height_channels;
-  c2h = register_module("c2h", nn::Conv2d(nn::Conv2dOptions(in, Ch * cfg.z_bins, 3).padding(1)));
+  const int64_t k = cfg.c2h_kernel;
+  c2h = register_module("c2h", nn::Conv2d(nn::Conv2dOptions(in, Ch * cfg.z_bins, k).padding(k / 2)));
+  int64_t c_in = Ch + cfg.extra_channels;
   for (int64_t i = 0; i < cfg.blocks3d; ++i) {
-    convs.push_back(register_module("conv3d" + std::to_string(i), Conv3dZFold(Ch, Ch, 3, 3, 1, false)));
+    convs.push_back(register_module("conv3d" + std::to_string(i), Conv3dZFold(c_in, Ch, 3, 3, 1, false)));
     bns.push_back(register_module("bn3d" + std::to_string(i), nn::BatchNorm3d(Ch)));
+    c_in = Ch;
   }
-  cls = register_module("cls", Conv3dZFold(Ch, K, 1, 1, 1, true));
+  cls = register_module("cls", Conv3dZFold(c_in, K, 1, 1, 1, true));
+  if (cfg.extra_channels > 0) {
+    extra_cls = register_module("extra_cls", Conv3dZFold(cfg.extra_channels, K, 1, 1, 1, false));
+    torch::NoGradGuard ng;
+    extra_cls->weight.zero_();
+  }
 }
 
-torch::Tensor ChannelToHeightHeadImpl::forward(const torch::Tensor& x) {
-  const int64_t B = x.size(0), X = x.size(2), Y = x.size(3);
-  // Channel-to-height on features (not logits): channel index = c * Z + z.
-  torch::Tensor v = counted(c2h, x).view({B, cfg.height_channels, cfg.z_bins, X, Y});
+torch::Tensor ChannelToHeightHeadImpl::forward(const torch::Tensor& x, const torch::Tensor& extra) {
+  // Channel-to-height on features (not logits): channel index = c * Z + z. On the BEV grid, then
+  // the volume's features upsampled bilinearly in x, y (the conv at the BEV resolution costs a
+  // quarter of the same conv after upsampling).
+  torch::Tensor y = counted(c2h, x);
+  if (cfg.upsample > 1)
+    y = F::interpolate(y, F::InterpolateFuncOptions()
+                              .size(std::vector<int64_t>{y.size(2) * cfg.upsample, y.size(3) * cfg.upsample})
+                              .mode(torch::kBilinear)
+                              .align_corners(false));
+  const int64_t B = y.size(0), X = y.size(2), Y = y.size(3);
+  torch::Tensor v = y.view({B, cfg.height_channels, cfg.z_bins, X, Y});
+  TORCH_CHECK(cfg.extra_channels == 0 || (extra.defined() && extra.size(1) == cfg.extra_channels),
+              "ChannelToHeightHead: expected ", cfg.extra_channels, " extra channels");
+  if (cfg.extra_channels > 0) v = torch::cat({v, extra.to(v.scalar_type())}, 1);
   for (size_t i = 0; i < convs.size(); ++i) v = torch::relu(bns[i]->forward(convs[i]->forward(v)));
-  return cls->forward(v).permute({0, 1, 3, 4, 2});  // [B, K, Z, X, Y] -> [B, K, X, Y, Z]
+  torch::Tensor logits = cls->forward(v);
+  if (extra_cls) logits = logits + extra_cls->forward(extra.to(logits.scalar_type()));
+  return logits.permute({0, 1, 3, 4, 2});  // [B, K, Z, X, Y] -> [B, K, X, Y, Z]
 }
 
 }  // namespace hocc::models

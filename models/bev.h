@@ -48,20 +48,31 @@ struct OccHeadConfig {
   int64_t height_channels = 32;  ///< C_h: channels per height bin after channel-to-height
   int64_t z_bins = 24;           ///< Z of the output volume
   int64_t blocks3d = 1;          ///< Conv3d 3x3x3 + BN3d + ReLU blocks
+  int64_t c2h_kernel = 3;        ///< kernel of the channel-to-height Conv2d (1 or 3)
+  /// Set by the model, not read from the config: BEV cells per output voxel along x and y (the
+  /// volume features are upsampled bilinearly by this factor after channel-to-height), and the
+  /// channels of an extra 3D input concatenated to the volume before the 3D blocks.
+  int64_t upsample = 1;
+  int64_t extra_channels = 0;
   static OccHeadConfig from_config(const ConfigNode& node);
 };
 
-/// Conv3x3(C_bev -> C_h * Z) -> view [B, C_h, Z, X, Y] (channel = c * Z + z) -> blocks3d x
-/// (Z-folded Conv3d 3x3x3 + BN3d + ReLU) -> Z-folded Conv3d 1x1x1 (C_h -> K).
+/// Conv(C_bev -> C_h * Z) -> [bilinear upsampling in x, y by `upsample`] -> view [B, C_h, Z, X, Y]
+/// (channel = c * Z + z) -> [cat extra] -> blocks3d x (Z-folded Conv3d 3x3x3 + BN3d + ReLU) ->
+/// Z-folded Conv3d 1x1x1 -> K. With extra channels, a 1x1x1 map of them is also added to the
+/// logits (zero at initialisation): a direct path that lets the sweep's occupancy reach the output
+/// from the first step, the rest of the head learning only what to change.
 struct ChannelToHeightHeadImpl : torch::nn::Module {
   ChannelToHeightHeadImpl(int64_t in_channels, int64_t num_classes, const OccHeadConfig& cfg);
-  /// x [B, C_bev, X, Y] -> logits [B, K, X, Y, Z]
-  torch::Tensor forward(const torch::Tensor& x);
+  /// x [B, C_bev, X / upsample, Y / upsample]; extra [B, extra_channels, Z, X, Y] on the output
+  /// grid (undefined when extra_channels is 0) -> logits [B, K, X, Y, Z]
+  torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& extra = {});
   OccHeadConfig cfg;
   torch::nn::Conv2d c2h{nullptr};
   std::vector<Conv3dZFold> convs;
   std::vector<torch::nn::BatchNorm3d> bns;
   Conv3dZFold cls{nullptr};
+  Conv3dZFold extra_cls{nullptr};  ///< extra channels -> logits, 1x1x1, zero-initialised (residual)
 };
 TORCH_MODULE(ChannelToHeightHead);
 

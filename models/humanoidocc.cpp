@@ -19,6 +19,7 @@ HumanoidOccConfig HumanoidOccConfig::from_config(const ConfigNode& node, const M
   c.past_frames = get_int_in(node, "past_frames", c.past_frames, 0, 3);
   read_image_size(node, &c.image_w, &c.image_h);
   c.output_stride = read_output_stride(node, ctx.grid, c.output_stride);
+  c.bev_stride = read_bev_stride(node, ctx.grid, c.output_stride);
   const auto& d = ctx.grid.dims;
   if (node.has("image_backbone")) c.backbone = ResNetConfig::from_config(node.child("image_backbone"));
   else if (c.use_camera) node.fail_key("image_backbone", "required when the model uses cameras");
@@ -40,11 +41,16 @@ HumanoidOccConfig HumanoidOccConfig::from_config(const ConfigNode& node, const M
   c.fused_channels = get_int_in(node, "fused_channels", c.fused_channels, 1, 4096);
   if (node.has("bev_encoder")) c.bev = BevEncoderConfig::from_config(node.child("bev_encoder"));
   if (node.has("head")) c.head = OccHeadConfig::from_config(node.child("head"));
+  const std::string skip = get_choice(node, "lidar_skip", "none", {"none", "occupancy", "occupancy_intensity"});
+  c.lidar_skip_channels = skip == "none" ? 0 : skip == "occupancy" ? 1 : 2;
+  if (c.lidar_skip_channels > 0 && !c.use_lidar) node.fail_key("lidar_skip", "needs the LiDAR (modality both or lidar)");
   c.head.z_bins = d.z() / c.output_stride;
+  c.head.upsample = c.bev_stride / c.output_stride;
+  c.head.extra_channels = c.lidar_skip_channels;
   int64_t total = 1;
   for (auto st : c.second.strides) total *= st;
-  if ((d.x() / c.output_stride) % total || (d.y() / c.output_stride) % total)
-    node.fail_key("second", "the BEV size (grid / output_stride) must be divisible by the product of second.strides (" +
+  if ((d.x() / c.bev_stride) % total || (d.y() / c.bev_stride) % total)
+    node.fail_key("second", "the BEV size (grid / bev_stride) must be divisible by the product of second.strides (" +
                                 std::to_string(total) + ")");
   return c;
 }
@@ -52,7 +58,7 @@ HumanoidOccConfig HumanoidOccConfig::from_config(const ConfigNode& node, const M
 HumanoidOccImpl::HumanoidOccImpl(const HumanoidOccConfig& cfg, const ModelContext& ctx)
     : cfg_(cfg), ctx_(ctx), history_(cfg.past_frames, BevGrid{}) {
   const GridSpec& g = ctx.grid;
-  const int64_t s = cfg.output_stride;
+  const int64_t s = cfg.bev_stride;
   bev_ = BevGrid{g.min_m.x(), g.min_m.y(), g.voxel_m * double(s), g.dims.x() / s, g.dims.y() / s};
   history_ = HistoryQueue(cfg.past_frames, bev_);
   pillar_grid_ = PillarGrid{g.min_m.x(), g.min_m.y(), g.min_m.z(), g.max_m.x(), g.max_m.y(), g.max_m.z(),
@@ -159,7 +165,10 @@ ModelOutput HumanoidOccImpl::forward(const FrameBatch& in) {
     bev = bev_encoder_->forward(seq);
   }
   MacScope sc("head");
-  return ModelOutput{head_->forward(bev)};
+  torch::Tensor skip = cfg_.lidar_skip_channels > 0
+                           ? lidar_occupancy(in.points, output_grid(), cfg_.lidar_skip_channels == 2)
+                           : torch::Tensor();
+  return ModelOutput{head_->forward(bev, skip)};
 }
 
 }  // namespace hocc::models

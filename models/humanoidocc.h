@@ -10,13 +10,18 @@
 //   image_input: raw | undistorted      (undistorted: images remapped by ImageUndistorter and
 //                                        projected with the pinhole model)
 //   past_frames: 0..3                   image_size: [W, H]
-//   output_stride: 1 | 2 | 4            (BEV cell and output voxel = stride x dataset voxel)
+//   output_stride: 1 | 2 | 4            (output voxel = stride x dataset voxel)
+//   bev_stride: output_stride x 1|2|4   (BEV cell = stride x dataset voxel; the head upsamples)
+//   lidar_skip: none | occupancy | occupancy_intensity
+//                                       (the sweep voxelised on the output grid, with the mean
+//                                        intensity per voxel, joins the head's 3D volume: the
+//                                        geometry the pillars' max over points cannot keep)
 //   image_backbone: ResNetConfig        fpn: FPNConfig
 //   pillars: {max_points, max_pillars}  pfn_channels
 //   second: SecondConfig                query_channels (C_q)
 //   cross_attention: CrossAttnConfig (channels must equal query_channels)
 //   fused_channels (C_f)                bev_encoder: BevEncoderConfig
-//   head: {height_channels, blocks3d}   (z_bins = grid Z / output_stride)
+//   head: {height_channels, blocks3d, c2h_kernel}   (z_bins = grid Z / output_stride)
 #pragma once
 
 #include "models/attention.h"
@@ -34,6 +39,8 @@ struct HumanoidOccConfig {
   int64_t past_frames = 1;
   int64_t image_w = 960, image_h = 768;
   int64_t output_stride = 1;
+  int64_t bev_stride = 1;
+  int64_t lidar_skip_channels = 0;  ///< 0 (none), 1 (occupancy), 2 (occupancy + intensity)
   ResNetConfig backbone;
   FPNConfig fpn;
   int64_t max_points = 32, max_pillars = 30000;

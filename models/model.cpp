@@ -50,6 +50,17 @@ int64_t read_output_stride(const ConfigNode& node, const GridSpec& grid, int64_t
   return s;
 }
 
+int64_t read_bev_stride(const ConfigNode& node, const GridSpec& grid, int64_t output_stride) {
+  const int64_t s = node.get<int64_t>("bev_stride", output_stride);
+  const int64_t f = s / output_stride;
+  if (s % output_stride || (f != 1 && f != 2 && f != 4))
+    node.fail_key("bev_stride", "expected output_stride x 1, 2 or 4 (" + std::to_string(output_stride) + ", " +
+                                    std::to_string(2 * output_stride) + " or " + std::to_string(4 * output_stride) + ")");
+  if (grid.dims.x() % s || grid.dims.y() % s)
+    node.fail_key("bev_stride", "the grid " + grid.describe() + " is not a whole number of BEV cells along x and y");
+  return s;
+}
+
 void register_model(const std::string& name, ModelFactory factory) {
   std::lock_guard<std::mutex> lock(registry_mutex());
   registry()[name] = std::move(factory);

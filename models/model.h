@@ -90,6 +90,14 @@ class OccupancyModel : public torch::nn::Module {
   /// Top-level blocks in forward order (names of registered child modules).
   virtual std::vector<std::string> blocks() const = 0;
   virtual std::string name() const = 0;
+  /// False for the non-learned reference predictors (baselines/references.h): the training
+  /// runner then calls observe() once per frame of the split and finish_fit() at the end, and
+  /// takes no gradient step.
+  virtual bool learned() const { return true; }
+  /// One batch of the split and its targets [B, X', Y', Z'] int64 on output_grid() (ignore where
+  /// unscored), for a non-learned model to count.
+  virtual void observe(const FrameBatch& /*batch*/, const torch::Tensor& /*target*/) {}
+  virtual void finish_fit() {}
 };
 
 using ModelFactory = std::function<std::shared_ptr<OccupancyModel>(const ConfigNode& cfg, const ModelContext& ctx)>;
@@ -99,6 +107,10 @@ void read_image_size(const ConfigNode& node, int64_t* w, int64_t* h);
 /// Reads `output_stride` (1, 2 or 4; `fallback` when absent) and checks that it divides the grid
 /// on every axis; errors name the key.
 int64_t read_output_stride(const ConfigNode& node, const GridSpec& grid, int64_t fallback);
+/// Reads `bev_stride` (BEV cell = bev_stride x dataset voxel; default `output_stride`): a multiple
+/// of output_stride by 1, 2 or 4 that divides the grid's x and y. The head upsamples the BEV
+/// features by bev_stride / output_stride, so a coarse BEV can predict the full-resolution grid.
+int64_t read_bev_stride(const ConfigNode& node, const GridSpec& grid, int64_t output_stride);
 
 /// Registers a model under `name` (static initialisers of model libraries).
 void register_model(const std::string& name, ModelFactory factory);

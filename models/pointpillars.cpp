@@ -51,6 +51,39 @@ Pillars voxelize(const std::vector<torch::Tensor>& points, const PillarGrid& g) 
   return out;
 }
 
+torch::Tensor lidar_occupancy(const std::vector<torch::Tensor>& points, const GridSpec& g, bool with_intensity) {
+  const int64_t B = int64_t(points.size()), X = g.dims.x(), Y = g.dims.y(), Z = g.dims.z();
+  const int64_t C = with_intensity ? 2 : 1, V = Z * X * Y;
+  torch::Tensor occ = torch::zeros({B, C, Z, X, Y}, torch::kFloat);
+  float* o = occ.data_ptr<float>();
+  std::vector<float> count;
+  const double inv = 1.0 / g.voxel_m;
+  for (int64_t b = 0; b < B; ++b) {
+    torch::Tensor pts = points[size_t(b)].to(torch::kFloat).contiguous();
+    if (pts.dim() != 2 || pts.size(1) < 4)
+      throw InputError("lidar_occupancy: points of sample " + std::to_string(b) + " must be [P, >=4] (x, y, z, intensity)");
+    auto a = pts.accessor<float, 2>();
+    float* ob = o + b * C * V;
+    if (with_intensity) count.assign(size_t(V), 0.f);
+    for (int64_t n = 0; n < pts.size(0); ++n) {
+      const double fi = std::floor((double(a[n][0]) - g.min_m.x()) * inv);
+      const double fj = std::floor((double(a[n][1]) - g.min_m.y()) * inv);
+      const double fk = std::floor((double(a[n][2]) - g.min_m.z()) * inv);
+      if (!(fi >= 0 && fj >= 0 && fk >= 0 && fi < X && fj < Y && fk < Z)) continue;
+      const int64_t v = (int64_t(fk) * X + int64_t(fi)) * Y + int64_t(fj);
+      ob[v] = 1.f;
+      if (with_intensity) {
+        ob[V + v] += a[n][3];
+        count[size_t(v)] += 1.f;
+      }
+    }
+    if (with_intensity)
+      for (int64_t v = 0; v < V; ++v)
+        if (count[size_t(v)] > 0) ob[V + v] /= count[size_t(v)];
+  }
+  return occ;
+}
+
 torch::Tensor decorate(const Pillars& p, const PillarGrid& g) {
   const int64_t M = p.points.size(1);
   torch::Tensor xyz = p.points.slice(2, 0, 3);

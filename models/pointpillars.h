@@ -6,6 +6,7 @@
 // [B, C, X, Y] with cell (i, j) covering x in [x_min + i vx, x_min + (i+1) vx), likewise y.
 #pragma once
 
+#include "core/grid.h"
 #include "models/common.h"
 
 namespace hocc::models {
@@ -30,6 +31,14 @@ struct Pillars {
 /// pillar keeps its first `max_points` points in input order; at most `max_pillars` pillars per
 /// sample, in order of first appearance. points[b]: [P_b, >= 4] float (x, y, z, intensity, ...).
 Pillars voxelize(const std::vector<torch::Tensor>& points, const PillarGrid& grid);
+
+/// The sweep voxelised on an occupancy grid: [B, C, Z, X, Y] float (the layout of
+/// ChannelToHeightHead's volume). Channel 0 is 1 where at least one point of sample b falls in
+/// voxel (i, j, k), else 0; with `with_intensity`, channel 1 is the mean intensity (0..1) of those
+/// points (0 where there are none). points[b]: [P_b, >= 4] float, ego frame, metres; points
+/// outside the grid are dropped. Gives the head the sweep's geometry at the output resolution,
+/// which the pillars' max over points cannot keep (a pillar holds one vector for its column).
+torch::Tensor lidar_occupancy(const std::vector<torch::Tensor>& points, const GridSpec& grid, bool with_intensity = false);
 
 /// 9-D decoration [x, y, z, r, x - mean_x, y - mean_y, z - mean_z, x - pillar_cx, y - pillar_cy],
 /// padded rows re-zeroed. Returns [P, M, 9].

@@ -41,6 +41,10 @@ struct TrainSettings {
   bool motion_compensation = true;  ///< de-skew LiDAR points with their capture time
   std::string label_mask = "camera";  ///< camera | lidar | camera_and_lidar | none (outside -> ignore)
   int64_t cache_max_mb = 3072;      ///< decoded frames are kept in memory up to this estimate
+  int64_t eval_every = 0;           ///< > 0: score the eval split every N steps (and at the end)
+  std::string eval_split = "val";   ///< split of the in-training evaluation
+  int64_t eval_frames_per_clip = 12;  ///< first frames of each clip of eval_split that are scored
+  std::string eval_preset = "humanoid";  ///< metric preset (or metric-config .yaml) of that evaluation
 
   /// Reads the section; unknown keys and bad values are InputErrors naming file and key.
   static TrainSettings from_config(const ConfigNode& node);

@@ -33,6 +33,10 @@ TrainSettings TrainSettings::from_config(const ConfigNode& n) {
   s.motion_compensation = n.get<bool>("motion_compensation", s.motion_compensation);
   s.label_mask = n.get<std::string>("label_mask", s.label_mask);
   s.cache_max_mb = n.get<int64_t>("cache_max_mb", s.cache_max_mb);
+  s.eval_every = n.get<int64_t>("eval_every", s.eval_every);
+  s.eval_split = n.get<std::string>("eval_split", s.eval_split);
+  s.eval_frames_per_clip = n.get<int64_t>("eval_frames_per_clip", s.eval_frames_per_clip);
+  s.eval_preset = n.get<std::string>("eval_preset", s.eval_preset);
   if (!(s.lr > 0 && std::isfinite(s.lr))) n.fail_key("lr", "must be a positive number");
   if (!(s.weight_decay >= 0)) n.fail_key("weight_decay", "must be >= 0");
   if (s.epochs < 1) n.fail_key("epochs", "must be >= 1");
@@ -45,6 +49,8 @@ TrainSettings TrainSettings::from_config(const ConfigNode& n) {
   if (s.checkpoint_every < 1) n.fail_key("checkpoint_every", "must be >= 1");
   if (s.seed < -1) n.fail_key("seed", "must be >= 0 (or -1 for the config's root seed)");
   if (s.cache_max_mb < 0) n.fail_key("cache_max_mb", "must be >= 0");
+  if (s.eval_every < 0) n.fail_key("eval_every", "must be >= 0 (0 = off)");
+  if (s.eval_frames_per_clip < 1) n.fail_key("eval_frames_per_clip", "must be >= 1");
   const std::vector<std::string> masks = {"camera", "lidar", "camera_and_lidar", "none"};
   if (std::find(masks.begin(), masks.end(), s.label_mask) == masks.end())
     n.fail_key("label_mask", "expected camera | lidar | camera_and_lidar | none, got '" + s.label_mask + "'");

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <memory>
 #include <mutex>
 #include <sstream>
 
@@ -17,6 +18,7 @@
 #include "core/config.h"
 #include "core/progress.h"
 #include "eval/runner/frames.h"
+#include "eval/runner/val_eval.h"
 #include "eval/runner/runner.h"
 #include "baselines/bevdet.h"
 #include "models/losses.h"
@@ -74,8 +76,83 @@ std::string fmt_duration(double s) {
 }
 
 const char* kCsvHeader = "step,epoch,lr,total,focal,lovasz,sem_scal,geo_scal,seconds";
+const char* kEvalHeader = "step,mIoU,geometric_IoU,RayIoU,frames,seconds";
+
+// metrics.csv as [{step, mIoU, geometric_IoU, RayIoU}] (NaN cells as null).
+nlohmann::json eval_points(const fs::path& path) {
+  nlohmann::json out = nlohmann::json::array();
+  std::istringstream in(read_file(path));
+  std::string line;
+  std::getline(in, line);
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) f.push_back(c);
+    auto val = [](const std::string& s) {
+      const double v = std::strtod(s.c_str(), nullptr);
+      return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
+    };
+    out.push_back({{"step", std::stoll(f.at(0))}, {"mIoU", val(f.at(1))}, {"geometric_IoU", val(f.at(2))}, {"RayIoU", val(f.at(3))}});
+  }
+  return out;
+}
+
+// Rows of a CSV (header first) whose first field (the step) is <= `step`.
+std::string csv_up_to(const fs::path& path, const char* header, int64_t step) {
+  std::string kept = std::string(header) + "\n";
+  if (!fs::exists(path)) return kept;
+  std::istringstream in(read_file(path));
+  std::string line;
+  std::getline(in, line);
+  while (std::getline(in, line))
+    if (!line.empty() && std::stoll(line.substr(0, line.find(','))) <= step) kept += line + "\n";
+  return kept;
+}
 
 }  // namespace
+
+// A non-learned reference predictor (models::OccupancyModel::learned() false): one pass over the
+// split in clip order, counting, then the same RUN_DIR files as a training run (no checkpoint,
+// loss.csv with its header only), so that predict and hocc run treat it like any model.
+TrainResult fit_reference(const TrainOptions& opt, const std::string& cfg_text, const Dataset& ds,
+                          const std::vector<std::string>& clips, size_t frames, models::OccupancyModel& model,
+                          FrameLoader& loader) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const fs::path run = opt.out;
+  if (!opt.resume && fs::exists(run / "model.pt"))
+    throw InputError(where_what(run.string(), "already holds a training run (choose a new --out)"));
+  fs::create_directories(run);
+  write_file_atomically(run / "config.yaml", cfg_text);
+  write_file_atomically(run / "loss.csv", std::string(kCsvHeader) + "\n");
+  const std::vector<int> per_clip = loader.frames_per_clip();
+  torch::NoGradGuard no_grad;
+  for (size_t c = 0; c < per_clip.size(); ++c)
+    for (int f = 0; f < per_clip[c]; ++f) {
+      std::vector<FrameSample> s{loader.get(int(c), f)};
+      model.observe(loader.collate(s, {f == 0}), FrameLoader::targets(s));
+    }
+  model.finish_fit();
+  write_atomically(run / "model.pt", [&](const fs::path& tmp) {
+    torch::save(model.shared_from_this(), tmp.string());
+  });
+  TrainResult res;
+  res.finished = true;
+  res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const nlohmann::json summary = {{"model", model.name()},       {"config_file", opt.config.string()},
+                                  {"config_text", cfg_text},     {"dataset", fs::absolute(ds.root()).string()},
+                                  {"split", opt.split},          {"clips", clips},
+                                  {"frames", frames},            {"steps", 0},
+                                  {"learned", false},            {"wall_seconds", res.seconds},
+                                  {"params", 0},                 {"threads", torch::get_num_threads()},
+                                  {"resumed", opt.resume},       {"loss_csv", "loss.csv"},
+                                  {"weights", "model.pt"}};
+  write_file_atomically(run / "train.json", summary.dump(1) + "\n");
+  if (!opt.quiet)
+    std::fprintf(stderr, "train: %s is not learned: counted %zu frames in %.1f s, %s\n", model.name().c_str(), frames,
+                 res.seconds, (run / "model.pt").c_str());
+  return res;
+}
 
 TrainResult train(const TrainOptions& opt) {
   const auto wall0 = std::chrono::steady_clock::now();
@@ -114,6 +191,8 @@ TrainResult train(const TrainOptions& opt) {
   lo.cache_max_mb = ts.cache_max_mb;
   FrameLoader loader(ds, clips, lo);
 
+  if (!model->learned()) return fit_reference(opt, cfg_text, ds, clips, frames, *model, loader);
+
   // The whole schedule up front: epochs x steps, each step B samples.
   std::vector<std::vector<std::vector<StepItem>>> sched;
   std::vector<int64_t> epoch_first;
@@ -143,6 +222,9 @@ TrainResult train(const TrainOptions& opt) {
   // RUN_DIR.
   const fs::path run = opt.out;
   const fs::path ckpt_path = run / "checkpoint.pt", model_path = run / "model.pt", csv_path = run / "loss.csv";
+  const fs::path eval_path = run / "metrics.csv";
+  std::unique_ptr<ValEvaluator> val;
+  if (ts.eval_every > 0) val = std::make_unique<ValEvaluator>(ds, ts.eval_split, int(ts.eval_frames_per_clip), ts.eval_preset, lo);
   if (!opt.resume) {
     if (fs::exists(ckpt_path) || fs::exists(model_path))
       throw InputError(where_what(run.string(), "already holds a training run (pass --resume to continue it, "
@@ -204,13 +286,29 @@ TrainResult train(const TrainOptions& opt) {
       }
     }
     write_file_atomically(csv_path, kept);
+    if (val) write_file_atomically(eval_path, csv_up_to(eval_path, kEvalHeader, step));
     if (resumed_inexact && !opt.quiet)
       std::fprintf(stderr, "hocc train: the checkpoint was taken mid-sequence with temporal fusion on; the "
                            "history restarts at step %lld (not bit-identical to an uninterrupted run)\n",
                    (long long)step);
   } else {
     write_file_atomically(csv_path, std::string(kCsvHeader) + "\n");
+    if (val) write_file_atomically(eval_path, std::string(kEvalHeader) + "\n");
   }
+  auto evaluate_now = [&](int64_t at_step, bool history_after) {
+    const ValPoint p = val->run(*model, at_step, history_after);
+    char row[160];
+    std::snprintf(row, sizeof row, "%lld,%.6f,%.6f,%.6f,%lld,%.3f\n", (long long)at_step, p.miou, p.geometric_iou,
+                  p.ray_iou, (long long)p.frames, p.seconds);
+    std::FILE* f = std::fopen(eval_path.c_str(), "a");
+    if (!f) throw InputError(where_what(eval_path.string(), "cannot open for writing"));
+    std::fputs(row, f);
+    std::fclose(f);
+    if (!opt.quiet && !Progress::interactive())
+      std::fprintf(stderr, "train: step %lld: %s mIoU %.3f, geometric IoU %.3f, RayIoU %.3f (%lld frames, %.1f s)\n",
+                   (long long)at_step, ts.eval_split.c_str(), p.miou, p.geometric_iou, p.ray_iou, (long long)p.frames,
+                   p.seconds);
+  };
 
   int64_t last_ckpt = step;
   double run_seconds = 0;
@@ -301,6 +399,7 @@ TrainResult train(const TrainOptions& opt) {
         std::fprintf(stderr, "train: epoch %lld/%lld done at step %lld/%lld, loss %.4f, %.2f it/s\n",
                      (long long)(e + 1), (long long)E, (long long)step, (long long)total, tot, rate);
       }
+      if (val && (step % ts.eval_every == 0 || step == total)) evaluate_now(step, history_on(e));
       if (step < stop_at && step - last_ckpt >= ts.checkpoint_every && exact_point(step)) save_checkpoint(step);
     }
   } catch (...) {
@@ -346,6 +445,9 @@ TrainResult train(const TrainOptions& opt) {
         {"resumed", opt.resume},
         {"frames_cached", loader.caching()},
         {"loss_csv", "loss.csv"},
+        {"eval", val ? nlohmann::json{{"every", ts.eval_every}, {"split", ts.eval_split}, {"frames", val->frames()},
+                                      {"preset", ts.eval_preset}, {"csv", "metrics.csv"}, {"points", eval_points(eval_path)}}
+                     : nlohmann::json()},
         {"weights", "model.pt"}};
     write_file_atomically(run / "train.json", summary.dump(1) + "\n");
   }

@@ -212,5 +212,55 @@ TEST(HumanoidOcc, OverfitsTwoFrames) {
   EXPECT_GT(r.miou, 0.6);
 }
 
+TEST(HumanoidOcc, FullResolutionOutputFromACoarseBev) {
+  // bev_stride 2, output_stride 1: BEV 16 x 16, logits on the whole 32 x 32 x 8 grid.
+  auto ctx = tiny_context();
+  std::string y = tiny_yaml("  bev_stride: 2\n  lidar_skip: occupancy_intensity\n");
+  y.replace(y.find("output_stride: 2"), 16, "output_stride: 1");
+  auto m = create_model(ConfigNode::parse(y, "t"), ctx);
+  EXPECT_EQ(m->output_stride(), 1);
+  EXPECT_EQ(m->output_grid().dims, Eigen::Vector3i(32, 32, 8));
+  std::vector<CameraModel> cams;
+  std::vector<Transform> T;
+  testing::make_ring(2, 320, 240, &cams, &T);
+  FrameBatch b = synthetic_batch(*m, ctx, cams, T, 2, 500, 4);
+  ModelOutput out = m->forward(b);
+  EXPECT_EQ(out.logits.sizes(), (std::vector<int64_t>{2, 4, 32, 32, 8}));
+  out.logits.sum().backward();
+  for (const auto& p : m->named_parameters())
+    EXPECT_TRUE(p.value().grad().defined()) << p.key();
+}
+
+TEST(HumanoidOcc, StrideErrorsNameTheKey) {
+  auto ctx = tiny_context();
+  for (const auto& [extra, key] : std::vector<std::pair<std::string, std::string>>{
+           {"  bev_stride: 3\n", "bev_stride"}, {"  lidar_skip: occupancy\n", "lidar_skip"}}) {
+    std::string y = tiny_yaml(extra, key == "lidar_skip" ? "camera" : "both");
+    try {
+      create_model(ConfigNode::parse(y, "m.yaml"), ctx);
+      ADD_FAILURE() << "no error for " << key;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(LidarOccupancy, MarksTheVoxelsHoldingPoints) {
+  const GridSpec g = GridSpec::from_range(Eigen::Vector3d(-1, -1, -0.5), Eigen::Vector3d(1, 1, 0.5), 0.5);  // 4 x 4 x 2
+  torch::Tensor p0 = torch::tensor({{-0.9f, -0.9f, -0.4f, 0.f}, {0.6f, 0.1f, 0.2f, 1.f}, {5.f, 0.f, 0.f, 0.f}});
+  torch::Tensor p1 = torch::tensor({{0.99f, 0.99f, 0.49f, 0.f}});
+  torch::Tensor occ = lidar_occupancy({p0, p1}, g);  // [B, 1, Z, X, Y]
+  EXPECT_EQ(occ.sizes(), (std::vector<int64_t>{2, 1, 2, 4, 4}));
+  EXPECT_EQ(occ.sum().item<float>(), 3.f);  // the point at x = 5 is outside
+  torch::Tensor p2 = torch::tensor({{0.1f, 0.1f, 0.1f, 0.2f}, {0.2f, 0.2f, 0.2f, 0.6f}});
+  torch::Tensor oi = lidar_occupancy({p2}, g, true);
+  EXPECT_EQ(oi.sizes(), (std::vector<int64_t>{1, 2, 2, 4, 4}));
+  EXPECT_FLOAT_EQ(oi[0][1][1][2][2].item<float>(), 0.4f);  // mean intensity of the two points
+  EXPECT_EQ(oi[0][0].sum().item<float>(), 1.f);
+  EXPECT_EQ(occ[0][0][0][0][0].item<float>(), 1.f);
+  EXPECT_EQ(occ[0][0][1][3][2].item<float>(), 1.f);
+  EXPECT_EQ(occ[1][0][1][3][3].item<float>(), 1.f);
+}
+
 }  // namespace
 }  // namespace hocc::models

@@ -390,6 +390,65 @@ TEST(Train, OverfitsTwoFramesThenPredictsThemForEval) {
   fs::remove_all(dir);
 }
 
+TEST(Train, EvaluatesTheValSplitDuringTraining) {
+  TinySet t("evalevery", 2, 3);
+  const fs::path dir = temp_dir("evalevery_run");
+  fs::create_directories(dir);
+  write_file_atomically(dir / "metric.yaml",
+                        "preset: tiny\ngrid: {range_m: [-1.6, -1.6, -0.4, 1.6, 1.6, 0.4], voxel_m: 0.1}\nclasses: home\n"
+                        "mask: camera\nnan_rule: cvpr2023\nrays: {enabled: false}\n");
+  const fs::path cfg = write_config(dir, tiny_config(
+      "  lr: 0.01\n  epochs: 2\n  warmup_steps: 2\n  label_mask: none\n  checkpoint_every: 1000\n"
+      "  eval_every: 4\n  eval_frames_per_clip: 2\n  eval_preset: " + (dir / "metric.yaml").string() + "\n"));
+  TrainOptions o;
+  o.config = cfg;
+  o.data = t.root;
+  o.out = dir / "run";
+  o.quiet = true;
+  ASSERT_TRUE(train(o).finished);  // 2 epochs x 6 frames: evaluations at steps 4, 8, 12
+  const auto rows = read_csv(o.out / "metrics.csv");
+  ASSERT_EQ(rows.size(), 4u);
+  EXPECT_EQ(rows[0][0], "step");
+  EXPECT_EQ(rows[1][0], "4");
+  EXPECT_EQ(rows[3][0], "12");
+  EXPECT_EQ(rows[3][4], "2");  // frames: the first 2 of the one val clip
+  const auto summary = nlohmann::json::parse(read_file(o.out / "train.json"));
+  const auto& pts = summary.at("eval").at("points");
+  ASSERT_EQ(pts.size(), 3u);
+  EXPECT_EQ(pts[2].at("step").get<int>(), 12);
+  EXPECT_GE(pts[2].at("geometric_IoU").get<double>(), 0.0);
+  EXPECT_LE(pts[2].at("geometric_IoU").get<double>(), 1.0);
+  EXPECT_TRUE(pts[2].at("RayIoU").is_null());  // rays off in this metric config
+  fs::remove_all(dir);
+}
+
+TEST(Train, ReferencePredictorsFitWithoutGradientSteps) {
+  TinySet t("reference", 2, 2);
+  const fs::path dir = temp_dir("reference_run");
+  const fs::path cfg = write_config(dir, "model: lidar_sweep\nnetwork: {}\ntrain: {label_mask: none}\n");
+  TrainOptions o;
+  o.config = cfg;
+  o.data = t.root;
+  o.out = dir / "run";
+  o.quiet = true;
+  ASSERT_TRUE(train(o).finished);
+  const auto summary = nlohmann::json::parse(read_file(o.out / "train.json"));
+  EXPECT_FALSE(summary.at("learned").get<bool>());
+  EXPECT_EQ(summary.at("steps").get<int>(), 0);
+  PredictOptions p;
+  p.run = o.out;
+  p.data = t.root;
+  p.split = "train";
+  p.out = dir / "pred";
+  p.quiet = true;
+  predict(p);
+  // The sweep's points lie in the occupied voxels: every occupied voxel is hit (2 points each,
+  // most of them), and the layer classes are right: floor layers 1, the box's layers its class.
+  const double miou = miou_against(t, p.out, "clip_0", 2, 0);
+  EXPECT_GT(miou, 0.3) << "mIoU of the sweep reference on its own frames";
+  fs::remove_all(dir);
+}
+
 std::vector<torch::Tensor> weights_of(const fs::path& run, const fs::path& data) {
   const Dataset ds = Dataset::open(data);
   models::ModelContext ctx{ds.grid(), ds.classes().num_ids(), ds.classes().free_id, ds.classes().ignore_id};
