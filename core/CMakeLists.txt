@@ -6,3 +6,11 @@ target_compile_definitions(hocc_core PRIVATE HOCC_SOURCE_DIR="${CMAKE_SOURCE_DIR
 target_link_libraries(hocc_core PUBLIC Eigen3::Eigen yaml-cpp nlohmann_json::nlohmann_json
   ${OpenCV_LIBS} PRIVATE PkgConfig::LIBZIP)
 target_include_directories(hocc_core SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+# The build's identity (core/build_info.h): regenerated at every build, rewritten only on change.
+set(HOCC_BUILD_INFO_HEADER ${CMAKE_BINARY_DIR}/generated/hocc_build_info.h)
+add_custom_target(hocc_build_info
+  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${HOCC_BUILD_INFO_HEADER} -P ${CMAKE_SOURCE_DIR}/cmake/build_info.cmake
+  BYPRODUCTS ${HOCC_BUILD_INFO_HEADER}
+  COMMENT "build info" VERBATIM)
+add_dependencies(hocc_core hocc_build_info)
+target_include_directories(hocc_core PRIVATE ${CMAKE_BINARY_DIR}/generated)

@@ -27,6 +27,7 @@ namespace {
 struct AnnotateArgs {
   std::string data, poses = "gt", clips, fidelity;
   int camera_stride = 4, threads = 0, fidelity_stride = 1;
+  bool allow_provenance_mismatch = false;
   double cell_fraction = 0.5, box_margin_m = 0.05;
 };
 
@@ -45,8 +46,11 @@ void run_annotate(const AnnotateArgs& a) {
   if (clips.empty()) throw InputError("--clips: no clip named");
   size_t frames = 0;
   for (const auto& c : clips) frames += ds.clip(c).frames.size();  // InputError for an unknown clip
-  if (!a.fidelity.empty() && !annotate::fidelity_available())
-    throw InputError("--fidelity: this hocc was built without the simulator (data/sim), which rebuilds the scenes");
+  annotate::FidelityOptions fo;
+  fo.frame_stride = a.fidelity_stride;
+  fo.threads = a.threads;
+  // Before any label is written: a fidelity run that cannot finish must not rewrite the labels.
+  if (!a.fidelity.empty()) annotate::check_fidelity_possible(ds, fo, a.allow_provenance_mismatch);
 
   annotate::AnnotateOptions opt;
   opt.poses = annotate::parse_pose_source(a.poses);
@@ -72,9 +76,6 @@ void run_annotate(const AnnotateArgs& a) {
               << " warnings, " << r.seconds_pass1 + r.seconds_pass2 << " s\n";
 
   if (a.fidelity.empty()) return;
-  annotate::FidelityOptions fo;
-  fo.frame_stride = a.fidelity_stride;
-  fo.threads = a.threads;
   const fs::path json_path(a.fidelity);
   fs::path md_path(json_path);
   md_path.replace_extension(".md");
@@ -96,6 +97,8 @@ void register_annotate(CLI::App& app, CommandContext& ctx) {
   cmd->add_option("--fidelity", a->fidelity,
                   "Compare with the simulator's true surfaces; writes this JSON and a .md table next to it");
   cmd->add_option("--fidelity-stride", a->fidelity_stride, "Fidelity on every n-th frame")->capture_default_str();
+  cmd->add_flag("--allow-provenance-mismatch", a->allow_provenance_mismatch,
+                "Measure fidelity even when the dataset was made by another simulator version (its scenes may differ)");
   cmd->add_option("--camera-stride", a->camera_stride, "One camera ray per NxN pixels for mask_camera")
       ->capture_default_str();
   cmd->add_option("--cell-fraction", a->cell_fraction, "Accumulation cell edge as a fraction of the voxel")

@@ -151,6 +151,20 @@ std::string fidelity_markdown(const FidelityStats& s, const std::string& title) 
 
 bool fidelity_available() { return HOCC_ANNOTATE_WITH_SIM != 0; }
 
+void check_fidelity_possible(const Dataset& ds, const FidelityOptions& opt, bool allow_provenance_mismatch) {
+  if (!fidelity_available())
+    throw InputError("--fidelity: this hocc was built without the simulator (data/sim), which rebuilds the scenes");
+  if (opt.frame_stride < 1) throw InputError("--fidelity-stride " + std::to_string(opt.frame_stride) + ": must be >= 1");
+  if (!(opt.spacing_fraction > 0 && opt.spacing_fraction <= 0.5))
+    throw InputError("--fidelity: the surface spacing fraction must be in (0, 0.5]");
+#if HOCC_ANNOTATE_WITH_SIM
+  sim::check_simulator_version(ds.root(), allow_provenance_mismatch);
+#else
+  (void)ds;
+  (void)allow_provenance_mismatch;
+#endif
+}
+
 FidelityStats measure_fidelity(const Dataset& ds, const std::string& clip_name, const FidelityOptions& opt,
                                Progress* progress) {
 #if !HOCC_ANNOTATE_WITH_SIM

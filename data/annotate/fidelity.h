@@ -59,6 +59,10 @@ struct FidelityOptions {
 
 /// True if this build can rebuild simulated scenes (hocc_sim was built).
 bool fidelity_available();
+/// Checks, before anything is written, that fidelity can be measured on `ds`: this build has the
+/// simulator, the options are valid, and the dataset was made by this build's simulator (its
+/// provenance.simulator_version), unless `allow_provenance_mismatch`. InputError otherwise.
+void check_fidelity_possible(const Dataset& ds, const FidelityOptions& opt, bool allow_provenance_mismatch);
 /// Compares the labels.npz of `clip` (already annotated) with the clip's true surfaces. Throws
 /// InputError when the dataset was not simulated by hocc or the simulator is not built.
 FidelityStats measure_fidelity(const Dataset& ds, const std::string& clip, const FidelityOptions& opt,

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "core/atomic_file.h"
+#include "core/build_info.h"
 #include "core/config.h"
 #include "core/error.h"
 #include "core/progress.h"
@@ -173,6 +174,16 @@ YAML::Node provenance_node(const fs::path& root) {
 }
 }  // namespace
 
+void check_simulator_version(const fs::path& root, bool allow_mismatch) {
+  const YAML::Node pr = provenance_node(root);
+  const std::string made_by = pr["simulator_version"] ? pr["simulator_version"].as<std::string>() : "(not recorded)";
+  if (made_by == simulator_version() || allow_mismatch) return;
+  const std::string commit = pr["hocc_commit"] ? pr["hocc_commit"].as<std::string>() : "an unknown commit";
+  throw InputError((root / "dataset.yaml").string() + ": provenance.simulator_version " + made_by + " (hocc " + commit +
+                   ") is not this build's simulator (" + simulator_version() +
+                   "): its scenes cannot be rebuilt exactly; re-simulate, or pass --allow-provenance-mismatch");
+}
+
 DataConfig config_from_provenance(const fs::path& root) {
   const YAML::Node pr = provenance_node(root);
   return DataConfig::parse(pr["config_text"].as<std::string>(), (root / "dataset.yaml").string() + ": provenance.config_text");
@@ -290,6 +301,8 @@ SimStats simulate_dataset(const DataConfig& cfg, const fs::path& out) {
     YAML::Emitter e;
     e << YAML::BeginMap << YAML::Key << "provenance" << YAML::Value << YAML::BeginMap;
     e << YAML::Key << "generator" << YAML::Value << "hocc simulate";
+    e << YAML::Key << "hocc_commit" << YAML::Value << hocc_commit();
+    e << YAML::Key << "simulator_version" << YAML::Value << simulator_version();
     e << YAML::Key << "config_path" << YAML::Value << cfg.source;
     e << YAML::Key << "seed" << YAML::Value << cfg.seed;
     e << YAML::Key << "clip_index" << YAML::Value << YAML::BeginMap;

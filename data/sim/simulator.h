@@ -101,6 +101,9 @@ class SimClip {
 /// index of a clip in it; InputError when the dataset was not simulated by hocc.
 DataConfig config_from_provenance(const std::filesystem::path& dataset_root);
 int clip_index_from_provenance(const std::filesystem::path& dataset_root, const std::string& clip_name);
+/// Throws InputError unless the dataset's provenance.simulator_version is this build's
+/// (core/build_info.h), i.e. unless its scenes can be rebuilt exactly; `allow_mismatch` skips it.
+void check_simulator_version(const std::filesystem::path& dataset_root, bool allow_mismatch);
 /// Rebuilds the clip `clip_name` of a simulated dataset (scene meshes, object motion, walk).
 SimClip rebuild_clip(const std::filesystem::path& dataset_root, const std::string& clip_name);
 

@@ -3,6 +3,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <cstring>
@@ -276,5 +277,46 @@ TEST(Cli, RunSmokeExperimentEndToEndThenFromCache) {
   const std::string abl = read_file(multi_index.parent_path() / "tables" / "ablation_modality.md");
   EXPECT_NE(abl.find("lidar"), std::string::npos) << abl;
   EXPECT_NE(abl.find("camera+lidar"), std::string::npos) << abl;
+  fs::remove_all(out);
+}
+
+// Fidelity rebuilds the scenes from the dataset's provenance: a dataset made by another simulator
+// version is refused before any label is rewritten (exit 2, one line naming the field), unless
+// --allow-provenance-mismatch; a bad --fidelity-stride is refused before anything is written too.
+TEST(Cli, AnnotateFidelityChecksProvenanceBeforeWriting) {
+  const fs::path out = temp("provenance");
+  const fs::path data = out / "data";
+  const std::string src = HOCC_SOURCE_DIR;
+  Result s = run("simulate --config " + src + "/configs/data/home_smoke.yaml --out " + data.string());
+  ASSERT_EQ(s.status, 0) << s.output;
+  const std::string meta = read_file(data / "dataset.yaml");
+  ASSERT_NE(meta.find("simulator_version: "), std::string::npos) << meta;
+  ASSERT_NE(meta.find("hocc_commit: "), std::string::npos);
+  Result a = run("annotate --data " + data.string());
+  ASSERT_EQ(a.status, 0) << a.output;
+  const fs::path labels = data / "train_0000" / "000000" / "labels.npz";
+  const std::string before = read_file(labels);
+  const auto t0 = fs::last_write_time(labels);
+
+  Result z = run("annotate --data " + data.string() + " --fidelity " + (out / "f.json").string() + " --fidelity-stride 0");
+  EXPECT_EQ(z.status, 2) << z.output;
+  EXPECT_NE(z.output.find("--fidelity-stride"), std::string::npos) << z.output;
+
+  std::string tampered = meta;
+  const size_t at = tampered.find("simulator_version: ") + std::strlen("simulator_version: ");
+  tampered.replace(at, tampered.find('\n', at) - at, "0000000000000000");
+  write_file_atomically(data / "dataset.yaml", tampered);
+  Result m = run("annotate --data " + data.string() + " --fidelity " + (out / "f.json").string());
+  EXPECT_EQ(m.status, 2) << m.output;
+  EXPECT_NE(m.output.find("provenance.simulator_version"), std::string::npos) << m.output;
+  EXPECT_EQ(std::count(m.output.begin(), m.output.end(), '\n'), 1) << m.output;
+  EXPECT_FALSE(fs::exists(out / "f.json"));
+  EXPECT_EQ(fs::last_write_time(labels), t0) << "labels were rewritten before the refusal";
+  EXPECT_EQ(read_file(labels), before);
+
+  Result ok = run("annotate --data " + data.string() + " --fidelity " + (out / "f.json").string() +
+                  " --fidelity-stride 4 --allow-provenance-mismatch");
+  EXPECT_EQ(ok.status, 0) << ok.output;
+  EXPECT_TRUE(fs::exists(out / "f.json"));
   fs::remove_all(out);
 }
