@@ -214,6 +214,8 @@ nlohmann::json make_manifest(const std::string& name, const std::string& exp_con
         if (tj.contains(k) && tj[k].is_number()) r["params_m"] = tj[k].get<double>() / 1e6;
     }
     if (fs::exists(mr.run_dir / "loss.csv")) r["loss_log"] = abs(mr.run_dir / "loss.csv");
+    if (fs::exists(mr.run_dir / "metrics.csv")) r["val_log"] = abs(mr.run_dir / "metrics.csv");
+    if (tj.is_object() && tj.contains("learned") && tj["learned"] == false) r["reference"] = true;
     if (fs::exists(mr.pred_dir)) {
       r["predictions"] = abs(mr.pred_dir);
       if (first_with_predictions.empty()) first_with_predictions = mr.name;

@@ -217,8 +217,9 @@ struct Run {
   json settings = json::object();
   json timings = json::object();
   json result;
-  fs::path result_path, config_path, loss_log, predictions;
+  fs::path result_path, config_path, loss_log, val_log, predictions;
   std::string seed;
+  bool reference = false;  ///< a non-learned reference predictor (prior, lidar_sweep)
 };
 
 struct Ablation {
@@ -318,6 +319,12 @@ Manifest read_manifest(const fs::path& path) {
     else ro.used.insert("config");
     if (ro.has("loss_log")) r.loss_log = resolve(m, ro.str("loss_log"));
     else ro.used.insert("loss_log");
+    if (ro.has("val_log")) r.val_log = resolve(m, ro.str("val_log"));
+    else ro.used.insert("val_log");
+    if (const json* ref = ro.opt("reference")) {
+      if (!ref->is_boolean()) throw InputError(r.where + ": reference must be true or false");
+      r.reference = ref->get<bool>();
+    }
     if (ro.has("predictions")) r.predictions = resolve(m, ro.str("predictions"));
     else ro.used.insert("predictions");
     ro.finish();
@@ -338,6 +345,8 @@ Manifest read_manifest(const fs::path& path) {
       throw InputError(r.where + ": config " + r.config_path.string() + ": file missing");
     if (!r.loss_log.empty() && !fs::exists(r.loss_log))
       throw InputError(r.where + ": loss_log " + r.loss_log.string() + ": file missing");
+    if (!r.val_log.empty() && !fs::exists(r.val_log))
+      throw InputError(r.where + ": val_log " + r.val_log.string() + ": file missing");
     m.runs.push_back(std::move(r));
   }
   if (const json* abl = o.opt("ablations")) {
@@ -582,15 +591,39 @@ struct Builder {
     for (const auto& k : rays) t.header.push_back(k), t.best.push_back(1);
     t.header.push_back("mIoU 95% CI");
     t.best.push_back(0);
+    std::vector<const Run*> refs;
+    for (const Run* r : runs)
+      if (r->reference) refs.push_back(r);
+    if (!refs.empty()) {
+      t.header.push_back("vs references");
+      t.best.push_back(0);
+      t.caption += " Rows marked reference are non-learned predictors (docs/TRAINING.md); a learned row that does "
+                   "not beat every reference on mIoU, RayIoU and geometric IoU is flagged: it has not learned what "
+                   "the table compares.";
+    }
     for (const auto& c : cls) t.header.push_back(c), t.best.push_back(1);
     for (const Run* r : runs) {
       std::vector<TableCell> row{text_cell(r->method), text_cell(r->name), text_cell(r->modality),
                                  num_cell(r->frames, 0), num_cell(r->params_m, 1),
                                  pct_cell(result_metric(*r, "mIoU"))};
+      std::string verdict;
+      if (!refs.empty()) {
+        if (r->reference) {
+          verdict = "reference";
+        } else {
+          std::vector<std::string> below;
+          for (const Run* q : refs)
+            for (const char* k : {"mIoU", "RayIoU", "geometric_IoU"})
+              if (!(result_metric(*r, k) > result_metric(*q, k))) below.push_back(std::string(k) + " of " + q->name);
+          verdict = below.empty() ? "above all" : "BELOW: ";
+          for (size_t i = 0; i < below.size(); ++i) verdict += (i ? ", " : "") + below[i];
+        }
+      }
       for (const auto& k : rays) row.push_back(pct_cell(result_metric(*r, k)));
       const auto ci = ci_of(*r, "mIoU");
       row.push_back(text_cell(std::isfinite(ci.first) ? format_percent(ci.first) + " - " + format_percent(ci.second)
                                                       : ""));
+      if (!refs.empty()) row.push_back(text_cell(verdict));
       for (const auto& c : cls) row.push_back(pct_cell(class_iou(*r, c)));
       t.rows.push_back(row);
     }
@@ -783,10 +816,22 @@ struct Builder {
   }
 
   void loss_charts() {
+    // Loss terms only: the epoch, the learning rate and the clock are not losses.
+    csv_chart(&Run::loss_log, "loss_log", {"epoch", "lr", "seconds"}, "losses", "Training losses",
+              "Loss logs of the runs that provide one (total and each term, per step).");
+    csv_chart(&Run::val_log, "val_log", {"frames", "seconds"}, "val_curves", "Validation metrics during training",
+              "The train.eval_every evaluations (docs/TRAINING.md): mIoU, geometric IoU and RayIoU (fractions) on the "
+              "first frames of each validation clip, against the training step.",
+              true);
+  }
+
+  void csv_chart(fs::path Run::*log, const char* key, const std::set<std::string>& skip, const char* id,
+                 const char* title, const char* caption, bool points = false) {
     json rows = json::array();
     for (const auto& r : m.runs) {
-      if (r.loss_log.empty()) continue;
-      std::istringstream in(read_file(r.loss_log));
+      const fs::path& path = r.*log;
+      if (path.empty()) continue;
+      std::istringstream in(read_file(path));
       std::string line;
       std::vector<std::string> hdr;
       size_t ln = 0;
@@ -801,40 +846,41 @@ struct Builder {
         if (hdr.empty()) {
           hdr = f;
           if (hdr.size() < 2)
-            throw InputError(r.where + ": loss_log " + r.loss_log.string() + ": expected a CSV header 'step,<loss>,...'");
+            throw InputError(r.where + ": " + key + " " + path.string() + ": expected a CSV header 'step,<loss>,...'");
           continue;
         }
         if (f.size() != hdr.size())
-          throw InputError(r.where + ": loss_log " + r.loss_log.string() + ":" + std::to_string(ln) + ": " +
+          throw InputError(r.where + ": " + key + " " + path.string() + ":" + std::to_string(ln) + ": " +
                            std::to_string(f.size()) + " fields, the header has " + std::to_string(hdr.size()));
         double step;
         try {
           step = std::stod(f[0]);
         } catch (...) {
-          throw InputError(r.where + ": loss_log " + r.loss_log.string() + ":" + std::to_string(ln) + ": '" + f[0] +
+          throw InputError(r.where + ": " + key + " " + path.string() + ":" + std::to_string(ln) + ": '" + f[0] +
                            "' is not a number");
         }
         for (size_t c = 1; c < f.size(); ++c) {
           char* end = nullptr;
           const double v = std::strtod(f[c].c_str(), &end);
-          if (end == f[c].c_str() || !std::isfinite(v)) continue;  // blank / nan entries are gaps
+          if (end == f[c].c_str() || !std::isfinite(v) || skip.count(hdr[c])) continue;  // blank / nan: gaps
           rows.push_back({{"run", r.name}, {"series", hdr[c]}, {"step", step}, {"value", v}});
         }
       }
     }
     if (rows.empty()) return;
-    json s = vl_base("Training losses");
+    json s = vl_base(title);
     s["data"] = {{"values", rows}};
-    s["facet"] = {{"column", {{"field", "series"}, {"type", "nominal"}, {"title", nullptr}}}};
+    s["facet"] = {{"field", "series"}, {"type", "nominal"}, {"title", nullptr}};
+    s["columns"] = 3;  // wrapped: one panel per series, three to a row
     s["resolve"] = {{"scale", {{"y", "independent"}}}};
-    s["spec"] = {{"width", 300},
-                 {"height", 200},
-                 {"mark", "line"},
+    s["spec"] = {{"width", 260},
+                 {"height", 180},
+                 {"mark", {{"type", "line"}, {"point", points}}},
                  {"encoding",
                   {{"x", {{"field", "step"}, {"type", "quantitative"}}},
                    {"y", {{"field", "value"}, {"type", "quantitative"}, {"scale", {{"zero", false}}}}},
                    {"color", {{"field", "run"}, {"type", "nominal"}}}}}};
-    emit_chart({"losses", "", "Loss logs of the runs that provide one.", s});
+    emit_chart({id, "", caption, s});
   }
 
   void ablations() {

@@ -213,6 +213,35 @@ TEST(Report, TablesHoldTheResultNumbers) {
   EXPECT_EQ(html, slurp(out2 / "index.html"));
 }
 
+TEST(Report, ReferenceRowsFlagLearnedRowsBelowThemAndValCurvesDraw) {
+  Fixture f;
+  json m = json::parse(slurp(f.manifest));
+  // bevdet becomes a reference with numbers above humanoidocc's on every metric; fbocc far below.
+  json ref = f.results[0], low = f.results[1];
+  for (const char* k : {"mIoU", "RayIoU", "geometric_IoU"}) {
+    ref[k] = f.results[3][k].get<double>() + 0.01;
+    low[k] = 0.0;
+  }
+  write_json(f.dir.path / "bevdet" / "RESULT.json", ref);
+  write_json(f.dir.path / "fbocc" / "RESULT.json", low);
+  m["runs"][0]["reference"] = true;
+  m["runs"][1]["reference"] = true;
+  write_file_atomically(f.dir.path / "humanoidocc" / "metrics.csv",
+                        "step,mIoU,geometric_IoU,RayIoU,frames,seconds\n100,0.1,0.5,0.08,24,9.5\n200,0.2,0.6,nan,24,9.1\n");
+  m["runs"][3]["val_log"] = "humanoidocc/metrics.csv";
+  write_json(f.manifest, m);
+  const fs::path out = f.dir.path / "report_refs";
+  write_report({f.manifest, out, false, 320, 180});
+  const std::string csv = slurp(out / "tables" / "main.csv");
+  EXPECT_NE(csv.find("vs references"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("BELOW: mIoU of bevdet, RayIoU of bevdet, geometric_IoU of bevdet"), std::string::npos) << csv;
+  EXPECT_NE(csv.find(",reference,"), std::string::npos) << csv;
+  const std::string html = slurp(out / "index.html");
+  EXPECT_NE(html.find("Validation metrics during training"), std::string::npos);
+  // The loss chart plots losses only: no epoch / lr / seconds panels.
+  EXPECT_EQ(html.find("\"series\":\"epoch\""), std::string::npos);
+}
+
 void expect_error_and_nothing_written(const fs::path& manifest, const fs::path& out, const std::string& needle) {
   try {
     write_report({manifest, out, false, 320, 180});
