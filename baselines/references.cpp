@@ -14,7 +14,7 @@ torch::Tensor one_hot_logits(const torch::Tensor& labels, int64_t K) {
 
 }  // namespace
 
-PriorImpl::PriorImpl(const models::ModelContext& ctx) : ctx_(ctx) {
+PriorImpl::PriorImpl(const models::ModelContext& ctx) : ReferenceModel(ctx) {
   const auto& d = ctx.grid.dims;
   labels_ = register_buffer("labels", torch::full({d.x(), d.y(), d.z()}, ctx.free_id, torch::kUInt8));
 }
@@ -46,7 +46,7 @@ models::ModelOutput PriorImpl::forward(const models::FrameBatch& in) {
   return {one_hot_logits(labels_.unsqueeze(0).expand({B, -1, -1, -1}), ctx_.num_classes)};
 }
 
-LidarSweepImpl::LidarSweepImpl(const models::ModelContext& ctx) : ctx_(ctx) {
+LidarSweepImpl::LidarSweepImpl(const models::ModelContext& ctx) : ReferenceModel(ctx) {
   layer_class_ = register_buffer("layer_class", torch::full({ctx.grid.dims.z()}, ctx.free_id, torch::kLong));
 }
 

@@ -16,40 +16,42 @@
 
 namespace hocc::baselines {
 
-class PriorImpl : public models::OccupancyModel {
+/// What both references share: not learned, the dataset grid as output, no images.
+class ReferenceModel : public models::OccupancyModel {
  public:
-  explicit PriorImpl(const models::ModelContext& ctx);
-  models::ModelOutput forward(const models::FrameBatch& batch) override;
+  explicit ReferenceModel(const models::ModelContext& ctx) : ctx_(ctx) {}
   bool learned() const override { return false; }
-  void observe(const models::FrameBatch& batch, const torch::Tensor& target) override;
-  void finish_fit() override;
   GridSpec output_grid() const override { return ctx_.grid; }
   int64_t output_stride() const override { return 1; }
   std::pair<int64_t, int64_t> image_size() const override { return {0, 0}; }
   std::vector<std::string> blocks() const override { return {}; }
+
+ protected:
+  models::ModelContext ctx_;
+};
+
+class PriorImpl : public ReferenceModel {
+ public:
+  explicit PriorImpl(const models::ModelContext& ctx);
+  models::ModelOutput forward(const models::FrameBatch& batch) override;
+  void observe(const models::FrameBatch& batch, const torch::Tensor& target) override;
+  void finish_fit() override;
   std::string name() const override { return "prior"; }
 
  private:
-  models::ModelContext ctx_;
   torch::Tensor counts_;  ///< [K, X, Y, Z] int32 label counts while fitting (not saved)
   torch::Tensor labels_;  ///< [X, Y, Z] uint8 buffer: the majority label per voxel
 };
 
-class LidarSweepImpl : public models::OccupancyModel {
+class LidarSweepImpl : public ReferenceModel {
  public:
   explicit LidarSweepImpl(const models::ModelContext& ctx);
   models::ModelOutput forward(const models::FrameBatch& batch) override;
-  bool learned() const override { return false; }
   void observe(const models::FrameBatch& batch, const torch::Tensor& target) override;
   void finish_fit() override;
-  GridSpec output_grid() const override { return ctx_.grid; }
-  int64_t output_stride() const override { return 1; }
-  std::pair<int64_t, int64_t> image_size() const override { return {0, 0}; }
-  std::vector<std::string> blocks() const override { return {}; }
   std::string name() const override { return "lidar_sweep"; }
 
  private:
-  models::ModelContext ctx_;
   torch::Tensor counts_;       ///< [Z, K] int64 occupied-label counts per z layer while fitting
   torch::Tensor layer_class_;  ///< [Z] int64 buffer: the majority occupied class of each z layer
 };
