@@ -1,5 +1,6 @@
 # Quick home dataset: the embedded default of the main job (a minute or two on 2 cores).
-# 4 train + 2 val clips of 36 frames (3.6 s at 10 Hz), six 240 x 192 images per frame.
+# 16 train + 4 val clips of 24 frames (2.4 s at 10 Hz), six 240 x 192 images per frame: 16 homes to
+# learn from rather than 4 (results/runner/learning.md), 96 validation frames in 4 homes.
 name: home_quick
 scene_type: home
 rig: rig/humanoid_head.yaml          # relative to configs/
@@ -7,7 +8,7 @@ classes: classes/home.yaml
 grid: {range_m: [-10.0, -10.0, -1.5, 10.0, 10.0, 0.9], voxel_m: 0.1}
 images: {scale: 0.25, format: png}
 seed: 20250601
-clips: {train: 4, val: 2, frames: 36}
+clips: {train: 16, val: 4, frames: 24}
 scene:
   size_min_m: [10.0, 8.0]
   size_max_m: [14.0, 11.0]

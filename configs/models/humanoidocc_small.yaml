@@ -1,6 +1,7 @@
 # HumanoidOcc, small CPU configuration (models.md 13.2 / 13.3): trains on 2 cores in minutes.
 # 6 cameras at 160x128, tiny ResNet + FPN (1 level at stride 16), PointPillars at 0.2 m,
-# BEV 100 x 100 (output_stride 2 on the 200 x 200 x 24 grid -> logits 100 x 100 x 12), 2 past frames.
+# BEV 100 x 100 at 0.2 m, logits on the full 200 x 200 x 24 grid (the head upsamples; docs/MODELS.md),
+# the LiDAR skip into the head, 2 past frames.
 model: humanoidocc
 seed: 0
 network:
@@ -9,7 +10,9 @@ network:
   image_input: raw               # raw | undistorted (then projection: pinhole)
   past_frames: 2                 # 0..3 (T = past_frames + 1 frames)
   image_size: [160, 128]         # network input W, H
-  output_stride: 2               # BEV cell / output voxel = 2 x dataset voxel
+  output_stride: 1               # output voxel = dataset voxel: the full grid
+  bev_stride: 2                  # BEV cell = 2 x dataset voxel (0.2 m)
+  lidar_skip: occupancy          # the sweep voxelised on the output grid joins the head
   image_backbone:
     block: basic
     layers: [1, 1, 1, 1]
@@ -40,18 +43,19 @@ loss:
   focal_alpha: 0.25
   focal_gamma: 2.0
   sem_scal_include_empty: false
-# Training (hocc train; keys in docs/TRAINING.md). Sized for the quick home dataset (4 train clips
-# x 36 frames): 3 epochs x 144 steps at ~0.5 s per step on 2 idle cores (results/runner/), about
-# 4 minutes (2-3x that on a shared, loaded machine); temporal fusion from the second epoch (the
-# report: lr 2e-4, 20 epochs, batch 4 on 8 GPUs).
+# Training (hocc train; keys in docs/TRAINING.md). Sized for the quick home dataset (16 train clips
+# x 24 frames): 2 epochs x 384 steps at ~0.9 s per step on 2 idle cores, about 12 minutes; the
+# validation split scored every 192 steps (metrics.csv). Measured recipe: results/runner/learning.md
+# (the report: lr 2e-4, 20 epochs, batch 4 on 8 GPUs, temporal fusion from the second epoch).
 train:
   lr: 2.0e-3
   weight_decay: 0.01
-  epochs: 3
+  epochs: 2
   warmup_steps: 30
   min_lr_ratio: 0.05
   grad_clip: 10.0
   batch_size: 1
-  history_from_epoch: 2
+  history_from_epoch: 1
   checkpoint_every: 100
   label_mask: camera
+  eval_every: 192

@@ -10,7 +10,7 @@ namespace hocc::sim {
 namespace {
 
 constexpr double kDt = 0.05;        // s between checked instants (a walker moves <= 6 cm)
-constexpr double kLimbMargin = 0.1;  // m: swinging limbs and a carried box's sway
+constexpr double kLimbMargin = 0.05;  // m: the boxes' own 2 cm margin and what 16 instants miss
 
 struct LocalBounds {
   Eigen::Vector2d centre{0, 0};  // in the object's local frame
@@ -18,12 +18,18 @@ struct LocalBounds {
 };
 
 LocalBounds local_bounds(const Scene& scene, int index) {
-  Transform T;
-  const Mesh m = scene.object_local_mesh(index, 0.0, &T);
+  // The local mesh over a whole gait cycle (legs and arms swing, a stride is ~0.7 s): the union
+  // of its bounds at 16 instants 0.1 s apart.
   Eigen::AlignedBox2d bb;
-  for (const auto& v : m.vertices) bb.extend(v.head<2>().cast<double>());
-  const Transform T_local_from_scene = T.inverse();
-  for (const auto& p : scene.objects[size_t(index)].support_points_scene) bb.extend((T_local_from_scene * p).head<2>());
+  for (int k = 0; k < 16; ++k) {
+    Transform T;
+    const Mesh m = scene.object_local_mesh(index, 0.1 * k, &T);
+    for (const auto& v : m.vertices) bb.extend(v.head<2>().cast<double>());
+    if (k == 0) {
+      const Transform T_local_from_scene = T.inverse();
+      for (const auto& p : scene.objects[size_t(index)].support_points_scene) bb.extend((T_local_from_scene * p).head<2>());
+    }
+  }
   if (bb.isEmpty()) return {};
   return {bb.center(), 0.5 * bb.sizes().norm() + kLimbMargin};
 }

@@ -27,8 +27,8 @@ struct FootprintCircle {
   double radius_m = 0;
 };
 
-/// The circle that holds object `index`'s box at time t (local mesh bounds of t = 0 and what it
-/// supports, grown by 0.1 m for swinging limbs; position and heading from its path).
+/// The circle that holds object `index`'s box at time t (local mesh bounds over a gait cycle and
+/// what it supports, grown by 0.05 m; position and heading from its path).
 FootprintCircle object_footprint(const Scene& scene, int index, double t);
 
 /// True if the object's motion is stationary (one point, or no speed).

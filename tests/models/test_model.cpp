@@ -58,8 +58,9 @@ TEST(HumanoidOcc, SmallConfigForwardShapeAndParameterCount) {
   model->eval();
   torch::NoGradGuard ng;
   ModelOutput out = model->forward(b);
-  EXPECT_EQ(out.logits.sizes(), (std::vector<int64_t>{1, 14, 100, 100, 12}));
-  EXPECT_EQ(model->output_grid().dims, Eigen::Vector3i(100, 100, 12));
+  // Full-resolution output from the 100 x 100 BEV (bev_stride 2, output_stride 1).
+  EXPECT_EQ(out.logits.sizes(), (std::vector<int64_t>{1, 14, 200, 200, 24}));
+  EXPECT_EQ(model->output_grid().dims, Eigen::Vector3i(200, 200, 24));
   EXPECT_TRUE(torch::isfinite(out.logits).all().item<bool>());
 }
 
