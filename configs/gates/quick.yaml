@@ -6,8 +6,8 @@
 # 11.0 -> 16.3 % and geometric IoU 65 -> 67 -> 50 -> 68 % on the val subset every 192 steps; no
 # seed spread is measured yet). On one machine with one thread count the run is bit-exact, so any
 # difference there is a real change; across machines only gross breakage (a model that learns
-# nothing, below the non-learned references: prior 7.5 / 2.0 / 19.9 %, lidar_sweep 11.6 / 11.6 /
-# 72.9 % mIoU / RayIoU / geometric IoU on this data) is a fair reason to fail.
+# nothing, below the non-learned references: prior 7.6 / 1.7 / 20.1 %, lidar_sweep 11.6 / 11.9 /
+# 72.2 % mIoU / RayIoU / geometric IoU on this data) is a fair reason to fail.
 checks:
   - metric: mIoU
     max_drop_pp: 6.0
