@@ -1,5 +1,7 @@
 #include "models/bev.h"
 
+#include <algorithm>
+
 #include "core/config.h"
 
 namespace hocc::models {
@@ -34,6 +36,45 @@ torch::Tensor upsample(const torch::Tensor& x, const torch::Tensor& like) {
                                .mode(torch::kBilinear)
                                .align_corners(true));
 }
+
+// The z taps of a stride-1 Conv3dZFold summed with shifted adds: out[:, z] = sum_t y[:, z + t - p, t]
+// for y [B, Z, kz, C, X, Y]. The same sums in the same order as slicing a zero-padded copy (so
+// the same bytes), but the backward writes each gradient element once: through autograd's
+// slice and select backwards it zero-filled and added the whole padded [B, Z + 2p, kz, C, X, Y]
+// volume once per tap, the largest cost of a quick training step (torch profile, docs/TRAINING.md).
+struct ZTapSum : torch::autograd::Function<ZTapSum> {
+  static std::pair<int64_t, int64_t> rows(int64_t Z, int64_t d) {  // output rows z with 0 <= z + d < Z
+    return {std::max<int64_t>(0, -d), std::min<int64_t>(Z, Z - d)};
+  }
+  static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& y, int64_t p) {
+    const int64_t Z = y.size(1), kz = y.size(2);
+    ctx->saved_data["p"] = p;
+    ctx->saved_data["kz"] = kz;
+    torch::Tensor out = torch::zeros({y.size(0), Z, y.size(3), y.size(4), y.size(5)}, y.options());
+    for (int64_t t = 0; t < kz; ++t) {
+      const auto [lo, hi] = rows(Z, t - p);
+      if (lo < hi) out.slice(1, lo, hi).add_(y.select(2, t).slice(1, lo + t - p, hi + t - p));
+    }
+    return out;
+  }
+  static torch::autograd::tensor_list backward(torch::autograd::AutogradContext* ctx,
+                                               torch::autograd::tensor_list grads) {
+    const int64_t p = ctx->saved_data["p"].toInt(), kz = ctx->saved_data["kz"].toInt();
+    const torch::Tensor& g = grads[0];  // [B, Z, C, X, Y]
+    const int64_t Z = g.size(1);
+    torch::Tensor gy = torch::empty({g.size(0), Z, kz, g.size(2), g.size(3), g.size(4)}, g.options());
+    for (int64_t t = 0; t < kz; ++t) {
+      const int64_t d = t - p;
+      const auto [lo, hi] = rows(Z, d);
+      torch::Tensor gt = gy.select(2, t);
+      if (lo < hi) gt.slice(1, lo + d, hi + d).copy_(g.slice(1, lo, hi));
+      // Input rows that reach no output row through this tap.
+      if (lo + d > 0) gt.slice(1, 0, std::min(Z, lo + d)).zero_();
+      if (hi + d < Z) gt.slice(1, std::max<int64_t>(0, hi + d), Z).zero_();
+    }
+    return {gy, torch::Tensor()};
+  }
+};
 
 }  // namespace
 
@@ -97,6 +138,8 @@ torch::Tensor Conv3dZFoldImpl::forward(const torch::Tensor& x) {
   torch::Tensor res;
   if (kz == 1 && stride == 1) {
     res = y.select(2, 0);
+  } else if (stride == 1 && kz % 2 == 1) {
+    res = ZTapSum::apply(y, p);
   } else {
     torch::Tensor yp = p > 0 ? torch::cat({torch::zeros({B, p, kz, out, Xo, Yo}, y.options()), y,
                                            torch::zeros({B, p, kz, out, Xo, Yo}, y.options())}, 1)

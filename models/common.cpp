@@ -27,10 +27,13 @@ void install_runtime() {
   at::globalContext().setDeterministicAlgorithms(true, false);
   // Large tensors (a [K, X, Y, Z] logits volume is 54 MB) are above glibc's mmap threshold: each
   // one is mapped and unmapped again, and every page of it faults on first touch (a painted quick
-  // training reached 160k minor faults per step; docs/TRAINING.md, Speed). Serving every block
-  // from the heap and trimming it only above 1 GB lets the pages be reused.
+  // training reached 160k minor faults per step; docs/TRAINING.md, Speed). Every block is served
+  // from the heap, and the heap is never trimmed: a step's peak lies more than 1 GB above what
+  // stays allocated between steps, so any trim threshold below that gave the pages back and
+  // faulted them in again on the next step (6 brk calls per step, a fifth of the step's time in
+  // the page-fault handler of this VM, measured with perf). The process keeps its peak.
   mallopt(M_MMAP_MAX, 0);
-  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  mallopt(M_TRIM_THRESHOLD, -1);
   // Subnormal floats take a slow microcode path on x86; weights and gradients that decay towards
   // zero during training would otherwise slow the steps down as training goes on.
   at::globalContext().setFlushDenormal(true);

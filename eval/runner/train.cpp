@@ -2,11 +2,13 @@
 // per clip, temporal fusion from `history_from_epoch`), atomic checkpoints every N steps and on
 // SIGINT / SIGTERM, exact --resume, loss.csv and train.json (docs/TRAINING.md).
 #include <ATen/CPUGeneratorImpl.h>
+#include <torch/csrc/autograd/profiler_legacy.h>
 
 #include <csignal>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <memory>
 #include <mutex>
@@ -344,8 +346,15 @@ TrainResult train(const TrainOptions& opt) {
   int64_t cur_epoch = -1;
   double first_sum = 0;
   int first_n = 0;
+  // $HOCC_PROFILE=FILE: torch's operator profile of 5 steps after 10 warm-up steps, as a Chrome
+  // trace (a developer's tool: where a step's time goes; docs/TRAINING.md, *Speed*).
+  const char* profile_path = std::getenv("HOCC_PROFILE");
+  std::unique_ptr<torch::autograd::profiler::RecordProfile> profile;
   try {
     while (step < stop_at && !g_signal) {
+      if (profile_path && *profile_path && step == start_step + 10)
+        profile = std::make_unique<torch::autograd::profiler::RecordProfile>(std::string(profile_path));
+      if (profile && step == start_step + 15) profile.reset();
       const auto [e, i] = locate(step);
       if (e != cur_epoch) {
         cur_epoch = e;

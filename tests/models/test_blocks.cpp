@@ -113,14 +113,15 @@ TEST(PointPillars, FeatureNetScatterAndSecondShapesAndGradients) {
 TEST(Conv3dZFold, EqualsConv3dForwardAndBackward) {
   torch::manual_seed(1);
   for (int64_t stride : {1, 2}) {
-    for (int64_t kz : {1, 3}) {
-      Conv3dZFold m(5, 7, kz, kz == 1 ? 1 : 3, stride, true);
+    for (int64_t kz : {1, 3, 5}) {
+      const int64_t k = kz == 1 ? 1 : 3;
+      Conv3dZFold m(5, 7, kz, k, stride, true);
       torch::Tensor x = torch::randn({2, 5, 6, 9, 8}, torch::requires_grad());
       torch::Tensor y = m->forward(x);
       const int64_t p = kz / 2;
       torch::Tensor xr = x.detach().clone().requires_grad_(true);
       torch::Tensor w = m->weight.detach().clone().requires_grad_(true);
-      torch::Tensor ref = torch::conv3d(xr, w, m->bias.detach(), {stride, stride, stride}, {p, p, p});
+      torch::Tensor ref = torch::conv3d(xr, w, m->bias.detach(), {stride, stride, stride}, {p, k / 2, k / 2});
       ASSERT_EQ(y.sizes(), ref.sizes()) << "stride " << stride << " kz " << kz;
       EXPECT_LT((y - ref).abs().max().item<double>(), 1e-5);
       torch::Tensor gy = torch::randn_like(ref);
