@@ -33,6 +33,8 @@ struct TrainSettings {
   int64_t warmup_steps = 200;       ///< linear warm-up from lr / warmup_steps to lr
   double min_lr_ratio = 0.001;      ///< cosine decays to lr * min_lr_ratio at the last step
   double grad_clip = 35.0;          ///< max global L2 norm of the gradients; 0 = off
+  double ema_decay = 0;             ///< > 0: model.pt and the in-training evaluations use the
+                                    ///  exponential moving average of the weights (eval/runner/ema.h)
   int64_t batch_size = 1;           ///< parallel streams (each a sequence of whole clips)
   int64_t history_from_epoch = 2;   ///< 1-based epoch from which temporal fusion is on
   int64_t checkpoint_every = 100;   ///< steps between periodic checkpoints (at exact resume points)

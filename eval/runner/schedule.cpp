@@ -25,6 +25,7 @@ TrainSettings TrainSettings::from_config(const ConfigNode& n) {
   s.warmup_steps = n.get<int64_t>("warmup_steps", s.warmup_steps);
   s.min_lr_ratio = n.get<double>("min_lr_ratio", s.min_lr_ratio);
   s.grad_clip = n.get<double>("grad_clip", s.grad_clip);
+  s.ema_decay = n.get<double>("ema_decay", s.ema_decay);
   s.batch_size = n.get<int64_t>("batch_size", s.batch_size);
   s.history_from_epoch = n.get<int64_t>("history_from_epoch", s.history_from_epoch);
   s.checkpoint_every = n.get<int64_t>("checkpoint_every", s.checkpoint_every);
@@ -44,6 +45,7 @@ TrainSettings TrainSettings::from_config(const ConfigNode& n) {
   if (s.warmup_steps < 0) n.fail_key("warmup_steps", "must be >= 0");
   if (!(s.min_lr_ratio >= 0 && s.min_lr_ratio <= 1)) n.fail_key("min_lr_ratio", "must be in [0, 1]");
   if (!(s.grad_clip >= 0)) n.fail_key("grad_clip", "must be >= 0 (0 = off)");
+  if (!(s.ema_decay >= 0 && s.ema_decay < 1)) n.fail_key("ema_decay", "must be in [0, 1) (0 = off)");
   if (s.batch_size < 1 || s.batch_size > 64) n.fail_key("batch_size", "must be in 1..64");
   if (s.history_from_epoch < 1) n.fail_key("history_from_epoch", "must be >= 1 (1-based epoch)");
   if (s.checkpoint_every < 1) n.fail_key("checkpoint_every", "must be >= 1");

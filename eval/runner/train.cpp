@@ -19,6 +19,7 @@
 #include "core/atomic_file.h"
 #include "core/config.h"
 #include "core/progress.h"
+#include "eval/runner/ema.h"
 #include "eval/runner/frames.h"
 #include "eval/runner/val_eval.h"
 #include "eval/runner/runner.h"
@@ -244,6 +245,8 @@ TrainResult train(const TrainOptions& opt) {
                                                      .betas({ts.beta1, ts.beta2})
                                                      .weight_decay(ts.weight_decay));
   torch::manual_seed(seed);  // dropout draws
+  std::unique_ptr<WeightAverage> ema;
+  if (ts.ema_decay > 0) ema = std::make_unique<WeightAverage>(*model, ts.ema_decay);
 
   nlohmann::json sig = {{"clips", clips}, {"frames_per_clip", loader.frames_per_clip()}, {"total_steps", total},
                         {"seed", seed}};
@@ -265,6 +268,12 @@ TrainResult train(const TrainOptions& opt) {
     model->load(am);
     a.read("optimizer", ao);
     optim.load(ao);
+    if (ema) {
+      torch::serialize::InputArchive ae;
+      if (!a.try_read("ema", ae))
+        throw InputError(where_what(ckpt_path.string(), "has no weight average (train.ema_decay was off when it was written)"));
+      ema->load(ae);
+    }
     torch::Tensor rng;
     a.read("rng", rng);
     set_rng_state(rng);
@@ -298,7 +307,9 @@ TrainResult train(const TrainOptions& opt) {
     if (val) write_file_atomically(eval_path, std::string(kEvalHeader) + "\n");
   }
   auto evaluate_now = [&](int64_t at_step, bool history_after) {
+    if (ema) ema->swap();  // score the averaged weights, then train on
     const ValPoint p = val->run(*model, at_step, history_after);
+    if (ema) ema->swap();
     char row[160];
     std::snprintf(row, sizeof row, "%lld,%.6f,%.6f,%.6f,%lld,%.3f\n", (long long)at_step, p.miou, p.geometric_iou,
                   p.ray_iou, (long long)p.frames, p.seconds);
@@ -322,6 +333,11 @@ TrainResult train(const TrainOptions& opt) {
     optim.save(ao);
     a.write("model", am);
     a.write("optimizer", ao);
+    if (ema) {
+      torch::serialize::OutputArchive ae;
+      ema->save(ae);
+      a.write("ema", ae);
+    }
     a.write("rng", rng_state());
     const nlohmann::json meta = {{"step", at_step},
                                  {"seconds", seconds_before + elapsed()},
@@ -384,6 +400,7 @@ TrainResult train(const TrainOptions& opt) {
       if (ts.grad_clip > 0) torch::nn::utils::clip_grad_norm_(model->parameters(), ts.grad_clip);
       optim.step();
       ++step;
+      if (ema) ema->update(step);
       totals.push_back(tot);
       if (first_n < 5) {
         first_sum += tot;
@@ -429,6 +446,7 @@ TrainResult train(const TrainOptions& opt) {
   const size_t tail = std::min<size_t>(10, totals.size());
   for (size_t k = totals.size() - tail; k < totals.size(); ++k) res.final_loss += totals[k] / double(tail);
   if (res.finished) {
+    if (ema) ema->swap();  // model.pt holds the averaged weights
     write_atomically(model_path, [&](const fs::path& tmp) {
       torch::save(std::static_pointer_cast<torch::nn::Module>(model), tmp.string());
     });
@@ -445,6 +463,7 @@ TrainResult train(const TrainOptions& opt) {
         {"epochs", ts.epochs},
         {"batch_size", ts.batch_size},
         {"lr", ts.lr},
+        {"ema_decay", ts.ema_decay},
         {"history_from_epoch", ts.history_from_epoch},
         {"final_loss", res.final_loss},
         {"first_loss", totals.empty() ? 0.0 : totals.front()},

@@ -214,6 +214,7 @@ TEST(Schedule, TrainSectionErrorsNameTheKey) {
   EXPECT_NE(err("train: {lr: -1}").find("train.lr"), std::string::npos);
   EXPECT_NE(err("train: {label_mask: radar}").find("train.label_mask"), std::string::npos);
   EXPECT_NE(err("train: {batch_size: 0}").find("train.batch_size"), std::string::npos);
+  EXPECT_NE(err("train: {ema_decay: 1.0}").find("train.ema_decay"), std::string::npos);
   const TrainSettings s = TrainSettings::from_config(
       ConfigNode::parse("train: {lr: 0.002, epochs: 3, betas: [0.8, 0.99], label_mask: none}", "m").child("train"));
   EXPECT_EQ(s.epochs, 3);
@@ -465,10 +466,11 @@ std::vector<torch::Tensor> weights_of(const fs::path& run, const fs::path& data)
 TEST(Train, ResumeGivesTheSameWeightsAsAnUninterruptedRun) {
   TinySet t("resume", 2, 3);
   const fs::path dir = temp_dir("resume_run");
-  // 3 epochs x 6 steps; temporal fusion from epoch 2; dropout on (RNG state must be restored).
+  // 3 epochs x 6 steps; temporal fusion from epoch 2; dropout on (RNG state must be restored);
+  // the weight average on (it is checkpointed too).
   const fs::path cfg = write_config(dir, tiny_config(
       "  lr: 0.005\n  epochs: 3\n  warmup_steps: 3\n  grad_clip: 5\n  label_mask: none\n"
-      "  history_from_epoch: 2\n  checkpoint_every: 4\n", 0.1));
+      "  history_from_epoch: 2\n  checkpoint_every: 4\n  ema_decay: 0.9\n", 0.1));
   TrainOptions a;
   a.config = cfg;
   a.data = t.root;
