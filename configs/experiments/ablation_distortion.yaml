@@ -13,7 +13,7 @@ stages:
   annotate:
     poses: gt
     fidelity: true
-    fidelity_stride: 12
+    fidelity_stride: 24
   models:
     - name: humanoidocc_small
       config: configs/models/humanoidocc_small.yaml

@@ -12,7 +12,7 @@ stages:
   annotate:
     poses: gt
     fidelity: true
-    fidelity_stride: 12
+    fidelity_stride: 24
   models:
     - name: frames_1
       config: configs/models/humanoidocc_small.yaml

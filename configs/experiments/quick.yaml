@@ -11,7 +11,7 @@ stages:
   annotate:
     poses: gt
     fidelity: true                 # compare with the simulator's true surfaces
-    fidelity_stride: 12            # on every 12th frame (about 2 s per compared frame; 40 frames)
+    fidelity_stride: 24            # on every 24th frame (about 1.5 s per compared frame; 20 frames)
   train:
     config: configs/models/humanoidocc_small.yaml
   predict:

@@ -1,5 +1,5 @@
 # HumanoidOcc, small CPU configuration (models.md 13.2 / 13.3): trains on 2 cores in minutes.
-# 6 cameras at 160x128, tiny ResNet + FPN (1 level at stride 16), PointPillars at 0.2 m,
+# 6 cameras at 240x192 (the quick dataset's image size), tiny ResNet + FPN (1 level at stride 16), PointPillars at 0.2 m,
 # BEV 100 x 100 at 0.2 m, logits on the full 200 x 200 x 24 grid (the head upsamples; docs/MODELS.md),
 # the LiDAR skip into the head, the sweep's voxels painted from the images, 2 past frames.
 model: humanoidocc
@@ -9,7 +9,7 @@ network:
   projection: distortion_aware   # distortion_aware | pinhole
   image_input: raw               # raw | undistorted (then projection: pinhole)
   past_frames: 2                 # 0..3 (T = past_frames + 1 frames)
-  image_size: [160, 128]         # network input W, H
+  image_size: [240, 192]         # network input W, H (160 x 128: mIoU 27.8 instead of 30.8, results/runner/learning.md)
   output_stride: 1               # output voxel = dataset voxel: the full grid
   bev_stride: 2                  # BEV cell = 2 x dataset voxel (0.2 m)
   lidar_skip: occupancy          # the sweep voxelised on the output grid joins the head
@@ -45,7 +45,7 @@ loss:
   focal_gamma: 2.0
   sem_scal_include_empty: false
 # Training (hocc train; keys in docs/TRAINING.md). Sized for the quick home dataset (16 train clips
-# x 24 frames): 2 epochs x 384 steps at ~0.9 s per step on 2 idle cores, about 12 minutes; the
+# x 24 frames): 2 epochs x 384 steps at ~1.0 s per step on 2 idle cores, about 13 minutes; the
 # validation split scored every 192 steps (metrics.csv). Measured recipe: results/runner/learning.md
 # (the report: lr 2e-4, 20 epochs, batch 4 on 8 GPUs, temporal fusion from the second epoch).
 train:
@@ -60,3 +60,4 @@ train:
   checkpoint_every: 100
   label_mask: camera
   eval_every: 192
+  eval_frames_per_clip: 6        # 24 val frames per evaluation (about 14 s each)
