@@ -5,6 +5,7 @@
 
 #include "baselines/references.h"
 #include "core/config.h"
+#include "models/depth_supervision.h"
 
 namespace hocc::baselines {
 
@@ -29,6 +30,8 @@ BevDetConfig BevDetConfig::from_config(const ConfigNode& node, const models::Mod
     c.depth_min_m = dn.get<double>("min_m", c.depth_min_m);
     c.depth_max_m = dn.get<double>("max_m", c.depth_max_m);
     c.depth_bins = models::get_int_in(dn, "bins", c.depth_bins, 2, 512);
+    c.depth_loss_weight = dn.get<double>("loss_weight", c.depth_loss_weight);
+    if (!(c.depth_loss_weight >= 0 && std::isfinite(c.depth_loss_weight))) dn.fail_key("loss_weight", "must be >= 0");
     if (!(c.depth_min_m > 0 && c.depth_max_m > c.depth_min_m && std::isfinite(c.depth_max_m)))
       dn.fail("expected 0 < min_m < max_m (metres along the ray)");
     dn.finish();
@@ -183,6 +186,14 @@ models::ModelOutput BevDetImpl::forward(const models::FrameBatch& in) {
   torch::Tensor pts = lift_points(fr.rays, in.T_ego_from_cam, bins_, in.lidar_aug);
   const GridSpec& g = ctx_.grid;
   torch::Tensor bev = lss_pool(depth, context, pts, fr.valid, bev_, g.min_m.z(), g.max_m.z());
+  torch::Tensor aux_loss;
+  if (is_training() && cfg_.depth_loss_weight > 0 && int64_t(in.points.size()) == B) {
+    const double step = (cfg_.depth_max_m - cfg_.depth_min_m) / double(D);
+    const torch::Tensor target =
+        models::lidar_depth_bins(in.points, in.lidar_aug, in.cameras, in.T_ego_from_cam, in.img_aug, cfg_.image_w,
+                                 cfg_.image_h, fW, fH, models::DepthBins{cfg_.depth_min_m, step, D}, cfg_.projection);
+    aux_loss = cfg_.depth_loss_weight * models::depth_bce_loss(depth, target);
+  }
 
   torch::Tensor pose = in.T_world_from_ego.defined() ? in.T_world_from_ego
                                                      : torch::eye(4, torch::kDouble).unsqueeze(0).expand({B, 4, 4});
@@ -193,7 +204,7 @@ models::ModelOutput BevDetImpl::forward(const models::FrameBatch& in) {
     y = bev_encoder_->forward(seq);
   }
   models::MacScope sc("head");
-  return models::ModelOutput{head_->forward(y), {}};
+  return models::ModelOutput{head_->forward(y), aux_loss};
 }
 
 void register_baselines() {

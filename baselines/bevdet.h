@@ -10,8 +10,13 @@
 // optical-axis Z of the pinhole BEVDet), so that wide-angle pixels near or past 90 degrees keep
 // their geometry.
 //
-// Not in this version: the BEVDepth depth supervision from LiDAR (section 3.5), image and BEV
-// augmentation of the camera branch beyond what FrameBatch carries.
+// Depth supervision (BEVDepth, section 3.5; the report's BEVDet-Depth): in training, the LiDAR
+// points projected into each camera give every frustum cell its nearest point's distance bin, and
+// the depth softmax is trained on it with a binary cross-entropy (models/depth_supervision.h)
+// weighted by depth.loss_weight (0 = off). The LiDAR is used for this loss only: inference is
+// camera-only.
+//
+// Not in this version: image and BEV augmentation of the camera branch beyond what FrameBatch carries.
 //
 // Config keys (configs/models/bevdet_small.yaml):
 //   model: bevdet             seed: 0           modality: camera (the only choice)
@@ -19,7 +24,8 @@
 //   past_frames: 0..3         image_size: [W, H]        output_stride: 1 | 2 | 4
 //   bev_stride: output_stride x 1 | 2 | 4 (BEV cell; the head upsamples to the output grid)
 //   image_backbone: ResNetConfig   fpn: FPNConfig (num_outs 1: the stride-16 level is lifted)
-//   depth: {min_m, max_m, bins}    distance range along the ray, metres, and number of bins D
+//   depth: {min_m, max_m, bins, loss_weight}   distance range along the ray, metres, number of
+//                                  bins D, and the weight of the depth loss (default 1.0, 0 = off)
 //   context_channels (C)           bev_encoder: BevEncoderConfig   head: {height_channels, blocks3d}
 #pragma once
 
@@ -40,6 +46,7 @@ struct BevDetConfig {
   models::FPNConfig fpn;
   double depth_min_m = 0.3, depth_max_m = 10.3;
   int64_t depth_bins = 50;
+  double depth_loss_weight = 1.0;  ///< BEVDepth's depth BCE (models.md 3.5); 0 = no depth supervision
   int64_t context_channels = 64;
   models::BevEncoderConfig bev;
   models::OccHeadConfig head;

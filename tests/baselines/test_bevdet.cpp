@@ -182,6 +182,37 @@ TEST(BevDet, ConfigErrorsNameTheKey) {
   std::string y = tiny_yaml();
   expect_error(y.replace(y.find("min_m: 0.1"), 10, "min_m: 9.0"), "network.depth");
   expect_error(tiny_yaml("  projection: fisheye\n"), "network.projection");
+  y = tiny_yaml();
+  expect_error(y.replace(y.find("bins: 12"), 8, "bins: 12, loss_weight: -1"), "network.depth.loss_weight");
+}
+
+// BEVDepth supervision: a training forward with LiDAR points adds the depth loss, and its gradient
+// reaches the depth head; inference (eval mode, or no points) and loss_weight 0 add nothing.
+TEST(BevDet, DepthLossFromLidarPointsInTrainingOnly) {
+  auto m = tiny_model();
+  const ModelContext ctx = tiny_context();
+  std::vector<CameraModel> cams;
+  std::vector<Transform> T;
+  models::testing::make_ring(3, 320, 240, &cams, &T);
+  FrameBatch b = models::synthetic_batch(*m, ctx, cams, T, 2, 400, 7);
+  m->train();
+  auto out = m->forward(b);
+  ASSERT_TRUE(out.aux_loss.defined());
+  EXPECT_GT(out.aux_loss.item<double>(), 0);
+  out.aux_loss.backward();
+  for (const auto& kv : m->named_parameters()) {
+    if (kv.key().rfind("depth_net", 0) == 0) {
+      EXPECT_GT(kv.value().grad().abs().sum().item<double>(), 0) << kv.key();
+    }
+  }
+  m->reset_history();
+  m->eval();
+  EXPECT_FALSE(m->forward(b).aux_loss.defined());
+  std::string y = tiny_yaml();
+  auto off = models::create_model(ConfigNode::parse(y.replace(y.find("bins: 12"), 8, "bins: 12, loss_weight: 0"), "m.yaml"),
+                                  ctx);
+  off->train();
+  EXPECT_FALSE(off->forward(b).aux_loss.defined());
 }
 
 TEST(BevDet, OverfitsTwoFrames) {
