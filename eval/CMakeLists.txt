@@ -1,6 +1,7 @@
 # eval: the `hocc` CLI (one cmd_*.cpp per subcommand), runners and orchestration.
 # Command files link the libraries of the pieces they drive; add them to HOCC_EVAL_LIBS.
 add_subdirectory(gate)
+add_subdirectory(experiment)
 if(TARGET hocc_metrics AND TARGET hocc_data)
   add_subdirectory(evaluate)
 endif()
@@ -10,7 +11,7 @@ endif()
 file(GLOB HOCC_CMD_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
 add_executable(hocc main.cpp ${HOCC_CMD_SOURCES})
 set(HOCC_EVAL_LIBS hocc_core)
-foreach(lib hocc_gate hocc_evaluate hocc_data hocc_sim hocc_annotate hocc_metrics hocc_render hocc_models hocc_baselines hocc_runner)
+foreach(lib hocc_gate hocc_experiment hocc_evaluate hocc_data hocc_sim hocc_annotate hocc_metrics hocc_render hocc_models hocc_baselines hocc_runner)
   if(TARGET ${lib})
     list(APPEND HOCC_EVAL_LIBS ${lib})
   endif()

@@ -18,5 +18,8 @@ endif()
 if(TARGET hocc_gate)
   add_subdirectory(gate)
 endif()
+if(TARGET hocc_experiment)
+  add_subdirectory(experiment)
+endif()
 # Dependency rule between folders and a self-contained tree (tests/structure/check_layout.sh).
 add_test(NAME Structure.LayoutAndSelfContained COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/structure/check_layout.sh ${CMAKE_SOURCE_DIR})

@@ -1,0 +1,165 @@
+// The local executor (executor.h): stages as child processes of this executable, in order.
+#include "eval/experiment/executor.h"
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iomanip>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "eval/experiment/manifest.h"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace hocc::experiment {
+
+fs::path self_exe() {
+  std::error_code ec;
+  fs::path p = fs::read_symlink("/proc/self/exe", ec);
+  if (ec) throw std::runtime_error("cannot find the hocc executable (/proc/self/exe)");
+  // Rebuilt while this run goes on: the kernel marks the old file deleted; run the new one.
+  const std::string s = p.string(), del = " (deleted)";
+  if (s.size() > del.size() && s.compare(s.size() - del.size(), del.size(), del) == 0)
+    p = s.substr(0, s.size() - del.size());
+  return p;
+}
+
+const std::string& build_id() {
+  static const std::string id = [] {
+    std::ifstream f(self_exe(), std::ios::binary);
+    if (!f) throw std::runtime_error("cannot read the hocc executable to identify the build");
+    uint64_t h = 1469598103934665603ull;
+    std::vector<char> buf(size_t(1) << 20);
+    while (f) {
+      f.read(buf.data(), std::streamsize(buf.size()));
+      const size_t n = size_t(f.gcount());
+      size_t i = 0;
+      for (; i + 8 <= n; i += 8) {
+        uint64_t w;
+        std::memcpy(&w, buf.data() + i, 8);
+        h = (h ^ w) * 1099511628211ull;
+      }
+      for (; i < n; ++i) h = (h ^ uint8_t(buf[i])) * 1099511628211ull;
+    }
+    std::ostringstream o;
+    o << std::hex << std::setw(16) << std::setfill('0') << h;
+    return o.str();
+  }();
+  return id;
+}
+
+int run_child(const std::vector<std::string>& args, const fs::path& cwd) {
+  std::vector<char*> argv;
+  const std::string exe = self_exe().string();
+  argv.push_back(const_cast<char*>(exe.c_str()));
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  // The child inherits the buffers: what is pending here would be printed twice.
+  std::fflush(stdout);
+  std::fflush(stderr);
+  const pid_t pid = fork();
+  if (pid < 0) throw std::runtime_error("fork failed");
+  if (pid == 0) {
+    if (!cwd.empty() && chdir(cwd.c_str()) != 0) _exit(127);
+    execv(exe.c_str(), argv.data());
+    _exit(127);
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  if (WIFEXITED(status)) return WEXITSTATUS(status);
+  return 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+}
+
+namespace {
+
+json read_json_or_null(const fs::path& p) {
+  if (!fs::exists(p)) return nullptr;
+  try {
+    return json::parse(read_file(p));
+  } catch (const json::exception&) {
+    return nullptr;
+  }
+}
+
+}  // namespace
+
+LocalExecutor::LocalExecutor(LocalOptions opt) : opt_(std::move(opt)) {}
+
+const std::string& LocalExecutor::build() {
+  if (opt_.build_id.empty()) opt_.build_id = build_id();
+  return opt_.build_id;
+}
+
+RunResult LocalExecutor::run(const Plan& plan) {
+  fs::create_directories(plan.out_dir);
+  for (const PlannedFile& f : plan.files)
+    if (!fs::exists(f.path) || read_file(f.path) != f.text) write_file_atomically(f.path, f.text);
+  RunResult res;
+  json timings = json::object();
+  fs::path last_output;
+  const fs::path timings_file = plan.out_dir / "timings.json";
+  for (const Stage& g : plan.stages) {
+    if (opt_.available && !opt_.available(g.kind)) {
+      std::fprintf(stderr, "hocc run: stage '%s' is not part of this build; stopping after the stages before it\n",
+                   g.name.c_str());
+      break;
+    }
+    const bool marked = fs::exists(g.done);
+    const json done = marked ? read_json_or_null(g.done) : json();
+    const bool same_build = done.is_object() && done.value("build", "") == build();
+    if (!opt_.force && marked && !same_build && !opt_.reuse_stale)
+      std::fprintf(stderr, "hocc run: %-8s made by another hocc build: running it again (--reuse-stale-cache keeps it)\n",
+                   g.name.c_str());
+    if (!opt_.force && marked && (same_build || opt_.reuse_stale)) {
+      std::fprintf(stderr, "hocc run: %-8s cached (%s)\n", g.name.c_str(), g.out.c_str());
+      // The time it took when it ran (the marker keeps it), so the report's timings stay whole.
+      if (done.is_object() && done.contains("seconds") && done["seconds"].is_number())
+        timings[g.name] = {{"seconds", done["seconds"]}, {"output", g.out.string()}, {"hash", g.hash}, {"cached", true}};
+      last_output = g.out;
+      continue;
+    }
+    std::fprintf(stderr, "hocc run: %-8s running: hocc", g.name.c_str());
+    for (const auto& a : g.args) std::fprintf(stderr, " %s", a.c_str());
+    std::fprintf(stderr, "\n");
+    if (!g.keep_output && fs::exists(g.out)) fs::remove_all(g.out);
+    if (g.needs_manifest) write_manifest(plan, timings);
+    const auto t0 = std::chrono::steady_clock::now();
+    const int rc = opt_.launch ? opt_.launch(g) : run_child(g.args, g.cwd);
+    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (g.exit1_is_verdict && rc == 1) {
+      // A regression, not an error: no marker (the gate runs again next time), the report still
+      // shows it.
+      std::fprintf(stderr, "hocc run: gate     FAILED in %.1f s (%s)\n", secs, g.out.c_str());
+      res.gate_failed = true;
+      last_output = g.out;
+      continue;
+    }
+    if (rc != 0) {
+      std::fprintf(stderr, "hocc run: stage '%s' failed with exit status %d\n", g.name.c_str(), rc);
+      res.status = rc;
+      res.stage_failed = true;
+      return res;
+    }
+    timings[g.name] = {{"seconds", secs}, {"output", g.out.string()}, {"hash", g.hash}};
+    write_file_atomically(g.done, json({{"stage", g.name}, {"seconds", secs}, {"build", build()}}).dump() + "\n");
+    write_file_atomically(timings_file, timings.dump(1) + "\n");  // read by the report stage
+    std::fprintf(stderr, "hocc run: %-8s done in %.1f s\n", g.name.c_str(), secs);
+    last_output = g.out;
+  }
+  write_file_atomically(timings_file, timings.dump(1) + "\n");
+  if (last_output.empty()) throw InputError(plan.experiment + ": no stage could run in this build");
+  const fs::path index = last_output / "index.html";
+  res.output = fs::absolute(fs::exists(index) ? index : last_output);
+  if (res.gate_failed) res.status = 1;
+  return res;
+}
+
+}  // namespace hocc::experiment

@@ -1,0 +1,76 @@
+// Running a plan (experiment.h): the stages in order, each skipped when its cached output is
+// complete (its `.done` marker exists) and was made by this build.
+//
+// An Executor runs a whole plan; LocalExecutor runs each stage as a child process of this same
+// executable, one after the other, as `hocc run` always has. A batch-system executor gets the same
+// self-contained stages (args, cwd, out, done, log, deps) and must keep the same contract:
+//  - a stage whose marker exists is reused when the marker's build is this one (or with
+//    reuse_stale), else run again; `force` runs every stage;
+//  - before a stage runs, its old output is removed (unless keep_output) and, for the report,
+//    the manifest is written; after it succeeds, its marker records the build and seconds;
+//  - a failed stage ends the chain with its exit status; a gate's exit 1 (a regression) does not:
+//    the stages after it still run and the run's status is 1.
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "eval/experiment/experiment.h"
+
+namespace hocc::experiment {
+
+/// How a run of a plan ended.
+struct RunResult {
+  int status = 0;             ///< exit status for `hocc run`: 0; 1 when the gate failed; else the failed stage's
+  bool stage_failed = false;  ///< a stage failed and ended the chain (status is its exit status)
+  bool gate_failed = false;
+  std::filesystem::path output;  ///< absolute: the last stage's index.html when it has one, else its output
+};
+
+class Executor {
+ public:
+  virtual ~Executor() = default;
+  /// Runs plan.stages in order (see the contract above). Bad input (no stage could run) throws
+  /// InputError; a failed stage is a RunResult, not an exception.
+  virtual RunResult run(const Plan& plan) = 0;
+};
+
+struct LocalOptions {
+  bool force = false;        ///< run every stage, cached or not (--force)
+  bool reuse_stale = false;  ///< reuse stages made by another build (--reuse-stale-cache)
+  /// Identity recorded in markers and compared with theirs; empty: build_id() (computed on first need).
+  std::string build_id;
+  /// Whether a subcommand is part of this build; the chain stops before the first that is not.
+  /// Empty: every subcommand is.
+  std::function<bool(const std::string& kind)> available;
+  /// Runs one stage and returns its exit status. Empty: run_child(stage.args, stage.cwd).
+  std::function<int(const Stage& stage)> launch;
+};
+
+/// Runs the stages here, one at a time, printing one line per stage on stderr ("hocc run: ...")
+/// and writing OUT_DIR/timings.json ({stage name: {seconds, output, hash[, cached]}}) as it goes.
+class LocalExecutor : public Executor {
+ public:
+  explicit LocalExecutor(LocalOptions opt = {});
+  RunResult run(const Plan& plan) override;
+
+ private:
+  const std::string& build();
+  LocalOptions opt_;
+};
+
+/// This executable (/proc/self/exe; when it was rebuilt during the run, the new file).
+std::filesystem::path self_exe();
+
+/// Identity of this build: 64-bit FNV-1a over the executable's bytes (8 at a time), 16 hex digits.
+/// Computed once per process (about 0.2 s). Stage markers record it, so that a stage made by
+/// other code is not reused.
+const std::string& build_id();
+
+/// Runs `self_exe() args...` in folder `cwd` (empty: this process's) with this process's stdout
+/// and stderr, and waits; returns its exit status (128 + signal when it was killed).
+int run_child(const std::vector<std::string>& args, const std::filesystem::path& cwd);
+
+}  // namespace hocc::experiment

@@ -1,0 +1,228 @@
+// Reading an experiment file (experiment.h). The checks run in file order, stage by stage, so that
+// the first error reported is the first one a reader of the file meets.
+#include "eval/experiment/experiment.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cstdlib>
+
+#include "core/atomic_file.h"
+#include "core/config.h"
+#include "core/error.h"
+
+namespace fs = std::filesystem;
+
+namespace hocc::experiment {
+
+namespace {
+
+// Recursively overlays `over` on `base` (maps merge key by key; scalars and lists replace).
+YAML::Node overlay(const YAML::Node& base, const YAML::Node& over) {
+  if (!base.IsMap() || !over.IsMap()) return YAML::Clone(over);
+  YAML::Node out = YAML::Clone(base);
+  for (auto it = over.begin(); it != over.end(); ++it) {
+    const std::string k = it->first.as<std::string>();
+    out[k] = out[k] ? overlay(out[k], it->second) : YAML::Clone(it->second);
+  }
+  return out;
+}
+
+// The leaves of an override as settings ("network.modality": "lidar"), for the ablation tables.
+void flatten(const YAML::Node& n, const std::string& prefix, nlohmann::json* out) {
+  if (n.IsMap()) {
+    for (auto it = n.begin(); it != n.end(); ++it)
+      flatten(it->second, prefix.empty() ? it->first.as<std::string>() : prefix + "." + it->first.as<std::string>(), out);
+  } else if (n.IsScalar()) {
+    const std::string v = n.as<std::string>();
+    char* end = nullptr;
+    const double d = std::strtod(v.c_str(), &end);
+    if (!v.empty() && end && *end == '\0') (*out)[prefix] = d;
+    else if (v == "true" || v == "false") (*out)[prefix] = v == "true";
+    else (*out)[prefix] = v;
+  } else {
+    (*out)[prefix] = YAML::Dump(n);
+  }
+}
+
+bool valid_run_name(const std::string& n) {
+  if (n.empty() || n.size() > 64) return false;
+  for (char c : n)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-')) return false;
+  return true;
+}
+
+// The text of a config file the experiment names at `key` of `node`.
+std::string read_text(const std::string& p, const ConfigNode& node, const std::string& key) {
+  if (!fs::exists(p)) node.fail_key(key, "file '" + p + "' not found");
+  return read_file(p);
+}
+
+// Reads max_steps and appends the model (run names are unique).
+void add_model(const ConfigNode& s, ModelSpec m, std::vector<ModelSpec>* models) {
+  m.max_steps = s.get<int>("max_steps", 0);  // 0: as the model config's train section says
+  if (m.max_steps < 0) s.fail_key("max_steps", "expected a number of steps >= 0");
+  for (const auto& other : *models)
+    if (other.name == m.name) s.fail_key("name", "run name '" + m.name + "' is used twice");
+  models->push_back(std::move(m));
+}
+
+// One entry of `models:`, with its optional override of the base config (docs/EXPERIMENTS.md).
+ModelSpec read_model_entry(const ConfigNode& s, const std::string& experiment_path) {
+  ModelSpec m;
+  m.name = s.get<std::string>("name");
+  if (!valid_run_name(m.name)) s.fail_key("name", "expected 1-64 letters, digits, '_' or '-'");
+  m.config = s.get<std::string>("config");
+  const std::string base_text = read_text(m.config, s, "config");
+  m.main = s.get<bool>("main", true);
+  if (s.has("override")) {
+    const ConfigNode ov = s.child("override");
+    if (!ov.yaml().IsMap()) ov.fail("expected a map of the model config's keys to replace");
+    YAML::Node base;
+    try {
+      base = YAML::Load(base_text);
+    } catch (const YAML::Exception& e) {
+      s.fail_key("config", "'" + m.config + "' is not valid YAML: " + e.what());
+    }
+    YAML::Emitter em;
+    em << overlay(base, ov.yaml());
+    // The model config's own reader checks the override's keys when `hocc train` loads it.
+    m.config_text = "# " + m.config + " with the override of run '" + m.name + "' in " + experiment_path +
+                    " (hocc run)\n" + std::string(em.c_str()) + "\n";
+    m.overridden = true;
+    flatten(ov.yaml(), "", &m.settings);
+  } else {
+    m.config_text = base_text;
+  }
+  if (s.has("settings")) {
+    const ConfigNode st = s.child("settings");
+    if (!st.yaml().IsMap()) st.fail("expected a map of setting names to values (ablation variables)");
+    for (const auto& k : st.keys()) flatten(st.yaml()[k], k, &m.settings);
+  }
+  return m;
+}
+
+void read_models(const ConfigNode& stages, const std::string& experiment_path, ExperimentConfig* exp) {
+  if (stages.has("train")) {
+    const ConfigNode s = stages.child("train");
+    ModelSpec m;
+    m.config = s.get<std::string>("config");
+    m.config_text = read_text(m.config, s, "config");
+    m.name = fs::path(m.config).stem().string();
+    add_model(s, m, &exp->models);
+    s.finish();
+  } else if (stages.has("models")) {
+    const std::vector<ConfigNode> list = stages.list("models");
+    if (list.empty()) stages.fail_key("models", "expected at least one model");
+    for (const ConfigNode& s : list) {
+      add_model(s, read_model_entry(s, experiment_path), &exp->models);
+      s.finish();
+    }
+  }
+}
+
+void read_gate(const ConfigNode& stages, ExperimentConfig* exp) {
+  const ConfigNode s = stages.child("gate");
+  if (!exp->eval_preset) s.fail("the gate stage needs an eval stage before it");
+  GateSpec g;
+  g.config = s.get<std::string>("config");
+  g.baseline = s.get<std::string>("baseline");
+  const auto& models = exp->models;
+  if (s.has("run")) {
+    const std::string rn = s.get<std::string>("run");
+    const auto it = std::find_if(models.begin(), models.end(), [&](const ModelSpec& m) { return m.name == rn; });
+    if (it == models.end()) s.fail_key("run", "'" + rn + "' is not the name of a model of this experiment");
+    g.model = size_t(it - models.begin());
+  } else {
+    const auto it = std::find_if(models.begin(), models.end(), [](const ModelSpec& m) { return m.main; });
+    g.model = it == models.end() ? 0 : size_t(it - models.begin());
+  }
+  // The baseline is looked for first (the order hocc run has always reported them in).
+  g.baseline_text = read_text(g.baseline, s, "baseline");
+  g.config_text = read_text(g.config, s, "config");
+  s.finish();
+  exp->gate = g;
+}
+
+// Ablations of the report (docs/REPORT.md): checked here so that a typo fails before training.
+void read_ablations(const ConfigNode& cfg, ExperimentConfig* exp) {
+  exp->has_ablations = true;
+  for (const ConfigNode& a : cfg.list("ablations")) {
+    nlohmann::json j;
+    j["name"] = a.get<std::string>("name");
+    j["title"] = a.get<std::string>("title", j["name"].get<std::string>());
+    j["variable"] = a.get<std::string>("variable");
+    const auto runs = a.get<std::vector<std::string>>("runs");
+    if (runs.empty()) a.fail_key("runs", "expected the names of the runs compared");
+    for (const auto& rn : runs) {
+      bool found = false;
+      for (const auto& m : exp->models) found = found || m.name == rn;
+      if (!found) a.fail_key("runs", "'" + rn + "' is not the name of a model of this experiment");
+    }
+    j["runs"] = runs;
+    a.finish();
+    exp->ablations.push_back(j);
+  }
+}
+
+}  // namespace
+
+ExperimentConfig parse_experiment(const std::string& path) {
+  ExperimentConfig exp;
+  exp.path = path;
+  const ConfigNode cfg = ConfigNode::load_file(path);
+  exp.name = cfg.get<std::string>("name");
+  exp.out_dir = cfg.get<std::string>("out_dir", "out/" + exp.name);
+  const ConfigNode stages = cfg.child("stages");
+
+  const std::vector<std::string> known = {"simulate", "annotate", "train", "models", "predict", "eval", "gate", "report"};
+  for (const auto& k : stages.keys())
+    if (std::find(known.begin(), known.end(), k) == known.end())
+      stages.fail_key(k, "unknown stage (stages: simulate, annotate, train or models, predict, eval, gate, report)");
+  if (stages.has("train") && stages.has("models"))
+    stages.fail_key("models", "give either one `train` stage or a `models` list, not both");
+
+  if (stages.has("simulate")) {
+    const ConfigNode s = stages.child("simulate");
+    SimulateSpec sim;
+    sim.config = s.get<std::string>("config");
+    sim.config_text = read_text(sim.config, s, "config");
+    s.finish();
+    exp.simulate = sim;
+  }
+  if (stages.has("annotate")) {
+    const ConfigNode s = stages.child("annotate");
+    if (!exp.simulate) s.fail("the annotate stage needs a simulate stage before it");
+    AnnotateSpec a;
+    a.poses = s.get<std::string>("poses", "gt");
+    a.fidelity = s.get<bool>("fidelity", false);
+    a.fidelity_stride = s.get<int>("fidelity_stride", 6);
+    if (a.fidelity_stride < 1) s.fail_key("fidelity_stride", "expected a positive frame stride");
+    s.finish();
+    exp.annotate = a;
+  }
+  read_models(stages, path, &exp);
+  if (stages.has("predict")) {
+    const ConfigNode s = stages.child("predict");
+    exp.predict_split = s.get<std::string>("split", "val");
+    s.finish();
+  }
+  if (stages.has("eval")) {
+    const ConfigNode s = stages.child("eval");
+    exp.eval_preset = s.get<std::string>("preset", "humanoid");
+    s.finish();
+  }
+  if (!exp.models.empty() && !exp.simulate) stages.fail("training needs a simulate stage (the dataset)");
+  if (exp.predict_split && exp.models.empty()) stages.fail_key("predict", "the predict stage needs a train stage or models");
+  if (exp.eval_preset && !exp.predict_split) stages.fail_key("eval", "the eval stage needs a predict stage");
+  if (stages.has("gate")) read_gate(stages, &exp);
+  if (cfg.has("ablations")) read_ablations(cfg, &exp);
+  if (stages.has("report")) {
+    stages.child("report").finish();
+    exp.report = true;
+  }
+  stages.finish();
+  cfg.finish();
+  return exp;
+}
+
+}  // namespace hocc::experiment

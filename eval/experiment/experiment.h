@@ -1,0 +1,132 @@
+// Experiments of `hocc run` (docs/EXPERIMENTS.md): an experiment file read and checked, then
+// planned into the ordered chain of hocc subcommands that runs it (simulate, annotate, train,
+// predict, eval, gate, report; one train / predict / eval per model of a `models:` list).
+//
+// A stage's output lives in OUT_DIR/<kind>-<hash>: the hash (cache key) covers the stage's
+// options, the text of the config files it reads and the keys of the stages it depends on, so
+// experiments that share OUT_DIR share their stages. The code is not in the key: the executor
+// compares the build that made a cached stage with the running one (executor.h).
+//
+// Reading and planning are separate so that every error in the file is raised before anything
+// runs, and so that a plan can be handed to another executor (a batch system) as it is: neither
+// writes a file; the files a plan needs before its first stage are in Plan::files.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace hocc::experiment {
+
+/// The `simulate` stage: the data config, by path and text.
+struct SimulateSpec {
+  std::string config;       ///< path as written in the experiment (relative to the working folder)
+  std::string config_text;  ///< the file's bytes (part of the cache key)
+};
+
+/// The `annotate` stage (options of `hocc annotate`).
+struct AnnotateSpec {
+  std::string poses = "gt";  ///< gt | odometry
+  bool fidelity = false;     ///< also compare with the simulator's true surfaces
+  int fidelity_stride = 6;   ///< every n-th frame is compared (>= 1)
+};
+
+/// One model: the `train` stage, or an entry of `models:`.
+struct ModelSpec {
+  std::string name;         ///< run name: the config's file stem for `train`, else `name:`
+  std::string config;       ///< the model config the experiment names (path as written)
+  std::string config_text;  ///< what `hocc train` reads: that file's text, or with `override` merged in
+  bool overridden = false;  ///< config_text is generated (planned as OUT_DIR/configs/<name>-<hash>.yaml)
+  bool main = true;         ///< a row of the report's main table; the gate checks the first main model
+  int max_steps = 0;        ///< --max-steps of `hocc train`; 0: as the model config says
+  nlohmann::json settings = nlohmann::json::object();  ///< ablation variables: override leaves + `settings`
+};
+
+/// The `gate` stage: gate config and baseline result, by path and text.
+struct GateSpec {
+  std::string config, config_text;
+  std::string baseline, baseline_text;
+  size_t model = 0;  ///< index into ExperimentConfig::models of the gated model
+};
+
+/// An experiment file, read and checked.
+struct ExperimentConfig {
+  std::string path;     ///< the experiment file as given to parse_experiment (printed, not resolved)
+  std::string name;
+  std::string out_dir;  ///< `out_dir`; default out/<name>
+  std::optional<SimulateSpec> simulate;
+  std::optional<AnnotateSpec> annotate;
+  std::vector<ModelSpec> models;             ///< empty: no training
+  std::optional<std::string> predict_split;  ///< set when there is a predict stage
+  std::optional<std::string> eval_preset;    ///< set when there is an eval stage
+  std::optional<GateSpec> gate;
+  bool has_ablations = false;                ///< an `ablations:` list is present (even empty)
+  nlohmann::json ablations = nlohmann::json::array();  ///< [{name, title, variable, runs}] (docs/REPORT.md)
+  bool report = false;
+};
+
+/// Reads an experiment file strictly (hocc::ConfigNode): unknown stages and keys, a stage without
+/// the stage it needs, a missing config file, a bad override or a run name that is not a model of
+/// the experiment are InputErrors naming the file and key. Reads the config files it names
+/// (paths relative to the working folder); writes nothing.
+ExperimentConfig parse_experiment(const std::string& path);
+
+struct PlanOptions {
+  std::filesystem::path out_dir;  ///< replaces the experiment's out_dir when not empty (--out-dir)
+  std::filesystem::path cwd;      ///< working folder of the stages; empty: the current one
+};
+
+/// One stage: a hocc subcommand with everything an executor needs to run it on its own.
+struct Stage {
+  std::string name;               ///< "train", or "train[lidar_only]" when there are several models
+  std::string kind;               ///< the subcommand: simulate, annotate, train, predict, eval, gate, report
+  std::vector<std::string> args;  ///< its arguments, subcommand first, without the program
+  std::filesystem::path cwd;      ///< working folder (relative paths in args are relative to it)
+  std::vector<std::string> inputs;  ///< files and folders it reads (configs, upstream outputs), as in args
+  std::filesystem::path out;      ///< folder or file it produces; for annotate the marker in the dataset
+  std::filesystem::path done;     ///< marker written when it succeeds: JSON {stage, seconds, build}
+  std::filesystem::path log;      ///< for executors that capture output (the local one leaves it on the terminal)
+  std::string hash;               ///< cache key: 12 hex digits of FNV-1a over options, texts, upstream keys
+  std::vector<size_t> deps;       ///< indices into Plan::stages of the stages whose keys this key covers
+  bool keep_output = false;       ///< not removed before a re-run (annotate writes into the dataset)
+  bool exit1_is_verdict = false;  ///< gate: exit status 1 is a regression found, not a failure
+  bool needs_manifest = false;    ///< report: Plan::manifest is written (manifest.h) just before it runs
+};
+
+/// A file the plan needs before its first stage runs (a model config with an override).
+struct PlannedFile {
+  std::filesystem::path path;
+  std::string text;
+};
+
+/// Where one model's outputs go (for the manifest).
+struct PlannedModel {
+  std::string name;
+  std::filesystem::path config;  ///< the config `hocc train` reads (generated when overridden)
+  bool main = true;
+  nlohmann::json settings = nlohmann::json::object();
+  std::filesystem::path run_dir, pred_dir, result;  ///< empty when there is no such stage
+};
+
+/// The stages of an experiment in the order they run (each after the stages it depends on).
+struct Plan {
+  std::string experiment;  ///< ExperimentConfig::path
+  std::string name;
+  std::filesystem::path out_dir;
+  std::vector<Stage> stages;
+  std::vector<PlannedFile> files;  ///< written (when changed) before the first stage
+  // What the report's manifest describes (manifest.h); empty paths when there is no such stage.
+  std::string data_config;
+  std::vector<PlannedModel> models;
+  nlohmann::json ablations = nlohmann::json::array();
+  std::filesystem::path dataset, fidelity, gate, manifest;
+};
+
+/// Plans the stages of an experiment. Reads and writes no file; the same experiment and options
+/// always give the same plan (stage folders and keys are stable across versions: caches stay valid).
+Plan plan_experiment(const ExperimentConfig& exp, const PlanOptions& opt = {});
+
+}  // namespace hocc::experiment

@@ -1,0 +1,180 @@
+// The local executor with a fake launcher: each "stage" writes a stand-in of its output, so the
+// cache, the build check, the gate's exit 1 and failures are tested without any subcommand.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <map>
+
+#include "core/atomic_file.h"
+#include "eval/experiment/executor.h"
+#include "eval/experiment/experiment.h"
+
+namespace fs = std::filesystem;
+using namespace hocc;
+using namespace hocc::experiment;
+
+namespace {
+
+struct Fixture {
+  fs::path dir;
+  Plan plan;
+  std::vector<std::string> launched;  // stage names, in launch order
+  std::map<std::string, int> status;  // exit status by stage kind (default 0)
+
+  Fixture(const std::string& tag, bool gate = true) {
+    dir = fs::temp_directory_path() / ("hocc_executor_" + tag + "_" + std::to_string(::getpid()));
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    write_file_atomically(dir / "data.yaml", "seed: 7\n");
+    write_file_atomically(dir / "model.yaml", "model: humanoidocc\n");
+    write_file_atomically(dir / "gate.yaml", "checks: []\n");
+    write_file_atomically(dir / "baseline.json", "{}\n");
+    const std::string d = dir.string();
+    write_file_atomically(dir / "exp.yaml",
+                          "name: fake\nout_dir: " + d + "/out\nstages:\n  simulate: {config: " + d + "/data.yaml}\n"
+                          "  annotate: {poses: gt}\n  train: {config: " + d + "/model.yaml}\n"
+                          "  predict: {}\n  eval: {}\n" +
+                          (gate ? "  gate: {config: " + d + "/gate.yaml, baseline: " + d + "/baseline.json}\n" : "") +
+                          "  report: {}\n");
+    plan = plan_experiment(parse_experiment((dir / "exp.yaml").string()), {{}, dir});
+  }
+  ~Fixture() { fs::remove_all(dir); }
+
+  // Pretends to run a stage: its output appears (a folder, or a file for .json outputs).
+  int fake(const Stage& s) {
+    launched.push_back(s.name);
+    if (s.needs_manifest) {
+      EXPECT_TRUE(fs::exists(plan.manifest)) << "the report ran before its manifest was written";
+    }
+    const int rc = status.count(s.kind) ? status[s.kind] : 0;
+    if (s.keep_output) return rc;  // annotate: its output is the marker the executor writes
+    if (s.out.extension() == ".json") write_file_atomically(s.out, "{}\n");
+    else fs::create_directories(s.out);
+    if (s.kind == "report") write_file_atomically(s.out / "index.html", "<html></html>\n");
+    return rc;
+  }
+
+  RunResult run(const std::string& build, bool force = false, bool reuse_stale = false, std::string* log = nullptr) {
+    LocalOptions o;
+    o.build_id = build;
+    o.force = force;
+    o.reuse_stale = reuse_stale;
+    o.launch = [this](const Stage& s) { return fake(s); };
+    launched.clear();
+    testing::internal::CaptureStderr();
+    const RunResult r = LocalExecutor(o).run(plan);
+    const std::string err = testing::internal::GetCapturedStderr();
+    if (log) *log = err;
+    return r;
+  }
+
+  std::vector<std::string> all() const {
+    std::vector<std::string> n;
+    for (const auto& s : plan.stages) n.push_back(s.name);
+    return n;
+  }
+};
+
+}  // namespace
+
+TEST(LocalExecutor, RunsEveryStageThenReusesThemForTheSameBuild) {
+  Fixture f("cache");
+  std::string log;
+  RunResult r = f.run("build-a", false, false, &log);
+  EXPECT_EQ(r.status, 0);
+  EXPECT_FALSE(r.stage_failed || r.gate_failed);
+  EXPECT_EQ(f.launched, f.all());
+  EXPECT_EQ(r.output, fs::absolute(f.plan.stages.back().out / "index.html"));
+  EXPECT_NE(log.find("hocc run: simulate running: hocc simulate --config "), std::string::npos) << log;
+  EXPECT_NE(log.find("hocc run: train    done in "), std::string::npos) << log;
+  for (const Stage& s : f.plan.stages) {
+    ASSERT_TRUE(fs::exists(s.done)) << s.name;
+    const auto m = nlohmann::json::parse(read_file(s.done));
+    EXPECT_EQ(m["stage"], s.name);
+    EXPECT_EQ(m["build"], "build-a");
+  }
+  const auto timings = nlohmann::json::parse(read_file(f.plan.out_dir / "timings.json"));
+  EXPECT_EQ(timings.size(), f.plan.stages.size());
+  EXPECT_EQ(timings["train"]["hash"], f.plan.stages[2].hash);
+  const auto manifest = nlohmann::json::parse(read_file(f.plan.manifest));
+  EXPECT_EQ(manifest["format"], "hocc-report-manifest/1");
+  EXPECT_EQ(manifest["runs"].size(), 1u);  // the fake result exists
+
+  r = f.run("build-a", false, false, &log);
+  EXPECT_EQ(r.status, 0);
+  EXPECT_TRUE(f.launched.empty()) << f.launched.front() << " ran again";
+  EXPECT_NE(log.find("hocc run: simulate cached ("), std::string::npos) << log;
+  EXPECT_EQ(r.output, fs::absolute(f.plan.stages.back().out / "index.html"));
+  // The cached stages keep the seconds they took, for the report's timings.
+  EXPECT_TRUE(nlohmann::json::parse(read_file(f.plan.out_dir / "timings.json"))["train"]["cached"].get<bool>());
+
+  EXPECT_EQ(f.run("build-a", /*force=*/true).status, 0);
+  EXPECT_EQ(f.launched, f.all());
+}
+
+TEST(LocalExecutor, AStageMadeByAnotherBuildRunsAgainUnlessStaleIsReused) {
+  Fixture f("stale");
+  ASSERT_EQ(f.run("build-a").status, 0);
+  std::string log;
+  EXPECT_EQ(f.run("build-b", false, false, &log).status, 0);
+  EXPECT_EQ(f.launched, f.all());
+  EXPECT_NE(log.find("hocc run: train    made by another hocc build: running it again"), std::string::npos) << log;
+  EXPECT_EQ(nlohmann::json::parse(read_file(f.plan.stages[2].done))["build"], "build-b");
+  // Only the stage whose marker is another build's runs again.
+  write_file_atomically(f.plan.stages[3].done, "{\"stage\": \"predict\", \"seconds\": 1, \"build\": \"build-a\"}\n");
+  EXPECT_EQ(f.run("build-b").status, 0);
+  EXPECT_EQ(f.launched, std::vector<std::string>{"predict"});
+  EXPECT_EQ(f.run("build-c", false, /*reuse_stale=*/true).status, 0);
+  EXPECT_TRUE(f.launched.empty());
+}
+
+TEST(LocalExecutor, AFailedGateStillWritesTheReportAndGivesStatus1) {
+  Fixture f("gate");
+  f.status["gate"] = 1;
+  std::string log;
+  RunResult r = f.run("b", false, false, &log);
+  EXPECT_EQ(r.status, 1);
+  EXPECT_TRUE(r.gate_failed);
+  EXPECT_FALSE(r.stage_failed);
+  EXPECT_EQ(f.launched, f.all());
+  EXPECT_NE(log.find("hocc run: gate     FAILED in "), std::string::npos) << log;
+  EXPECT_FALSE(fs::exists(f.plan.stages[5].done)) << "a failed gate must run again next time";
+  EXPECT_EQ(r.output, fs::absolute(f.plan.stages.back().out / "index.html"));
+  r = f.run("b");
+  EXPECT_EQ(f.launched, std::vector<std::string>{"gate"});  // the report's key covers the gate's, not its outcome
+  EXPECT_EQ(r.status, 1);
+}
+
+TEST(LocalExecutor, AFailedStageEndsTheChainWithItsStatus) {
+  Fixture f("fail", /*gate=*/false);
+  f.status["predict"] = 3;
+  std::string log;
+  const RunResult r = f.run("b", false, false, &log);
+  EXPECT_EQ(r.status, 3);
+  EXPECT_TRUE(r.stage_failed);
+  EXPECT_EQ(f.launched, (std::vector<std::string>{"simulate", "annotate", "train", "predict"}));
+  EXPECT_NE(log.find("hocc run: stage 'predict' failed with exit status 3"), std::string::npos) << log;
+  EXPECT_FALSE(fs::exists(f.plan.stages[3].done));
+}
+
+TEST(LocalExecutor, StopsBeforeAStageThisBuildCannotRun) {
+  Fixture f("missing", /*gate=*/false);
+  LocalOptions o;
+  o.build_id = "b";
+  o.available = [](const std::string& kind) { return kind != "train"; };
+  o.launch = [&f](const Stage& s) { return f.fake(s); };
+  testing::internal::CaptureStderr();
+  const RunResult r = LocalExecutor(o).run(f.plan);
+  const std::string log = testing::internal::GetCapturedStderr();
+  EXPECT_EQ(r.status, 0);
+  EXPECT_EQ(f.launched, (std::vector<std::string>{"simulate", "annotate"}));
+  EXPECT_EQ(r.output, fs::absolute(f.plan.stages[1].out));
+  EXPECT_NE(log.find("hocc run: stage 'train' is not part of this build; stopping"), std::string::npos) << log;
+}
+
+TEST(LocalExecutor, WritesTheGeneratedConfigsFirst) {
+  Fixture f("files");
+  f.plan.files.push_back({f.plan.out_dir / "configs" / "x.yaml", "model: humanoidocc\n"});
+  ASSERT_EQ(f.run("b").status, 0);
+  EXPECT_EQ(read_file(f.plan.out_dir / "configs" / "x.yaml"), "model: humanoidocc\n");
+}

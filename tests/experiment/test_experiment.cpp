@@ -1,0 +1,300 @@
+// Experiments of `hocc run` called as a library: reading, planning (order, dependencies, keys,
+// no side effects) and the local executor with fake stages (no subcommand runs).
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <map>
+#include <set>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "eval/experiment/executor.h"
+#include "eval/experiment/experiment.h"
+
+namespace fs = std::filesystem;
+using namespace hocc;
+using namespace hocc::experiment;
+
+namespace {
+
+fs::path temp(const std::string& tag) {
+  fs::path d = fs::temp_directory_path() / ("hocc_experiment_" + tag + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+// A folder with the config files of a quick.yaml-like experiment (fixed texts: the keys of the
+// golden test below depend on them) and the experiments, naming them by absolute path (or
+// relative to the folder with `relative`).
+struct Files {
+  fs::path dir, data, model, gate, baseline;
+  bool relative = false;
+  explicit Files(const std::string& tag) : dir(temp(tag)) {
+    data = dir / "data.yaml";
+    model = dir / "model.yaml";
+    gate = dir / "gate.yaml";
+    baseline = dir / "baseline.json";
+    write_file_atomically(data, "seed: 7\n");
+    write_file_atomically(model, "model: humanoidocc\nseed: 1\nnetwork: {modality: both, past_frames: 2}\n");
+    write_file_atomically(gate, "checks:\n  - metric: mIoU\n    max_drop_pp: 1\n");
+    write_file_atomically(baseline, "{\"mIoU\": 0.3}\n");
+  }
+  ~Files() { fs::remove_all(dir); }
+  // Writes `text` (DIR stands for dir) as experiment `name`.yaml; returns its path.
+  std::string experiment(const std::string& name, std::string text) const {
+    const std::string d = relative ? "DIR/" : "DIR";
+    for (size_t p; (p = text.find(d)) != std::string::npos;) text.replace(p, d.size(), relative ? "" : dir.string());
+    const fs::path f = dir / (name + ".yaml");
+    write_file_atomically(f, text);
+    return f.string();
+  }
+  std::string quick() const {
+    return experiment("quick",
+                      "name: quick\nout_dir: DIR/out\nstages:\n"
+                      "  simulate: {config: DIR/data.yaml}\n"
+                      "  annotate: {poses: gt, fidelity: true, fidelity_stride: 24}\n"
+                      "  train: {config: DIR/model.yaml}\n"
+                      "  predict: {split: val}\n  eval: {preset: humanoid}\n"
+                      "  gate: {config: DIR/gate.yaml, baseline: DIR/baseline.json}\n  report: {}\n");
+  }
+  // Two models (one with an override), a gate on the first, an ablation.
+  std::string two_models() const {
+    return experiment("two",
+                      "name: two\nout_dir: DIR/out\nstages:\n"
+                      "  simulate: {config: DIR/data.yaml}\n  annotate: {poses: gt}\n"
+                      "  models:\n"
+                      "    - {name: a, config: DIR/model.yaml, max_steps: 3}\n"
+                      "    - {name: b, config: DIR/model.yaml, main: false, override: {network: {modality: lidar}}}\n"
+                      "  predict: {split: val}\n  eval: {preset: humanoid}\n"
+                      "  gate: {config: DIR/gate.yaml, baseline: DIR/baseline.json}\n  report: {}\n"
+                      "ablations:\n  - {name: modality, variable: modality, runs: [b, a]}\n");
+  }
+};
+
+// Works in `dir` while in scope.
+struct CwdGuard {
+  fs::path old = fs::current_path();
+  explicit CwdGuard(const fs::path& dir) { fs::current_path(dir); }
+  ~CwdGuard() { fs::current_path(old); }
+};
+
+std::vector<std::string> names(const Plan& p) {
+  std::vector<std::string> n;
+  for (const auto& s : p.stages) n.push_back(s.name);
+  return n;
+}
+
+std::map<std::string, std::string> keys(const Plan& p) {
+  std::map<std::string, std::string> k;
+  for (const auto& s : p.stages) k[s.name] = s.hash;
+  return k;
+}
+
+// Names of the stages whose key differs between two plans of the same stages.
+std::set<std::string> changed(const Plan& a, const Plan& b) {
+  const auto ka = keys(a), kb = keys(b);
+  std::set<std::string> c;
+  for (const auto& [n, h] : ka)
+    if (kb.at(n) != h) c.insert(n);
+  return c;
+}
+
+// Files under `dir`, recursively (what a step left behind).
+std::set<std::string> listing(const fs::path& dir) {
+  std::set<std::string> s;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) s.insert(fs::relative(e.path(), dir).string());
+  return s;
+}
+
+}  // namespace
+
+TEST(Plan, QuickLikeExperimentStagesInOrderWithTheirDependencies) {
+  const Files f("order");
+  const Plan p = plan_experiment(parse_experiment(f.quick()), {{}, f.dir});
+  EXPECT_EQ(names(p), (std::vector<std::string>{"simulate", "annotate", "train", "predict", "eval", "gate", "report"}));
+  const std::vector<std::vector<size_t>> deps = {{}, {0}, {1}, {2}, {3}, {4}, {1, 4, 5}};
+  for (size_t i = 0; i < p.stages.size(); ++i) {
+    const Stage& s = p.stages[i];
+    EXPECT_EQ(s.deps, deps[i]) << s.name;
+    for (size_t d : s.deps) EXPECT_LT(d, i) << s.name << " runs before a stage it depends on";
+    EXPECT_EQ(s.kind, s.args.front()) << s.name;
+    EXPECT_EQ(s.cwd, f.dir);
+    EXPECT_EQ(s.hash.size(), 12u);
+    EXPECT_EQ(s.keep_output, s.kind == "annotate");
+    EXPECT_EQ(s.exit1_is_verdict, s.kind == "gate");
+    EXPECT_EQ(s.needs_manifest, s.kind == "report");
+  }
+  const fs::path out = f.dir / "out";
+  const Stage& sim = p.stages[0];
+  EXPECT_EQ(sim.out, out / ("data-" + sim.hash));
+  EXPECT_EQ(sim.done, sim.out / ".done");
+  EXPECT_EQ(sim.args, (std::vector<std::string>{"simulate", "--config", f.data.string(), "--out", sim.out.string()}));
+  const Stage& ann = p.stages[1];
+  EXPECT_EQ(ann.out, sim.out / (".annotate-" + ann.hash));
+  EXPECT_EQ(ann.done, ann.out);
+  EXPECT_EQ(p.fidelity, out / ("fidelity-" + ann.hash + ".json"));
+  EXPECT_EQ(ann.args, (std::vector<std::string>{"annotate", "--data", sim.out.string(), "--poses", "gt", "--fidelity",
+                                                p.fidelity.string(), "--fidelity-stride", "24"}));
+  const Stage& train = p.stages[2];
+  EXPECT_EQ(train.args, (std::vector<std::string>{"train", "--config", f.model.string(), "--data", sim.out.string(),
+                                                  "--out", (out / ("run-" + train.hash)).string()}));
+  const Stage& eval = p.stages[4];
+  EXPECT_EQ(eval.out, out / ("result-" + eval.hash + ".json"));
+  EXPECT_EQ(eval.done.string(), eval.out.string() + ".done");
+  const Stage& gate = p.stages[5];
+  EXPECT_EQ(gate.args, (std::vector<std::string>{"gate", "--result", eval.out.string(), "--baseline",
+                                                 f.baseline.string(), "--config", f.gate.string(), "--out",
+                                                 (out / ("gate-" + gate.hash + ".json")).string()}));
+  const Stage& report = p.stages[6];
+  EXPECT_EQ(p.manifest, out / ("manifest-" + report.hash + ".json"));
+  EXPECT_EQ(report.args, (std::vector<std::string>{"report", "--results", p.manifest.string(), "--out",
+                                                   (out / ("report-" + report.hash)).string(), "--force"}));
+  ASSERT_EQ(p.models.size(), 1u);
+  EXPECT_EQ(p.models[0].name, "model");  // the config's file stem
+  EXPECT_EQ(p.models[0].result, eval.out);
+  EXPECT_TRUE(p.files.empty());
+}
+
+// The keys existing caches were made with (computed by hocc run before it became this library):
+// a change here re-runs every cached stage of every experiment.
+TEST(Plan, KeysAreTheOnesExistingCachesUse) {
+  Files f("golden");
+  // Relative paths, from the experiments' folder: a generated config names its base config and
+  // experiment file as written, and its text is in the keys.
+  f.relative = true;
+  f.quick();
+  f.two_models();
+  const CwdGuard in(f.dir);
+  const Plan p = plan_experiment(parse_experiment("quick.yaml"));
+  const std::map<std::string, std::string> golden = {
+      {"simulate", "afacf2f16dd0"}, {"annotate", "d2cd154e1d2c"}, {"train", "4f2ab147e0b1"},
+      {"predict", "e57dba9cd4d5"},  {"eval", "a701d5b32c95"},     {"gate", "343ec2638c94"},
+      {"report", "98e3894050bb"}};
+  EXPECT_EQ(keys(p), golden);
+  EXPECT_EQ(p.stages[0].out, "out/data-afacf2f16dd0");
+  const Plan two = plan_experiment(parse_experiment("two.yaml"));
+  const std::map<std::string, std::string> golden_two = {
+      {"simulate", "afacf2f16dd0"},   {"annotate", "8fd53cbda83d"},   {"train[a]", "e871fe099aec"},
+      {"predict[a]", "834858b2e9b4"}, {"eval[a]", "005c6006f2a0"},    {"train[b]", "fe8644cb16c6"},
+      {"predict[b]", "f65de90b97c8"}, {"eval[b]", "0f3044ac49c7"},    {"gate", "6109a386affe"},
+      {"report", "4bc638f80733"}};
+  EXPECT_EQ(keys(two), golden_two);
+  ASSERT_EQ(two.files.size(), 1u);
+  EXPECT_EQ(two.files[0].path, "out/configs/b-4a1823e5bda6.yaml");
+  EXPECT_EQ(two.files[0].text,
+            "# model.yaml with the override of run 'b' in two.yaml (hocc run)\n"
+            "model: humanoidocc\nseed: 1\nnetwork: {modality: lidar, past_frames: 2}\n");
+}
+
+TEST(Plan, AChangedTextOrOptionChangesExactlyTheKeysDownstream) {
+  const Files f("keys");
+  const ExperimentConfig base = parse_experiment(f.two_models());
+  const Plan p0 = plan_experiment(base, {{}, f.dir});
+  EXPECT_EQ(names(p0), (std::vector<std::string>{"simulate", "annotate", "train[a]", "predict[a]", "eval[a]", "train[b]",
+                                                 "predict[b]", "eval[b]", "gate", "report"}));
+  auto with = [&](const std::function<void(ExperimentConfig&)>& edit) {
+    ExperimentConfig e = base;
+    edit(e);
+    return plan_experiment(e, {{}, f.dir});
+  };
+  using Set = std::set<std::string>;
+  EXPECT_EQ(changed(p0, with([](ExperimentConfig& e) { e.models[1].config_text += "# other\n"; })),
+            (Set{"train[b]", "predict[b]", "eval[b]", "report"}));  // b is not gated
+  EXPECT_EQ(changed(p0, with([](ExperimentConfig& e) { e.models[0].max_steps = 4; })),
+            (Set{"train[a]", "predict[a]", "eval[a]", "gate", "report"}));
+  EXPECT_EQ(changed(p0, with([](ExperimentConfig& e) { e.gate->baseline_text = "{}"; })), (Set{"gate", "report"}));
+  EXPECT_EQ(changed(p0, with([](ExperimentConfig& e) { e.eval_preset = "occ3d"; })),
+            (Set{"eval[a]", "eval[b]", "gate", "report"}));
+  EXPECT_EQ(changed(p0, with([](ExperimentConfig& e) { e.ablations[0]["title"] = "x"; })), (Set{"report"}));
+  Set all_but_simulate;
+  for (const auto& n : names(p0)) all_but_simulate.insert(n);
+  all_but_simulate.erase("simulate");
+  EXPECT_EQ(changed(p0, with([](ExperimentConfig& e) { e.annotate->poses = "odometry"; })), all_but_simulate);
+  all_but_simulate.insert("simulate");
+  EXPECT_EQ(changed(p0, with([](ExperimentConfig& e) { e.simulate->config_text += "# other\n"; })), all_but_simulate);
+  // Where the outputs go is not part of what they are.
+  EXPECT_TRUE(changed(p0, plan_experiment(base, {f.dir / "elsewhere", f.dir})).empty());
+}
+
+TEST(Plan, ReadingAndPlanningWriteNothing) {
+  const Files f("pure");
+  const std::string exp = f.two_models();
+  const auto before = listing(f.dir);
+  const Plan p = plan_experiment(parse_experiment(exp), {f.dir / "planned", f.dir});
+  EXPECT_EQ(listing(f.dir), before);
+  ASSERT_EQ(p.files.size(), 1u);  // b's override: written by the executor, not by planning
+  EXPECT_EQ(p.files[0].path.parent_path(), f.dir / "planned" / "configs");
+  EXPECT_NE(p.files[0].text.find("modality: lidar"), std::string::npos) << p.files[0].text;
+  EXPECT_EQ(p.models[1].config, p.files[0].path);
+  EXPECT_EQ(p.stages[5].args[2], p.files[0].path.string());
+  EXPECT_EQ(p.models[1].settings, nlohmann::json({{"network.modality", "lidar"}}));
+}
+
+// The shipped experiments plan, from the source folder as `hocc run` is used.
+TEST(Plan, ShippedExperiments) {
+  std::map<std::string, Plan> plans;
+  {
+    const CwdGuard in(HOCC_SOURCE_DIR);
+    for (const char* n : {"quick", "smoke", "main_quick", "ablation_modality", "ablation_distortion", "ablation_frames"})
+      plans[n] = plan_experiment(parse_experiment(std::string("configs/experiments/") + n + ".yaml"));
+  }
+  EXPECT_EQ(names(plans["quick"]),
+            (std::vector<std::string>{"simulate", "annotate", "train", "predict", "eval", "gate", "report"}));
+  EXPECT_EQ(plans["quick"].stages[0].out.parent_path(), "out/quick");
+  EXPECT_EQ(plans["quick"].stages[0].cwd, fs::path(HOCC_SOURCE_DIR));
+  EXPECT_EQ(plans["smoke"].stages[2].args.back(), "3");  // --max-steps 3
+  EXPECT_EQ(plans["ablation_modality"].files.size(), 2u);
+  EXPECT_EQ(plans["ablation_frames"].models.size(), 4u);
+  // The experiments sharing out/quick share the dataset and the main model.
+  for (const char* n : {"main_quick", "ablation_modality", "ablation_distortion", "ablation_frames"}) {
+    EXPECT_EQ(plans[n].stages[0].hash, plans["quick"].stages[0].hash) << n;
+    EXPECT_EQ(plans[n].stages[1].hash, plans["quick"].stages[1].hash) << n;
+    bool shares_model = false;
+    for (const Stage& s : plans[n].stages) shares_model = shares_model || s.hash == plans["quick"].stages[2].hash;
+    EXPECT_TRUE(shares_model) << n;
+  }
+}
+
+TEST(Parse, ErrorsNameTheFileAndKey) {
+  const Files f("errors");
+  const std::string head = "name: x\nout_dir: DIR/out\nstages:\n  simulate: {config: DIR/data.yaml}\n";
+  const std::string model = "  train: {config: DIR/model.yaml}\n";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"name: x\nstages:\n  simulat: {}\n", "stages.simulat: unknown stage"},
+      {"name: x\nstages:\n  simulate: {config: DIR/nope.yaml}\n", "stages.simulate.config: file '"},
+      {"name: x\nstages:\n  simulate: {config: DIR/data.yaml, seed: 1}\n", "stages.simulate.seed: unknown key"},
+      {"name: x\nstages:\n  annotate: {}\n", "stages.annotate: the annotate stage needs a simulate stage"},
+      {head + "  annotate: {fidelity_stride: 0}\n", "stages.annotate.fidelity_stride: expected a positive"},
+      {head + model + "  models: []\n", "stages.models: give either one `train` stage or a `models` list"},
+      {head + "  models:\n    - {name: 'a b', config: DIR/model.yaml}\n", "stages.models[0].name: expected 1-64"},
+      {head + "  models:\n    - {name: a, config: DIR/model.yaml}\n    - {name: a, config: DIR/model.yaml}\n",
+       "stages.models[1].name: run name 'a' is used twice"},
+      {head + model + "  max_steps: 1\n", "stages.max_steps: unknown stage"},
+      {head + "  train: {config: DIR/model.yaml, max_steps: -1}\n", "stages.train.max_steps: expected a number"},
+      {head + "  eval: {}\n", "stages.eval: the eval stage needs a predict stage"},
+      {head + model + "  predict: {}\n  gate: {config: DIR/gate.yaml, baseline: DIR/baseline.json}\n",
+       "stages.gate: the gate stage needs an eval stage"},
+      {head + model + "  predict: {}\n  eval: {}\n  gate: {config: DIR/gate.yaml, baseline: DIR/b.json, run: model}\n",
+       "stages.gate.baseline: file '"},
+      {head + model + "  predict: {}\n  eval: {}\n  gate: {config: DIR/gate.yaml, baseline: DIR/baseline.json, run: m}\n",
+       "stages.gate.run: 'm' is not the name of a model"},
+      {head + model + "ablations:\n  - {name: a, variable: v, runs: [modle]}\n",
+       "ablations[0].runs: 'modle' is not the name of a model"},
+      {head + "  report: {title: x}\n", "stages.report.title: unknown key"},
+      {head + "extra: 1\n", "extra: unknown key"},
+  };
+  for (size_t i = 0; i < cases.size(); ++i) {
+    const std::string path = f.experiment("case" + std::to_string(i), cases[i].first);
+    try {
+      parse_experiment(path);
+      ADD_FAILURE() << "accepted:\n" << cases[i].first;
+    } catch (const InputError& e) {
+      const std::string what = e.what();
+      EXPECT_EQ(what.rfind(path + ": ", 0), 0u) << what;
+      EXPECT_NE(what.find(cases[i].second), std::string::npos) << what;
+    }
+  }
+  EXPECT_FALSE(fs::exists(f.dir / "out"));
+}
