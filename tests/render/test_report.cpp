@@ -4,8 +4,10 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <random>
 #include <regex>
@@ -240,6 +242,64 @@ TEST(Report, ReferenceRowsFlagLearnedRowsBelowThemAndValCurvesDraw) {
   EXPECT_NE(html.find("Validation metrics during training"), std::string::npos);
   // The loss chart plots losses only: no epoch / lr / seconds panels.
   EXPECT_EQ(html.find("\"series\":\"epoch\""), std::string::npos);
+}
+
+// The text files of a report (index.html, tables, provenance) as one document, in path order, with
+// what depends on the machine or the temporary folder replaced by placeholders.
+std::string report_text(const fs::path& out, const fs::path& tmp) {
+  std::vector<fs::path> files;
+  for (const auto& e : fs::recursive_directory_iterator(out)) {
+    const std::string rel = fs::relative(e.path(), out).generic_string();
+    if (e.is_regular_file() && rel.rfind("assets/", 0) != 0 && rel.rfind("img/", 0) != 0) files.push_back(rel);
+  }
+  std::sort(files.begin(), files.end());
+  std::string all;
+  for (const auto& rel : files) all += "==== " + rel.generic_string() + "\n" + slurp(out / rel) + "\n";
+  for (size_t p = 0; (p = all.find(tmp.string(), p)) != std::string::npos;) all.replace(p, tmp.string().size(), "<DIR>");
+  // The report's own machine (provenance) is this computer's.
+  all = std::regex_replace(all, std::regex(R"((<td>machine \(report\)</td><td>)[^<]*)"), "$1<MACHINE>");
+  all = std::regex_replace(all, std::regex(R"((\| machine \(report\) \| )[^|\n]*)"), "$1<MACHINE> ");
+  all = std::regex_replace(all, std::regex(R"((machine \(report\),)[^\r\n]*)"), "$1<MACHINE>");
+  return all;
+}
+
+// The same inputs give the same page as when the golden file was written: tables, chart specs,
+// gallery markup, provenance and the gate, byte for byte. After an intended change of the page,
+// HOCC_UPDATE_GOLDEN=1 rewrites tests/render/golden/report.txt (review its diff).
+TEST(Report, PageMatchesTheGoldenFile) {
+  Fixture f;
+  json m = json::parse(slurp(f.manifest));
+  m["runs"][0]["reference"] = true;
+  write_file_atomically(f.dir.path / "humanoidocc" / "metrics.csv",
+                        "step,mIoU,geometric_IoU,RayIoU,frames,seconds\n100,0.1,0.5,0.08,24,9.5\n200,0.2,0.6,nan,24,9.1\n");
+  m["runs"][3]["val_log"] = "humanoidocc/metrics.csv";
+  m["runs"][3]["settings"] = {{"lr", 0.0002}, {"backbone", "resnet18"}, {"frames", 4}};
+  write_json(f.dir.path / "gate.json",
+             {{"format", "hocc-gate/1"}, {"pass", false}, {"result", "r.json"}, {"baseline", "b.json"},
+              {"config", "gate.yaml"},
+              {"checks", {{{"metric", "mIoU"}, {"pass", true}, {"baseline", 0.31}, {"result", 0.32}, {"delta_pp", 1.0},
+                           {"rule", "delta >= -2 pp"}},
+                          {{"metric", "RayIoU"}, {"pass", false}, {"baseline", 0.41}, {"result", 0.35}, {"delta_pp", -6.0},
+                           {"rule", "delta >= -2 pp"}, {"reason", "6.00 pp below the baseline"}}}}});
+  m["gate"] = "gate.json";
+  m["gallery"]["animate"] = false;
+  write_json(f.manifest, m);
+  const fs::path out = f.dir.path / "report";
+  write_report({f.manifest, out, false, 320, 180});
+  const std::string text = report_text(out, f.dir.path);
+  const fs::path golden = fs::path(HOCC_SOURCE_DIR) / "tests" / "render" / "golden" / "report.txt";
+  if (std::getenv("HOCC_UPDATE_GOLDEN")) {
+    fs::create_directories(golden.parent_path());
+    write_file_atomically(golden, text);
+  }
+  ASSERT_TRUE(fs::exists(golden)) << golden << " missing (HOCC_UPDATE_GOLDEN=1 writes it)";
+  const std::string want = slurp(golden);
+  if (text != want) {
+    size_t i = 0;
+    while (i < text.size() && i < want.size() && text[i] == want[i]) ++i;
+    FAIL() << "the report differs from " << golden << " at byte " << i << ":\n  got:  "
+           << text.substr(i >= 80 ? i - 80 : 0, 240) << "\n  want: " << want.substr(i >= 80 ? i - 80 : 0, 240);
+  }
 }
 
 void expect_error_and_nothing_written(const fs::path& manifest, const fs::path& out, const std::string& needle) {
