@@ -18,6 +18,10 @@
 #include "core/error.h"
 #include "core/occupancy.h"
 #include "render/report.h"
+#ifdef HOCC_RENDER_HAS_DATA
+#include "core/rig.h"
+#include "data/dataset.h"
+#endif
 
 namespace fs = std::filesystem;
 using json = nlohmann::json;
@@ -263,6 +267,19 @@ std::string report_text(const fs::path& out, const fs::path& tmp) {
   return all;
 }
 
+// Compares `text` with tests/render/golden/<name>; HOCC_UPDATE_GOLDEN=1 rewrites the file instead.
+void expect_matches_golden(const std::string& text, const std::string& name) {
+  const fs::path golden = fs::path(HOCC_SOURCE_DIR) / "tests" / "render" / "golden" / name;
+  if (std::getenv("HOCC_UPDATE_GOLDEN")) write_file_atomically(golden, text);
+  ASSERT_TRUE(fs::exists(golden)) << golden << " missing (HOCC_UPDATE_GOLDEN=1 writes it)";
+  const std::string want = slurp(golden);
+  if (text == want) return;
+  size_t i = 0;
+  while (i < text.size() && i < want.size() && text[i] == want[i]) ++i;
+  FAIL() << "the report differs from " << golden << " at byte " << i << ":\n  got:  "
+         << text.substr(i >= 80 ? i - 80 : 0, 240) << "\n  want: " << want.substr(i >= 80 ? i - 80 : 0, 240);
+}
+
 // The same inputs give the same page as when the golden file was written: tables, chart specs,
 // gallery markup, provenance and the gate, byte for byte. After an intended change of the page,
 // HOCC_UPDATE_GOLDEN=1 rewrites tests/render/golden/report.txt (review its diff).
@@ -287,20 +304,70 @@ TEST(Report, PageMatchesTheGoldenFile) {
   const fs::path out = f.dir.path / "report";
   write_report({f.manifest, out, false, 320, 180});
   const std::string text = report_text(out, f.dir.path);
-  const fs::path golden = fs::path(HOCC_SOURCE_DIR) / "tests" / "render" / "golden" / "report.txt";
-  if (std::getenv("HOCC_UPDATE_GOLDEN")) {
-    fs::create_directories(golden.parent_path());
-    write_file_atomically(golden, text);
-  }
-  ASSERT_TRUE(fs::exists(golden)) << golden << " missing (HOCC_UPDATE_GOLDEN=1 writes it)";
-  const std::string want = slurp(golden);
-  if (text != want) {
-    size_t i = 0;
-    while (i < text.size() && i < want.size() && text[i] == want[i]) ++i;
-    FAIL() << "the report differs from " << golden << " at byte " << i << ":\n  got:  "
-           << text.substr(i >= 80 ? i - 80 : 0, 240) << "\n  want: " << want.substr(i >= 80 ? i - 80 : 0, 240);
-  }
+  expect_matches_golden(text, "report.txt");
 }
+
+#ifdef HOCC_RENDER_HAS_DATA
+// The dataset section and the dataset gallery (every view of a frame, the prediction of the gallery
+// run, the clip's animation), pinned like the page above: a one-clip dataset with tiny images.
+TEST(Report, DatasetPageMatchesTheGoldenFile) {
+  TempDir dir;
+  const fs::path root = dir.path / "ds";
+  const fs::path cfg = fs::path(HOCC_SOURCE_DIR) / "configs";
+  Rig rig = Rig::load(cfg / "rig" / "humanoid_head.yaml");
+  for (auto& c : rig.cameras) c.model = c.model.scaled(0.0625);
+  DatasetMeta meta;
+  meta.name = "tiny";
+  meta.clips = {"c0"};
+  meta.splits = {{"val", {"c0"}}};
+  const GridSpec g = GridSpec::humanoid();
+  {
+    DatasetWriter w(root, meta, cfg / "classes" / "home.yaml", g, rig);
+    ClipInfo c;
+    c.name = "c0";
+    for (int f = 0; f < 2; ++f) {
+      FrameInfo fi;
+      fi.id = "00000" + std::to_string(f);
+      fi.timestamp_s = 0.1 * f;
+      c.frames.push_back(fi);
+      for (const auto& cam : rig.cameras)
+        w.write_image("c0", fi.id, cam.name, cv::Mat(cam.model.height, cam.model.width, CV_8UC3, cv::Scalar(40, 80, 120)));
+      LidarSweep s;
+      s.push_back({1, 0, -1.4f}, 0.3f, 2, -0.05f, 5, 0);
+      s.push_back({2, 1, -1.0f}, 0.6f, 3, -0.02f, 9, 0);
+      w.write_lidar("c0", fi.id, s);
+      w.write_boxes("c0", fi.id, {});
+    }
+    w.write_clip(c);
+  }
+  const Dataset ds = Dataset::open(root);
+  for (int f = 0; f < 2; ++f) {
+    const std::string id = "00000" + std::to_string(f);
+    OccupancyFrame o = OccupancyFrame::empty(g, 0);
+    for (int i = 0; i < 200; ++i)
+      for (int j = 0; j < 200; ++j) o.semantics[g.flat(i, j, 0)] = 10;
+    for (int i = 90; i < 100 + 5 * f; ++i)
+      for (int k = 1; k < 6; ++k) o.semantics[g.flat(i, 100, k)] = 9;
+    o.mask_camera.assign(g.num_voxels(), 1);
+    write_occupancy(ds.labels_path("c0", id), o);
+    OccupancyFrame p = o;
+    for (int k = 1; k < 6; ++k) p.semantics[g.flat(95, 101, k)] = 3;
+    write_occupancy(dir.path / "pred" / "c0" / id / "labels.npz", p);
+  }
+  write_json(dir.path / "RESULT.json", make_result(5, true));
+  const json m = {{"format", "hocc-report-manifest/1"},
+                  {"title", "Dataset report"},
+                  {"runs", {{{"name", "hocc"}, {"result", "RESULT.json"}, {"predictions", "pred"}}}},
+                  {"dataset", {{"path", "ds"}, {"split", "val"}, {"max_frames", 2}}},
+                  {"gallery", {{"run", "hocc"}, {"max_frames", 2}}},
+                  {"provenance", {{"git_commit", "0123abcd"}}}};
+  write_json(dir.path / "manifest.json", m);
+  const fs::path out = dir.path / "report";
+  write_report({dir.path / "manifest.json", out, false, 320, 180});
+  const std::string text = report_text(out, dir.path);
+  expect_matches_golden(text, "report_dataset.txt");
+}
+#endif
 
 void expect_error_and_nothing_written(const fs::path& manifest, const fs::path& out, const std::string& needle) {
   try {
