@@ -1,0 +1,42 @@
+// The sections of the report page, in page order (docs/REPORT.md, "The page"). Each appends its
+// HTML to page.body and its tables and charts to the page; it throws InputError (naming the
+// manifest, run, file and field) for input it cannot use. Internal to render/report*.cpp.
+#pragma once
+
+#include <optional>
+
+#include "render/report_manifest.h"
+#include "render/report_page.h"
+
+namespace hocc {
+class Dataset;
+}
+
+namespace hocc::render::report {
+
+/// Main table (one row per main run), per-class precision / recall, distance bands (table, chart).
+void benchmark_section(const Manifest& m, Page& page);
+/// The regression gate's PASS / FAIL and every check; nothing when the manifest names no gate.
+void gate_section(const Manifest& m, Page& page);
+/// Metric against size, per-class IoU, confidence intervals, loss and validation curves.
+void charts_section(const Manifest& m, Page& page);
+/// One table and one curve per ablation.
+void ablations_section(const Manifest& m, Page& page);
+#ifdef HOCC_RENDER_HAS_DATA
+/// Clips and frames per split and class frequencies; opens the manifest's dataset into `ds` (the
+/// gallery draws its frames from it). Nothing when the manifest names no dataset.
+void dataset_section(const Manifest& m, Page& page, std::optional<Dataset>& ds);
+/// The gallery frames given by clip / frame (or, when the gallery lists none, `max_frames` evenly
+/// spaced labelled frames of the split): every view of dataset_views.h, with the gallery run's
+/// prediction when there is one, and each clip's frames as an animation.
+void dataset_gallery(const Manifest& m, Page& page, const Dataset& ds);
+#endif
+/// The annotation fidelity JSON as tables of its leaves.
+void fidelity_section(const Manifest& m, Page& page);
+/// Rendered views of the gallery frames (PNG and animated WebP under img/); `ds` is the opened
+/// dataset, nullptr when there is none (frames by clip / frame then are an error).
+void gallery_section(const Manifest& m, Page& page, const Dataset* ds);
+/// Commit, seed, machines, runs, stage timings and the configurations (copied to provenance/).
+void provenance_section(const Manifest& m, Page& page);
+
+}  // namespace hocc::render::report

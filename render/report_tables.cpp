@@ -1,0 +1,305 @@
+// The report's table sections: benchmark (main table, precision / recall, distance bands), the
+// regression gate, ablations and annotation fidelity.
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "core/error.h"
+#include "core/json_fields.h"
+#include "render/report_charts.h"
+#include "render/report_page.h"
+#include "render/report_results.h"
+#include "render/report_sections.h"
+
+using json = nlohmann::json;
+
+namespace hocc::render::report {
+
+namespace {
+
+void precision_recall_table(Page& page, const std::vector<const Run*>& runs) {
+  bool any = false;
+  for (auto* r : runs) any |= jptr(r->result, "precision") != nullptr;
+  if (!any) return;
+  const auto cls = class_columns(runs);
+  Table t;
+  t.id = "precision_recall";
+  t.title = "Per-class precision / recall";
+  t.caption = "in %, voxel level under the result's mask policy; geometric IoU = occupied vs free.";
+  t.header = {"Run", "geometric IoU"};
+  t.best = {0, 1};
+  for (const auto& c : cls) t.header.push_back(c + " P"), t.header.push_back(c + " R"), t.best.push_back(1),
+      t.best.push_back(1);
+  for (const Run* r : runs) {
+    std::vector<TableCell> row{text_cell(r->name), pct_cell(result_metric(*r, "geometric_IoU"))};
+    const json* p = jptr(r->result, "precision");
+    const json* rc = jptr(r->result, "recall");
+    for (const auto& c : cls) {
+      row.push_back(pct_cell(p ? json_num(jptr(*p, c)) : kNaN));
+      row.push_back(pct_cell(rc ? json_num(jptr(*rc, c)) : kNaN));
+    }
+    t.rows.push_back(row);
+  }
+  page.add_table(t);
+}
+
+void band_table(Page& page, const std::vector<const Run*>& runs) {
+  std::vector<std::string> bands;
+  for (auto* r : runs)
+    if (const json* b = jptr(r->result, "bands"))
+      for (auto it = b->begin(); it != b->end(); ++it)
+        if (std::find(bands.begin(), bands.end(), it.key()) == bands.end()) bands.push_back(it.key());
+  if (bands.empty()) return;
+  // Sort bands by their lower bound ("0-2m" < "2-5m" < "5-10m").
+  auto lo = [](const std::string& s) {
+    try {
+      return std::stod(s);
+    } catch (...) {
+      return 1e300;
+    }
+  };
+  std::stable_sort(bands.begin(), bands.end(), [&](const auto& a, const auto& b) { return lo(a) < lo(b); });
+  Table t;
+  t.id = "distance_bands";
+  t.title = "Metrics per distance band";
+  t.caption = "xy distance from the ego; mIoU and RayIoU in % (best per column in bold).";
+  t.header = {"Run"};
+  t.best = {0};
+  for (const auto& b : bands) t.header.push_back("mIoU " + b), t.best.push_back(1);
+  for (const auto& b : bands) t.header.push_back("RayIoU " + b), t.best.push_back(1);
+  json data = json::array();
+  for (const Run* r : runs) {
+    std::vector<TableCell> row{text_cell(r->name)};
+    const json* bj = jptr(r->result, "bands");
+    for (const char* metric : {"mIoU", "RayIoU"})
+      for (size_t i = 0; i < bands.size(); ++i) {
+        const json* bo = bj ? jptr(*bj, bands[i]) : nullptr;
+        const double v = bo ? json_num(jptr(*bo, metric)) : kNaN;
+        row.push_back(pct_cell(v));
+        if (std::isfinite(v))
+          data.push_back({{"run", r->name}, {"band", bands[i]}, {"order", i}, {"metric", metric},
+                          {"value", std::round(v * 1e6) / 1e4}});
+      }
+    t.rows.push_back(row);
+  }
+  page.add_table(t);
+  if (!data.empty()) page.add_chart({"bands", "", "Metric per distance band (% ; one line per run).", bands_spec(data)});
+}
+
+}  // namespace
+
+void benchmark_section(const Manifest& m, Page& page) {
+  const auto runs = m.main_runs();
+  const auto rays = ray_columns(runs);
+  const auto cls = class_columns(runs);
+  Table t;
+  t.id = "main";
+  t.title = "Table 1. Benchmark";
+  t.caption = "IoU in %, best per column in bold. mIoU over the evaluated classes; RayIoU following SparseOcc.";
+  t.header = {"Method", "Run", "Modality", "Frames", "Params (M)", "mIoU"};
+  t.best = {0, 0, 0, 0, 0, 1};
+  for (const auto& k : rays) t.header.push_back(k), t.best.push_back(1);
+  t.header.push_back("mIoU 95% CI");
+  t.best.push_back(0);
+  std::vector<const Run*> refs;
+  for (const Run* r : runs)
+    if (r->reference) refs.push_back(r);
+  if (!refs.empty()) {
+    t.header.push_back("vs references");
+    t.best.push_back(0);
+    t.caption += " Rows marked reference are non-learned predictors (docs/TRAINING.md); a learned row that does "
+                 "not beat every reference on mIoU, RayIoU and geometric IoU is flagged: it has not learned what "
+                 "the table compares.";
+  }
+  for (const auto& c : cls) t.header.push_back(c), t.best.push_back(1);
+  for (const Run* r : runs) {
+    std::vector<TableCell> row{text_cell(r->method), text_cell(r->name), text_cell(r->modality),
+                               num_cell(r->frames, 0), num_cell(r->params_m, 1),
+                               pct_cell(result_metric(*r, "mIoU"))};
+    std::string verdict;
+    if (!refs.empty()) {
+      if (r->reference) {
+        verdict = "reference";
+      } else {
+        std::vector<std::string> below;
+        for (const Run* q : refs)
+          for (const char* k : {"mIoU", "RayIoU", "geometric_IoU"})
+            if (!(result_metric(*r, k) > result_metric(*q, k))) below.push_back(std::string(k) + " of " + q->name);
+        verdict = below.empty() ? "above all" : "BELOW: ";
+        for (size_t i = 0; i < below.size(); ++i) verdict += (i ? ", " : "") + below[i];
+      }
+    }
+    for (const auto& k : rays) row.push_back(pct_cell(result_metric(*r, k)));
+    const auto ci = ci_of(*r, "mIoU");
+    row.push_back(text_cell(std::isfinite(ci.first) ? format_percent(ci.first) + " - " + format_percent(ci.second)
+                                                    : ""));
+    if (!refs.empty()) row.push_back(text_cell(verdict));
+    for (const auto& c : cls) row.push_back(pct_cell(class_iou(*r, c)));
+    t.rows.push_back(row);
+  }
+  page.body << "<section id=\"benchmark\"><h2>Benchmark</h2>\n";
+  page.add_table(t);
+  precision_recall_table(page, runs);
+  band_table(page, runs);
+  page.body << "</section>\n";
+}
+
+// The regression gate's outcome: a PASS / FAIL line a CI reader sees first, then every check.
+void gate_section(const Manifest& m, Page& page) {
+  if (m.gate.empty()) return;
+  const std::string where = m.path.string() + ": gate " + m.gate.string();
+  const json g = read_json_file(m.gate, m.path.string() + ": gate");
+  if (!g.is_object() || g.value("format", "") != "hocc-gate/1" || !g.contains("checks") || !g["checks"].is_array() ||
+      !g.contains("pass") || !g["pass"].is_boolean())
+    throw InputError(where + ": expected `hocc gate --out` JSON (\"format\": \"hocc-gate/1\", pass, checks)");
+  const bool pass = g["pass"].get<bool>();
+  Table t;
+  t.id = "gate";
+  t.title = "Regression gate";
+  t.caption = "result " + g.value("result", std::string("?")) + " against baseline " +
+              g.value("baseline", std::string("?")) + ", rules from " + g.value("config", std::string("?")) +
+              ". Values in %, delta in percentage points.";
+  t.header = {"Metric", "Baseline", "Result", "Delta (pp)", "Rule", "Outcome"};
+  t.best.assign(t.header.size(), 0);
+  size_t failed = 0;
+  for (size_t i = 0; i < g["checks"].size(); ++i) {
+    const json& c = g["checks"][i];
+    if (!c.is_object() || !c.contains("metric") || !c.contains("pass"))
+      throw InputError(where + ": checks[" + std::to_string(i) + "]: needs metric and pass");
+    const bool ok = c["pass"].is_boolean() && c["pass"].get<bool>();
+    failed += !ok;
+    const json* b = jptr(c, "baseline");
+    const json* r = jptr(c, "result");
+    const json* d = jptr(c, "delta_pp");
+    std::string outcome = ok ? "pass" : "FAIL";
+    if (c.contains("reason") && c["reason"].is_string()) outcome += ": " + c["reason"].get<std::string>();
+    t.rows.push_back({text_cell(c["metric"].is_string() ? c["metric"].get<std::string>() : c["metric"].dump()),
+                      pct_cell(json_num(b)), pct_cell(json_num(r)), num_cell(json_num(d), 2),
+                      text_cell(c.value("rule", std::string())), text_cell(outcome)});
+  }
+  page.body << "<section id=\"gate\"><h2>Regression gate</h2>\n<p class=\"" << (pass ? "gate-pass" : "gate-fail")
+       << "\"><b>" << (pass ? "PASS" : "FAIL") << "</b>: "
+       << (pass ? "every check passed (" + std::to_string(t.rows.size()) + ")"
+                : std::to_string(failed) + " of " + std::to_string(t.rows.size()) + " checks failed")
+       << "</p>\n";
+  page.add_table(t);
+  page.body << "</section>\n";
+}
+
+void ablations_section(const Manifest& m, Page& page) {
+  if (m.ablations.empty()) return;
+  page.body << "<section id=\"ablations\"><h2>Ablations</h2>\n";
+  for (size_t ai = 0; ai < m.ablations.size(); ++ai) {
+    const Ablation& a = m.ablations[ai];
+    std::vector<const Run*> rv;
+    for (const auto& n : a.runs)
+      for (const auto& r : m.runs)
+        if (r.name == n) rv.push_back(&r);
+    const auto rays = ray_columns(rv);
+    Table t;
+    t.id = "ablation_" + a.name;
+    t.title = "Ablation: " + a.title;
+    t.caption = "IoU in %, best per column in bold; delta against the first row.";
+    t.header = {a.variable, "Run", "mIoU", "delta mIoU"};
+    t.best = {0, 0, 1, 0};
+    for (const auto& k : rays) t.header.push_back(k), t.best.push_back(1);
+    const double base = rv.empty() ? kNaN : result_metric(*rv.front(), "mIoU");
+    json data = json::array();
+    bool numeric = true;
+    for (const Run* r : rv) numeric &= variable_value(*r, a.variable).is_number();
+    for (size_t i = 0; i < rv.size(); ++i) {
+      const Run& r = *rv[i];
+      const json var = variable_value(r, a.variable);
+      const double mi = result_metric(r, "mIoU");
+      std::string delta = "-";
+      if (std::isfinite(mi) && std::isfinite(base)) {
+        const double d = 100 * (mi - base);
+        delta = (d >= 0 ? "+" : "") + fmt(d, 2);
+      }
+      std::vector<TableCell> row{text_cell(var.is_null() ? "" : setting_text(var)), text_cell(r.name), pct_cell(mi),
+                                 text_cell(delta)};
+      for (const auto& k : rays) row.push_back(pct_cell(result_metric(r, k)));
+      t.rows.push_back(row);
+      for (const char* k : {"mIoU", "RayIoU"}) {
+        const double v = result_metric(r, k);
+        if (!std::isfinite(v)) continue;
+        json d = {{"metric", k}, {"value", std::round(v * 1e6) / 1e4}, {"order", i}, {"run", r.name}};
+        d["x"] = numeric ? var : json(var.is_null() ? r.name : setting_text(var));
+        data.push_back(d);
+      }
+    }
+    page.add_table(t);
+    if (!data.empty())
+      page.add_chart({"ablation_" + std::to_string(ai), "", "Ablation curve: " + a.title + " (mIoU and RayIoU, %).",
+                      ablation_spec(a.title, a.variable, numeric, data)});
+  }
+  page.body << "</section>\n";
+}
+
+void fidelity_section(const Manifest& m, Page& page) {
+  if (m.fidelity.empty()) return;
+  const json f = read_json_file(m.fidelity, m.path.string() + ": fidelity");
+  Table t;
+  t.id = "fidelity";
+  t.title = "Annotation fidelity";
+  t.caption = "from " + m.fidelity.filename().string() + " (values as written).";
+  t.header = {"Measure", "Value"};
+  t.best = {0, 0};
+  std::vector<Table> matrices;  // objects of like records (e.g. per-class tp/fp/fn/iou) as their own tables
+  auto value_cell = [](const json& e) {
+    if (e.is_number_integer() || e.is_number_unsigned()) return num_cell(e.get<double>(), 0);
+    if (e.is_number()) return num_cell(e.get<double>(), 4);
+    return text_cell(e.is_string() ? e.get<std::string>() : e.dump());
+  };
+  auto is_matrix = [](const json& j) {
+    if (!j.is_object() || j.size() < 2) return false;
+    std::vector<std::string> keys;
+    for (auto it = j.begin(); it != j.end(); ++it) {
+      if (!it->is_object() || it->empty()) return false;
+      std::vector<std::string> k;
+      for (auto c = it->begin(); c != it->end(); ++c) {
+        if (!c->is_primitive()) return false;
+        k.push_back(c.key());
+      }
+      if (keys.empty()) keys = k;
+      else if (k != keys) return false;
+    }
+    return true;
+  };
+  std::function<void(const json&, const std::string&)> walk = [&](const json& j, const std::string& key) {
+    if (is_matrix(j)) {
+      Table mt;
+      mt.id = "fidelity_" + std::to_string(matrices.size() + 1);
+      mt.title = "Annotation fidelity: " + key;
+      mt.header = {"" };
+      for (auto c = j.begin()->begin(); c != j.begin()->end(); ++c) mt.header.push_back(c.key());
+      mt.best.assign(mt.header.size(), 0);
+      for (auto it = j.begin(); it != j.end(); ++it) {
+        std::vector<TableCell> row{text_cell(it.key())};
+        for (auto c = it->begin(); c != it->end(); ++c) row.push_back(value_cell(*c));
+        mt.rows.push_back(row);
+      }
+      matrices.push_back(mt);
+    } else if (j.is_object()) {
+      for (auto it = j.begin(); it != j.end(); ++it) walk(*it, key.empty() ? it.key() : key + "." + it.key());
+    } else if (j.is_array() && j.size() <= 16 && std::all_of(j.begin(), j.end(), [](const json& e) { return e.is_primitive(); })) {
+      std::string s;
+      for (const auto& e : j) s += (s.empty() ? "" : ", ") + (e.is_number() ? fmt(e.get<double>(), 4) : setting_text(e));
+      t.rows.push_back({text_cell(key), text_cell(s)});
+    } else if (j.is_array()) {
+      for (size_t i = 0; i < j.size(); ++i) walk(j[i], key + "[" + std::to_string(i) + "]");
+    } else {
+      t.rows.push_back({text_cell(key), value_cell(j)});
+    }
+  };
+  walk(f, "");
+  if (t.rows.empty() && matrices.empty()) throw InputError(m.fidelity.string() + ": fidelity JSON holds no values");
+  page.body << "<section id=\"fidelity\"><h2>Annotation fidelity</h2>\n";
+  if (!t.rows.empty()) page.add_table(t);
+  for (auto& mt : matrices) page.add_table(mt);
+  page.body << "</section>\n";
+}
+
+}  // namespace hocc::render::report
