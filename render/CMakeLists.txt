@@ -2,6 +2,8 @@
 # Links only libOSMesa for OpenGL (no libGL, no X).
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 pkg_check_modules(WEBPMUX REQUIRED IMPORTED_TARGET libwebpmux libwebp)
+# .vti export: VTK's own XML image-data writer (data model and IO only: nothing that opens a display).
+find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel IOXML)
 file(GLOB HOCC_RENDER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 # Sources that read a hocc dataset need hocc_data; they are built only when it exists.
 set(HOCC_RENDER_DATA_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/dataset_views.cpp ${CMAKE_CURRENT_SOURCE_DIR}/report_dataset.cpp)
@@ -22,7 +24,8 @@ foreach(file report.css report.js)
   list(APPEND HOCC_RENDER_EMBEDDED ${gen})
 endforeach()
 add_library(hocc_render ${HOCC_RENDER_SOURCES} ${HOCC_RENDER_EMBEDDED})
-target_link_libraries(hocc_render PUBLIC hocc_core PRIVATE PkgConfig::OSMESA PkgConfig::WEBPMUX Threads::Threads)
+target_link_libraries(hocc_render PUBLIC hocc_core PRIVATE PkgConfig::OSMESA PkgConfig::WEBPMUX
+  VTK::CommonCore VTK::CommonDataModel VTK::IOXML Threads::Threads)
 target_compile_definitions(hocc_render PRIVATE HOCC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 if(TARGET hocc_data)
   target_link_libraries(hocc_render PUBLIC hocc_data)

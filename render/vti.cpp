@@ -1,7 +1,12 @@
 #include "render/vti.h"
 
-#include <cstring>
 #include <sstream>
+
+#include <vtkCellData.h>
+#include <vtkImageData.h>
+#include <vtkNew.h>
+#include <vtkUnsignedCharArray.h>
+#include <vtkXMLImageDataWriter.h>
 
 #include "core/atomic_file.h"
 #include "core/error.h"
@@ -16,43 +21,40 @@ std::string vti_bytes(const GridSpec& g, const std::vector<VtiLayer>& layers, co
     if (!l.values || l.values->size() != n)
       throw InputError("vti: layer '" + l.name + "' has " + std::to_string(l.values ? l.values->size() : 0) +
                        " values, the grid " + g.describe() + " has " + std::to_string(n));
-  std::ostringstream xml;
-  xml.precision(10);
-  xml << "<?xml version=\"1.0\"?>\n";
-  if (classes) {
-    xml << "<!-- hocc occupancy grid, ego frame (x forward, y left, z up), metres. class set '" << classes->name
-        << "': free " << int(classes->free_id) << ", ignore " << int(classes->ignore_id) << ";";
-    for (const auto& c : classes->classes) xml << " " << int(c.id) << "=" << c.name;
-    xml << " -->\n";
-  }
-  xml << "<VTKFile type=\"ImageData\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
-      << "  <ImageData WholeExtent=\"0 " << X << " 0 " << Y << " 0 " << Z << "\" Origin=\"" << g.min_m.x() << " "
-      << g.min_m.y() << " " << g.min_m.z() << "\" Spacing=\"" << g.voxel_m << " " << g.voxel_m << " " << g.voxel_m
-      << "\" Direction=\"1 0 0 0 1 0 0 0 1\">\n"
-      << "    <Piece Extent=\"0 " << X << " 0 " << Y << " 0 " << Z << "\">\n"
-      << "      <CellData Scalars=\"" << layers[0].name << "\">\n";
-  uint64_t offset = 0;
+  vtkNew<vtkImageData> image;
+  image->SetExtent(0, X, 0, Y, 0, Z);  // points: one more than cells along each axis
+  image->SetOrigin(g.min_m.x(), g.min_m.y(), g.min_m.z());
+  image->SetSpacing(g.voxel_m, g.voxel_m, g.voxel_m);
   for (const auto& l : layers) {
-    xml << "        <DataArray type=\"UInt8\" Name=\"" << l.name << "\" format=\"appended\" offset=\"" << offset
-        << "\"/>\n";
-    offset += 8 + n;
-  }
-  xml << "      </CellData>\n    </Piece>\n  </ImageData>\n  <AppendedData encoding=\"raw\">\n   _";
-  std::string out = xml.str();
-  out.reserve(out.size() + layers.size() * (8 + n) + 40);
-  std::vector<uint8_t> buf(n);
-  for (const auto& l : layers) {
-    const uint64_t size = n;  // little-endian on every platform hocc supports
-    out.append(reinterpret_cast<const char*>(&size), 8);
+    vtkNew<vtkUnsignedCharArray> a;
+    a->SetName(l.name.c_str());
+    a->SetNumberOfValues(vtkIdType(n));
     // VTK: x fastest, then y, then z.
-    size_t o = 0;
+    vtkIdType o = 0;
     for (int k = 0; k < Z; ++k)
       for (int j = 0; j < Y; ++j)
-        for (int i = 0; i < X; ++i) buf[o++] = (*l.values)[g.flat(i, j, k)];
-    out.append(reinterpret_cast<const char*>(buf.data()), n);
+        for (int i = 0; i < X; ++i) a->SetValue(o++, (*l.values)[g.flat(i, j, k)]);
+    image->GetCellData()->AddArray(a);
   }
-  out += "\n  </AppendedData>\n</VTKFile>\n";
-  return out;
+  image->GetCellData()->SetActiveScalars(layers[0].name.c_str());
+  vtkNew<vtkXMLImageDataWriter> writer;
+  writer->SetInputData(image);
+  writer->SetDataModeToAppended();
+  writer->EncodeAppendedDataOff();  // raw bytes, not base64
+  writer->SetCompressorTypeToNone();
+  writer->SetHeaderTypeToUInt64();
+  writer->SetByteOrderToLittleEndian();
+  writer->WriteToOutputStringOn();
+  if (!writer->Write()) throw std::runtime_error("vti: vtkXMLImageDataWriter failed");
+  std::ostringstream head;
+  head << "<?xml version=\"1.0\"?>\n";
+  if (classes) {
+    head << "<!-- hocc occupancy grid, ego frame (x forward, y left, z up), metres. class set '" << classes->name
+         << "': free " << int(classes->free_id) << ", ignore " << int(classes->ignore_id) << ";";
+    for (const auto& c : classes->classes) head << " " << int(c.id) << "=" << c.name;
+    head << " -->\n";
+  }
+  return head.str() + writer->GetOutputString();
 }
 
 void write_vti(const std::filesystem::path& path, const GridSpec& grid, const std::vector<VtiLayer>& layers,

@@ -1,13 +1,12 @@
 // Export of voxel grids as VTK ImageData XML (.vti) for ParaView.
 //
-// Written by hand in VTK's documented XML format (ImageData, one CellData array per layer, raw
-// appended data with UInt64 size headers): Debian's VTK 9.1 is built for X11 only and aborts
-// without a display, and pulling ~1 GB of VTK in for one small writer is not worth it
-// (../shared/spec/platform.md).
+// Written with VTK's own vtkXMLImageDataWriter (raw appended data, UInt64 size headers, no
+// compression): one uint8 CellData array per layer, the first one the active scalars. Only VTK's
+// data model and XML IO are used, which need no display.
 //
-// The image's cells are the voxels: Origin = grid.min_m, Spacing = voxel_m, WholeExtent
-// 0..X 0..Y 0..Z (points), so ParaView shows the grid in the ego frame, metres. VTK orders cells
-// with x fastest; hocc stores z fastest (core/grid.h); the writer reorders.
+// The image's cells are the voxels: Origin = grid.min_m, Spacing = voxel_m (both ego frame,
+// metres), WholeExtent 0..X 0..Y 0..Z (points), so ParaView shows the grid in the ego frame. VTK
+// orders cells with x fastest; hocc stores z fastest (core/grid.h); the writer reorders.
 #pragma once
 
 #include <filesystem>
@@ -26,9 +25,11 @@ struct VtiLayer {
   const std::vector<uint8_t>* values;  ///< x-major (hocc order)
 };
 
-/// The .vti file's bytes. `classes` (optional) is written into an XML comment naming every id.
+/// The .vti file's bytes. `classes` (optional) is written into an XML comment before the VTKFile
+/// element naming the class set, free and ignore ids and every class id. Throws InputError when a
+/// layer has the wrong size or no layers are given.
 std::string vti_bytes(const GridSpec& grid, const std::vector<VtiLayer>& layers, const ClassSet* classes = nullptr);
-/// Writes the file atomically. Throws InputError when a layer has the wrong size or no layers are given.
+/// Writes vti_bytes to `path` atomically.
 void write_vti(const std::filesystem::path& path, const GridSpec& grid, const std::vector<VtiLayer>& layers,
                const ClassSet* classes = nullptr);
 

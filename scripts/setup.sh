@@ -16,8 +16,8 @@ PACKAGES=(
   libopen3d-dev
   # networks (CPU libtorch) and a fast BLAS for it (platform.md: reference BLAS is ~30x slower)
   libtorch-dev libopenblas0-pthread
-  # off-screen rendering, animations
-  libosmesa6-dev libwebp-dev
+  # off-screen rendering, animations; .vti export with VTK's XML writer (also pulled in by libpcl-dev)
+  libosmesa6-dev libwebp-dev libvtk9-dev
   # tests and benchmarks; numpy to check that written files read back in numpy; PyTorch to export
   # the TorchScript module that `hocc predict --torchscript` is tested with (~30 s to install)
   libgtest-dev libgmock-dev libbenchmark-dev python3-numpy python3-torch

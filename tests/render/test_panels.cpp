@@ -3,14 +3,24 @@
 
 #include <webp/demux.h>
 
-#include <cstring>
+#include <unistd.h>
+
+#include <filesystem>
 
 #include <opencv2/imgproc.hpp>
+#include <vtkCellData.h>
+#include <vtkImageData.h>
+#include <vtkNew.h>
+#include <vtkUnsignedCharArray.h>
+#include <vtkXMLImageDataReader.h>
 
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "render/animation.h"
 #include "render/panels.h"
 #include "render/vti.h"
+
+namespace fs = std::filesystem;
 
 namespace hocc::render {
 namespace {
@@ -228,33 +238,63 @@ TEST(Animation, AnimatedWebpDecodesToTheFrames) {
   EXPECT_THROW(encode_animated_webp(frames, o), InputError);
 }
 
-TEST(Vti, CellsInVtkOrderWithGeometry) {
+// Read back with VTK's own reader, as ParaView does: geometry, array names, cell order and values.
+TEST(Vti, ReadsBackInVtkWithGeometryArraysAndCellOrder) {
   const GridSpec g = GridSpec::from_range({-1, -2, -0.5}, {1, 2, 0.5}, 0.25);  // 8 x 16 x 4
   std::vector<uint8_t> sem(g.num_voxels(), 0), mask(g.num_voxels(), 1);
   sem[g.flat(5, 9, 2)] = 7;
   sem[g.flat(0, 0, 3)] = 3;
+  mask[g.flat(7, 15, 0)] = 0;
   const ClassSet cs = classes3();
-  const std::string b = vti_bytes(g, {{"semantics", &sem}, {"mask_camera", &mask}}, &cs);
-  EXPECT_NE(b.find("WholeExtent=\"0 8 0 16 0 4\""), std::string::npos);
-  EXPECT_NE(b.find("Origin=\"-1 -2 -0.5\""), std::string::npos);
-  EXPECT_NE(b.find("Spacing=\"0.25 0.25 0.25\""), std::string::npos);
-  EXPECT_NE(b.find("offset=\"" + std::to_string(8 + g.num_voxels()) + "\""), std::string::npos);
-  const size_t start = b.find("<AppendedData encoding=\"raw\">");
-  ASSERT_NE(start, std::string::npos);
-  const size_t us = b.find('_', start);
-  uint64_t n = 0;
-  std::memcpy(&n, b.data() + us + 1, 8);
-  ASSERT_EQ(n, g.num_voxels());
-  const uint8_t* cells = reinterpret_cast<const uint8_t*>(b.data() + us + 9);
-  auto vtk = [&](int i, int j, int k) { return cells[i + 8 * (j + 16 * k)]; };
-  EXPECT_EQ(vtk(5, 9, 2), 7);
-  EXPECT_EQ(vtk(0, 0, 3), 3);
-  EXPECT_EQ(vtk(9 % 8, 5, 2), 0);
+  const fs::path dir = fs::temp_directory_path() / ("hocc_vti_test_" + std::to_string(::getpid()));
+  const fs::path file = dir / "grid.vti";
+  write_vti(file, g, {{"semantics", &sem}, {"mask_camera", &mask}}, &cs);
+  const std::string b = read_file(file);
+  EXPECT_EQ(b.rfind("<?xml version=\"1.0\"?>\n<!-- hocc occupancy grid", 0), 0u) << b.substr(0, 200);
+  for (const auto& c : cs.classes) EXPECT_NE(b.find(" " + std::to_string(int(c.id)) + "=" + c.name), std::string::npos);
+
+  vtkNew<vtkXMLImageDataReader> reader;
+  ASSERT_TRUE(reader->CanReadFile(file.c_str()));
+  reader->SetFileName(file.c_str());
+  reader->Update();
+  vtkImageData* im = reader->GetOutput();
+  int ext[6];
+  im->GetExtent(ext);
+  EXPECT_EQ(std::vector<int>(ext, ext + 6), (std::vector<int>{0, 8, 0, 16, 0, 4}));
+  double origin[3], spacing[3];
+  im->GetOrigin(origin);
+  im->GetSpacing(spacing);
+  EXPECT_DOUBLE_EQ(origin[0], -1);
+  EXPECT_DOUBLE_EQ(origin[1], -2);
+  EXPECT_DOUBLE_EQ(origin[2], -0.5);
+  for (double s : spacing) EXPECT_DOUBLE_EQ(s, 0.25);
+  vtkCellData* cd = im->GetCellData();
+  ASSERT_EQ(cd->GetNumberOfArrays(), 2);
+  ASSERT_NE(cd->GetScalars(), nullptr);
+  EXPECT_STREQ(cd->GetScalars()->GetName(), "semantics");
+  auto* s = vtkUnsignedCharArray::SafeDownCast(cd->GetArray("semantics"));
+  auto* m = vtkUnsignedCharArray::SafeDownCast(cd->GetArray("mask_camera"));
+  ASSERT_NE(s, nullptr);
+  ASSERT_NE(m, nullptr);
+  ASSERT_EQ(s->GetNumberOfTuples(), vtkIdType(g.num_voxels()));
+  // The cell at voxel (i, j, k), through VTK's own indexing.
+  auto cell = [&](vtkUnsignedCharArray* a, int i, int j, int k) {
+    int ijk[3] = {i, j, k};
+    return a->GetValue(im->ComputeCellId(ijk));
+  };
+  EXPECT_EQ(cell(s, 5, 9, 2), 7);
+  EXPECT_EQ(cell(s, 0, 0, 3), 3);
+  EXPECT_EQ(cell(s, 9 % 8, 5, 2), 0);
+  EXPECT_EQ(cell(m, 7, 15, 0), 0);
+  EXPECT_EQ(cell(m, 6, 15, 0), 1);
   size_t nonzero = 0;
-  for (size_t m = 0; m < n; ++m) nonzero += cells[m] != 0;
+  for (vtkIdType c = 0; c < s->GetNumberOfTuples(); ++c) nonzero += s->GetValue(c) != 0;
   EXPECT_EQ(nonzero, 2u);
   std::vector<uint8_t> bad(3);
   EXPECT_THROW(vti_bytes(g, {{"bad", &bad}}), InputError);
+  EXPECT_THROW(vti_bytes(g, {}), InputError);
+  std::error_code ec;
+  fs::remove_all(dir, ec);
 }
 
 }  // namespace
