@@ -4,8 +4,10 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <random>
 #include <regex>
@@ -16,6 +18,10 @@
 #include "core/error.h"
 #include "core/occupancy.h"
 #include "render/report.h"
+#ifdef HOCC_RENDER_HAS_DATA
+#include "core/rig.h"
+#include "data/dataset.h"
+#endif
 
 namespace fs = std::filesystem;
 using json = nlohmann::json;
@@ -241,6 +247,127 @@ TEST(Report, ReferenceRowsFlagLearnedRowsBelowThemAndValCurvesDraw) {
   // The loss chart plots losses only: no epoch / lr / seconds panels.
   EXPECT_EQ(html.find("\"series\":\"epoch\""), std::string::npos);
 }
+
+// The text files of a report (index.html, tables, provenance) as one document, in path order, with
+// what depends on the machine or the temporary folder replaced by placeholders.
+std::string report_text(const fs::path& out, const fs::path& tmp) {
+  std::vector<fs::path> files;
+  for (const auto& e : fs::recursive_directory_iterator(out)) {
+    const std::string rel = fs::relative(e.path(), out).generic_string();
+    if (e.is_regular_file() && rel.rfind("assets/", 0) != 0 && rel.rfind("img/", 0) != 0) files.push_back(rel);
+  }
+  std::sort(files.begin(), files.end());
+  std::string all;
+  for (const auto& rel : files) all += "==== " + rel.generic_string() + "\n" + slurp(out / rel) + "\n";
+  for (size_t p = 0; (p = all.find(tmp.string(), p)) != std::string::npos;) all.replace(p, tmp.string().size(), "<DIR>");
+  // The report's own machine (provenance) is this computer's.
+  all = std::regex_replace(all, std::regex(R"((<td>machine \(report\)</td><td>)[^<]*)"), "$1<MACHINE>");
+  all = std::regex_replace(all, std::regex(R"((\| machine \(report\) \| )[^|\n]*)"), "$1<MACHINE> ");
+  all = std::regex_replace(all, std::regex(R"((machine \(report\),)[^\r\n]*)"), "$1<MACHINE>");
+  return all;
+}
+
+// Compares `text` with tests/render/golden/<name>; HOCC_UPDATE_GOLDEN=1 rewrites the file instead.
+void expect_matches_golden(const std::string& text, const std::string& name) {
+  const fs::path golden = fs::path(HOCC_SOURCE_DIR) / "tests" / "render" / "golden" / name;
+  if (std::getenv("HOCC_UPDATE_GOLDEN")) write_file_atomically(golden, text);
+  ASSERT_TRUE(fs::exists(golden)) << golden << " missing (HOCC_UPDATE_GOLDEN=1 writes it)";
+  const std::string want = slurp(golden);
+  if (text == want) return;
+  size_t i = 0;
+  while (i < text.size() && i < want.size() && text[i] == want[i]) ++i;
+  FAIL() << "the report differs from " << golden << " at byte " << i << ":\n  got:  "
+         << text.substr(i >= 80 ? i - 80 : 0, 240) << "\n  want: " << want.substr(i >= 80 ? i - 80 : 0, 240);
+}
+
+// The same inputs give the same page as when the golden file was written: tables, chart specs,
+// gallery markup, provenance and the gate, byte for byte. After an intended change of the page,
+// HOCC_UPDATE_GOLDEN=1 rewrites tests/render/golden/report.txt (review its diff).
+TEST(Report, PageMatchesTheGoldenFile) {
+  Fixture f;
+  json m = json::parse(slurp(f.manifest));
+  m["runs"][0]["reference"] = true;
+  write_file_atomically(f.dir.path / "humanoidocc" / "metrics.csv",
+                        "step,mIoU,geometric_IoU,RayIoU,frames,seconds\n100,0.1,0.5,0.08,24,9.5\n200,0.2,0.6,nan,24,9.1\n");
+  m["runs"][3]["val_log"] = "humanoidocc/metrics.csv";
+  m["runs"][3]["settings"] = {{"lr", 0.0002}, {"backbone", "resnet18"}, {"frames", 4}};
+  write_json(f.dir.path / "gate.json",
+             {{"format", "hocc-gate/1"}, {"pass", false}, {"result", "r.json"}, {"baseline", "b.json"},
+              {"config", "gate.yaml"},
+              {"checks", {{{"metric", "mIoU"}, {"pass", true}, {"baseline", 0.31}, {"result", 0.32}, {"delta_pp", 1.0},
+                           {"rule", "delta >= -2 pp"}},
+                          {{"metric", "RayIoU"}, {"pass", false}, {"baseline", 0.41}, {"result", 0.35}, {"delta_pp", -6.0},
+                           {"rule", "delta >= -2 pp"}, {"reason", "6.00 pp below the baseline"}}}}});
+  m["gate"] = "gate.json";
+  m["gallery"]["animate"] = false;
+  write_json(f.manifest, m);
+  const fs::path out = f.dir.path / "report";
+  write_report({f.manifest, out, false, 320, 180});
+  const std::string text = report_text(out, f.dir.path);
+  expect_matches_golden(text, "report.txt");
+}
+
+#ifdef HOCC_RENDER_HAS_DATA
+// The dataset section and the dataset gallery (every view of a frame, the prediction of the gallery
+// run, the clip's animation), pinned like the page above: a one-clip dataset with tiny images.
+TEST(Report, DatasetPageMatchesTheGoldenFile) {
+  TempDir dir;
+  const fs::path root = dir.path / "ds";
+  const fs::path cfg = fs::path(HOCC_SOURCE_DIR) / "configs";
+  Rig rig = Rig::load(cfg / "rig" / "humanoid_head.yaml");
+  for (auto& c : rig.cameras) c.model = c.model.scaled(0.0625);
+  DatasetMeta meta;
+  meta.name = "tiny";
+  meta.clips = {"c0"};
+  meta.splits = {{"val", {"c0"}}};
+  const GridSpec g = GridSpec::humanoid();
+  {
+    DatasetWriter w(root, meta, cfg / "classes" / "home.yaml", g, rig);
+    ClipInfo c;
+    c.name = "c0";
+    for (int f = 0; f < 2; ++f) {
+      FrameInfo fi;
+      fi.id = "00000" + std::to_string(f);
+      fi.timestamp_s = 0.1 * f;
+      c.frames.push_back(fi);
+      for (const auto& cam : rig.cameras)
+        w.write_image("c0", fi.id, cam.name, cv::Mat(cam.model.height, cam.model.width, CV_8UC3, cv::Scalar(40, 80, 120)));
+      LidarSweep s;
+      s.push_back({1, 0, -1.4f}, 0.3f, 2, -0.05f, 5, 0);
+      s.push_back({2, 1, -1.0f}, 0.6f, 3, -0.02f, 9, 0);
+      w.write_lidar("c0", fi.id, s);
+      w.write_boxes("c0", fi.id, {});
+    }
+    w.write_clip(c);
+  }
+  const Dataset ds = Dataset::open(root);
+  for (int f = 0; f < 2; ++f) {
+    const std::string id = "00000" + std::to_string(f);
+    OccupancyFrame o = OccupancyFrame::empty(g, 0);
+    for (int i = 0; i < 200; ++i)
+      for (int j = 0; j < 200; ++j) o.semantics[g.flat(i, j, 0)] = 10;
+    for (int i = 90; i < 100 + 5 * f; ++i)
+      for (int k = 1; k < 6; ++k) o.semantics[g.flat(i, 100, k)] = 9;
+    o.mask_camera.assign(g.num_voxels(), 1);
+    write_occupancy(ds.labels_path("c0", id), o);
+    OccupancyFrame p = o;
+    for (int k = 1; k < 6; ++k) p.semantics[g.flat(95, 101, k)] = 3;
+    write_occupancy(dir.path / "pred" / "c0" / id / "labels.npz", p);
+  }
+  write_json(dir.path / "RESULT.json", make_result(5, true));
+  const json m = {{"format", "hocc-report-manifest/1"},
+                  {"title", "Dataset report"},
+                  {"runs", {{{"name", "hocc"}, {"result", "RESULT.json"}, {"predictions", "pred"}}}},
+                  {"dataset", {{"path", "ds"}, {"split", "val"}, {"max_frames", 2}}},
+                  {"gallery", {{"run", "hocc"}, {"max_frames", 2}}},
+                  {"provenance", {{"git_commit", "0123abcd"}}}};
+  write_json(dir.path / "manifest.json", m);
+  const fs::path out = dir.path / "report";
+  write_report({dir.path / "manifest.json", out, false, 320, 180});
+  const std::string text = report_text(out, dir.path);
+  expect_matches_golden(text, "report_dataset.txt");
+}
+#endif
 
 void expect_error_and_nothing_written(const fs::path& manifest, const fs::path& out, const std::string& needle) {
   try {
