@@ -25,6 +25,11 @@ namespace hocc {
 
 class ConfigNode;
 
+/// Point label of a LiDAR return that hit the robot's own body (data/sim/ego_body.h): not a
+/// class and not a scene point; readers drop such points (docs/FORMAT.md). Reserved in every
+/// class set: no class id and no ignore id may be 254.
+constexpr uint8_t kEgoBodyLabel = 254;
+
 struct ClassInfo {
   uint8_t id = 0;
   std::string name;

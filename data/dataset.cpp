@@ -220,7 +220,7 @@ LidarSweep Dataset::read_lidar(const std::string& clip, const std::string& frame
   const std::string where = p.string();
   const size_t beams = rig_.lidar.elevations_deg.size();
   for (size_t i = 0; i < s.size(); ++i) {
-    if (s.label[i] >= classes_.num_ids() && s.label[i] != classes_.ignore_id)
+    if (s.label[i] >= classes_.num_ids() && s.label[i] != classes_.ignore_id && s.label[i] != kEgoBodyLabel)
       throw InputError(where + ": point " + std::to_string(i) + " has label " + std::to_string(s.label[i]) +
                        ", not a class of '" + classes_.name + "'");
     if (s.ring[i] >= beams)
@@ -273,6 +273,22 @@ cv::Mat Dataset::read_image(const std::string& clip, const std::string& frame, c
   return img;
 }
 
+cv::Mat Dataset::read_self_mask(const std::string& clip, const std::string& frame, const std::string& camera) const {
+  const CameraSensor& cam = rig_.camera(camera);
+  const fs::path p = frame_dir(clip, frame) / "self_mask" / (camera + ".png");
+  if (!fs::exists(p)) return cv::Mat();
+  cv::Mat m = cv::imread(p.string(), cv::IMREAD_UNCHANGED);
+  if (m.empty() || m.type() != CV_8UC1) throw InputError(p.string() + ": not a readable 8-bit single-channel PNG");
+  if (m.cols != cam.model.width || m.rows != cam.model.height)
+    throw InputError(p.string() + ": self-mask is " + std::to_string(m.cols) + " x " + std::to_string(m.rows) +
+                     " but rig.yaml calibrates camera '" + camera + "' at " + std::to_string(cam.model.width) + " x " +
+                     std::to_string(cam.model.height));
+  double hi = 0;
+  cv::minMaxLoc(m, nullptr, &hi);
+  if (hi > 1) throw InputError(p.string() + ": self-mask holds " + std::to_string(int(hi)) + " (expected 0 or 1)");
+  return m;
+}
+
 OccupancyFrame Dataset::read_labels(const std::string& clip, const std::string& frame) const {
   OccupancyFrame o = read_occupancy(labels_path(clip, frame), grid_.dims, true);
   const std::string where = labels_path(clip, frame).string();
@@ -292,7 +308,10 @@ void Dataset::validate_all(bool check_labels) const {
       if (!fs::is_directory(frame_dir(c.name, f.id)))
         throw InputError(frame_dir(c.name, f.id).string() + ": frame folder missing (clip " + c.name + ", frame " +
                          f.id + ")");
-      for (const auto& cam : rig_.cameras) read_image(c.name, f.id, cam.name);
+      for (const auto& cam : rig_.cameras) {
+        read_image(c.name, f.id, cam.name);
+        read_self_mask(c.name, f.id, cam.name);
+      }
       const LidarSweep s = read_lidar(c.name, f.id);
       const auto boxes = read_boxes(c.name, f.id);
       std::set<int> ids;
@@ -399,6 +418,19 @@ void DatasetWriter::write_image(const std::string& clip, const std::string& fram
   else params = {cv::IMWRITE_PNG_COMPRESSION, 3};
   if (!cv::imencode("." + ext, bgr, buf, params)) throw InputError("encoding image for " + clip + "/" + frame + " failed");
   write_file_atomically(root_ / clip / frame / (camera + "." + ext), std::string(buf.begin(), buf.end()));
+}
+
+std::vector<int> self_mask_png_params() {
+  return {cv::IMWRITE_PNG_COMPRESSION, 1, cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_RLE};
+}
+
+void DatasetWriter::write_self_mask(const std::string& clip, const std::string& frame, const std::string& camera,
+                                    const cv::Mat& mask) const {
+  if (mask.type() != CV_8UC1) throw std::logic_error("write_self_mask: expected a CV_8UC1 mask");
+  std::vector<uint8_t> buf;
+  if (!cv::imencode(".png", mask, buf, self_mask_png_params()))
+    throw InputError("encoding the self-mask for " + clip + "/" + frame + " failed");
+  write_file_atomically(root_ / clip / frame / "self_mask" / (camera + ".png"), std::string(buf.begin(), buf.end()));
 }
 
 }  // namespace hocc

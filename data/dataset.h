@@ -9,6 +9,9 @@
 //     <clip>/<frame>/lidar.pcd  the sweep in the LiDAR frame at each point's capture time:
 //                               x y z (m) intensity (0..1) ring time (s from the frame timestamp)
 //                               label (class id) instance (0 = none)
+//                               (label 254 = kEgoBodyLabel: a return from the robot's own body)
+//     <clip>/<frame>/self_mask/<camera>.png  only with the simulator's ego_body on: 8-bit, 1 where
+//                               the pixel sees the robot's own body, 0 elsewhere
 //     <clip>/<frame>/boxes.json dynamic objects at the frame timestamp, ego frame
 //     <clip>/<frame>/labels.npz occupancy ground truth (core/occupancy.h), after `hocc annotate`
 //
@@ -113,6 +116,9 @@ class Dataset {
   std::vector<Box> read_boxes(const std::string& clip, const std::string& frame) const;
   /// BGR 8-bit image of a rig camera; size checked against the rig.
   cv::Mat read_image(const std::string& clip, const std::string& frame, const std::string& camera) const;
+  /// Self-mask of a rig camera (CV_8UC1, 1 = the robot's own body, size checked against the rig),
+  /// or an empty Mat when the frame has none (datasets simulated without ego_body).
+  cv::Mat read_self_mask(const std::string& clip, const std::string& frame, const std::string& camera) const;
   OccupancyFrame read_labels(const std::string& clip, const std::string& frame) const;
   bool has_labels(const std::string& clip, const std::string& frame) const;
 
@@ -129,6 +135,9 @@ class Dataset {
   std::vector<ClipInfo> clips_;
 };
 
+/// cv::imencode parameters of self-masks: run-length zlib, fast for long runs of 0 and 1.
+std::vector<int> self_mask_png_params();
+
 /// Writes a dataset; files are written atomically and clips can be written in any order.
 class DatasetWriter {
  public:
@@ -141,6 +150,9 @@ class DatasetWriter {
   void write_boxes(const std::string& clip, const std::string& frame, const std::vector<Box>& boxes) const;
   void write_image(const std::string& clip, const std::string& frame, const std::string& camera,
                    const cv::Mat& bgr) const;
+  /// <clip>/<frame>/self_mask/<camera>.png from a CV_8UC1 mask of 0 / 1.
+  void write_self_mask(const std::string& clip, const std::string& frame, const std::string& camera,
+                       const cv::Mat& mask) const;
   /// Rewrites dataset.yaml (after the clip list or splits change).
   void write_meta(const DatasetMeta& meta) const;
   /// Rewrites dataset.yaml of an existing dataset (keeps every other file), e.g. to change splits.

@@ -259,7 +259,7 @@ std::vector<Rgb> color_points(const std::vector<Eigen::Vector3f>& xyz, const std
     switch (mode) {
       case PointColoring::kClass: {
         const uint8_t l = labels[n];
-        out[n] = l == cs.free_id || l == cs.ignore_id ? Rgb{150, 150, 150} : pal.color[l];
+        out[n] = l == cs.free_id || l == cs.ignore_id || l == kEgoBodyLabel ? Rgb{150, 150, 150} : pal.color[l];
         break;
       }
       case PointColoring::kHeight: out[n] = turbo((xyz[n].z() - z_min_m) / dz); break;

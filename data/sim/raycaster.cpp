@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -42,13 +44,15 @@ void check(RTCDevice dev, const char* what) {
 
 struct RayCaster::Impl {
   RTCDevice dev = nullptr;
-  RTCScene stat = nullptr, dyn = nullptr;
+  RTCScene stat = nullptr, dyn = nullptr, body = nullptr, body_frame = nullptr;
   // Per geometry of the static scene: triangle index in the static mesh of each primitive.
   std::vector<std::vector<int32_t>> stat_map;
   std::vector<int32_t> dyn_map;
   ~Impl() {
     if (stat) rtcReleaseScene(stat);
     if (dyn) rtcReleaseScene(dyn);
+    if (body) rtcReleaseScene(body);
+    if (body_frame) rtcReleaseScene(body_frame);
     if (dev) rtcReleaseDevice(dev);
   }
   /// Adds the triangles of `m` selected by `keep` as one geometry with `mask`; returns the map.
@@ -108,10 +112,110 @@ void RayCaster::set_dynamic(const Mesh& mesh) {
   if (!impl_->stat) set_static(Mesh());
 }
 
+namespace {
+/// A body scene of one triangle geometry with one vertex buffer per time step (motion blur when
+/// more than one); low build quality: it is rebuilt every frame and has a few hundred triangles.
+RTCScene body_scene(RTCDevice dev, const std::vector<const std::vector<Eigen::Vector3f>*>& steps,
+                    const std::vector<Eigen::Vector3i>& triangles) {
+  RTCScene sc = rtcNewScene(dev);
+  rtcSetSceneBuildQuality(sc, RTC_BUILD_QUALITY_LOW);
+  RTCGeometry g = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_TRIANGLE);
+  rtcSetGeometryBuildQuality(g, RTC_BUILD_QUALITY_LOW);
+  rtcSetGeometryTimeStepCount(g, static_cast<unsigned>(steps.size()));
+  for (size_t k = 0; k < steps.size(); ++k) {
+    const auto& vs = *steps[k];
+    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, static_cast<unsigned>(k), RTC_FORMAT_FLOAT3,
+                                                          3 * sizeof(float), vs.size()));
+    for (size_t i = 0; i < vs.size(); ++i)
+      for (int c = 0; c < 3; ++c) v[3 * i + c] = vs[i][c];
+  }
+  auto* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned),
+                                                             triangles.size()));
+  for (size_t i = 0; i < triangles.size(); ++i)
+    for (int c = 0; c < 3; ++c) idx[3 * i + c] = static_cast<unsigned>(triangles[i][c]);
+  rtcSetGeometryMask(g, kMaskPrimary | kMaskShadow);
+  rtcCommitGeometry(g);
+  rtcAttachGeometryByID(sc, g, 0);
+  rtcReleaseGeometry(g);
+  rtcCommitScene(sc);
+  return sc;
+}
+}  // namespace
+
+void RayCaster::set_body(const std::vector<Mesh>& keys, double t0, double t1) {
+  if (impl_->body) rtcReleaseScene(impl_->body);
+  if (impl_->body_frame) rtcReleaseScene(impl_->body_frame);
+  impl_->body = impl_->body_frame = nullptr;
+  body_ = Mesh();
+  if (keys.empty() || keys[0].triangles.empty()) return;
+  for (const Mesh& k : keys)
+    if (k.vertices.size() != keys[0].vertices.size() || k.triangles.size() != keys[0].triangles.size())
+      throw std::invalid_argument("RayCaster::set_body: key frames differ in topology");
+  if (keys.size() > 1 && !(t1 > t0)) throw std::invalid_argument("RayCaster::set_body: need t1 > t0");
+  body_ = keys[0];
+  body_t0_ = t0;
+  body_t1_ = t1;
+  auto bounds = [](const std::vector<Eigen::Vector3f>& vs, Eigen::Vector3f* lo, Eigen::Vector3f* hi) {
+    for (const auto& v : vs) {
+      *lo = lo->cwiseMin(v);
+      *hi = hi->cwiseMax(v);
+    }
+  };
+  const Eigen::Vector3f slack = Eigen::Vector3f::Constant(1e-3f);  // float slack for Embree's own tests
+  body_lo_ = Eigen::Vector3f::Constant(std::numeric_limits<float>::infinity());
+  body_hi_ = -body_lo_;
+  std::vector<const std::vector<Eigen::Vector3f>*> steps;
+  for (const Mesh& k : keys) {
+    bounds(k.vertices, &body_lo_, &body_hi_);
+    steps.push_back(&k.vertices);
+  }
+  body_lo_ -= slack;
+  body_hi_ += slack;
+  impl_->body = body_scene(impl_->dev, steps, body_.triangles);
+  // Rays at the frame time (cameras, shadows) see the body as Embree interpolates it there, from
+  // a scene without motion blur: cheaper to traverse, and its bounds are tighter.
+  const float u = body_time(0.0f) * float(keys.size() - 1);
+  const size_t a = std::min(keys.size() - 1, size_t(std::floor(u)));
+  const size_t b = std::min(keys.size() - 1, a + 1);
+  const float w = u - float(a);
+  std::vector<Eigen::Vector3f> at0(keys[a].vertices.size());
+  for (size_t i = 0; i < at0.size(); ++i) at0[i] = (1 - w) * keys[a].vertices[i] + w * keys[b].vertices[i];
+  body_frame_lo_ = Eigen::Vector3f::Constant(std::numeric_limits<float>::infinity());
+  body_frame_hi_ = -body_frame_lo_;
+  bounds(at0, &body_frame_lo_, &body_frame_hi_);
+  body_frame_lo_ -= slack;
+  body_frame_hi_ += slack;
+  impl_->body_frame = body_scene(impl_->dev, {&at0}, body_.triangles);
+  check(impl_->dev, "building the body scenes");
+}
+
+bool RayCaster::may_hit_body(const Eigen::Vector3f& o, const Eigen::Vector3f& d, float t0, float t1, bool frame) const {
+  const Eigen::Vector3f& lo = frame ? body_frame_lo_ : body_lo_;
+  const Eigen::Vector3f& hi = frame ? body_frame_hi_ : body_hi_;
+  for (int k = 0; k < 3; ++k) {
+    if (std::abs(d[k]) < 1e-12f) {
+      if (o[k] < lo[k] || o[k] > hi[k]) return false;
+      continue;
+    }
+    float a = (lo[k] - o[k]) / d[k], b = (hi[k] - o[k]) / d[k];
+    if (a > b) std::swap(a, b);
+    t0 = std::max(t0, a);
+    t1 = std::min(t1, b);
+    if (t0 > t1) return false;
+  }
+  return true;
+}
+
+float RayCaster::body_time(float t) const {
+  if (!(body_t1_ > body_t0_)) return 0.0f;
+  return std::clamp(float((t - body_t0_) / (body_t1_ - body_t0_)), 0.0f, 1.0f);
+}
+
 void RayCaster::fill(Hit* h, unsigned geom, unsigned prim, float t, const Eigen::Vector3f& ng, const Eigen::Vector3f& dir,
-                     bool dyn) const {
-  const int32_t tri = dyn ? impl_->dyn_map[prim] : impl_->stat_map[geom][prim];
-  const Mesh& m = dyn ? dynamic_ : static_;
+                     Source src) const {
+  const bool dyn = src == Source::kDynamic;
+  const int32_t tri = src == Source::kBody ? int32_t(prim) : dyn ? impl_->dyn_map[prim] : impl_->stat_map[geom][prim];
+  const Mesh& m = src == Source::kBody ? body_ : dyn ? dynamic_ : static_;
   h->t = t;
   Eigen::Vector3f n = ng.normalized();
   if (n.dot(dir) > 0) n = -n;
@@ -121,17 +225,20 @@ void RayCaster::fill(Hit* h, unsigned geom, unsigned prim, float t, const Eigen:
   h->class_id = m.class_id[tri];
   h->material = m.material[tri];
   h->object = m.object[tri];
+  h->body = src == Source::kBody;
 }
 
 void RayCaster::intersect(size_t n, const Eigen::Vector3f* o, const Eigen::Vector3f* d, float tnear, float tfar, Hit* hits,
-                          bool coherent) const {
+                          bool coherent, const float* times) const {
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
   ctx.flags = coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
   alignas(64) RTCRayHit16 rh;
-  alignas(64) int valid[16];
-  unsigned stat_geom[16], stat_prim[16];
-  float stat_ng[16][3];
+  alignas(64) int valid[16], body_valid[16];
+  unsigned stat_geom[16], stat_prim[16], dyn_geom[16], dyn_prim[16];
+  float stat_ng[16][3], dyn_ng[16][3];
+  const bool body = impl_->body != nullptr;
+  const float t_frame = body ? body_time(0.0f) : 0.0f;
   for (size_t b = 0; b < n; b += 16) {
     const size_t m = std::min<size_t>(16, n - b);
     for (size_t k = 0; k < 16; ++k) {
@@ -145,7 +252,7 @@ void RayCaster::intersect(size_t n, const Eigen::Vector3f* o, const Eigen::Vecto
       rh.ray.dir_z[k] = d[i].z();
       rh.ray.tnear[k] = tnear;
       rh.ray.tfar[k] = tfar;
-      rh.ray.time[k] = 0;
+      rh.ray.time[k] = body && times ? body_time(times[i]) : t_frame;
       rh.ray.mask[k] = kMaskPrimary;
       rh.ray.id[k] = static_cast<unsigned>(k);
       rh.ray.flags[k] = 0;
@@ -163,20 +270,46 @@ void RayCaster::intersect(size_t n, const Eigen::Vector3f* o, const Eigen::Vecto
     }
     // The dynamic scene only needs to beat the static hit (tfar was shortened by the first call).
     if (!dynamic_.triangles.empty()) rtcIntersect16(valid, impl_->dyn, &ctx, &rh);
+    int any_body = 0;
+    if (body)
+      for (size_t k = 0; k < m; ++k) {
+        const Eigen::Vector3f ok(rh.ray.org_x[k], rh.ray.org_y[k], rh.ray.org_z[k]);
+        const Eigen::Vector3f dk(rh.ray.dir_x[k], rh.ray.dir_y[k], rh.ray.dir_z[k]);
+        body_valid[k] = may_hit_body(ok, dk, tnear, rh.ray.tfar[k], !times) ? -1 : 0;
+        any_body |= body_valid[k];
+      }
+    if (any_body) {  // the body likewise only needs to beat the nearer of the two
+      for (size_t k = m; k < 16; ++k) body_valid[k] = 0;
+      for (size_t k = 0; k < 16; ++k) {
+        dyn_geom[k] = rh.hit.geomID[k];
+        dyn_prim[k] = rh.hit.primID[k];
+        dyn_ng[k][0] = rh.hit.Ng_x[k];
+        dyn_ng[k][1] = rh.hit.Ng_y[k];
+        dyn_ng[k][2] = rh.hit.Ng_z[k];
+        rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+      }
+      rtcIntersect16(body_valid, times ? impl_->body : impl_->body_frame, &ctx, &rh);
+    }
     for (size_t k = 0; k < m; ++k) {
       Hit& h = hits[b + k];
       const Eigen::Vector3f dir(rh.ray.dir_x[k], rh.ray.dir_y[k], rh.ray.dir_z[k]);
-      if (rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID)
-        fill(&h, rh.hit.geomID[k], rh.hit.primID[k], rh.ray.tfar[k], Eigen::Vector3f(rh.hit.Ng_x[k], rh.hit.Ng_y[k], rh.hit.Ng_z[k]), dir, true);
+      const unsigned dg = any_body ? dyn_geom[k] : rh.hit.geomID[k];
+      if (any_body && rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID)
+        fill(&h, 0, rh.hit.primID[k], rh.ray.tfar[k], Eigen::Vector3f(rh.hit.Ng_x[k], rh.hit.Ng_y[k], rh.hit.Ng_z[k]), dir, Source::kBody);
+      else if (dg != RTC_INVALID_GEOMETRY_ID && any_body)
+        fill(&h, dg, dyn_prim[k], rh.ray.tfar[k], Eigen::Vector3f(dyn_ng[k][0], dyn_ng[k][1], dyn_ng[k][2]), dir, Source::kDynamic);
+      else if (dg != RTC_INVALID_GEOMETRY_ID)
+        fill(&h, dg, rh.hit.primID[k], rh.ray.tfar[k], Eigen::Vector3f(rh.hit.Ng_x[k], rh.hit.Ng_y[k], rh.hit.Ng_z[k]), dir, Source::kDynamic);
       else if (stat_geom[k] != RTC_INVALID_GEOMETRY_ID)
-        fill(&h, stat_geom[k], stat_prim[k], rh.ray.tfar[k], Eigen::Vector3f(stat_ng[k][0], stat_ng[k][1], stat_ng[k][2]), dir, false);
+        fill(&h, stat_geom[k], stat_prim[k], rh.ray.tfar[k], Eigen::Vector3f(stat_ng[k][0], stat_ng[k][1], stat_ng[k][2]), dir, Source::kStatic);
       else
         h = Hit{-1.0f};
     }
   }
 }
 
-void RayCaster::intersect1(const Eigen::Vector3f& o, const Eigen::Vector3f& d, float tnear, float tfar, Hit* hit) const {
+void RayCaster::intersect1(const Eigen::Vector3f& o, const Eigen::Vector3f& d, float tnear, float tfar, Hit* hit,
+                           float time_s) const {
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
   RTCRayHit rh;
@@ -188,7 +321,7 @@ void RayCaster::intersect1(const Eigen::Vector3f& o, const Eigen::Vector3f& d, f
   rh.ray.dir_z = d.z();
   rh.ray.tnear = tnear;
   rh.ray.tfar = tfar;
-  rh.ray.time = 0;
+  rh.ray.time = impl_->body ? body_time(time_s) : 0.0f;
   rh.ray.mask = kMaskPrimary;
   rh.ray.id = 0;
   rh.ray.flags = 0;
@@ -199,10 +332,18 @@ void RayCaster::intersect1(const Eigen::Vector3f& o, const Eigen::Vector3f& d, f
   const Eigen::Vector3f sn(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);
   rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
   if (!dynamic_.triangles.empty()) rtcIntersect1(impl_->dyn, &ctx, &rh);
+  const unsigned dg = rh.hit.geomID, dp = rh.hit.primID;
+  const Eigen::Vector3f dn(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  const bool frame = time_s == 0.0f;
+  if (impl_->body && may_hit_body(o, d, tnear, rh.ray.tfar, frame))
+    rtcIntersect1(frame ? impl_->body_frame : impl_->body, &ctx, &rh);
   if (rh.hit.geomID != RTC_INVALID_GEOMETRY_ID)
-    fill(hit, rh.hit.geomID, rh.hit.primID, rh.ray.tfar, Eigen::Vector3f(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z), d, true);
+    fill(hit, 0, rh.hit.primID, rh.ray.tfar, Eigen::Vector3f(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z), d, Source::kBody);
+  else if (dg != RTC_INVALID_GEOMETRY_ID)
+    fill(hit, dg, dp, rh.ray.tfar, dn, d, Source::kDynamic);
   else if (sg != RTC_INVALID_GEOMETRY_ID)
-    fill(hit, sg, sp, rh.ray.tfar, sn, d, false);
+    fill(hit, sg, sp, rh.ray.tfar, sn, d, Source::kStatic);
   else
     *hit = Hit{-1.0f};
 }
@@ -213,6 +354,7 @@ void RayCaster::occluded(size_t n, const Eigen::Vector3f* o, const Eigen::Vector
   rtcInitIntersectContext(&ctx);
   alignas(64) RTCRay16 r;
   alignas(64) int valid[16];
+  const float t_frame = impl_->body ? body_time(0.0f) : 0.0f;
   for (size_t b = 0; b < n; b += 16) {
     const size_t m = std::min<size_t>(16, n - b);
     for (size_t k = 0; k < 16; ++k) {
@@ -226,7 +368,7 @@ void RayCaster::occluded(size_t n, const Eigen::Vector3f* o, const Eigen::Vector
       r.dir_z[k] = d[i].z();
       r.tnear[k] = tnear;
       r.tfar[k] = tfar;
-      r.time[k] = 0;
+      r.time[k] = t_frame;
       r.mask[k] = kMaskShadow;
       r.id[k] = static_cast<unsigned>(k);
       r.flags[k] = 0;
@@ -236,6 +378,14 @@ void RayCaster::occluded(size_t n, const Eigen::Vector3f* o, const Eigen::Vector
     for (size_t k = 0; k < m; ++k)
       if (r.tfar[k] < 0) valid[k] = 0;
     if (!dynamic_.triangles.empty()) rtcOccluded16(valid, impl_->dyn, &ctx, &r);
+    if (impl_->body) {
+      int any = 0;
+      for (size_t k = 0; k < m; ++k) {
+        if (r.tfar[k] < 0 || !may_hit_body(o[b + k], d[b + k], tnear, tfar, true)) valid[k] = 0;
+        any |= valid[k];
+      }
+      if (any) rtcOccluded16(valid, impl_->body_frame, &ctx, &r);
+    }
     for (size_t k = 0; k < m; ++k) out[b + k] = r.tfar[k] < 0 ? 1 : 0;
   }
 }

@@ -158,7 +158,7 @@ LidarSimParams LidarSimParams::from_config(const ConfigNode& n) {
 
 cv::Mat render_camera(const RayCaster& caster, const Scene& scene, const CameraModel& cam, const RayTable& table,
                       const Transform& T, const CameraSimParams& P, uint64_t seed, RenderStats* stats,
-                      std::vector<PixelHit>* hits_out) {
+                      std::vector<PixelHit>* hits_out, cv::Mat* self_mask) {
   const int W = cam.width, H = cam.height;
   if (table.width != W || table.height != H) throw std::logic_error("render_camera: ray table does not match the camera");
   cv::Mat img(H, W, CV_8UC3);
@@ -166,6 +166,7 @@ cv::Mat render_camera(const RayCaster& caster, const Scene& scene, const CameraM
   const Eigen::Vector3f org = T.translation().cast<float>();
   const Eigen::Vector3f L = scene.light_dir.normalized();
   if (hits_out) hits_out->assign(size_t(W) * H, PixelHit{});
+  if (self_mask) *self_mask = cv::Mat::zeros(H, W, CV_8UC1);
   // Work in 4 x 4 pixel tiles (one Embree packet of 16 coherent rays), rows of tiles in parallel.
   const int tx = (W + 3) / 4, ty = (H + 3) / 4;
   std::vector<double> cast_t(ty, 0), shade_t(ty, 0);
@@ -257,6 +258,7 @@ cv::Mat render_camera(const RayCaster& caster, const Scene& scene, const CameraM
           px[2 - ch] = static_cast<uint8_t>(std::clamp(val, 0, 255));  // BGR
         }
         if (hits_out) (*hits_out)[i] = PixelHit{h[k].t, h[k].class_id, h[k].object};
+        if (self_mask && h[k].body) self_mask->at<uint8_t>(v, u) = 1;
       }
       shade_t[row] = since(t1);
     }
@@ -294,6 +296,7 @@ LidarBeams cast_lidar_beams(const RayCaster& caster, const LidarSensor& lidar,
   }
   const size_t N = size_t(A) * B;
   std::vector<Eigen::Vector3f>&o = lb.origin, &d = lb.dir, &dl = lb.dir_lidar;
+  std::vector<float> ray_time(N);  // the column's capture time, where the body meets the beam
   o.resize(N);
   d.resize(N);
   dl.resize(N);
@@ -307,12 +310,13 @@ LidarBeams cast_lidar_beams(const RayCaster& caster, const LidarSensor& lidar,
       dl[i] = Eigen::Vector3f(ce[r] * ca, ce[r] * sa, se[r]);
       o[i] = t;
       d[i] = R * dl[i];
+      ray_time[i] = float(times[j]);
     }
   }
   auto t0 = Clock::now();
   std::vector<Hit>& hits = lb.hit;
   hits.resize(N);
-  parallel_for(N, 4096, [&](size_t b, size_t e) { caster.intersect(e - b, o.data() + b, d.data() + b, 0.0f, float(lidar.max_range_m) + 1.0f, hits.data() + b, false); });
+  parallel_for(N, 4096, [&](size_t b, size_t e) { caster.intersect(e - b, o.data() + b, d.data() + b, 0.0f, float(lidar.max_range_m) + 1.0f, hits.data() + b, false, ray_time.data() + b); });
   // Glass mostly transmits: at the front face of a pane the ray returns with glass_return_prob,
   // else it continues (through the pane's back face without a second draw); up to 3 panes.
   for (size_t i = 0; i < N; ++i) {
@@ -322,7 +326,7 @@ LidarBeams cast_lidar_beams(const RayCaster& caster, const LidarSensor& lidar,
       if (!same_pane && (layer >= 6 || hash_uniform(seed ^ 0x61A55ull, i * 8 + layer) < P.glass_return_prob)) break;
       passed = hits[i].object;
       Hit nb;
-      caster.intersect1(o[i], d[i], hits[i].t + 1e-4f, float(lidar.max_range_m) + 1.0f, &nb);
+      caster.intersect1(o[i], d[i], hits[i].t + 1e-4f, float(lidar.max_range_m) + 1.0f, &nb, ray_time[i]);
       hits[i] = nb;
     }
   }

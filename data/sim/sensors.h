@@ -59,15 +59,16 @@ Eigen::Vector3f albedo(Material m, uint32_t appearance_seed, const Eigen::Vector
 
 /// Renders a raw (distorted) BGR 8-bit image of `cam` at pose T_scene_from_cam (OpenCV camera
 /// frame, see core/camera.h) using its ray table; the caster must hold the scene's geometry at the
-/// image's capture time. Noise is a function of (noise_seed, pixel) only. `hits` (optional)
-/// receives the primary hit of every pixel (row-major).
+/// image's capture time (the body, if any, at ray time 0). Noise is a function of (noise_seed,
+/// pixel) only. `hits` (optional) receives the primary hit of every pixel (row-major);
+/// `self_mask` (optional) a CV_8UC1 image, 1 where the primary ray hits the robot's own body.
 cv::Mat render_camera(const RayCaster& caster, const Scene& scene, const CameraModel& cam, const RayTable& rays,
                       const Transform& T_scene_from_cam, const CameraSimParams& params, uint64_t noise_seed,
-                      RenderStats* stats = nullptr, std::vector<PixelHit>* hits = nullptr);
+                      RenderStats* stats = nullptr, std::vector<PixelHit>* hits = nullptr, cv::Mat* self_mask = nullptr);
 
 /// The geometry stage of a sweep (simulate_lidar): every emitted beam, column-major (beam i is
 /// column i / rings, ring i % rings), and the surface that returns it after glass transmission;
-/// no range noise, no dropout.
+/// no range noise, no dropout. Each beam meets the caster's body (if any) at its column's time.
 struct LidarBeams {
   int rings = 0;
   std::vector<double> column_time_s;     ///< capture time of each column relative to the frame
@@ -86,6 +87,7 @@ LidarBeams cast_lidar_beams(const RayCaster& caster, const LidarSensor& lidar,
 /// pose T_scene_from_lidar_at(time_s) (the ego moves during the sweep); each point is stored in the
 /// LiDAR frame of its own capture time. The caster holds dynamic objects at the frame time.
 /// Returns with range in [min_range, max_range] only; noise depends on (noise_seed, ray) only.
+/// Returns from the robot's own body keep its label kEgoBodyLabel and instance 0.
 LidarSweep simulate_lidar(const RayCaster& caster, const Scene& scene, const LidarSensor& lidar,
                           const std::function<Transform(double time_s)>& T_scene_from_lidar_at,
                           const LidarSimParams& params, uint64_t noise_seed, RenderStats* stats = nullptr);

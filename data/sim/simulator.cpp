@@ -100,6 +100,7 @@ DataConfig DataConfig::parse(const std::string& text, const std::string& source)
   c.odometry = OdometryParams::from_config(sub("odometry"));
   c.camera = CameraSimParams::from_config(sub("camera"));
   c.lidar = LidarSimParams::from_config(sub("lidar"));
+  c.ego_body = EgoBodyParams::from_config(sub("ego_body"));
   n.finish();
   // The walker's head sits at the ego origin: the floor must fall inside the grid.
   if (c.grid.min_m.z() > -c.walk.head_height_m + 0.05)
@@ -228,10 +229,13 @@ FrameSimulator::Output FrameSimulator::frame(int f, SimStats* st) {
   if (st) st->dynamic_s += since(t0);
   RenderStats cam, lid;
   const Transform T_rig = clip_.T_scene_from_rig(t);
+  const bool body = config_.ego_body.enabled;
+  if (body) out.self_masks.resize(rig_.cameras.size());
   for (size_t i = 0; i < rig_.cameras.size(); ++i) {
     const auto& c = rig_.cameras[i];
     out.images.push_back(render_camera(caster_, clip_.scene(), c.model, tables_[i], T_rig * c.T_ego_from_cam, config_.camera,
-                                       clip_.noise_seed() ^ (uint64_t(f) << 20) ^ (uint64_t(i) << 8), &cam));
+                                       clip_.noise_seed() ^ (uint64_t(f) << 20) ^ (uint64_t(i) << 8), &cam, nullptr,
+                                       body ? &out.self_masks[i] : nullptr));
   }
   const auto& L = rig_.lidar;
   out.sweep = simulate_lidar(
@@ -250,7 +254,20 @@ FrameSimulator::Output FrameSimulator::frame(int f, SimStats* st) {
 
 void FrameSimulator::set_frame(int f) {
   if (f == dynamic_frame_) return;
-  caster_.set_dynamic(clip_.scene().dynamic_mesh(clip_.frame_time(f)));
+  const double t = clip_.frame_time(f);
+  caster_.set_dynamic(clip_.scene().dynamic_mesh(t));
+  if (config_.ego_body.enabled) {
+    // The body over the LiDAR sweep (columns are captured within half a period of the frame
+    // time), posed from the true ego pose and gait at each key frame's time; the cameras see
+    // the one at the frame time (the middle key frame).
+    const double half = 0.5 / rig_.lidar.rate_hz;
+    std::vector<Mesh> keys(kBodyKeyframes);
+    for (int k = 0; k < kBodyKeyframes; ++k) {
+      const double tk = t - half + 2 * half * k / (kBodyKeyframes - 1);
+      keys[k].append(ego_body_mesh(config_.ego_body, clip_.walk().arm_swing(tk)), clip_.T_scene_from_ego(tk));
+    }
+    caster_.set_body(keys, -half, half);
+  }
   dynamic_frame_ = f;
 }
 
@@ -277,6 +294,7 @@ FrameSimulator::TrueRays FrameSimulator::true_camera_rays(int f) {
     const Eigen::Matrix3f Re = T_ego_from_scene.linear().cast<float>();
     const Eigen::Vector3f oe = (T_ego_from_scene * o.cast<double>()).cast<float>();
     for (size_t k = 0; k < os.size(); ++k) {
+      if (h[k].body) continue;
       out.origin.push_back(oe);
       out.dir.push_back(Re * ds[k]);
       out.t.push_back(h[k].hit() ? h[k].t : -1.0f);
@@ -297,6 +315,7 @@ FrameSimulator::TrueRays FrameSimulator::true_lidar_rays(int f) {
   TrueRays out;
   for (size_t i = 0; i < lb.hit.size(); ++i) {
     const float r = lb.hit[i].t;
+    if (lb.hit[i].body) continue;
     out.origin.push_back((T_ego_from_scene * lb.origin[i].cast<double>()).cast<float>());
     out.dir.push_back(Re * lb.dir[i]);
     out.t.push_back(r >= L.min_range_m && r <= L.max_range_m ? r : -1.0f);
@@ -340,7 +359,10 @@ SimStats simulate_dataset(const DataConfig& cfg, const fs::path& out) {
       auto tw = Clock::now();
       const std::string& fid = info.frames[f].id;
       parallel_for(rig.cameras.size(), 1, [&](size_t b, size_t e) {
-        for (size_t i = b; i < e; ++i) writer.write_image(info.name, fid, rig.cameras[i].name, o.images[i]);
+        for (size_t i = b; i < e; ++i) {
+          writer.write_image(info.name, fid, rig.cameras[i].name, o.images[i]);
+          if (!o.self_masks.empty()) writer.write_self_mask(info.name, fid, rig.cameras[i].name, o.self_masks[i]);
+        }
       });
       writer.write_lidar(info.name, fid, o.sweep);
       writer.write_boxes(info.name, fid, o.boxes);

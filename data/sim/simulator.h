@@ -13,6 +13,7 @@
 //   seed: 1
 //   clips: {train: 4, val: 2, frames: 32}
 //   scene: {...}  walk: {...}  traffic: {...}  odometry: {...}  camera: {...}  lidar: {...}
+//   ego_body: {...}                      # the robot's own body in the sensors' view (default off)
 #pragma once
 
 #include <filesystem>
@@ -23,6 +24,7 @@
 #include "core/grid.h"
 #include "core/rig.h"
 #include "data/dataset.h"
+#include "data/sim/ego_body.h"
 #include "data/sim/raycaster.h"
 #include "data/sim/scene.h"
 #include "data/sim/sensors.h"
@@ -49,6 +51,7 @@ struct DataConfig {
   OdometryParams odometry;
   CameraSimParams camera;
   LidarSimParams lidar;
+  EgoBodyParams ego_body;
 
   int num_clips() const { return train_clips + val_clips; }
   /// Clip name of clip index i: train_0000.. then val_0000..
@@ -124,6 +127,7 @@ class FrameSimulator {
   FrameSimulator(const SimClip& clip, const Rig& rig, const DataConfig& config);
   struct Output {
     std::vector<cv::Mat> images;   ///< one BGR image per rig camera, rig order
+    std::vector<cv::Mat> self_masks;  ///< with ego_body on: per camera CV_8UC1, 1 = body pixel; else empty
     LidarSweep sweep;
     std::vector<Box> boxes;
   };
@@ -135,7 +139,8 @@ class FrameSimulator {
   /// surface (t < 0: none). Cameras: every valid pixel ray of every rig camera, at the frame time
   /// (the camera's first hit, glass included). LiDAR: every emitted beam from the sensor at its
   /// column's capture time to the surface that returns it (glass transmission drawn as in the
-  /// recorded sweep; no range noise; beams whose return was dropped included).
+  /// recorded sweep; no range noise; beams whose return was dropped included). Rays that meet the
+  /// robot's own body observe nothing of the scene and are left out.
   struct TrueRays {
     std::vector<Eigen::Vector3f> origin, dir;
     std::vector<float> t;
@@ -144,7 +149,9 @@ class FrameSimulator {
   TrueRays true_lidar_rays(int f);
 
  private:
-  void set_frame(int f);  ///< dynamic geometry at frame f's time (kept until another frame)
+  void set_frame(int f);  ///< dynamic geometry and body at frame f's time (kept until another frame)
+  /// Key frames of the body over frame f's LiDAR sweep (scene frame), see RayCaster::set_body.
+  static constexpr int kBodyKeyframes = 5;
   uint64_t lidar_seed(int f) const { return clip_.noise_seed() ^ (uint64_t(f) << 20) ^ 0xABCDull; }
   int dynamic_frame_ = -1;
   const SimClip& clip_;

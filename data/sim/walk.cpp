@@ -405,7 +405,7 @@ Walk Walk::simulate(const FreeMap& raw, const WalkParams& P, double duration, ui
                                0.2 * std::sin(1.9 * t + ph[1]));
     const double roll = rd * (0.6 * vr * std::sin(kPi * step_phase) + 0.25 * std::sin(0.5 * t + ph[2]) +
                               0.15 * std::sin(2.3 * t + ph[3]));
-    out.samples_.push_back({p.x(), p.y(), yaw, z, pitch, roll, v, w});
+    out.samples_.push_back({p.x(), p.y(), yaw, z, pitch, roll, v, w, step_phase, vr});
   }
   return out;
 }
@@ -425,6 +425,8 @@ Walk::Sample Walk::at(double t) const {
   r.roll = a.roll + s * (b.roll - a.roll);
   r.v = a.v + s * (b.v - a.v);
   r.w = a.w + s * (b.w - a.w);
+  r.step_phase = a.step_phase + s * (b.step_phase - a.step_phase);
+  r.speed_ratio = a.speed_ratio + s * (b.speed_ratio - a.speed_ratio);
   return r;
 }
 
@@ -438,6 +440,11 @@ Transform Walk::T_ego_from_rig(double t) const {
 }
 double Walk::speed(double t) const { return at(t).v; }
 double Walk::yaw_rate(double t) const { return at(t).w; }
+double Walk::arm_swing(double t) const {
+  const Sample s = at(t);
+  // One arm cycle per stride, in phase with the roll: the arm opposite the stepping leg swings forward.
+  return s.speed_ratio * std::sin(kPi * s.step_phase);
+}
 
 std::vector<Transform> odometry(const Walk& walk, const std::vector<double>& times, const Transform& T_world_from_scene,
                                 const OdometryParams& P, uint64_t seed) {

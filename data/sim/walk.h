@@ -96,8 +96,14 @@ class Walk {
   double yaw_rate(double t) const;
   double duration_s() const { return duration_; }
 
+  /// Arm swing of the gait at t (data/sim/ego_body.h): sin(pi * step phase) scaled by the speed
+  /// ratio v / max_speed (0 standing, +-1 at full speed); +1 = left arm fully forward.
+  double arm_swing(double t) const;
+
   struct Sample {
     double x, y, yaw, z, pitch, roll, v, w;
+    double step_phase = 0;  ///< steps taken since the warm-up start (one stride = 2 steps)
+    double speed_ratio = 0; ///< min(1, v / max_speed_mps), what scales bob and sway
   };
   const std::vector<Sample>& samples() const { return samples_; }
 
