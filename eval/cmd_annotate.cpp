@@ -74,7 +74,8 @@ void run_annotate(const AnnotateArgs& a) {
   for (const auto& r : reports)
     std::cout << r.clip << ": " << r.frames_written << " frames, " << r.points << " points (" << r.points_static
               << " static, " << r.points_dynamic << " dynamic, " << r.points_out_of_range << " out of range, "
-              << r.points_stray << " of objects outside their boxes), "
+              << r.points_stray << " of objects outside their boxes"
+              << (r.points_body ? ", " + std::to_string(r.points_body) + " on the robot's body" : std::string()) << "), "
               << r.static_cells << " static cells, " << r.objects << " objects, " << r.warnings.size()
               << " warnings, " << r.seconds_pass1 + r.seconds_pass2 << " s\n";
   auto print_error = [](const char* what, const annotate::PoseErrorStats& e) {

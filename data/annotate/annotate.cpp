@@ -132,7 +132,7 @@ struct FramePrep {
   std::vector<Eigen::Vector3d> dyn_p;
   std::vector<uint8_t> dyn_slot;
   std::vector<uint64_t> lidar_bits;
-  uint64_t points = 0, out_of_range = 0, uncovered = 0, stray = 0;
+  uint64_t points = 0, out_of_range = 0, uncovered = 0, stray = 0, body = 0;
   std::vector<std::string> warnings;
 };
 
@@ -278,6 +278,11 @@ ClipReport annotate_clip(const Dataset& ds, const std::string& clip_name, const 
     out.static_p.reserve(sw.size());
     out.static_slot.reserve(sw.size());
     for (size_t i = 0; i < sw.size(); ++i) {
+      // A return from the robot's own body observes nothing of the scene: no voxel, no mask_lidar.
+      if (sw.label[i] == kEgoBodyLabel) {
+        ++out.body;
+        continue;
+      }
       const Eigen::Vector3d p = sw.xyz_m[i].cast<double>();
       const double r = p.norm();
       if (!(r >= r_min && r <= r_max)) {
@@ -341,7 +346,7 @@ ClipReport annotate_clip(const Dataset& ds, const std::string& clip_name, const 
     const std::string w = where(f);
     if (sw.size() == 0)
       out.warnings.push_back(w + ": no LiDAR points; annotated from the other frames, mask_lidar empty");
-    else if (out.out_of_range == sw.size())
+    else if (out.out_of_range > 0 && out.out_of_range + out.body == sw.size())
       out.warnings.push_back(w + ": all " + std::to_string(sw.size()) + " points lie outside the LiDAR range [" +
                              std::to_string(r_min) + ", " + std::to_string(r_max) +
                              "] m; annotated from the other frames, mask_lidar empty");
@@ -400,6 +405,7 @@ ClipReport annotate_clip(const Dataset& ds, const std::string& clip_name, const 
     rep.points += fp.points;
     rep.points_dynamic += fp.dyn_p.size();
     rep.points_out_of_range += fp.out_of_range;
+    rep.points_body += fp.body;
     rep.points_uncovered += fp.uncovered;
     rep.points_stray += fp.stray;
     for (auto& w : fp.warnings) rep.warnings.push_back(std::move(w));
@@ -416,7 +422,11 @@ ClipReport annotate_clip(const Dataset& ds, const std::string& clip_name, const 
   std::map<int, std::vector<Eigen::Vector3f>> object_c;
   for (const auto& [id, cc] : objects) object_c[id] = cc.centroids();
   std::vector<RayTable> tables;
-  for (const auto& cam : rig.cameras) tables.push_back(reduced_ray_table(cam.model, opt.camera_stride));
+  std::vector<std::vector<int32_t>> table_pixels;
+  for (const auto& cam : rig.cameras) {
+    tables.push_back(reduced_ray_table(cam.model, opt.camera_stride));
+    table_pixels.push_back(ray_pixels(cam.model, tables.back()));
+  }
   std::vector<std::unique_ptr<VoxelVoter>> voters(threads);
   std::atomic<uint64_t> occupied{0};
   parallel_for(n, threads, [&](size_t f, int t) {
@@ -438,9 +448,15 @@ ClipReport annotate_clip(const Dataset& ds, const std::string& clip_name, const 
     occ.dims = grid.dims;
     occupied += vv.finish(&occ.semantics);
     occ.mask_camera.assign(grid.num_voxels(), 0);
-    for (size_t c = 0; c < rig.cameras.size(); ++c)
-      mark_camera_visible(grid, occ.semantics, classes.free_id, P.ego_from_rig[f] * rig.cameras[c].T_ego_from_cam,
-                          tables[c], &occ.mask_camera);
+    for (size_t c = 0; c < rig.cameras.size(); ++c) {
+      const Transform T_ego_from_cam = P.ego_from_rig[f] * rig.cameras[c].T_ego_from_cam;
+      const cv::Mat self = ds.read_self_mask(clip_name, clip.frames[f].id, rig.cameras[c].name);
+      if (self.empty())
+        mark_camera_visible(grid, occ.semantics, classes.free_id, T_ego_from_cam, tables[c], &occ.mask_camera);
+      else
+        mark_camera_visible(grid, occ.semantics, classes.free_id, T_ego_from_cam,
+                            without_self_pixels(tables[c], table_pixels[c], self), &occ.mask_camera);
+    }
     occ.mask_lidar.resize(grid.num_voxels());
     const auto& bits = lidar_bits[f];
     for (size_t v = 0; v < occ.mask_lidar.size(); ++v) occ.mask_lidar[v] = (bits[v >> 6] >> (v & 63)) & 1;

@@ -18,6 +18,10 @@
 //     class id wins a tie); mask_camera by ray casting from every rig camera (visibility.h);
 //     labels.npz written atomically.
 //
+// The robot's own body: LiDAR points labelled kEgoBodyLabel (254) are dropped before everything
+// above (no accumulation, no mask_lidar ray), and a camera ray whose pixel is set in the frame's
+// self-mask (Dataset::read_self_mask) marks nothing in mask_camera.
+//
 // Bad input: the dataset reader rejects missing poses, NaN / non-positive boxes and NaN points
 // (InputError naming the file, i.e. clip and frame). Here: a frame without points, or whose points
 // all lie outside the LiDAR's range ([min_range / 2, max_range + 1 m]: zeros and far outliers),
@@ -67,6 +71,7 @@ struct ClipReport {
   uint64_t points_static = 0;       ///< accumulated into the static map
   uint64_t points_dynamic = 0;      ///< accumulated into an object
   uint64_t points_out_of_range = 0; ///< dropped: outside the LiDAR's range
+  uint64_t points_body = 0;         ///< dropped: returns from the robot's own body (kEgoBodyLabel)
   uint64_t points_uncovered = 0;    ///< static points that no frame's grid can contain (not kept)
   /// Points whose `instance` is a box id of the clip but that lie in none of the frame's boxes
   /// (accumulated as static: a box too tight or missing smears them; a data-quality figure).

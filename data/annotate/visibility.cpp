@@ -48,4 +48,28 @@ RayTable reduced_ray_table(const CameraModel& cam, int stride) {
   return RayTable::build(stride == 1 ? cam : cam.scaled(1.0 / stride));
 }
 
+std::vector<int32_t> ray_pixels(const CameraModel& cam, const RayTable& rays) {
+  std::vector<int32_t> px(rays.rays.size(), -1);
+  for (size_t i = 0; i < rays.rays.size(); ++i) {
+    Eigen::Vector2d uv;
+    if (!rays.valid[i] || !cam.project(rays.rays[i].cast<double>(), &uv, false)) continue;
+    const int u = std::clamp(int(std::lround(uv.x())), 0, cam.width - 1);
+    const int v = std::clamp(int(std::lround(uv.y())), 0, cam.height - 1);
+    px[i] = v * cam.width + u;
+  }
+  return px;
+}
+
+RayTable without_self_pixels(const RayTable& rays, const std::vector<int32_t>& pixels, const cv::Mat& self_mask) {
+  if (self_mask.empty()) return rays;
+  if (self_mask.type() != CV_8UC1 || !self_mask.isContinuous() || pixels.size() != rays.rays.size())
+    throw std::invalid_argument("without_self_pixels: expected a continuous CV_8UC1 mask and one pixel per ray");
+  const size_t n = self_mask.total();
+  RayTable out = rays;
+  const uint8_t* m = self_mask.ptr<uint8_t>();
+  for (size_t i = 0; i < pixels.size(); ++i)
+    if (pixels[i] >= 0 && size_t(pixels[i]) < n && m[pixels[i]]) out.valid[i] = 0;
+  return out;
+}
+
 }  // namespace hocc::annotate

@@ -8,7 +8,8 @@
 //                camera model's pixel rays (RayTable) are walked until the first occupied voxel
 //                (marked: it is seen) or until they leave the grid (all free voxels walked are
 //                seen). Occupied = semantics != free id (the ignore id counts as occupied: such
-//                voxels hold points of unknown class).
+//                voxels hold points of unknown class). A ray whose pixel sees the robot's own
+//                body (the frame's self-mask) observes nothing and marks no voxel.
 // All positions are in the grid's ego frame, metres.
 #pragma once
 
@@ -17,6 +18,8 @@
 #include <cmath>
 #include <cstdint>
 #include <vector>
+
+#include <opencv2/core.hpp>
 
 #include "core/camera.h"
 #include "core/grid.h"
@@ -89,5 +92,12 @@ size_t mark_camera_visible(const GridSpec& grid, const std::vector<uint8_t>& sem
 /// A reduced ray table: the camera model at 1/stride of its resolution (same field of view and
 /// lens), so one ray per stride x stride pixel block. stride >= 1.
 RayTable reduced_ray_table(const CameraModel& cam, int stride);
+
+/// Full-resolution pixel (v * cam.width + u) that each ray of `rays` (a reduced_ray_table of
+/// `cam`) goes through, -1 for invalid rays: where the ray's self-mask value is read.
+std::vector<int32_t> ray_pixels(const CameraModel& cam, const RayTable& rays);
+/// `rays` with every ray whose pixel (ray_pixels) is set in `self_mask` (CV_8UC1, cam's size)
+/// made invalid; an empty self_mask returns `rays` unchanged.
+RayTable without_self_pixels(const RayTable& rays, const std::vector<int32_t>& pixels, const cv::Mat& self_mask);
 
 }  // namespace hocc::annotate

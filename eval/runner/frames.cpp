@@ -95,6 +95,7 @@ torch::Tensor FrameLoader::lidar_points(int clip, int frame, torch::Tensor* labe
   for (size_t i = 0; i < sw.size(); ++i) {
     const Eigen::Vector3f& p = sw.xyz_m[i];
     if (!p.allFinite() || !std::isfinite(sw.intensity[i])) continue;
+    if (has_labels && sw.label[i] == kEgoBodyLabel) continue;  // the robot's own body, not the scene
     Eigen::Vector3f q;
     if (opt_.motion_compensation && sw.time_s[i] != 0.0f) {
       const long long bin = std::llround(double(sw.time_s[i]) * 1000.0);

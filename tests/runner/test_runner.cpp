@@ -285,6 +285,30 @@ TEST(Loader, LidarInEgoFrameDeskewedAndCamerasWithHeadTilt) {
   EXPECT_EQ(b.sequence_start[1].item<bool>(), false);
 }
 
+// Returns from the robot's own body (label 254, docs/FORMAT.md) are not scene points: the loader
+// gives them to no network input and no point-label loss.
+TEST(Loader, DropsReturnsFromTheRobotsOwnBody) {
+  TinySet t("loader_body", 1, 2);
+  LidarSweep sw;
+  sw.push_back(Eigen::Vector3f(1.0f, 0.5f, -0.3f), 0.5f, 0, 0.0f, 5, 0);
+  sw.push_back(Eigen::Vector3f(0.0f, 0.22f, -0.29f), 0.5f, 0, 0.0f, kEgoBodyLabel, 0);
+  sw.push_back(Eigen::Vector3f(2.0f, -0.5f, -0.3f), 0.5f, 1, 0.0f, 6, 0);
+  write_pcd(t.root / "clip_0" / "000001" / "lidar.pcd", sw);
+  LoaderOptions lo;
+  lo.image_size = {64, 48};
+  lo.output_stride = 2;
+  lo.label_mask = "none";
+  const Dataset d = Dataset::open(t.root);
+  FrameLoader l(d, {"clip_0"}, lo);
+  torch::Tensor labels;
+  const torch::Tensor pts = l.lidar_points(0, 1, &labels);
+  ASSERT_EQ(pts.size(0), 2);
+  ASSERT_EQ(labels.size(0), 2);
+  EXPECT_EQ(labels[0].item<int>(), 5);
+  EXPECT_EQ(labels[1].item<int>(), 6);
+  EXPECT_NEAR(pts[1][0].item<float>(), 2.0f, 1e-4);
+}
+
 // image_input: undistorted: the loader remaps each raw image to its pinhole camera before the
 // resize, exactly as models::ImageUndistorter does; raw images otherwise.
 TEST(Loader, UndistortsImagesWhenTheModelAsksForIt) {
