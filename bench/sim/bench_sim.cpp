@@ -3,7 +3,11 @@
 // Time is wall time; CPU is the whole process (both threads), so on an otherwise idle 2-core
 // machine a frame takes about CPU / 2 of wall time. Counters give the per-frame breakdown in
 // thread-seconds (summed over both threads): camera ray casting (primary, glass and shadow rays),
-// shading, LiDAR casting, LiDAR post-processing, dynamic BVH; encode_s is wall time.
+// shading, LiDAR casting, LiDAR post-processing, dynamic BVH (with the robot's own body: its key
+// frames too); encode_s is wall time. The *Body variants turn ego_body on (carrying a box, the
+// most triangles and the most hits; *BodyNoBox: arms only) in the same clip and also encode the
+// six self-masks, so their ratio to the plain ones is the body's cost; run with
+// --benchmark_repetitions and random interleaving to compare them under the same load.
 #include <benchmark/benchmark.h>
 
 #include <chrono>
@@ -16,8 +20,12 @@ using namespace hocc::sim;
 
 namespace {
 
-void run_frames(benchmark::State& state, const char* config) {
-  const DataConfig cfg = DataConfig::load(std::string(HOCC_SOURCE_DIR) + "/configs/data/" + config);
+enum class Body { kOff, kArms, kCarry };
+
+void run_frames(benchmark::State& state, const char* config, Body body = Body::kOff) {
+  DataConfig cfg = DataConfig::load(std::string(HOCC_SOURCE_DIR) + "/configs/data/" + config);
+  cfg.ego_body.enabled = body != Body::kOff;
+  cfg.ego_body.carry_box = body == Body::kCarry;
   const ClassSet cls = ClassSet::load(cfg.classes_path);
   const SimClip clip(cfg, cls, 0);
   const Rig rig = scaled_rig(Rig::load(cfg.rig_path), cfg.image_scale);
@@ -29,12 +37,14 @@ void run_frames(benchmark::State& state, const char* config) {
   for (auto _ : state) {
     auto o = sim.frame(f, &st);
     const auto t0 = std::chrono::steady_clock::now();
-    std::vector<std::vector<uint8_t>> bufs(o.images.size());
+    std::vector<std::vector<uint8_t>> bufs(o.images.size() + o.self_masks.size());
     parallel_for(o.images.size(), 1, [&](size_t b, size_t e) {
       for (size_t i = b; i < e; ++i) {
         std::vector<int> params = cfg.image_format == "jpg" ? std::vector<int>{cv::IMWRITE_JPEG_QUALITY, 92}
                                                             : std::vector<int>{cv::IMWRITE_PNG_COMPRESSION, 3};
         cv::imencode("." + cfg.image_format, o.images[i], bufs[i], params);
+        if (!o.self_masks.empty())
+          cv::imencode(".png", o.self_masks[i], bufs[o.images.size() + i], self_mask_png_params());
       }
     });
     encode_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -56,6 +66,9 @@ void run_frames(benchmark::State& state, const char* config) {
 
 void BM_FramePaper960x768(benchmark::State& s) { run_frames(s, "home_paper.yaml"); }
 void BM_FrameQuick240x192(benchmark::State& s) { run_frames(s, "home_quick.yaml"); }
+void BM_FramePaper960x768Body(benchmark::State& s) { run_frames(s, "home_paper.yaml", Body::kCarry); }
+void BM_FrameQuick240x192Body(benchmark::State& s) { run_frames(s, "home_quick.yaml", Body::kCarry); }
+void BM_FrameQuick240x192BodyNoBox(benchmark::State& s) { run_frames(s, "home_quick.yaml", Body::kArms); }
 
 void BM_SceneAndWalkHome(benchmark::State& state) {
   const DataConfig cfg = DataConfig::load(std::string(HOCC_SOURCE_DIR) + "/configs/data/home_quick.yaml");
@@ -71,4 +84,7 @@ void BM_SceneAndWalkHome(benchmark::State& state) {
 
 BENCHMARK(BM_FramePaper960x768)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime()->MinTime(5.0);
 BENCHMARK(BM_FrameQuick240x192)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime()->MinTime(3.0);
+BENCHMARK(BM_FramePaper960x768Body)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime()->MinTime(5.0);
+BENCHMARK(BM_FrameQuick240x192Body)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime()->MinTime(3.0);
+BENCHMARK(BM_FrameQuick240x192BodyNoBox)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime()->MinTime(3.0);
 BENCHMARK(BM_SceneAndWalkHome)->Unit(benchmark::kMillisecond)->UseRealTime();
