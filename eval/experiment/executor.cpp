@@ -78,18 +78,6 @@ int run_child(const std::vector<std::string>& args, const fs::path& cwd) {
   return 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
 }
 
-namespace {
-
-json read_json_or_null(const fs::path& p) {
-  if (!fs::exists(p)) return nullptr;
-  try {
-    return json::parse(read_file(p));
-  } catch (const json::exception&) {
-    return nullptr;
-  }
-}
-
-}  // namespace
 
 LocalExecutor::LocalExecutor(LocalOptions opt) : opt_(std::move(opt)) {}
 

@@ -28,15 +28,6 @@ std::string shell_line(const std::string& cmd) {
   return out;
 }
 
-json read_json_or_null(const fs::path& p) {
-  if (!fs::exists(p)) return nullptr;
-  try {
-    return json::parse(read_file(p));
-  } catch (const json::exception&) {
-    return nullptr;
-  }
-}
-
 std::string abs_path(const fs::path& p) { return fs::absolute(p).lexically_normal().string(); }
 
 // One model's entry of `runs`.
@@ -103,6 +94,15 @@ json provenance(const Plan& plan, const json& timings) {
 }
 
 }  // namespace
+
+json read_json_or_null(const fs::path& p) {
+  if (!fs::exists(p)) return nullptr;
+  try {
+    return json::parse(read_file(p));
+  } catch (const json::exception&) {
+    return nullptr;
+  }
+}
 
 json make_manifest(const Plan& plan, const json& timings) {
   json m;

@@ -9,17 +9,14 @@ WeightAverage::WeightAverage(torch::nn::Module& model, double decay) : decay_(de
   torch::NoGradGuard ng;
   for (auto& p : model.parameters()) live_.push_back(p);
   for (auto& b : model.buffers()) live_.push_back(b);
-  for (const auto& t : live_) {
-    avg_.push_back(t.detach().clone());
-    floating_.push_back(t.is_floating_point());
-  }
+  for (const auto& t : live_) avg_.push_back(t.detach().clone());
 }
 
 void WeightAverage::update(int64_t updates) {
   torch::NoGradGuard ng;
   const double d = std::min(decay_, double(1 + updates) / double(10 + updates));
   for (size_t i = 0; i < live_.size(); ++i) {
-    if (floating_[i]) avg_[i].mul_(d).add_(live_[i].detach(), 1.0 - d);
+    if (avg_[i].is_floating_point()) avg_[i].mul_(d).add_(live_[i].detach(), 1.0 - d);
     else avg_[i].copy_(live_[i]);
   }
 }

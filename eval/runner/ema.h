@@ -28,7 +28,6 @@ class WeightAverage {
  private:
   std::vector<torch::Tensor> live_;  ///< the model's tensors (parameters, then buffers)
   std::vector<torch::Tensor> avg_;   ///< their averages
-  std::vector<bool> floating_;
   double decay_;
 };
 
