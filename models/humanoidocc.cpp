@@ -202,9 +202,7 @@ ModelOutput HumanoidOccImpl::forward(const FrameBatch& in) {
     if (cam_bev.defined()) parts.push_back(cam_bev);
     fused = fuse_->forward(torch::cat(parts, 1));
   }
-  torch::Tensor pose = in.T_world_from_ego.defined() ? in.T_world_from_ego
-                                                     : torch::eye(4, torch::kDouble).unsqueeze(0).expand({B, 4, 4});
-  torch::Tensor seq = history_.fuse(fused, pose, in.sequence_start);
+  torch::Tensor seq = history_.fuse(fused, in.pose_or_identity(), in.sequence_start);
   torch::Tensor bev;
   {
     MacScope sc("bev_encoder");

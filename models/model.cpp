@@ -22,6 +22,11 @@ int64_t FrameBatch::batch_size() const {
   throw std::invalid_argument("FrameBatch: no images, points or poses");
 }
 
+torch::Tensor FrameBatch::pose_or_identity() const {
+  if (T_world_from_ego.defined()) return T_world_from_ego;
+  return torch::eye(4, torch::kDouble).unsqueeze(0).expand({batch_size(), 4, 4});
+}
+
 namespace {
 std::map<std::string, ModelFactory>& registry() {
   static std::map<std::string, ModelFactory> r;

@@ -53,6 +53,8 @@ struct FrameBatch {
   /// [B] bool: the sample starts a new sequence (its history is dropped), or undefined.
   torch::Tensor sequence_start;
   int64_t batch_size() const;
+  /// T_world_from_ego, or identity poses [B, 4, 4] when the batch has none (no temporal motion).
+  torch::Tensor pose_or_identity() const;
 };
 
 struct ModelOutput {

@@ -109,7 +109,7 @@ torch::Tensor PillarFeatureNetImpl::forward(const torch::Tensor& feats) {
   torch::Tensor y = counted(linear, feats.reshape({P * M, 9}));
   // BN over the P*M rows; with zero pillars (an empty sweep) there is nothing to normalise.
   if (P > 0) y = bn->forward(y);
-  y = torch::relu(y).view({P, M, -1});
+  y = torch::relu(y).view({P, M, y.size(1)});  // explicit C: -1 is ambiguous when P = 0
   if (P == 0) return y.sum(1);
   return std::get<0>(y.max(1));
 }

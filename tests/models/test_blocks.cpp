@@ -110,6 +110,19 @@ TEST(PointPillars, FeatureNetScatterAndSecondShapesAndGradients) {
   EXPECT_TRUE(all_grads_nonzero(*second));
 }
 
+
+// A sweep with no point inside the grid (a blocked or failed LiDAR) gives an empty canvas, not a crash.
+TEST(PointPillars, EmptySweepGivesAZeroCanvas) {
+  PillarGrid g{-1.6, -1.6, -1, 1.6, 1.6, 1, 0.2, 16, 16, 8, 1000};
+  Pillars p = voxelize({torch::zeros({0, 4}), torch::full({3, 4}, 50.f)}, g);
+  ASSERT_EQ(p.points.size(0), 0);
+  PillarFeatureNet pfn(16);
+  torch::Tensor f = pfn->forward(decorate(p, g));
+  EXPECT_EQ(f.sizes(), (std::vector<int64_t>{0, 16}));
+  torch::Tensor canvas = scatter_pillars(f, p.coords, 2, g.nx, g.ny);
+  ASSERT_EQ(canvas.sizes(), (std::vector<int64_t>{2, 16, 16, 16}));
+  EXPECT_EQ(canvas.abs().sum().item<float>(), 0.f);
+}
 TEST(Conv3dZFold, EqualsConv3dForwardAndBackward) {
   torch::manual_seed(1);
   for (int64_t stride : {1, 2}) {

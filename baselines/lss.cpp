@@ -1,0 +1,177 @@
+#include "baselines/lss.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/config.h"
+#include "models/depth_supervision.h"
+
+namespace hocc::baselines {
+
+using models::ProjectionMode;
+
+LssCameraConfig LssCameraConfig::from_config(const ConfigNode& node, double depth_loss_weight) {
+  LssCameraConfig c;
+  c.depth_loss_weight = depth_loss_weight;
+  c.projection = models::parse_projection_mode(
+      models::get_choice(node, "projection", "distortion_aware", {"distortion_aware", "pinhole"}), node.where("projection"));
+  models::read_image_size(node, &c.image_w, &c.image_h);
+  if (!node.has("image_backbone")) node.fail_key("image_backbone", "required (the LSS camera branch)");
+  c.backbone = models::ResNetConfig::from_config(node.child("image_backbone"));
+  if (node.has("fpn")) c.fpn = models::FPNConfig::from_config(node.child("fpn"));
+  if (node.has("depth")) {
+    const ConfigNode dn = node.child("depth");
+    c.depth_min_m = dn.get<double>("min_m", c.depth_min_m);
+    c.depth_max_m = dn.get<double>("max_m", c.depth_max_m);
+    c.depth_bins = models::get_int_in(dn, "bins", c.depth_bins, 2, 512);
+    c.depth_loss_weight = dn.get<double>("loss_weight", c.depth_loss_weight);
+    if (!(c.depth_loss_weight >= 0 && std::isfinite(c.depth_loss_weight))) dn.fail_key("loss_weight", "must be >= 0");
+    if (!(c.depth_min_m > 0 && c.depth_max_m > c.depth_min_m && std::isfinite(c.depth_max_m)))
+      dn.fail("expected 0 < min_m < max_m (metres along the ray)");
+    dn.finish();
+  }
+  c.context_channels = models::get_int_in(node, "context_channels", c.context_channels, 1, 4096);
+  return c;
+}
+
+Frustum frustum_rays(const std::vector<CameraModel>& cams, const torch::Tensor& img_aug, int64_t B, int64_t W_in,
+                     int64_t H_in, int64_t fW, int64_t fH, ProjectionMode mode) {
+  const int64_t N = int64_t(cams.size());
+  const int64_t P = fW * fH;
+  torch::Tensor rays = torch::zeros({B, N, P, 3}, torch::kDouble);
+  torch::Tensor valid = torch::zeros({B, N, P}, torch::kBool);
+  auto ra = rays.accessor<double, 4>();
+  auto va = valid.accessor<bool, 3>();
+  torch::Tensor aug = img_aug.defined() ? img_aug.to(torch::kDouble).contiguous() : torch::Tensor();
+  for (int64_t b = 0; b < B; ++b)
+    for (int64_t n = 0; n < N; ++n) {
+      const CameraModel& c = cams[size_t(n)];
+      torch::Tensor A = aug.defined() ? aug[b][n] : models::resize_aug(c, W_in, H_in);
+      Eigen::Matrix3d M;
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) M(i, j) = A[i][j].item<double>();
+      const Eigen::Matrix3d Minv = M.inverse();  // input pixels -> full-resolution pixels
+      for (int64_t i = 0; i < fH; ++i)
+        for (int64_t j = 0; j < fW; ++j) {
+          // linspace(0, W_in - 1, fW): BEVDet's frustum, not the feature cells' centres (3.2).
+          const double u_in = fW > 1 ? double(j) * double(W_in - 1) / double(fW - 1) : 0.0;
+          const double v_in = fH > 1 ? double(i) * double(H_in - 1) / double(fH - 1) : 0.0;
+          const Eigen::Vector3d h = Minv * Eigen::Vector3d(u_in, v_in, 1.0);
+          const Eigen::Vector2d uv(h.x() / h.z(), h.y() / h.z());
+          Eigen::Vector3d ray;
+          bool ok;
+          if (mode == ProjectionMode::kDistortionAware) {
+            ok = c.unproject(uv, &ray) && std::acos(std::clamp(ray.z(), -1.0, 1.0)) <= c.max_theta_rad;
+          } else {
+            ray = Eigen::Vector3d((uv.x() - c.cx) / c.fx, (uv.y() - c.cy) / c.fy, 1.0).normalized();
+            ok = true;
+          }
+          if (!ok || !ray.allFinite()) continue;
+          const int64_t p = i * fW + j;
+          for (int k = 0; k < 3; ++k) ra[b][n][p][k] = ray[k];
+          va[b][n][p] = true;
+        }
+    }
+  return {rays, valid};
+}
+
+torch::Tensor lift_points(const torch::Tensor& rays, const torch::Tensor& T_ego_from_cam, const torch::Tensor& bins_m,
+                          const torch::Tensor& lidar_aug) {
+  const int64_t B = rays.size(0), N = rays.size(1), D = bins_m.size(0);
+  torch::Tensor T = T_ego_from_cam.to(torch::kDouble);  // [B, N, 4, 4]
+  torch::Tensor R = T.slice(2, 0, 3).slice(3, 0, 3), t = T.slice(2, 0, 3).select(3, 3);
+  torch::Tensor dirs = torch::matmul(rays.to(torch::kDouble), R.transpose(2, 3));  // [B, N, P, 3] ego directions
+  torch::Tensor pts = bins_m.to(torch::kDouble).view({1, 1, D, 1, 1}) * dirs.unsqueeze(2) + t.view({B, N, 1, 1, 3});
+  if (lidar_aug.defined()) {
+    torch::Tensor A = lidar_aug.to(torch::kDouble);
+    pts = torch::matmul(pts, A.slice(1, 0, 3).slice(2, 0, 3).transpose(1, 2).view({B, 1, 1, 3, 3})) +
+          A.slice(1, 0, 3).select(2, 3).view({B, 1, 1, 1, 3});
+  }
+  return pts;
+}
+
+torch::Tensor lss_pool(const torch::Tensor& depth, const torch::Tensor& context, const torch::Tensor& points_ego,
+                       const torch::Tensor& valid, const models::BevGrid& bev, double z_min_m, double z_max_m) {
+  const int64_t B = points_ego.size(0), N = points_ego.size(1), D = points_ego.size(2), P = points_ego.size(3);
+  const int64_t C = context.size(1);
+  TORCH_CHECK(depth.size(0) == B * N && depth.size(1) == D && depth.size(2) * depth.size(3) == P,
+              "lss_pool: depth must be [B N, D, fH, fW] matching points_ego");
+  TORCH_CHECK(context.size(0) == B * N && context.size(2) * context.size(3) == P, "lss_pool: context shape");
+  torch::Tensor pts = points_ego.detach();
+  torch::Tensor ix = torch::floor((pts.select(4, 0) - bev.x_min) / bev.cell_m).to(torch::kLong);
+  torch::Tensor iy = torch::floor((pts.select(4, 1) - bev.y_min) / bev.cell_m).to(torch::kLong);
+  torch::Tensor z = pts.select(4, 2);
+  // Filter before gathering (14.4 pitfall 4): inside the grid on every axis, from a valid pixel.
+  torch::Tensor kept = (ix >= 0) & (ix < bev.nx) & (iy >= 0) & (iy < bev.ny) & (z >= z_min_m) & (z < z_max_m) &
+                       valid.unsqueeze(2);  // [B, N, D, P]
+  torch::Tensor idx = torch::nonzero(kept.flatten());  // [K, 1], ascending: the summation order is fixed
+  torch::Tensor flat = idx.select(1, 0);
+  // Decompose the flat index (b, n, d, p) of [B, N, D, P].
+  torch::Tensor p = flat.remainder(P);
+  torch::Tensor d = flat.div(P, "floor").remainder(D);
+  torch::Tensor bn = flat.div(P * D, "floor");
+  torch::Tensor b = bn.div(N, "floor");
+  torch::Tensor ranks_depth = (bn * D + d) * P + p;  // into depth [BN, D, P]
+  torch::Tensor ranks_feat = bn * P + p;             // into context rows [BN * P, C]
+  torch::Tensor ranks_bev = (b * bev.nx + ix.flatten().index_select(0, flat)) * bev.ny + iy.flatten().index_select(0, flat);
+  torch::Tensor feat_rows = context.flatten(2).permute({0, 2, 1}).reshape({B * N * P, C});
+  torch::Tensor vals = feat_rows.index_select(0, ranks_feat) * depth.reshape({-1}).index_select(0, ranks_depth).unsqueeze(1);
+  // Channels-last accumulation (14.4 pitfall 5), then one permute.
+  torch::Tensor acc = torch::zeros({B * bev.nx * bev.ny, C}, context.options()).index_add(0, ranks_bev, vals);
+  return acc.view({B, bev.nx, bev.ny, C}).permute({0, 3, 1, 2}).contiguous();
+}
+
+LssCamera::LssCamera(torch::nn::Module& owner, const LssCameraConfig& cfg) : cfg_(cfg) {
+  backbone_ = owner.register_module("image_backbone", models::ResNet(cfg.backbone));
+  std::vector<int64_t> chans;
+  for (auto st : cfg.backbone.out_stages) chans.push_back(cfg.backbone.stage_channels(st));
+  fpn_ = owner.register_module("image_neck", models::FPN(chans, cfg.fpn));
+  depth_net_ = owner.register_module(
+      "depth_net", torch::nn::Conv2d(torch::nn::Conv2dOptions(cfg.fpn.out_channels, cfg.depth_bins + cfg.context_channels, 1)));
+  // Bin centres: arange(min, max, step) with D bins (models.md 3.2), along the unit ray.
+  const double step = (cfg.depth_max_m - cfg.depth_min_m) / double(cfg.depth_bins);
+  bins_ = owner.register_buffer("depth_bins", torch::arange(cfg.depth_bins, torch::kDouble) * step + cfg.depth_min_m);
+}
+
+LssCamera::Output LssCamera::forward(const models::FrameBatch& in, const models::BevGrid& bev, double z_min_m,
+                                     double z_max_m, bool training, const std::string& who) {
+  const int64_t B = in.batch_size();
+  TORCH_CHECK(in.images.defined() && in.images.dim() == 5, who, ": images must be [B, N, 3, H, W]");
+  const int64_t N = in.images.size(1);
+  TORCH_CHECK(int64_t(in.cameras.size()) == N, who, ": ", in.cameras.size(), " camera models for ", N, " images");
+  TORCH_CHECK(in.images.size(3) == cfg_.image_h && in.images.size(4) == cfg_.image_w, who, ": images must be ",
+              cfg_.image_w, "x", cfg_.image_h, " (W x H)");
+  std::vector<torch::Tensor> feats;
+  {
+    models::MacScope sc("image_backbone");
+    feats = backbone_->forward(in.images.flatten(0, 1));
+  }
+  {
+    models::MacScope sc("image_neck");
+    feats = fpn_->forward(feats);
+  }
+  torch::Tensor x;
+  {
+    models::MacScope sc("depth_net");
+    x = models::counted(depth_net_, feats[0]);  // [BN, D + C, fH, fW]
+  }
+  const int64_t D = cfg_.depth_bins, fH = x.size(2), fW = x.size(3);
+  torch::Tensor depth = torch::softmax(x.slice(1, 0, D), 1);
+  torch::Tensor context = x.slice(1, D, D + cfg_.context_channels);
+
+  // Lift: every (bin, pixel) point in the ego frame; BEV augmentation (lidar_aug) applied forward.
+  Frustum fr = frustum_rays(in.cameras, in.img_aug, B, cfg_.image_w, cfg_.image_h, fW, fH, cfg_.projection);
+  torch::Tensor pts = lift_points(fr.rays, in.T_ego_from_cam, bins_, in.lidar_aug);
+  Output out;
+  out.bev = lss_pool(depth, context, pts, fr.valid, bev, z_min_m, z_max_m);
+  if (training && cfg_.depth_loss_weight > 0 && int64_t(in.points.size()) == B) {
+    const double step = (cfg_.depth_max_m - cfg_.depth_min_m) / double(D);
+    const torch::Tensor target =
+        models::lidar_depth_bins(in.points, in.lidar_aug, in.cameras, in.T_ego_from_cam, in.img_aug, cfg_.image_w,
+                                 cfg_.image_h, fW, fH, models::DepthBins{cfg_.depth_min_m, step, D}, cfg_.projection);
+    out.depth_loss = cfg_.depth_loss_weight * models::depth_bce_loss(depth, target);
+  }
+  return out;
+}
+
+}  // namespace hocc::baselines

@@ -1,0 +1,101 @@
+// The LSS camera branch shared by the camera baselines (models.md section 3): image ResNet + FPN,
+// a 1x1 depth / context head, the lift of every feature pixel's ray at each distance bin into the
+// ego frame and the voxel pooling into a BEV plane with the Z axis collapsed; in training, the
+// BEVDepth-style depth loss against the LiDAR (section 3.5, models/depth_supervision.h).
+//
+// Rays come from the one core camera model (distortion-aware: every feature pixel's ray through
+// the rational / Kannala-Brandt model, valid beyond 90 degrees off-axis) or from its pinhole part
+// (`projection: pinhole`, the ablation). Depth bins are distances along the unit ray (not the
+// optical-axis Z of the pinhole BEVDet), so that wide-angle pixels near or past 90 degrees keep
+// their geometry.
+//
+// Config keys (read by LssCameraConfig::from_config from the model's `network` section):
+//   projection: distortion_aware | pinhole      image_size: [W, H]
+//   image_backbone: ResNetConfig (required)     fpn: FPNConfig (its finest output is lifted)
+//   depth: {min_m, max_m, bins, loss_weight}    distance range along the ray (metres), number of
+//                                               bins D, weight of the depth loss (0 = off)
+//   context_channels (C)
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "models/backbone.h"
+#include "models/geometry.h"
+#include "models/model.h"
+
+namespace hocc::baselines {
+
+struct LssCameraConfig {
+  models::ProjectionMode projection = models::ProjectionMode::kDistortionAware;
+  int64_t image_w = 704, image_h = 256;
+  models::ResNetConfig backbone;
+  models::FPNConfig fpn;
+  double depth_min_m = 0.3, depth_max_m = 10.3;
+  int64_t depth_bins = 50;
+  double depth_loss_weight = 1.0;  ///< BEVDepth's depth BCE (models.md 3.5); 0 = no depth supervision
+  int64_t context_channels = 64;
+  /// Reads the keys above from `node`; `depth_loss_weight` is the default of depth.loss_weight.
+  static LssCameraConfig from_config(const ConfigNode& node, double depth_loss_weight);
+};
+
+/// The frustum of one camera set: per feature pixel of each camera, the unit ray in the camera
+/// frame (OpenCV optical axes) and whether the camera model gives one there.
+struct Frustum {
+  torch::Tensor rays;   ///< [B, N, fH * fW, 3] double, unit rays, camera frame
+  torch::Tensor valid;  ///< [B, N, fH * fW] bool
+};
+
+/// Rays of the feature pixels u_j = linspace(0, W_in - 1, fW)[j], v_i = linspace(0, H_in - 1,
+/// fH)[i] of the network input image (models.md 3.2), mapped back to full-resolution pixels
+/// through img_aug ([B, N, 3, 3], or the plain resize when undefined) and unprojected by the
+/// camera model (or its pinhole part).
+Frustum frustum_rays(const std::vector<CameraModel>& cams, const torch::Tensor& img_aug, int64_t B, int64_t W_in,
+                     int64_t H_in, int64_t fW, int64_t fH, models::ProjectionMode mode);
+
+/// Lifts every (bin, pixel) to the ego frame: P = t + d_k R ray (models.md 3.3 with the ray of
+/// the camera model), then the BEV augmentation lidar_aug ([B, 4, 4] augmented <- true ego, or
+/// undefined) forward, as the labels are augmented.
+///   rays [B, N, P, 3] unit, camera frame; T_ego_from_cam [B, N, 4, 4]; bins_m [D] metres
+/// Returns [B, N, D, P, 3] double, ego frame, metres.
+torch::Tensor lift_points(const torch::Tensor& rays, const torch::Tensor& T_ego_from_cam, const torch::Tensor& bins_m,
+                          const torch::Tensor& lidar_aug);
+
+/// LSS voxel pooling with the Z axis collapsed (models.md 3.4, the index_add variant):
+///   depth      [BN, D, fH, fW] probabilities      context [BN, C, fH, fW]
+///   points_ego [B, N, D, fH * fW, 3] ego-frame points of each (bin, pixel), metres
+///   valid      [B, N, fH * fW] pixels with a ray
+/// Sums depth * context of every point inside the grid's x / y / z range into its BEV cell.
+/// Returns [B, C, X, Y] (models/common.h layout).
+torch::Tensor lss_pool(const torch::Tensor& depth, const torch::Tensor& context, const torch::Tensor& points_ego,
+                       const torch::Tensor& valid, const models::BevGrid& bev, double z_min_m, double z_max_m);
+
+/// The camera branch. Its modules are registered on the owning model as "image_backbone",
+/// "image_neck" and "depth_net" (block names of model-info and tensor names of checkpoints) and
+/// the bin centres as the buffer "depth_bins".
+class LssCamera {
+ public:
+  LssCamera() = default;
+  LssCamera(torch::nn::Module& owner, const LssCameraConfig& cfg);
+
+  struct Output {
+    torch::Tensor bev;         ///< [B, C, X, Y] pooled context on the given BEV grid
+    torch::Tensor depth_loss;  ///< weighted depth loss, or undefined (inference, no points, weight 0)
+  };
+  /// The batch's images [B, N, 3, image_h, image_w] -> BEV features on `bev` from the points with
+  /// z in [z_min_m, z_max_m) (ego frame, metres, after lidar_aug). With `training`, LiDAR points
+  /// in the batch and a positive loss weight, also the depth loss. `who` names the model in errors.
+  Output forward(const models::FrameBatch& in, const models::BevGrid& bev, double z_min_m, double z_max_m,
+                 bool training, const std::string& who);
+  static std::vector<std::string> block_names() { return {"image_backbone", "image_neck", "depth_net"}; }
+  const LssCameraConfig& config() const { return cfg_; }
+
+ private:
+  LssCameraConfig cfg_;
+  torch::Tensor bins_;  ///< [D] double, bin centres along the ray (buffer of the owner)
+  models::ResNet backbone_{nullptr};
+  models::FPN fpn_{nullptr};
+  torch::nn::Conv2d depth_net_{nullptr};
+};
+
+}  // namespace hocc::baselines
