@@ -3,6 +3,6 @@
 if(NOT TARGET hocc_models)
   return()
 endif()
-add_library(hocc_baselines bevdet.cpp bevfusion.cpp lss.cpp references.cpp)
+add_library(hocc_baselines baselines.cpp bevdet.cpp bevfusion.cpp lss.cpp references.cpp)
 target_link_libraries(hocc_baselines PUBLIC hocc_models)
 target_precompile_headers(hocc_baselines REUSE_FROM hocc_models)

@@ -1,9 +1,5 @@
 #include "baselines/bevdet.h"
 
-#include <mutex>
-
-#include "baselines/bevfusion.h"
-#include "baselines/references.h"
 #include "core/config.h"
 
 namespace hocc::baselines {
@@ -33,7 +29,7 @@ BevDetImpl::BevDetImpl(const BevDetConfig& cfg, const models::ModelContext& ctx)
   bev_encoder_ =
       register_module("bev_encoder", models::BevEncoder(cfg.camera.context_channels * (1 + cfg.past_frames), cfg.bev));
   head_ = register_module("head", models::ChannelToHeightHead(cfg.bev.out_channels, ctx.num_classes, cfg.head));
-  blocks_ = LssCamera::block_names();
+  blocks_ = camera_.block_names();
   blocks_.insert(blocks_.end(), {"bev_encoder", "head"});
 }
 
@@ -55,19 +51,11 @@ models::ModelOutput BevDetImpl::forward(const models::FrameBatch& in) {
   return models::ModelOutput{head_->forward(y), cam.depth_loss};
 }
 
-void register_baselines() {
-  static std::once_flag once;
-  std::call_once(once, [] {
-    models::register_model("bevdet", [](const ConfigNode& cfg, const models::ModelContext& ctx)
-                                         -> std::shared_ptr<models::OccupancyModel> {
-      return std::make_shared<BevDetImpl>(BevDetConfig::from_config(cfg, ctx), ctx);
-    });
-    models::register_model("bevfusion", [](const ConfigNode& cfg, const models::ModelContext& ctx)
-                                            -> std::shared_ptr<models::OccupancyModel> {
-      return std::make_shared<BevFusionImpl>(BevFusionConfig::from_config(cfg, ctx), ctx);
-    });
-    register_references();
-  });
+void register_bevdet() {
+  models::register_model({"bevdet", "BEVDet4D-Depth", "camera",
+                          [](const ConfigNode& cfg, const models::ModelContext& ctx) -> std::shared_ptr<models::OccupancyModel> {
+                            return std::make_shared<BevDetImpl>(BevDetConfig::from_config(cfg, ctx), ctx);
+                          }});
 }
 
 }  // namespace hocc::baselines

@@ -45,6 +45,7 @@ class BevDetImpl : public models::OccupancyModel {
   std::pair<int64_t, int64_t> image_size() const override { return {cfg_.camera.image_w, cfg_.camera.image_h}; }
   std::vector<std::string> blocks() const override { return blocks_; }
   std::string name() const override { return "bevdet"; }
+  std::string modality() const override { return "camera"; }
   const models::BevGrid& bev_grid() const { return bev_; }
 
  private:
@@ -58,8 +59,7 @@ class BevDetImpl : public models::OccupancyModel {
   models::ChannelToHeightHead head_{nullptr};
 };
 
-/// Registers the baselines ("bevdet", "bevfusion", the references) with the model registry; idempotent. The runners call it
-/// before they build a model from a config.
-void register_baselines();
+/// Registers "bevdet" (BEVDet4D-Depth) with the model registry (called by register_baselines()).
+void register_bevdet();
 
 }  // namespace hocc::baselines

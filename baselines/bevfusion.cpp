@@ -13,8 +13,6 @@ BevFusionConfig BevFusionConfig::from_config(const ConfigNode& node, const model
   c.output_stride = models::read_output_stride(node, ctx.grid, c.output_stride);
   c.bev_stride = models::read_bev_stride(node, ctx.grid, c.output_stride);
   c.camera_downsample = models::get_int_in(node, "camera_downsample", c.camera_downsample, 1, 2);
-  if (c.bev_stride % c.camera_downsample != 0)
-    node.fail_key("camera_downsample", "must divide bev_stride (the LSS pools at bev_stride / camera_downsample)");
   if (node.has("pillars")) {
     ConfigNode p = node.child("pillars");
     c.max_points = models::get_int_in(p, "max_points", c.max_points, 1, 1024);
@@ -34,9 +32,10 @@ BevFusionConfig BevFusionConfig::from_config(const ConfigNode& node, const model
 BevFusionImpl::BevFusionImpl(const BevFusionConfig& cfg, const models::ModelContext& ctx)
     : cfg_(cfg), ctx_(ctx), history_(cfg.past_frames, models::BevGrid{}) {
   const GridSpec& g = ctx.grid;
-  const int64_t s = cfg.bev_stride, sc = cfg.bev_stride / cfg.camera_downsample;
+  const int64_t s = cfg.bev_stride, ds = cfg.camera_downsample;
   bev_ = models::BevGrid{g.min_m.x(), g.min_m.y(), g.voxel_m * double(s), g.dims.x() / s, g.dims.y() / s};
-  cam_bev_ = models::BevGrid{g.min_m.x(), g.min_m.y(), g.voxel_m * double(sc), g.dims.x() / sc, g.dims.y() / sc};
+  // The LSS cell is the fused cell / camera_downsample (finer than the dataset voxel when bev_stride is 1).
+  cam_bev_ = models::BevGrid{g.min_m.x(), g.min_m.y(), g.voxel_m * double(s) / double(ds), bev_.nx * ds, bev_.ny * ds};
   history_ = models::HistoryQueue(cfg.past_frames, bev_);
   pillar_grid_ = models::PillarGrid{g.min_m.x(), g.min_m.y(), g.min_m.z(), g.max_m.x(), g.max_m.y(), g.max_m.z(),
                                     bev_.cell_m, bev_.nx, bev_.ny, cfg.max_points, cfg.max_pillars};
@@ -49,7 +48,7 @@ BevFusionImpl::BevFusionImpl(const BevFusionConfig& cfg, const models::ModelCont
   down->push_back(models::ConvBNAct(C, C, 3));
   camera_down_ = register_module("camera_downsample", down);
   pfn_ = register_module("pillar_net", models::PillarFeatureNet(cfg.pfn_channels));
-  blocks_ = LssCamera::block_names();
+  blocks_ = camera_.block_names();
   blocks_.insert(blocks_.end(), {"camera_downsample", "pillar_net"});
   int64_t lidar_channels = cfg.pfn_channels;
   if (cfg.lidar_backbone) {
@@ -101,6 +100,13 @@ models::ModelOutput BevFusionImpl::forward(const models::FrameBatch& in) {
   }
   models::MacScope sc("head");
   return models::ModelOutput{head_->forward(y), cam.depth_loss};
+}
+
+void register_bevfusion() {
+  models::register_model({"bevfusion", "BEVFusion", "camera+lidar",
+                          [](const ConfigNode& cfg, const models::ModelContext& ctx) -> std::shared_ptr<models::OccupancyModel> {
+                            return std::make_shared<BevFusionImpl>(BevFusionConfig::from_config(cfg, ctx), ctx);
+                          }});
 }
 
 }  // namespace hocc::baselines

@@ -16,7 +16,7 @@
 //                             no depth supervision)
 //   past_frames: 0..3         output_stride: 1 | 2 | 4
 //   bev_stride: output_stride x 1 | 2 | 4 (fused BEV cell; the head upsamples to the output grid)
-//   camera_downsample: 1 | 2  (the LSS pools at bev_stride / camera_downsample)
+//   camera_downsample: 1 | 2  (the LSS pools on cells of bev_stride / camera_downsample voxels)
 //   pillars: {max_points, max_pillars}   pfn_channels
 //   lidar_backbone: SecondConfig | absent (absent: the PFN canvas is fused directly, as in
 //                             BEVFusion-PointPillars)
@@ -57,6 +57,7 @@ class BevFusionImpl : public models::OccupancyModel {
   std::pair<int64_t, int64_t> image_size() const override { return {cfg_.camera.image_w, cfg_.camera.image_h}; }
   std::vector<std::string> blocks() const override { return blocks_; }
   std::string name() const override { return "bevfusion"; }
+  std::string modality() const override { return "camera+lidar"; }
   const models::BevGrid& bev_grid() const { return bev_; }
   const models::BevGrid& camera_grid() const { return cam_bev_; }
 
@@ -75,5 +76,8 @@ class BevFusionImpl : public models::OccupancyModel {
   models::Second decoder_{nullptr};
   models::ChannelToHeightHead head_{nullptr};
 };
+
+/// Registers "bevfusion" (BEVFusion) with the model registry (called by register_baselines()).
+void register_bevfusion();
 
 }  // namespace hocc::baselines

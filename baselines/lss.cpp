@@ -31,6 +31,12 @@ LssCameraConfig LssCameraConfig::from_config(const ConfigNode& node, double dept
     dn.finish();
   }
   c.context_channels = models::get_int_in(node, "context_channels", c.context_channels, 1, 4096);
+  if (node.has("depth_encoder")) {
+    const ConfigNode en = node.child("depth_encoder");
+    c.encoder_channels = models::get_int_in(en, "channels", 256, 1, 4096);
+    c.encoder_convs = models::get_int_in(en, "convs", 2, 1, 8);
+    en.finish();
+  }
   return c;
 }
 
@@ -126,11 +132,23 @@ LssCamera::LssCamera(torch::nn::Module& owner, const LssCameraConfig& cfg) : cfg
   std::vector<int64_t> chans;
   for (auto st : cfg.backbone.out_stages) chans.push_back(cfg.backbone.stage_channels(st));
   fpn_ = owner.register_module("image_neck", models::FPN(chans, cfg.fpn));
+  int64_t in = cfg.fpn.out_channels;
+  if (cfg.encoder_convs > 0) {
+    torch::nn::Sequential enc;
+    for (int64_t k = 0; k < cfg.encoder_convs; ++k, in = cfg.encoder_channels)
+      enc->push_back(models::ConvBNAct(in, cfg.encoder_channels, 3));
+    depth_encoder_ = owner.register_module("depth_encoder", enc);
+  }
   depth_net_ = owner.register_module(
-      "depth_net", torch::nn::Conv2d(torch::nn::Conv2dOptions(cfg.fpn.out_channels, cfg.depth_bins + cfg.context_channels, 1)));
+      "depth_net", torch::nn::Conv2d(torch::nn::Conv2dOptions(in, cfg.depth_bins + cfg.context_channels, 1)));
   // Bin centres: arange(min, max, step) with D bins (models.md 3.2), along the unit ray.
   const double step = (cfg.depth_max_m - cfg.depth_min_m) / double(cfg.depth_bins);
   bins_ = owner.register_buffer("depth_bins", torch::arange(cfg.depth_bins, torch::kDouble) * step + cfg.depth_min_m);
+}
+
+std::vector<std::string> LssCamera::block_names() const {
+  if (depth_encoder_) return {"image_backbone", "image_neck", "depth_encoder", "depth_net"};
+  return {"image_backbone", "image_neck", "depth_net"};
 }
 
 LssCamera::Output LssCamera::forward(const models::FrameBatch& in, const models::BevGrid& bev, double z_min_m,
@@ -150,10 +168,14 @@ LssCamera::Output LssCamera::forward(const models::FrameBatch& in, const models:
     models::MacScope sc("image_neck");
     feats = fpn_->forward(feats);
   }
-  torch::Tensor x;
+  torch::Tensor x = feats[0];
+  if (depth_encoder_) {
+    models::MacScope sc("depth_encoder");
+    x = depth_encoder_->forward(x);
+  }
   {
     models::MacScope sc("depth_net");
-    x = models::counted(depth_net_, feats[0]);  // [BN, D + C, fH, fW]
+    x = models::counted(depth_net_, x);  // [BN, D + C, fH, fW]
   }
   const int64_t D = cfg_.depth_bins, fH = x.size(2), fW = x.size(3);
   torch::Tensor depth = torch::softmax(x.slice(1, 0, D), 1);

@@ -15,6 +15,8 @@
 //   depth: {min_m, max_m, bins, loss_weight}    distance range along the ray (metres), number of
 //                                               bins D, weight of the depth loss (0 = off)
 //   context_channels (C)
+//   depth_encoder: {channels, convs}             optional Conv3x3-BN-ReLU blocks before the 1x1
+//                                               depth / context conv (BEVFusion's DepthLSS: 2 x 256)
 #pragma once
 
 #include <string>
@@ -35,6 +37,7 @@ struct LssCameraConfig {
   int64_t depth_bins = 50;
   double depth_loss_weight = 1.0;  ///< BEVDepth's depth BCE (models.md 3.5); 0 = no depth supervision
   int64_t context_channels = 64;
+  int64_t encoder_channels = 0, encoder_convs = 0;  ///< depth_encoder; 0 convs = the 1x1 conv alone
   /// Reads the keys above from `node`; `depth_loss_weight` is the default of depth.loss_weight.
   static LssCameraConfig from_config(const ConfigNode& node, double depth_loss_weight);
 };
@@ -71,8 +74,8 @@ torch::Tensor lss_pool(const torch::Tensor& depth, const torch::Tensor& context,
                        const torch::Tensor& valid, const models::BevGrid& bev, double z_min_m, double z_max_m);
 
 /// The camera branch. Its modules are registered on the owning model as "image_backbone",
-/// "image_neck" and "depth_net" (block names of model-info and tensor names of checkpoints) and
-/// the bin centres as the buffer "depth_bins".
+/// "image_neck", ["depth_encoder",] "depth_net" (block names of model-info and tensor names of
+/// checkpoints) and the bin centres as the buffer "depth_bins".
 class LssCamera {
  public:
   LssCamera() = default;
@@ -87,7 +90,7 @@ class LssCamera {
   /// in the batch and a positive loss weight, also the depth loss. `who` names the model in errors.
   Output forward(const models::FrameBatch& in, const models::BevGrid& bev, double z_min_m, double z_max_m,
                  bool training, const std::string& who);
-  static std::vector<std::string> block_names() { return {"image_backbone", "image_neck", "depth_net"}; }
+  std::vector<std::string> block_names() const;
   const LssCameraConfig& config() const { return cfg_; }
 
  private:
@@ -95,6 +98,7 @@ class LssCamera {
   torch::Tensor bins_;  ///< [D] double, bin centres along the ray (buffer of the owner)
   models::ResNet backbone_{nullptr};
   models::FPN fpn_{nullptr};
+  torch::nn::Sequential depth_encoder_{nullptr};
   torch::nn::Conv2d depth_net_{nullptr};
 };
 

@@ -76,16 +76,16 @@ models::ModelOutput LidarSweepImpl::forward(const models::FrameBatch& in) {
 }
 
 void register_references() {
-  models::register_model("prior", [](const ConfigNode& cfg, const models::ModelContext& ctx)
-                                      -> std::shared_ptr<models::OccupancyModel> {
-    (void)cfg;  // no keys: create_model finishes the section
-    return std::make_shared<PriorImpl>(ctx);
-  });
-  models::register_model("lidar_sweep", [](const ConfigNode& cfg, const models::ModelContext& ctx)
-                                            -> std::shared_ptr<models::OccupancyModel> {
-    (void)cfg;
-    return std::make_shared<LidarSweepImpl>(ctx);
-  });
+  models::register_model({"prior", "Prior (voxel majority)", "none",
+                          [](const ConfigNode& cfg, const models::ModelContext& ctx) -> std::shared_ptr<models::OccupancyModel> {
+                            (void)cfg;  // no keys: create_model finishes the section
+                            return std::make_shared<PriorImpl>(ctx);
+                          }});
+  models::register_model({"lidar_sweep", "LiDAR sweep (layer majority)", "lidar",
+                          [](const ConfigNode& cfg, const models::ModelContext& ctx) -> std::shared_ptr<models::OccupancyModel> {
+                            (void)cfg;
+                            return std::make_shared<LidarSweepImpl>(ctx);
+                          }});
 }
 
 }  // namespace hocc::baselines

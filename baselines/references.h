@@ -37,6 +37,7 @@ class PriorImpl : public ReferenceModel {
   void observe(const models::FrameBatch& batch, const torch::Tensor& target) override;
   void finish_fit() override;
   std::string name() const override { return "prior"; }
+  std::string modality() const override { return "none"; }
 
  private:
   torch::Tensor counts_;  ///< [K, X, Y, Z] int32 label counts while fitting (not saved)
@@ -50,6 +51,7 @@ class LidarSweepImpl : public ReferenceModel {
   void observe(const models::FrameBatch& batch, const torch::Tensor& target) override;
   void finish_fit() override;
   std::string name() const override { return "lidar_sweep"; }
+  std::string modality() const override { return "lidar"; }
 
  private:
   torch::Tensor counts_;       ///< [Z, K] int64 occupied-label counts per z layer while fitting

@@ -229,4 +229,15 @@ ModelOutput HumanoidOccImpl::forward(const FrameBatch& in) {
   return ModelOutput{logits, aux_loss};
 }
 
+std::string HumanoidOccImpl::modality() const {
+  return cfg_.use_camera && cfg_.use_lidar ? "camera+lidar" : cfg_.use_camera ? "camera" : "lidar";
+}
+
+void register_humanoidocc() {
+  register_model({"humanoidocc", "HumanoidOcc", "camera+lidar",
+                  [](const ConfigNode& cfg, const ModelContext& ctx) -> std::shared_ptr<OccupancyModel> {
+                    return std::make_shared<HumanoidOccImpl>(HumanoidOccConfig::from_config(cfg, ctx), ctx);
+                  }});
+}
+
 }  // namespace hocc::models

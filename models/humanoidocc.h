@@ -79,6 +79,7 @@ class HumanoidOccImpl : public OccupancyModel {
   bool undistorted_input() const override { return cfg_.use_camera && cfg_.undistorted_input; }
   std::vector<std::string> blocks() const override { return blocks_; }
   std::string name() const override { return "humanoidocc"; }
+  std::string modality() const override;
   const HumanoidOccConfig& config() const { return cfg_; }
   const BevGrid& bev_grid() const { return bev_; }
 
@@ -104,5 +105,8 @@ class HumanoidOccImpl : public OccupancyModel {
   torch::nn::Linear image_aux_{nullptr}, lidar_aux_{nullptr};
   PointPainter painter_{nullptr};
 };
+
+/// Registers "humanoidocc" (display name HumanoidOcc) with the model registry; create_model calls it.
+void register_humanoidocc();
 
 }  // namespace hocc::models

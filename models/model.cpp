@@ -28,8 +28,8 @@ torch::Tensor FrameBatch::pose_or_identity() const {
 }
 
 namespace {
-std::map<std::string, ModelFactory>& registry() {
-  static std::map<std::string, ModelFactory> r;
+std::map<std::string, ModelEntry>& registry() {
+  static std::map<std::string, ModelEntry> r;
   return r;
 }
 std::mutex& registry_mutex() {
@@ -66,43 +66,47 @@ int64_t read_bev_stride(const ConfigNode& node, const GridSpec& grid, int64_t ou
   return s;
 }
 
-void register_model(const std::string& name, ModelFactory factory) {
+namespace {
+void register_builtin() {
+  static std::once_flag once;
+  std::call_once(once, [] { register_humanoidocc(); });
+}
+}  // namespace
+
+void register_model(ModelEntry entry) {
   std::lock_guard<std::mutex> lock(registry_mutex());
-  registry()[name] = std::move(factory);
+  const std::string name = entry.name;
+  registry()[name] = std::move(entry);
 }
 
 std::vector<std::string> registered_models() {
+  register_builtin();
   std::lock_guard<std::mutex> lock(registry_mutex());
   std::vector<std::string> names;
   for (const auto& kv : registry()) names.push_back(kv.first);
   return names;
 }
 
-namespace {
-void register_builtin() {
-  static std::once_flag once;
-  std::call_once(once, [] {
-    register_model("humanoidocc", [](const ConfigNode& cfg, const ModelContext& ctx) -> std::shared_ptr<OccupancyModel> {
-      return std::make_shared<HumanoidOccImpl>(HumanoidOccConfig::from_config(cfg, ctx), ctx);
-    });
-  });
+ModelEntry model_entry(const std::string& name) {
+  register_builtin();
+  std::lock_guard<std::mutex> lock(registry_mutex());
+  auto it = registry().find(name);
+  if (it == registry().end()) {
+    std::string known;
+    for (const auto& kv : registry()) known += (known.empty() ? "" : ", ") + kv.first;
+    throw InputError("unknown model '" + name + "' (known: " + known + ")");
+  }
+  return it->second;
 }
-}  // namespace
 
 std::shared_ptr<OccupancyModel> create_model(const ConfigNode& cfg, const ModelContext& ctx) {
-  register_builtin();
   if (ctx.num_classes < 2) throw InputError(cfg.where() + ": the class set needs at least 2 classes");
   const std::string name = cfg.get<std::string>("model");
   ModelFactory f;
-  {
-    std::lock_guard<std::mutex> lock(registry_mutex());
-    auto it = registry().find(name);
-    if (it == registry().end()) {
-      std::string known;
-      for (const auto& kv : registry()) known += (known.empty() ? "" : ", ") + kv.first;
-      cfg.fail_key("model", "unknown model '" + name + "' (known: " + known + ")");
-    }
-    f = it->second;
+  try {
+    f = model_entry(name).factory;
+  } catch (const InputError& e) {
+    cfg.fail_key("model", e.what());
   }
   torch::manual_seed(cfg.get<uint64_t>("seed", 0));
   ConfigNode net = cfg.child("network");

@@ -98,6 +98,8 @@ class OccupancyModel : public torch::nn::Module {
   /// Top-level blocks in forward order (names of registered child modules).
   virtual std::vector<std::string> blocks() const = 0;
   virtual std::string name() const = 0;
+  /// The sensors this instance uses: "camera", "lidar", "camera+lidar" or "none".
+  virtual std::string modality() const = 0;
   /// False for the non-learned reference predictors (baselines/references.h): the training
   /// runner then calls observe() once per frame of the split and finish_fit() at the end, and
   /// takes no gradient step.
@@ -120,9 +122,21 @@ int64_t read_output_stride(const ConfigNode& node, const GridSpec& grid, int64_t
 /// features by bev_stride / output_stride, so a coarse BEV can predict the full-resolution grid.
 int64_t read_bev_stride(const ConfigNode& node, const GridSpec& grid, int64_t output_stride);
 
-/// Registers a model under `name` (static initialisers of model libraries).
-void register_model(const std::string& name, ModelFactory factory);
+/// A registered model: its config name (`model:`), the name tables and the report show, the
+/// sensors it uses unless its config says otherwise ("camera", "lidar", "camera+lidar", or "none"
+/// for the input-free prior), and its factory.
+struct ModelEntry {
+  std::string name;
+  std::string display_name;
+  std::string modality;
+  ModelFactory factory;
+};
+/// Adds (or replaces) a model in the registry. Each model's own file calls it from its library's
+/// registration function (models: built in; baselines::register_baselines()).
+void register_model(ModelEntry entry);
 std::vector<std::string> registered_models();
+/// The entry of a registered model; InputError naming the known models when there is none.
+ModelEntry model_entry(const std::string& name);
 /// Builds the model the config names (`model: <name>`) from its `network` section, seeded with
 /// `seed` (default 0) so construction is deterministic; unknown keys of `network` are errors (the
 /// caller finishes the root after reading its own sections). Bad config -> InputError naming the key.

@@ -5,6 +5,7 @@
 //   bench_baselines --benchmark_repetitions=3 --benchmark_out=results/models/bench_bevdet_quiet.json --benchmark_out_format=json
 #include <benchmark/benchmark.h>
 
+#include "baselines/baselines.h"
 #include "baselines/bevdet.h"
 #include "bench/common/model_bench.h"
 #include "core/runtime.h"

@@ -1,9 +1,11 @@
 # The report's main table on the quick profile: HumanoidOcc small against the baselines built so
-# far (BEVDet4D-style small), the same data, recipe and evaluation. Shares out/quick with the main
-# job, so the dataset and the HumanoidOcc run are reused from it.
+# far (BEVDet4D-Depth- and BEVFusion-style small; FB-Occ is not built yet), each with 1 and 2
+# frames like the report's table, and the two non-learned references; the same data, recipe and
+# evaluation. Shares out/quick with the main job, so the dataset and the HumanoidOcc run are
+# reused from it.
 #   hocc run --config configs/experiments/main_quick.yaml
-# The quick models' training is chaotic under float rounding (docs/GATES.md): differences of a
-# few points between rows are within what rounding alone gives.
+# Seed spread of HumanoidOcc small: about 0.4 pp of mIoU and 0.5 pp of RayIoU (sd over 3 seeds,
+# results/runner/learning.md); smaller differences between rows are not differences.
 name: main_quick
 out_dir: out/quick
 stages:
@@ -16,8 +18,23 @@ stages:
   models:
     - name: humanoidocc_small
       config: configs/models/humanoidocc_small.yaml
+    - name: humanoidocc_small_f1
+      config: configs/models/humanoidocc_small.yaml
+      override: {network: {past_frames: 0}}
     - name: bevdet_small
       config: configs/models/bevdet_small.yaml
+    - name: bevdet_small_f1
+      config: configs/models/bevdet_small.yaml
+      override: {network: {past_frames: 0}}
+    - name: bevfusion_small
+      config: configs/models/bevfusion_small.yaml
+    - name: bevfusion_small_f1
+      config: configs/models/bevfusion_small.yaml
+      override: {network: {past_frames: 0}}
+    - name: prior
+      config: configs/models/prior.yaml
+    - name: lidar_sweep
+      config: configs/models/lidar_sweep.yaml
   predict:
     split: val
   eval:

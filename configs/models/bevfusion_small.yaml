@@ -53,3 +53,4 @@ train:
   label_mask: camera
   eval_every: 192
   eval_frames_per_clip: 6        # 24 val frames per evaluation (about 14 s each)
+  ema_decay: 0.99                # model.pt = the weights' moving average: seed spread (results/runner/learning.md, finding 15)

@@ -45,7 +45,7 @@ loss:
   focal_gamma: 2.0
   sem_scal_include_empty: false
 # Training (hocc train; keys in docs/TRAINING.md). Sized for the quick home dataset (16 train clips
-# x 24 frames): 2 epochs x 384 steps at ~1.0 s per step on 2 idle cores, about 13 minutes; the
+# x 24 frames): 2 epochs x 384 steps at ~1.05 s per step on 2 idle cores, about 13.5 minutes; the
 # validation split scored every 192 steps (metrics.csv). Measured recipe: results/runner/learning.md
 # (the report: lr 2e-4, 20 epochs, batch 4 on 8 GPUs, temporal fusion from the second epoch).
 train:
@@ -61,3 +61,4 @@ train:
   label_mask: camera
   eval_every: 192
   eval_frames_per_clip: 6        # 24 val frames per evaluation (about 14 s each)
+  ema_decay: 0.99                # model.pt = the weights' moving average: seed spread (results/runner/learning.md, finding 15)

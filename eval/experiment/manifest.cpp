@@ -38,18 +38,22 @@ json run_entry(const PlannedModel& mr, bool multi, const json& timings) {
   r["main"] = mr.main;
   if (!mr.settings.empty()) r["settings"] = mr.settings;
   r["config"] = abs_path(mr.config);
+  // Display name and sensors as the training runner wrote them from the model registry; the
+  // config's own names until the model is trained.
+  const json tj = read_json_or_null(mr.run_dir / "train.json");
   const ConfigNode mc = ConfigNode::load_file(mr.config);
-  const std::string model = mc.get<std::string>("model", "model");
-  // Display names of the registered models.
-  r["method"] = model == "humanoidocc" ? "HumanoidOcc" : model == "bevdet" ? "BEVDet4D" : model;
+  r["method"] = tj.is_object() && tj.contains("method") ? tj["method"].get<std::string>()
+                                                        : mc.get<std::string>("model", "model");
   if (mc.has("seed")) r["seed"] = mc.get<int>("seed");
+  if (tj.is_object() && tj.contains("modality")) r["modality"] = tj["modality"];
   if (mc.has("network")) {
     const ConfigNode net = mc.child("network");
-    const std::string mod = net.get<std::string>("modality", "both");
-    r["modality"] = mod == "both" ? "camera+lidar" : mod;
+    if (!r.contains("modality")) {
+      const std::string mod = net.get<std::string>("modality", "both");
+      r["modality"] = mod == "both" ? "camera+lidar" : mod;
+    }
     if (net.has("past_frames")) r["frames"] = net.get<int>("past_frames") + 1;
   }
-  const json tj = read_json_or_null(mr.run_dir / "train.json");
   if (tj.is_object()) {
     for (const char* k : {"params", "parameters", "num_params"})
       if (tj.contains(k) && tj[k].is_number()) r["params_m"] = tj[k].get<double>() / 1e6;

@@ -14,7 +14,7 @@
 #include "core/stats.h"
 #include "eval/runner/frames.h"
 #include "eval/runner/runner.h"
-#include "baselines/bevdet.h"
+#include "baselines/baselines.h"
 #include "models/losses.h"
 
 namespace fs = std::filesystem;

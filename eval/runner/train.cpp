@@ -23,7 +23,7 @@
 #include "eval/runner/frames.h"
 #include "eval/runner/val_eval.h"
 #include "eval/runner/runner.h"
-#include "baselines/bevdet.h"
+#include "baselines/baselines.h"
 #include "models/losses.h"
 
 namespace fs = std::filesystem;
@@ -142,7 +142,7 @@ TrainResult fit_reference(const TrainOptions& opt, const std::string& cfg_text, 
   TrainResult res;
   res.finished = true;
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const nlohmann::json summary = {{"model", model.name()},       {"config_file", opt.config.string()},
+  nlohmann::json summary = {{"model", model.name()},       {"config_file", opt.config.string()},
                                   {"config_text", cfg_text},     {"dataset", fs::absolute(ds.root()).string()},
                                   {"split", opt.split},          {"clips", clips},
                                   {"frames", frames},            {"steps", 0},
@@ -150,6 +150,8 @@ TrainResult fit_reference(const TrainOptions& opt, const std::string& cfg_text, 
                                   {"params", 0},                 {"threads", torch::get_num_threads()},
                                   {"resumed", opt.resume},       {"loss_csv", "loss.csv"},
                                   {"weights", "model.pt"}};
+  summary["method"] = models::model_entry(model.name()).display_name;
+  summary["modality"] = model.modality();
   write_file_atomically(run / "train.json", summary.dump(1) + "\n");
   if (!opt.quiet)
     std::fprintf(stderr, "train: %s is not learned: counted %zu frames in %.1f s, %s\n", model.name().c_str(), frames,
@@ -452,6 +454,8 @@ TrainResult train(const TrainOptions& opt) {
     });
     const nlohmann::json summary = {
         {"model", model->name()},
+        {"method", models::model_entry(model->name()).display_name},
+        {"modality", model->modality()},
         {"config_file", opt.config.string()},
         {"config_text", cfg_text},
         {"dataset", fs::absolute(ds.root()).string()},

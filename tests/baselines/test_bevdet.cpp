@@ -3,6 +3,7 @@
 // flow, config errors and overfitting two frames.
 #include <gtest/gtest.h>
 
+#include "baselines/baselines.h"
 #include "baselines/bevdet.h"
 #include "core/config.h"
 #include "core/error.h"

@@ -3,7 +3,7 @@
 // depth loss, config errors and overfitting two frames.
 #include <gtest/gtest.h>
 
-#include "baselines/bevdet.h"
+#include "baselines/baselines.h"
 #include "baselines/bevfusion.h"
 #include "core/config.h"
 #include "core/error.h"
@@ -72,6 +72,15 @@ TEST(BevFusion, GridsShapesAndGradientsIntoBothBranches) {
   EXPECT_EQ(m->blocks(), (std::vector<std::string>{"image_backbone", "image_neck", "depth_net", "camera_downsample",
                                                    "pillar_net", "fuser", "decoder", "head"}));
   EXPECT_EQ(m->name(), "bevfusion");
+  // With a 0.1 m fused BEV the LSS pools at 0.05 m (the paper configuration's 400 x 400).
+  std::string y = tiny_yaml();
+  auto fine = models::create_model(ConfigNode::parse(y.replace(y.find("bev_stride: 2"), 13, "bev_stride: 1"), "m.yaml"),
+                                   tiny_context());
+  auto* ff = dynamic_cast<BevFusionImpl*>(fine.get());
+  ASSERT_NE(ff, nullptr);
+  EXPECT_EQ(ff->camera_grid().nx, 64);
+  EXPECT_DOUBLE_EQ(ff->camera_grid().cell_m, 0.05);
+  EXPECT_EQ(fine->forward(tiny_batch(*fine, 1, 100, 2)).logits.sizes(), (std::vector<int64_t>{1, 4, 32, 32, 8}));
 }
 
 TEST(BevFusion, BothModalitiesChangeTheOutput) {
@@ -89,9 +98,11 @@ TEST(BevFusion, BothModalitiesChangeTheOutput) {
   EXPECT_TRUE(torch::equal(m->forward(b).logits, ref)) << "not deterministic";
 }
 
-TEST(BevFusion, LidarBackboneAndTemporalQueueWidenTheirInputs) {
-  auto m = tiny_model("  lidar_backbone: {channels: [8, 16], layers: [1, 1], strides: [1, 2], up_strides: [1, 2], up_channels: 8}\n",
+TEST(BevFusion, LidarBackboneDepthEncoderAndTemporalQueueWidenTheirInputs) {
+  auto m = tiny_model("  lidar_backbone: {channels: [8, 16], layers: [1, 1], strides: [1, 2], up_strides: [1, 2], up_channels: 8}\n"
+                      "  depth_encoder: {channels: 12, convs: 2}\n",
                       1);
+  EXPECT_NE(std::find(m->blocks().begin(), m->blocks().end(), "depth_encoder"), m->blocks().end());
   auto* bf = dynamic_cast<BevFusionImpl*>(m.get());
   ASSERT_NE(bf, nullptr);
   EXPECT_NE(std::find(m->blocks().begin(), m->blocks().end(), "lidar_backbone"), m->blocks().end());
@@ -99,6 +110,9 @@ TEST(BevFusion, LidarBackboneAndTemporalQueueWidenTheirInputs) {
     // cat[camera 8, SECONDFPN 2 x 8] -> fuser; cat[current, 1 past] x 16 -> decoder.
     if (kv.key() == "fuser.conv.weight") {
       EXPECT_EQ(kv.value().size(1), 8 + 16);
+    }
+    if (kv.key() == "depth_net.weight") {
+      EXPECT_EQ(kv.value().size(1), 12);  // after the two 3x3 blocks of the depth encoder
     }
     if (kv.key() == "decoder.stage0.0.conv.weight") {
       EXPECT_EQ(kv.value().size(1), 2 * 16);
@@ -142,8 +156,6 @@ TEST(BevFusion, ConfigErrorsNameTheKey) {
   expect_error(tiny_yaml("", 4), "network.past_frames");
   expect_error(tiny_yaml("  camera_downsample: 3\n"), "network.camera_downsample");
   std::string y = tiny_yaml();
-  expect_error(y.replace(y.find("bev_stride: 2"), 13, "bev_stride: 1\n  camera_downsample: 2"), "network.camera_downsample");
-  y = tiny_yaml();
   expect_error(y.replace(y.find("up_strides: [1, 2], up_channels: 16"), 18, "up_strides: [1, 1]"), "network.decoder.up_strides");
   expect_error(tiny_yaml("  lidar_backbone: {channels: [8], layers: [1, 1], strides: [1], up_strides: [1]}\n"),
                "network.lidar_backbone");

@@ -1,7 +1,7 @@
 // The non-learned reference predictors: what they count and what they predict.
 #include <gtest/gtest.h>
 
-#include "baselines/bevdet.h"
+#include "baselines/baselines.h"
 #include "baselines/references.h"
 #include "core/config.h"
 
