@@ -4,6 +4,7 @@ function(hocc_add_test)
   cmake_parse_arguments(T "" "NAME" "SOURCES;LIBS" ${ARGN})
   add_executable(${T_NAME} ${T_SOURCES})
   target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} GTest::gtest_main GTest::gmock)
+  target_include_directories(${T_NAME} PRIVATE ${CMAKE_SOURCE_DIR}/tests)  # tests/common/, shared fixtures
   target_compile_definitions(${T_NAME} PRIVATE
     HOCC_REFERENCE_DIR="${HOCC_REFERENCE_DIR}" HOCC_SOURCE_DIR="${HOCC_SOURCE_DIR}"
     HOCC_BINARY_DIR="${CMAKE_BINARY_DIR}")

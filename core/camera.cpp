@@ -7,12 +7,12 @@
 
 #include "core/config.h"
 #include "core/error.h"
+#include "core/transform.h"
 
 namespace hocc {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 // Rational radial factor and its derivative with respect to r^2.
 inline void rational_radial(const std::array<double, 8>& d, double r2, double* s, double* ds_dr2, double* den_out) {

@@ -8,6 +8,9 @@
 #include <stdexcept>
 #include <thread>
 
+#include "core/parallel.h"
+#include "core/transform.h"
+
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #include <immintrin.h>
 #define HOCC_RAY_AVX2 1
@@ -19,7 +22,6 @@ namespace hocc::metrics {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 // The reference feeds the grid corner and voxel size through float32 tensors.
 struct GridF {
@@ -161,27 +163,6 @@ inline void traverse(const RaySetup& s, const GridF& g, const uint8_t* occ2, uin
       else { hit_voxel[p] = 0; hit_dist[p] = -1.0; }
     }
   }
-}
-
-template <typename F>
-void parallel_for(size_t n, int threads, F&& body) {
-  int nt = threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  if (n < 4096) nt = 1;
-  if (nt <= 1) { body(size_t(0), n); return; }
-  // Dynamic chunks keep both cores busy when rays differ in length.
-  const size_t chunk = 2048;
-  std::atomic<size_t> next{0};
-  auto worker = [&]() {
-    while (true) {
-      const size_t b = next.fetch_add(chunk);
-      if (b >= n) break;
-      body(b, std::min(n, b + chunk));
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int i = 1; i < nt; ++i) pool.emplace_back(worker);
-  worker();
-  for (auto& t : pool) t.join();
 }
 
 // Everything a range of rays needs: inputs, the packed occupancy and the output rows.
@@ -557,7 +538,10 @@ __attribute__((target("avx512f,avx2,fma"), always_inline)) inline Group512 load_
 __attribute__((target("avx512f,avx2,fma"), always_inline)) inline bool step_group512(Group512& G, LaneStateT<kSlots512>& L,
                                                                                      int gi, const uint8_t* occ) {
   const int o = gi * kLanes512;
-  const __m256i oc = _mm256_and_si256(_mm512_i64gather_epi32(G.idx, occ, 1), G.need);
+  // The masked form with an explicit zero source: the unmasked one starts from an undefined
+  // register, which GCC 12 reports as maybe-uninitialized once this is inlined.
+  const __m256i oc =
+      _mm256_and_si256(_mm512_mask_i64gather_epi32(_mm256_setzero_si256(), __mmask8(0xFF), G.idx, occ, 1), G.need);
   const __mmask8 xy = _mm512_cmp_pd_mask(G.tx, G.ty, _CMP_LT_OQ);
   const __mmask8 xz = _mm512_cmp_pd_mask(G.tx, G.tz, _CMP_LT_OQ);
   const __mmask8 yz = _mm512_cmp_pd_mask(G.ty, G.tz, _CMP_LT_OQ);
@@ -755,7 +739,8 @@ void cast_impl(const GridSpec& grid, const uint8_t* sem_a, const uint8_t* sem_b,
     c.occ_padded = padded.data();
   }
 #endif
-  parallel_for(n, opt.threads, [&](size_t b, size_t e) {
+  // Chunks of 2048 rays: both cores stay busy when rays differ in length.
+  parallel_for(n, opt.threads, 2048, [&](size_t b, size_t e) {
 #if HOCC_RAY_AVX2
     if (simd && avx512) { cast_range_avx512(c, b, e); return; }
     if (simd) { cast_range_avx2(c, b, e); return; }

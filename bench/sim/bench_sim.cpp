@@ -13,6 +13,7 @@
 #include <chrono>
 #include <opencv2/imgcodecs.hpp>
 
+#include "core/parallel.h"
 #include "data/sim/simulator.h"
 
 using namespace hocc;
@@ -38,7 +39,7 @@ void run_frames(benchmark::State& state, const char* config, Body body = Body::k
     auto o = sim.frame(f, &st);
     const auto t0 = std::chrono::steady_clock::now();
     std::vector<std::vector<uint8_t>> bufs(o.images.size() + o.self_masks.size());
-    parallel_for(o.images.size(), 1, [&](size_t b, size_t e) {
+    parallel_for(o.images.size(), 0, 1, [&](size_t b, size_t e) {
       for (size_t i = b; i < e; ++i) {
         std::vector<int> params = cfg.image_format == "jpg" ? std::vector<int>{cv::IMWRITE_JPEG_QUALITY, 92}
                                                             : std::vector<int>{cv::IMWRITE_PNG_COMPRESSION, 3};

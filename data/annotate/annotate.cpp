@@ -15,7 +15,7 @@
 #include <thread>
 
 #include "core/error.h"
-#include "data/annotate/parallel.h"
+#include "core/parallel.h"
 #include "data/annotate/visibility.h"
 #include "data/annotate/voxelize.h"
 
@@ -210,7 +210,7 @@ ClipReport annotate_clip(const Dataset& ds, const std::string& clip_name, const 
   const Rig& rig = ds.rig();
   const size_t n = clip.frames.size();
   const int S = classes.num_ids() + 1;
-  const int threads = num_threads(opt.threads);
+  const int threads = resolve_threads(opt.threads);
   if (!(opt.cell_fraction > 0 && opt.cell_fraction <= 1))
     throw InputError("annotate: cell_fraction must be in (0, 1], got " + std::to_string(opt.cell_fraction));
   if (!(opt.box_margin_m >= 0 && opt.box_margin_m < 1)) throw InputError("annotate: box margin must be in [0, 1) m");
@@ -361,7 +361,7 @@ ClipReport annotate_clip(const Dataset& ds, const std::string& clip_name, const 
   // registered frame to map; then the boxes and the coverage follow the aligned poses.
   if (opt.align == Alignment::kIcp) {
     std::vector<std::vector<Eigen::Vector3d>> static_ego(n);
-    parallel_for(n, threads, [&](size_t f, int) {
+    parallel_for(n, threads, 1, [&](size_t f, size_t, int) {
       const FramePrep fp = prepare(f, false);
       const Transform ego_from_world = P.world_from_ego[f].inverse();
       static_ego[f].reserve(fp.static_p.size());
@@ -429,7 +429,7 @@ ClipReport annotate_clip(const Dataset& ds, const std::string& clip_name, const 
   }
   std::vector<std::unique_ptr<VoxelVoter>> voters(threads);
   std::atomic<uint64_t> occupied{0};
-  parallel_for(n, threads, [&](size_t f, int t) {
+  parallel_for(n, threads, 1, [&](size_t f, size_t, int t) {
     if (!voters[t]) voters[t] = std::make_unique<VoxelVoter>(grid, classes);
     VoxelVoter& vv = *voters[t];
     vv.reset();

@@ -7,7 +7,7 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
-#include "data/annotate/parallel.h"
+#include "core/parallel.h"
 #include "data/annotate/visibility.h"
 #include "data/annotate/voxelize.h"
 
@@ -246,7 +246,7 @@ FidelityStats measure_fidelity(const Dataset& ds, const std::string& clip_name, 
   const Eigen::AlignedBox3d crop(grid.min_m, grid.max_m);
   std::vector<size_t> frames;
   for (size_t f = 0; f < clip.frames.size(); f += size_t(opt.frame_stride)) frames.push_back(f);
-  const int threads = num_threads(opt.threads);
+  const int threads = resolve_threads(opt.threads);
   std::vector<FidelityStats> per(threads, FidelityStats(ds.classes()));
   std::vector<RayTable> tables;
   for (const auto& c : ds.rig().cameras) tables.push_back(RayTable::build(c.model));
@@ -255,7 +255,7 @@ FidelityStats measure_fidelity(const Dataset& ds, const std::string& clip_name, 
   // frame by frame).
   std::vector<std::vector<uint8_t>> ceilings(frames.size());
   std::mutex m;
-  parallel_for(frames.size(), threads, [&](size_t i, int t) {
+  parallel_for(frames.size(), threads, 1, [&](size_t i, size_t, int t) {
     const size_t f = frames[i];
     const sim::SurfaceSamples s = sc.sample_frame(int(f), spacing, sim::SimClip::OutFrame::kEgo, crop);
     const std::vector<uint8_t> truth = voxelize_points(grid, ds.classes(), s.xyz_m, s.label);

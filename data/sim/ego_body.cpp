@@ -9,17 +9,11 @@
 namespace hocc::sim {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kYokeHeight = 0.12, kYokeDepth = 0.16;  // shoulder yoke, metres
 constexpr double kCarryArmDeg = 40;                       // upper arms forward while carrying
 constexpr double kNeckRadius = 0.05, kNeckTop = 0.10;     // neck from the shoulders to 10 cm below the head
 constexpr int kSegments = 10;
 
-Transform translation(const Eigen::Vector3d& t) {
-  Transform T = Transform::Identity();
-  T.translation() = t;
-  return T;
-}
 /// Rotation about y taking +z to (sin a, 0, -cos a): a limb hanging down, swung forward by a.
 Transform hang(double a_rad) { return Transform(Eigen::AngleAxisd(kPi - a_rad, Eigen::Vector3d::UnitY())); }
 }  // namespace

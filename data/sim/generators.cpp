@@ -14,12 +14,9 @@
 namespace hocc::sim {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 using V2 = Eigen::Vector2d;
 using V3 = Eigen::Vector3d;
-Transform trans(double x, double y, double z) { return Transform(Eigen::Translation3d(x, y, z)); }
-Transform rot_z(double a) { return Transform(Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ())); }
-Transform pose2(double x, double y, double yaw) { return trans(x, y, 0) * rot_z(yaw); }
+Transform pose2(double x, double y, double yaw) { return translation(x, y, 0) * rot_z(yaw); }
 
 struct Gen {
   Scene& sc;
@@ -65,18 +62,18 @@ Footprint footprint(double x, double y, double yaw, double depth, double width) 
 void chair(Gen& g, const Transform& T, int32_t o) {
   Mesh m;
   const Attr a = g.at(o, g.P(0.5) ? Material::kWood : Material::kPlastic);
-  add_box(m, V3(0.45, 0.45, 0.05), trans(0, 0, 0.45), a);
-  for (int i = 0; i < 4; ++i) add_box(m, V3(0.04, 0.04, 0.43), trans((i & 1) ? 0.19 : -0.19, (i & 2) ? 0.19 : -0.19, 0.215), a);
-  add_box(m, V3(0.04, 0.43, 0.45), trans(-0.205, 0, 0.7), a);
+  add_box(m, V3(0.45, 0.45, 0.05), translation(0, 0, 0.45), a);
+  for (int i = 0; i < 4; ++i) add_box(m, V3(0.04, 0.04, 0.43), translation((i & 1) ? 0.19 : -0.19, (i & 2) ? 0.19 : -0.19, 0.215), a);
+  add_box(m, V3(0.04, 0.43, 0.45), translation(-0.205, 0, 0.7), a);
   g.sc.static_mesh.append(m, T);
 }
 
 void table(Gen& g, const Transform& T, int32_t o, double L, double W, double H = 0.75) {
   Mesh m;
   const Attr a = g.at(o, Material::kWood);
-  add_box(m, V3(L, W, 0.04), trans(0, 0, H - 0.02), a);
+  add_box(m, V3(L, W, 0.04), translation(0, 0, H - 0.02), a);
   for (int i = 0; i < 4; ++i)
-    add_box(m, V3(0.05, 0.05, H - 0.04), trans((i & 1) ? L / 2 - 0.06 : -L / 2 + 0.06, (i & 2) ? W / 2 - 0.06 : -W / 2 + 0.06, (H - 0.04) / 2), a);
+    add_box(m, V3(0.05, 0.05, H - 0.04), translation((i & 1) ? L / 2 - 0.06 : -L / 2 + 0.06, (i & 2) ? W / 2 - 0.06 : -W / 2 + 0.06, (H - 0.04) / 2), a);
   g.sc.static_mesh.append(m, T);
 }
 
@@ -86,8 +83,8 @@ void small_object(Gen& g, const Transform& T) {
   switch (g.I(0, 3)) {
     case 0: add_cylinder(m, g.U(0.03, 0.05), g.U(0.08, 0.12), Transform::Identity(), g.at(o, Material::kCeramic), 10); break;
     case 1: add_cylinder(m, g.U(0.03, 0.045), g.U(0.2, 0.3), Transform::Identity(), g.at(o, Material::kPlastic), 8); break;
-    case 2: { const V3 s(g.U(0.15, 0.3), g.U(0.1, 0.25), g.U(0.03, 0.08)); add_box(m, s, trans(0, 0, s.z() / 2), g.at(o, Material::kCardboard)); break; }
-    default: { const V3 s(g.U(0.2, 0.45), g.U(0.2, 0.4), g.U(0.15, 0.4)); add_box(m, s, trans(0, 0, s.z() / 2), g.at(o, Material::kCardboard)); break; }
+    case 2: { const V3 s(g.U(0.15, 0.3), g.U(0.1, 0.25), g.U(0.03, 0.08)); add_box(m, s, translation(0, 0, s.z() / 2), g.at(o, Material::kCardboard)); break; }
+    default: { const V3 s(g.U(0.2, 0.45), g.U(0.2, 0.4), g.U(0.15, 0.4)); add_box(m, s, translation(0, 0, s.z() / 2), g.at(o, Material::kCardboard)); break; }
   }
   g.sc.static_mesh.append(m, T);
 }
@@ -97,9 +94,9 @@ void plant(Gen& g, const Transform& T) {
   Mesh m;
   add_cylinder(m, 0.16, 0.3, Transform::Identity(), g.at(o, Material::kCeramic), 10);
   const double h = g.U(0.5, 1.2);
-  add_cylinder(m, 0.02, h * 0.6, trans(0, 0, 0.3), g.at(o, Material::kBark), 6);
+  add_cylinder(m, 0.02, h * 0.6, translation(0, 0, 0.3), g.at(o, Material::kBark), 6);
   for (int i = 0; i < 3; ++i)
-    add_ellipsoid(m, V3(g.U(0.18, 0.3), g.U(0.18, 0.3), g.U(0.15, 0.3)), trans(g.U(-0.08, 0.08), g.U(-0.08, 0.08), 0.3 + h * g.U(0.5, 0.9)),
+    add_ellipsoid(m, V3(g.U(0.18, 0.3), g.U(0.18, 0.3), g.U(0.15, 0.3)), translation(g.U(-0.08, 0.08), g.U(-0.08, 0.08), 0.3 + h * g.U(0.5, 0.9)),
                   g.at(o, Material::kFoliage));
   g.sc.static_mesh.append(m, T);
 }
@@ -109,7 +106,7 @@ void lamp(Gen& g, const Transform& T) {
   Mesh m;
   add_cylinder(m, 0.15, 0.03, Transform::Identity(), g.at(o, Material::kMetal), 10);
   add_cylinder(m, 0.015, 1.5, Transform::Identity(), g.at(o, Material::kMetal), 6);
-  add_cylinder(m, 0.2, 0.25, trans(0, 0, 1.45), g.at(o, Material::kFabric), 10);
+  add_cylinder(m, 0.2, 0.25, translation(0, 0, 1.45), g.at(o, Material::kFabric), 10);
   g.sc.static_mesh.append(m, T);
 }
 
@@ -125,48 +122,48 @@ void build_item(Gen& g, const Item& it, const Transform& T) {
   if (it.kind == "sofa") {
     const int32_t o = g.obj("furniture", "sofa");
     const Attr a = g.at(o, Material::kFabric);
-    add_box(m, V3(d, w, 0.42), trans(0, 0, 0.21), a);
-    add_box(m, V3(0.2, w, 0.45), trans(-d / 2 + 0.1, 0, 0.645), a);
-    add_box(m, V3(d, 0.18, 0.25), trans(0, w / 2 - 0.09, 0.545), a);
-    add_box(m, V3(d, 0.18, 0.25), trans(0, -w / 2 + 0.09, 0.545), a);
+    add_box(m, V3(d, w, 0.42), translation(0, 0, 0.21), a);
+    add_box(m, V3(0.2, w, 0.45), translation(-d / 2 + 0.1, 0, 0.645), a);
+    add_box(m, V3(d, 0.18, 0.25), translation(0, w / 2 - 0.09, 0.545), a);
+    add_box(m, V3(d, 0.18, 0.25), translation(0, -w / 2 + 0.09, 0.545), a);
   } else if (it.kind == "cabinet" || it.kind == "wardrobe" || it.kind == "bookshelf" || it.kind == "counter") {
     const int32_t o = g.obj("furniture", it.kind);
     const double h = it.kind == "wardrobe" ? 2.0 : it.kind == "bookshelf" ? 1.8 : it.kind == "counter" ? 0.9 : g.U(0.5, 0.9);
-    add_box(m, V3(d, w, h), trans(0, 0, h / 2), g.at(o, Material::kWood));
+    add_box(m, V3(d, w, h), translation(0, 0, h / 2), g.at(o, Material::kWood));
     if (it.kind == "bookshelf")
       for (int i = 0; i < 4; ++i) {
         const int32_t b = g.obj("objects", "books");
-        add_box(m, V3(d * 0.25, w * 0.8, 0.25), trans(d / 2 + d * 0.12, 0, 0.2 + 0.42 * i), g.at(b, Material::kCardboard));
+        add_box(m, V3(d * 0.25, w * 0.8, 0.25), translation(d / 2 + d * 0.12, 0, 0.2 + 0.42 * i), g.at(b, Material::kCardboard));
       }
     if (it.kind == "cabinet" && g.P(0.7)) {  // a TV on the low cabinet
       const int32_t tv = g.obj("appliance", "tv");
-      add_box(m, V3(0.06, std::min(w * 0.8, 1.2), 0.65), trans(-d / 4, 0, h + 0.35), g.at(tv, Material::kScreen));
+      add_box(m, V3(0.06, std::min(w * 0.8, 1.2), 0.65), translation(-d / 4, 0, h + 0.35), g.at(tv, Material::kScreen));
     }
     if (it.kind == "counter") {
       const int32_t st = g.obj("appliance", "stove");
-      add_box(m, V3(d * 0.8, 0.6, 0.04), trans(0, -w / 4, 0.92), g.at(st, Material::kMetal));
+      add_box(m, V3(d * 0.8, 0.6, 0.04), translation(0, -w / 4, 0.92), g.at(st, Material::kMetal));
       const int32_t mw = g.obj("appliance", "microwave");
-      add_box(m, V3(0.38, 0.5, 0.3), trans(-0.05, w / 4, 1.05), g.at(mw, Material::kMetal));
+      add_box(m, V3(0.38, 0.5, 0.3), translation(-0.05, w / 4, 1.05), g.at(mw, Material::kMetal));
     }
   } else if (it.kind == "fridge" || it.kind == "washer") {
     const int32_t o = g.obj("appliance", it.kind);
     const double h = it.kind == "fridge" ? 1.8 : 0.85;
-    add_box(m, V3(d, w, h), trans(0, 0, h / 2), g.at(o, Material::kMetal));
+    add_box(m, V3(d, w, h), translation(0, 0, h / 2), g.at(o, Material::kMetal));
   } else if (it.kind == "bed") {
     const int32_t o = g.obj("furniture", "bed");
-    add_box(m, V3(d, w, 0.3), trans(0, 0, 0.15), g.at(o, Material::kWood));
-    add_box(m, V3(d - 0.1, w - 0.1, 0.22), trans(0, 0, 0.41), g.at(o, Material::kFabric));
-    add_box(m, V3(0.08, w, 0.9), trans(-d / 2 + 0.04, 0, 0.45), g.at(o, Material::kWood));
+    add_box(m, V3(d, w, 0.3), translation(0, 0, 0.15), g.at(o, Material::kWood));
+    add_box(m, V3(d - 0.1, w - 0.1, 0.22), translation(0, 0, 0.41), g.at(o, Material::kFabric));
+    add_box(m, V3(0.08, w, 0.9), translation(-d / 2 + 0.04, 0, 0.45), g.at(o, Material::kWood));
   } else if (it.kind == "desk") {
     const int32_t o = g.obj("table", "desk");
     table(g, T, o, d, w);
     const int32_t c = g.obj("chair", "chair");
-    chair(g, T * trans(d / 2 + 0.1, 0, 0) * rot_z(kPi), c);
+    chair(g, T * translation(d / 2 + 0.1, 0, 0) * rot_z(kPi), c);
     if (g.P(0.6)) {
       const int32_t pc = g.obj("appliance", "monitor");
-      add_box(m, V3(0.05, 0.55, 0.35), trans(-d / 4, 0, 0.95), g.at(pc, Material::kScreen));
+      add_box(m, V3(0.05, 0.55, 0.35), translation(-d / 4, 0, 0.95), g.at(pc, Material::kScreen));
     }
-    small_object(g, T * trans(g.U(-0.1, 0.1), g.U(-w / 3, w / 3), 0.75));
+    small_object(g, T * translation(g.U(-0.1, 0.1), g.U(-w / 3, w / 3), 0.75));
   } else if (it.kind == "plant") {
     plant(g, T);
   } else if (it.kind == "lamp") {
@@ -314,7 +311,7 @@ void add_special(Gen& g, const SceneParams& p, const FreeMap& fm) {
         g.sc.objects[o].support_object = c;
       } else {
         const size_t nobj = g.sc.objects.size();
-        small_object(g, T * trans(0.45, 0, 0));
+        small_object(g, T * translation(0.45, 0, 0));
         g.sc.objects[o].support_object = static_cast<int32_t>(nobj);
       }
       Eigen::AlignedBox3d bb;
@@ -386,7 +383,7 @@ void gen_home(Gen& g, const SceneParams& p) {
     for (int i = 0; i < 6; ++i) {
       const double ang = 2 * kPi * i / 6 + g.U(0, 0.5);
       const double r = std::max(W, D) * 0.5 + 3.5;
-      add_ellipsoid(sc.static_mesh, V3(1.2, 1.2, 1.6), trans(W / 2 + r * std::cos(ang), D / 2 + r * std::sin(ang), 1.2),
+      add_ellipsoid(sc.static_mesh, V3(1.2, 1.2, 1.6), translation(W / 2 + r * std::cos(ang), D / 2 + r * std::sin(ang), 1.2),
                     g.at(out, Material::kFoliage));
     }
   }
@@ -473,7 +470,7 @@ void gen_home(Gen& g, const SceneParams& p) {
         chair(g, pose2(cx, y + sgn * (Wd / 2 + 0.2), sgn > 0 ? -kPi / 2 : kPi / 2), ch);
       }
       const int n = static_cast<int>(std::round(g.U(1, 3) * p.clutter));
-      for (int k = 0; k < n; ++k) small_object(g, trans(x + g.U(-L / 2 + 0.1, L / 2 - 0.1), y + g.U(-Wd / 2 + 0.1, Wd / 2 - 0.1), 0.75) * rot_z(g.U(0, kPi)));
+      for (int k = 0; k < n; ++k) small_object(g, translation(x + g.U(-L / 2 + 0.1, L / 2 - 0.1), y + g.U(-Wd / 2 + 0.1, Wd / 2 - 0.1), 0.75) * rot_z(g.U(0, kPi)));
       return;
     }
   };
@@ -550,17 +547,17 @@ void gen_industrial(Gen& g, const SceneParams& p) {
     if (!free_spot(L, w, 1.5, &c)) continue;
     const int32_t o = g.obj("conveyor", "conveyor");
     Mesh m;
-    add_box(m, V3(L, w, 0.12), trans(0, 0, 0.84), g.at(o, Material::kRubber));
-    add_box(m, V3(L, 0.05, 0.12), trans(0, w / 2, 0.92), g.at(o, Material::kMetal));
-    add_box(m, V3(L, 0.05, 0.12), trans(0, -w / 2, 0.92), g.at(o, Material::kMetal));
+    add_box(m, V3(L, w, 0.12), translation(0, 0, 0.84), g.at(o, Material::kRubber));
+    add_box(m, V3(L, 0.05, 0.12), translation(0, w / 2, 0.92), g.at(o, Material::kMetal));
+    add_box(m, V3(L, 0.05, 0.12), translation(0, -w / 2, 0.92), g.at(o, Material::kMetal));
     for (double x = -L / 2 + 0.2; x < L / 2; x += 1.5)
-      for (double y : {-w / 2 + 0.05, w / 2 - 0.05}) add_box(m, V3(0.06, 0.06, 0.78), trans(x, y, 0.39), g.at(o, Material::kMetal));
-    sc.static_mesh.append(m, trans(c.x(), c.y(), 0));
+      for (double y : {-w / 2 + 0.05, w / 2 - 0.05}) add_box(m, V3(0.06, 0.06, 0.78), translation(x, y, 0.39), g.at(o, Material::kMetal));
+    sc.static_mesh.append(m, translation(c.x(), c.y(), 0));
     // Boxes riding on the belt are static objects.
     for (double x = -L / 2 + 0.5; x < L / 2 - 0.3; x += g.U(0.8, 2.0)) {
       const int32_t b = g.obj("static_objects", "box on conveyor");
       const V3 s(g.U(0.3, 0.5), g.U(0.3, 0.5), g.U(0.2, 0.4));
-      add_box(sc.static_mesh, s, trans(c.x() + x, c.y(), 0.9 + s.z() / 2), g.at(b, Material::kCardboard));
+      add_box(sc.static_mesh, s, translation(c.x() + x, c.y(), 0.9 + s.z() / 2), g.at(b, Material::kCardboard));
     }
   }
   // Racks with boxes, pallets with stacks.
@@ -572,32 +569,32 @@ void gen_industrial(Gen& g, const SceneParams& p) {
     const int32_t o = g.obj("static_objects", "rack");
     Mesh m;
     for (double x : {-L / 2, L / 2})
-      for (double y : {-d / 2, d / 2}) add_box(m, V3(0.08, 0.08, h), trans(x, y, h / 2), g.at(o, Material::kMetal));
+      for (double y : {-d / 2, d / 2}) add_box(m, V3(0.08, 0.08, h), translation(x, y, h / 2), g.at(o, Material::kMetal));
     for (double z = 0.15; z < h; z += 1.0) {
-      add_box(m, V3(L, d, 0.05), trans(0, 0, z), g.at(o, Material::kWood));
+      add_box(m, V3(L, d, 0.05), translation(0, 0, z), g.at(o, Material::kWood));
       for (double x = -L / 2 + 0.4; x < L / 2 - 0.3; x += g.U(0.6, 1.0)) {
         const V3 s(g.U(0.3, 0.6), g.U(0.4, 0.8), g.U(0.25, 0.6));
-        if (z + s.z() + 0.05 < h) add_box(m, s, trans(x, 0, z + 0.025 + s.z() / 2), g.at(o, Material::kCardboard));
+        if (z + s.z() + 0.05 < h) add_box(m, s, translation(x, 0, z + 0.025 + s.z() / 2), g.at(o, Material::kCardboard));
       }
     }
-    sc.static_mesh.append(m, trans(c.x(), c.y(), 0));
+    sc.static_mesh.append(m, translation(c.x(), c.y(), 0));
   }
   const int npal = static_cast<int>(std::round(g.U(2, 5) * p.clutter));
   for (int i = 0; i < npal; ++i) {
     V2 c;
     if (!free_spot(1.2, 1.0, 1.2, &c)) continue;
     const int32_t o = g.obj("static_objects", "pallet");
-    add_box(sc.static_mesh, V3(1.2, 1.0, 0.15), trans(c.x(), c.y(), 0.075), g.at(o, Material::kWood));
+    add_box(sc.static_mesh, V3(1.2, 1.0, 0.15), translation(c.x(), c.y(), 0.075), g.at(o, Material::kWood));
     const double h = g.U(0.4, 1.4);
-    add_box(sc.static_mesh, V3(1.1, 0.9, h), trans(c.x(), c.y(), 0.15 + h / 2), g.at(o, Material::kCardboard));
+    add_box(sc.static_mesh, V3(1.1, 0.9, h), translation(c.x(), c.y(), 0.15 + h / 2), g.at(o, Material::kCardboard));
   }
   // Others: pillars, barrels, a fire extinguisher.
   for (int i = 0; i < 4; ++i) {
     V2 c;
     if (!free_spot(0.6, 0.6, 1.0, &c)) continue;
     const int32_t o = g.obj("others", i == 0 ? "pillar" : "barrel");
-    if (i == 0) add_box(sc.static_mesh, V3(0.5, 0.5, H), trans(c.x(), c.y(), H / 2), g.at(o, Material::kConcrete));
-    else add_cylinder(sc.static_mesh, 0.3, 0.9, trans(c.x(), c.y(), 0), g.at(o, Material::kMetal), 12);
+    if (i == 0) add_box(sc.static_mesh, V3(0.5, 0.5, H), translation(c.x(), c.y(), H / 2), g.at(o, Material::kConcrete));
+    else add_cylinder(sc.static_mesh, 0.3, 0.9, translation(c.x(), c.y(), 0), g.at(o, Material::kMetal), 12);
   }
   sc.description = "industrial/hall " + std::to_string(W).substr(0, 4) + " x " + std::to_string(D).substr(0, 4) + " m";
   const FreeMap fm = FreeMap::build(sc);
@@ -667,8 +664,8 @@ void gen_outdoor(Gen& g, const SceneParams& p) {
     for (double x = g.U(2, 6); x < L; x += g.U(10, 16)) {
       const int32_t o = g.obj("pole", "street light");
       const double y = s * (road + curb + 0.4);
-      add_cylinder(sc.static_mesh, 0.08, 6.0, trans(x, y, 0), g.at(o, Material::kMetal), 8);
-      add_box(sc.static_mesh, V3(0.15, 1.5, 0.1), trans(x, y - s * 0.7, 6.0), g.at(o, Material::kMetal));
+      add_cylinder(sc.static_mesh, 0.08, 6.0, translation(x, y, 0), g.at(o, Material::kMetal), 8);
+      add_box(sc.static_mesh, V3(0.15, 1.5, 0.1), translation(x, y - s * 0.7, 6.0), g.at(o, Material::kMetal));
     }
   const int ntrees = static_cast<int>(std::round(L / g.U(6, 9)));
   for (int i = 0; i < ntrees; ++i) {
@@ -676,14 +673,14 @@ void gen_outdoor(Gen& g, const SceneParams& p) {
     const double x = g.U(1, L - 1), y = s * (road + curb + walk_w + grass / 2);
     const int32_t o = g.obj("tree", "tree");
     const double h = g.U(2.0, 3.5);
-    add_cylinder(sc.static_mesh, g.U(0.12, 0.2), h, trans(x, y, 0), g.at(o, Material::kBark), 8);
-    add_ellipsoid(sc.static_mesh, V3(g.U(1.2, 2), g.U(1.2, 2), g.U(1.2, 2.2)), trans(x, y, h + 1.0), g.at(o, Material::kFoliage), 7, 12);
+    add_cylinder(sc.static_mesh, g.U(0.12, 0.2), h, translation(x, y, 0), g.at(o, Material::kBark), 8);
+    add_ellipsoid(sc.static_mesh, V3(g.U(1.2, 2), g.U(1.2, 2), g.U(1.2, 2.2)), translation(x, y, h + 1.0), g.at(o, Material::kFoliage), 7, 12);
   }
   const int nshrub = static_cast<int>(std::round(L / 4 * p.clutter));
   for (int i = 0; i < nshrub; ++i) {
     const int32_t o = g.obj("shrub", "shrub");
     const double x = g.U(0.5, L - 0.5), y = side_y(g.P(0.5) ? 1 : -1, road + curb + walk_w + 0.4, yb - 0.4);
-    add_ellipsoid(sc.static_mesh, V3(g.U(0.4, 0.9), g.U(0.4, 0.9), g.U(0.3, 0.7)), trans(x, y, 0.3), g.at(o, Material::kFoliage));
+    add_ellipsoid(sc.static_mesh, V3(g.U(0.4, 0.9), g.U(0.4, 0.9), g.U(0.3, 0.7)), translation(x, y, 0.3), g.at(o, Material::kFoliage));
   }
   // Obstacles (cones, bollards, barriers) and others (benches, bins) on the sidewalk edge.
   const int nobs = static_cast<int>(std::round(g.U(4, 8) * p.clutter));
@@ -692,16 +689,16 @@ void gen_outdoor(Gen& g, const SceneParams& p) {
     const double x = g.U(1, L - 1), y = s * (road + curb + g.U(0.2, 0.5));
     const int k = g.I(0, 2);
     const int32_t o = g.obj("obstacle", k == 0 ? "cone" : k == 1 ? "bollard" : "barrier");
-    if (k == 0) add_cylinder(sc.static_mesh, 0.15, 0.5, trans(x, y, 0), g.at(o, Material::kPlastic), 8);
-    else if (k == 1) add_cylinder(sc.static_mesh, 0.1, 0.9, trans(x, y, 0), g.at(o, Material::kMetal), 8);
-    else add_box(sc.static_mesh, V3(1.5, 0.2, 1.0), trans(x, y, 0.5), g.at(o, Material::kPlastic));
+    if (k == 0) add_cylinder(sc.static_mesh, 0.15, 0.5, translation(x, y, 0), g.at(o, Material::kPlastic), 8);
+    else if (k == 1) add_cylinder(sc.static_mesh, 0.1, 0.9, translation(x, y, 0), g.at(o, Material::kMetal), 8);
+    else add_box(sc.static_mesh, V3(1.5, 0.2, 1.0), translation(x, y, 0.5), g.at(o, Material::kPlastic));
   }
   for (int i = 0; i < 4; ++i) {
     const int s = i % 2 ? 1 : -1;
     const double x = g.U(1, L - 1), y = s * (road + curb + walk_w - 0.4);
     const int32_t o = g.obj("others", i < 2 ? "bench" : "bin");
-    if (i < 2) add_box(sc.static_mesh, V3(1.6, 0.5, 0.45), trans(x, y, 0.225), g.at(o, Material::kWood));
-    else add_cylinder(sc.static_mesh, 0.3, 1.0, trans(x, y, 0), g.at(o, Material::kPlastic), 10);
+    if (i < 2) add_box(sc.static_mesh, V3(1.6, 0.5, 0.45), translation(x, y, 0.225), g.at(o, Material::kWood));
+    else add_cylinder(sc.static_mesh, 0.3, 1.0, translation(x, y, 0), g.at(o, Material::kPlastic), 10);
   }
   // Vehicles: parked along the curb or driving in a lane (paths far beyond the block).
   for (int i = 0; i < p.vehicles; ++i) {

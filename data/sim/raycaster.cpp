@@ -13,26 +13,6 @@
 
 namespace hocc::sim {
 
-void parallel_for(size_t n, size_t grain, const std::function<void(size_t, size_t)>& f) {
-  const size_t threads = std::max<size_t>(1, std::min<size_t>(std::thread::hardware_concurrency(), (n + grain - 1) / grain));
-  if (threads <= 1) {
-    if (n) f(0, n);
-    return;
-  }
-  std::atomic<size_t> next{0};
-  auto work = [&]() {
-    for (;;) {
-      const size_t b = next.fetch_add(grain);
-      if (b >= n) return;
-      f(b, std::min(n, b + grain));
-    }
-  };
-  std::vector<std::thread> pool;
-  for (size_t i = 1; i < threads; ++i) pool.emplace_back(work);
-  work();
-  for (auto& t : pool) t.join();
-}
-
 namespace {
 constexpr unsigned kMaskPrimary = 1, kMaskShadow = 2;
 

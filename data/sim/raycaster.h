@@ -22,10 +22,6 @@
 
 namespace hocc::sim {
 
-/// Runs f(i) for i in [0, n) on all hardware threads (chunks of `grain`); results must depend
-/// only on i (so output does not depend on scheduling).
-void parallel_for(size_t n, size_t grain, const std::function<void(size_t begin, size_t end)>& f);
-
 struct Hit {
   float t = 0;                      ///< distance along the (unit) ray, metres; < 0 when nothing hit
   Eigen::Vector3f normal{0, 0, 1};  ///< unit geometric normal, flipped to face the ray

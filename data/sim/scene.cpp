@@ -10,12 +10,7 @@
 namespace hocc::sim {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 
-Transform rot_y(double a) { return Transform(Eigen::AngleAxisd(a, Eigen::Vector3d::UnitY())); }
-Transform rot_x(double a) { return Transform(Eigen::AngleAxisd(a, Eigen::Vector3d::UnitX())); }
-Transform rot_z(double a) { return Transform(Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ())); }
-Transform trans(double x, double y, double z) { return Transform(Eigen::Translation3d(x, y, z)); }
 
 void push_tri(Mesh& m, int a, int b, int c, const Attr& at) {
   m.triangles.emplace_back(a, b, c);
@@ -89,7 +84,7 @@ void add_box(Mesh& m, const Eigen::Vector3d& size, const Transform& T, const Att
 
 void add_aabb(Mesh& m, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, const Attr& a) {
   const Eigen::Vector3d c = (lo + hi) / 2;
-  add_box(m, (hi - lo).cwiseAbs(), trans(c.x(), c.y(), c.z()), a);
+  add_box(m, (hi - lo).cwiseAbs(), translation(c.x(), c.y(), c.z()), a);
 }
 
 void add_cylinder(Mesh& m, double r, double h, const Transform& T, const Attr& a, int seg) {
@@ -184,7 +179,7 @@ namespace {
 /// A limb hanging from `joint` (local frame), pitched by `pitch` about y (positive swings the
 /// end backwards), as a box of cross-section w x d and length L.
 Transform limb(const Transform& joint, double pitch, double L) {
-  return joint * rot_y(pitch) * trans(0, 0, -L / 2);
+  return joint * rot_y(pitch) * translation(0, 0, -L / 2);
 }
 
 void pedestrian_mesh(const SceneObject& o, double t, double walked_m, Mesh* m, uint8_t extra_class) {
@@ -212,47 +207,47 @@ void pedestrian_mesh(const SceneObject& o, double t, double walked_m, Mesh* m, u
     hip_extra = -0.2;
   }
   // A sitter's hips sit towards the chair back (chair centred on the local origin, facing +x).
-  const Transform hip = trans(o.posture == Posture::kSitting ? -0.1 : 0.0, 0, hip_z + base_z);
+  const Transform hip = translation(o.posture == Posture::kSitting ? -0.1 : 0.0, 0, hip_z + base_z);
   for (int side = 0; side < 2; ++side) {
     const double sy = side ? -1 : 1;
     const double a = swing * std::sin(phase + side * kPi);
     const double k = knee_extra + knee_amp * std::max(0.0, std::sin(phase + side * kPi + 1.2));
-    const Transform hj = hip * trans(0, sy * 0.1 * s, 0);
+    const Transform hj = hip * translation(0, sy * 0.1 * s, 0);
     const double thigh = 0.46 * s, shin = 0.44 * s;
     const Transform th = limb(hj, -a + hip_extra, thigh);
     add_box(*m, Eigen::Vector3d(0.15, 0.14, thigh) * s, th, legs);
-    const Transform knee = hj * rot_y(-a + hip_extra) * trans(0, 0, -thigh);
+    const Transform knee = hj * rot_y(-a + hip_extra) * translation(0, 0, -thigh);
     add_box(*m, Eigen::Vector3d(0.12 * s, 0.12 * s, shin), limb(knee, k, shin), legs);
-    const Transform ankle = knee * rot_y(k) * trans(0, 0, -shin);
-    add_box(*m, Eigen::Vector3d(0.25, 0.1, 0.07) * s, ankle * rot_y(-(k - a + hip_extra)) * trans(0.06 * s, 0, 0), cloth);
+    const Transform ankle = knee * rot_y(k) * translation(0, 0, -shin);
+    add_box(*m, Eigen::Vector3d(0.25, 0.1, 0.07) * s, ankle * rot_y(-(k - a + hip_extra)) * translation(0.06 * s, 0, 0), cloth);
   }
   // Torso, pitched forward about the hips when bending.
   const Transform torso_base = hip * rot_y(torso_pitch);
   const double torso_h = 0.55 * s;
-  add_box(*m, Eigen::Vector3d(0.22 * s, 0.36 * s, torso_h), torso_base * trans(0, 0, torso_h / 2), cloth);
-  add_ellipsoid(*m, Eigen::Vector3d(0.1, 0.085, 0.12) * s, torso_base * trans(0.01 * s, 0, torso_h + 0.15 * s), skin);
+  add_box(*m, Eigen::Vector3d(0.22 * s, 0.36 * s, torso_h), torso_base * translation(0, 0, torso_h / 2), cloth);
+  add_ellipsoid(*m, Eigen::Vector3d(0.1, 0.085, 0.12) * s, torso_base * translation(0.01 * s, 0, torso_h + 0.15 * s), skin);
   for (int side = 0; side < 2; ++side) {
     const double sy = side ? -1 : 1;
-    const Transform sh = torso_base * trans(0, sy * 0.23 * s, torso_h - 0.05 * s);
+    const Transform sh = torso_base * translation(0, sy * 0.23 * s, torso_h - 0.05 * s);
     double up = 0.35 * std::sin(phase + (1 - side) * kPi), fore = -0.25 + 0.15 * std::sin(phase + (1 - side) * kPi);
     if (o.posture == Posture::kCarrying) { up = -0.45; fore = -1.0; }
     if (o.posture == Posture::kSitting) { up = -0.3; fore = -0.9; }
     if (o.posture == Posture::kBending) { up = -0.6 - torso_pitch * 0.5; fore = -0.3; }
     const double ua = 0.3 * s, fa = 0.27 * s;
     add_box(*m, Eigen::Vector3d(0.1 * s, 0.1 * s, ua), limb(sh, up, ua), cloth);
-    const Transform el = sh * rot_y(up) * trans(0, 0, -ua);
+    const Transform el = sh * rot_y(up) * translation(0, 0, -ua);
     add_box(*m, Eigen::Vector3d(0.08 * s, 0.08 * s, fa), limb(el, fore, fa), skin);
   }
   if (o.posture == Posture::kCarrying) {
     // The carried box sits in front of the chest, between the hands.
     Attr box{extra_class, Material::kCardboard, 0, true};
     const Eigen::Vector3d e = o.extra_size;
-    add_box(*m, e, hip * trans(0.2 * s + e.x() / 2, 0, 0.25 * s), box);
+    add_box(*m, e, hip * translation(0.2 * s + e.x() / 2, 0, 0.25 * s), box);
   }
 }
 
 void wheel(Mesh* m, double r, double w, const Eigen::Vector3d& c, const Attr& a) {
-  add_cylinder(*m, r, w, trans(c.x(), c.y() - w / 2, c.z()) * rot_x(-kPi / 2), a, 10);
+  add_cylinder(*m, r, w, translation(c.x(), c.y() - w / 2, c.z()) * rot_x(-kPi / 2), a, 10);
 }
 
 void robot_mesh(const SceneObject& o, Mesh* m) {
@@ -260,33 +255,33 @@ void robot_mesh(const SceneObject& o, Mesh* m) {
   Attr body{o.class_id, Material::kPlastic, 0, true}, dark{o.class_id, Material::kRubber, 0, true},
       screen{o.class_id, Material::kScreen, 0, true}, metal{o.class_id, Material::kMetal, 0, true};
   if (s > 1.2) {  // an AGV: low platform with a mast
-    add_box(*m, Eigen::Vector3d(1.1, 0.7, 0.3), trans(0, 0, 0.2), body);
-    add_box(*m, Eigen::Vector3d(0.15, 0.15, 1.2), trans(-0.4, 0, 0.95), metal);
-    add_box(*m, Eigen::Vector3d(0.05, 0.3, 0.2), trans(0.56, 0, 0.25), screen);
+    add_box(*m, Eigen::Vector3d(1.1, 0.7, 0.3), translation(0, 0, 0.2), body);
+    add_box(*m, Eigen::Vector3d(0.15, 0.15, 1.2), translation(-0.4, 0, 0.95), metal);
+    add_box(*m, Eigen::Vector3d(0.05, 0.3, 0.2), translation(0.56, 0, 0.25), screen);
     return;
   }
-  add_cylinder(*m, 0.28 * s, 0.25 * s, trans(0, 0, 0.02), dark, 14);
-  add_box(*m, Eigen::Vector3d(0.34, 0.42, 0.6) * s, trans(0, 0, (0.27 + 0.3) * s), body);
-  add_box(*m, Eigen::Vector3d(0.22, 0.3, 0.22) * s, trans(0.02 * s, 0, 1.0 * s), body);
-  add_box(*m, Eigen::Vector3d(0.02, 0.24, 0.14) * s, trans(0.135 * s, 0, 1.0 * s), screen);
+  add_cylinder(*m, 0.28 * s, 0.25 * s, translation(0, 0, 0.02), dark, 14);
+  add_box(*m, Eigen::Vector3d(0.34, 0.42, 0.6) * s, translation(0, 0, (0.27 + 0.3) * s), body);
+  add_box(*m, Eigen::Vector3d(0.22, 0.3, 0.22) * s, translation(0.02 * s, 0, 1.0 * s), body);
+  add_box(*m, Eigen::Vector3d(0.02, 0.24, 0.14) * s, translation(0.135 * s, 0, 1.0 * s), screen);
 }
 
 void cart_mesh(const SceneObject& o, Mesh* m) {
   Attr a{o.class_id, Material::kMetal, 0, true}, r{o.class_id, Material::kRubber, 0, true},
       load{o.class_id, Material::kCardboard, 0, true};
-  add_box(*m, Eigen::Vector3d(1.2, 0.7, 0.05), trans(0, 0, 0.3), a);
+  add_box(*m, Eigen::Vector3d(1.2, 0.7, 0.05), translation(0, 0, 0.3), a);
   for (int i = 0; i < 4; ++i) wheel(m, 0.1, 0.05, Eigen::Vector3d((i & 1) ? 0.45 : -0.45, (i & 2) ? 0.3 : -0.3, 0.1), r);
-  add_box(*m, Eigen::Vector3d(0.04, 0.6, 0.7), trans(-0.58, 0, 0.65), a);
-  if (o.extra_size.z() > 0) add_box(*m, o.extra_size, trans(0, 0, 0.325 + o.extra_size.z() / 2), load);
+  add_box(*m, Eigen::Vector3d(0.04, 0.6, 0.7), translation(-0.58, 0, 0.65), a);
+  if (o.extra_size.z() > 0) add_box(*m, o.extra_size, translation(0, 0, 0.325 + o.extra_size.z() / 2), load);
 }
 
 void vehicle_mesh(const SceneObject& o, Mesh* m) {
   Attr paint{o.class_id, Material::kPaint, 0, true}, tyre{o.class_id, Material::kRubber, 0, true},
       glass{o.class_id, Material::kScreen, 0, true};
   const double s = o.scale;
-  add_box(*m, Eigen::Vector3d(4.3 * s, 1.8, 0.75), trans(0, 0, 0.68), paint);
-  add_box(*m, Eigen::Vector3d(2.3 * s, 1.6, 0.55), trans(-0.2 * s, 0, 1.32), glass);
-  add_box(*m, Eigen::Vector3d(2.2 * s, 1.62, 0.06), trans(-0.2 * s, 0, 1.6), paint);
+  add_box(*m, Eigen::Vector3d(4.3 * s, 1.8, 0.75), translation(0, 0, 0.68), paint);
+  add_box(*m, Eigen::Vector3d(2.3 * s, 1.6, 0.55), translation(-0.2 * s, 0, 1.32), glass);
+  add_box(*m, Eigen::Vector3d(2.2 * s, 1.62, 0.06), translation(-0.2 * s, 0, 1.6), paint);
   for (int i = 0; i < 4; ++i)
     wheel(m, 0.33, 0.22, Eigen::Vector3d((i & 1) ? 1.35 * s : -1.35 * s, (i & 2) ? 0.8 : -0.8, 0.33), tyre);
 }
@@ -296,18 +291,18 @@ void bicycle_mesh(const SceneObject& o, double walked_m, Mesh* m) {
       rider{o.class_id, Material::kFabric, 0, true}, skin{o.class_id, Material::kSkin, 0, true};
   wheel(m, 0.34, 0.04, Eigen::Vector3d(0.52, 0, 0.34), tyre);
   wheel(m, 0.34, 0.04, Eigen::Vector3d(-0.52, 0, 0.34), tyre);
-  add_box(*m, Eigen::Vector3d(0.95, 0.04, 0.04), trans(0, 0, 0.62) * rot_y(0.15), frame);
-  add_box(*m, Eigen::Vector3d(0.04, 0.04, 0.5), trans(-0.15, 0, 0.55) * rot_y(-0.3), frame);
-  add_box(*m, Eigen::Vector3d(0.04, 0.04, 0.55), trans(0.45, 0, 0.65) * rot_y(0.35), frame);
-  add_box(*m, Eigen::Vector3d(0.05, 0.55, 0.04), trans(0.38, 0, 0.95), frame);
+  add_box(*m, Eigen::Vector3d(0.95, 0.04, 0.04), translation(0, 0, 0.62) * rot_y(0.15), frame);
+  add_box(*m, Eigen::Vector3d(0.04, 0.04, 0.5), translation(-0.15, 0, 0.55) * rot_y(-0.3), frame);
+  add_box(*m, Eigen::Vector3d(0.04, 0.04, 0.55), translation(0.45, 0, 0.65) * rot_y(0.35), frame);
+  add_box(*m, Eigen::Vector3d(0.05, 0.55, 0.04), translation(0.38, 0, 0.95), frame);
   if (o.motion.speed_mps > 0) {  // a rider pedalling (cyclist = bicycle class, as annotated)
     const double ph = walked_m / 0.35;
-    add_box(*m, Eigen::Vector3d(0.22, 0.34, 0.6), trans(-0.05, 0, 1.25) * rot_y(0.45), rider);
-    add_ellipsoid(*m, Eigen::Vector3d(0.1, 0.085, 0.12), trans(0.12, 0, 1.65), skin);
+    add_box(*m, Eigen::Vector3d(0.22, 0.34, 0.6), translation(-0.05, 0, 1.25) * rot_y(0.45), rider);
+    add_ellipsoid(*m, Eigen::Vector3d(0.1, 0.085, 0.12), translation(0.12, 0, 1.65), skin);
     for (int side = 0; side < 2; ++side) {
       const double a = 0.5 * std::sin(ph + side * kPi);
-      add_box(*m, Eigen::Vector3d(0.12, 0.12, 0.75), limb(trans(-0.2, side ? -0.1 : 0.1, 0.98), -0.6 + a, 0.75), rider);
-      add_box(*m, Eigen::Vector3d(0.5, 0.07, 0.07), trans(0.15, side ? -0.2 : 0.2, 1.25) * rot_y(0.6), rider);
+      add_box(*m, Eigen::Vector3d(0.12, 0.12, 0.75), limb(translation(-0.2, side ? -0.1 : 0.1, 0.98), -0.6 + a, 0.75), rider);
+      add_box(*m, Eigen::Vector3d(0.5, 0.07, 0.07), translation(0.15, side ? -0.2 : 0.2, 1.25) * rot_y(0.6), rider);
     }
   }
 }
@@ -351,7 +346,7 @@ Mesh Scene::object_local_mesh(int32_t idx, double t, Transform* T_scene_from_loc
     case DynamicKind::kBicycle: bicycle_mesh(o, walked, &m); break;
   }
   std::fill(m.object.begin(), m.object.end(), idx);
-  if (T_scene_from_local) *T_scene_from_local = trans(xy.x(), xy.y(), 0) * rot_z(yaw);
+  if (T_scene_from_local) *T_scene_from_local = translation(xy.x(), xy.y(), 0) * rot_z(yaw);
   return m;
 }
 

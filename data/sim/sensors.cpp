@@ -7,11 +7,11 @@
 
 #include "core/config.h"
 #include "core/error.h"
+#include "core/parallel.h"
 
 namespace hocc::sim {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
@@ -171,7 +171,7 @@ cv::Mat render_camera(const RayCaster& caster, const Scene& scene, const CameraM
   const int tx = (W + 3) / 4, ty = (H + 3) / 4;
   std::vector<double> cast_t(ty, 0), shade_t(ty, 0);
   const float diag2 = 0.25f * (float(W) * W + float(H) * H);
-  parallel_for(ty, 1, [&](size_t b, size_t e) {
+  parallel_for(ty, 0, 1, [&](size_t b, size_t e) {
     std::vector<Eigen::Vector3f> o(16 * tx), d(16 * tx), so(16 * tx);
     std::vector<Hit> h(16 * tx), h2;
     std::vector<int> pix(16 * tx);
@@ -316,7 +316,7 @@ LidarBeams cast_lidar_beams(const RayCaster& caster, const LidarSensor& lidar,
   auto t0 = Clock::now();
   std::vector<Hit>& hits = lb.hit;
   hits.resize(N);
-  parallel_for(N, 4096, [&](size_t b, size_t e) { caster.intersect(e - b, o.data() + b, d.data() + b, 0.0f, float(lidar.max_range_m) + 1.0f, hits.data() + b, false, ray_time.data() + b); });
+  parallel_for(N, 0, 4096, [&](size_t b, size_t e) { caster.intersect(e - b, o.data() + b, d.data() + b, 0.0f, float(lidar.max_range_m) + 1.0f, hits.data() + b, false, ray_time.data() + b); });
   // Glass mostly transmits: at the front face of a pane the ray returns with glass_return_prob,
   // else it continues (through the pane's back face without a second draw); up to 3 panes.
   for (size_t i = 0; i < N; ++i) {

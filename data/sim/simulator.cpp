@@ -13,6 +13,7 @@
 #include "core/build_info.h"
 #include "core/config.h"
 #include "core/error.h"
+#include "core/parallel.h"
 #include "core/progress.h"
 
 namespace hocc::sim {
@@ -288,7 +289,7 @@ FrameSimulator::TrueRays FrameSimulator::true_camera_rays(int f) {
       ds.push_back((R * tables_[i].rays[k]).normalized());
     }
     std::vector<Hit> h(os.size());
-    parallel_for(os.size(), 4096, [&](size_t b, size_t e) {
+    parallel_for(os.size(), 0, 4096, [&](size_t b, size_t e) {
       caster_.intersect(e - b, os.data() + b, ds.data() + b, 0.0f, 1000.0f, h.data() + b, true);
     });
     const Eigen::Matrix3f Re = T_ego_from_scene.linear().cast<float>();
@@ -358,7 +359,7 @@ SimStats simulate_dataset(const DataConfig& cfg, const fs::path& out) {
       FrameSimulator::Output o = sim.frame(f, &st);
       auto tw = Clock::now();
       const std::string& fid = info.frames[f].id;
-      parallel_for(rig.cameras.size(), 1, [&](size_t b, size_t e) {
+      parallel_for(rig.cameras.size(), 0, 1, [&](size_t b, size_t e) {
         for (size_t i = b; i < e; ++i) {
           writer.write_image(info.name, fid, rig.cameras[i].name, o.images[i]);
           if (!o.self_masks.empty()) writer.write_self_mask(info.name, fid, rig.cameras[i].name, o.self_masks[i]);

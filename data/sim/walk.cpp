@@ -12,7 +12,6 @@
 namespace hocc::sim {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 double wrap(double a) { return std::remainder(a, 2 * kPi); }
 }  // namespace
 

@@ -6,20 +6,14 @@
 
 #include "core/error.h"
 #include "core/json_fields.h"
+#include "common/test_util.h"
 
 namespace hocc {
 namespace {
 
 using json = nlohmann::json;
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+using test::error_of;
 
 TEST(JsonFields, ReadsTypedFieldsAndRejectsUnknownOnes) {
   const json j = {{"name", "a"}, {"seed", 0}, {"x", 1.5}, {"none", nullptr}, {"obj", {{"k", 1}}}, {"typo", 2}};

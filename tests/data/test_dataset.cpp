@@ -7,6 +7,7 @@
 
 #include "core/atomic_file.h"
 #include "data/dataset.h"
+#include "common/test_util.h"
 
 namespace fs = std::filesystem;
 using namespace hocc;
@@ -62,14 +63,7 @@ struct TinyDataset {
   fs::path frame(const std::string& clip, const std::string& f) const { return root / clip / f; }
 };
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using test::error_of;
 
 void replace_in_file(const fs::path& p, const std::string& from, const std::string& to) {
   std::string s = read_file(p);

@@ -4,6 +4,7 @@
 
 #include "core/error.h"
 #include "eval/gate/gate.h"
+#include "common/test_util.h"
 
 namespace hocc::gate {
 namespace {
@@ -23,14 +24,7 @@ json result(double miou, json floor_iou, double free_iou, const std::string& mas
 
 GateConfig cfg(const std::string& yaml) { return parse_gate_config(yaml, "gate.yaml"); }
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+using test::error_of;
 
 TEST(Gate, DropThresholdInPercentagePoints) {
   const GateConfig c = cfg("checks:\n  - metric: mIoU\n    max_drop_pp: 0.5\n");

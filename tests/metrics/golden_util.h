@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "core/npz.h"
 
 namespace hocc::test {
@@ -41,6 +43,15 @@ inline std::vector<uint8_t> sample_u8(const NpyArray& a, size_t s) {
   for (size_t k = 1; k < a.shape.size(); ++k) per *= a.shape[k];
   const uint8_t* d = a.data<uint8_t>();
   return std::vector<uint8_t>(d + s * per, d + (s + 1) * per);
+}
+
+/// The ray origins of sample s: the [T, 3] array "origins_<s>" (ego frame, metres).
+inline std::vector<Eigen::Vector3d> origins_of(const Npz& in, size_t s) {
+  const NpyArray& a = in.at("origins_" + std::to_string(s));
+  const auto v = a.to_vector<double>();
+  std::vector<Eigen::Vector3d> o;
+  for (size_t t = 0; t < a.shape[0]; ++t) o.emplace_back(v[3 * t], v[3 * t + 1], v[3 * t + 2]);
+  return o;
 }
 
 }  // namespace hocc::test

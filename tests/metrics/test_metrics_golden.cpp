@@ -20,14 +20,6 @@ std::vector<int> range_ids(int n) {
   return v;
 }
 
-std::vector<Eigen::Vector3d> origins_of(const Npz& in, size_t s) {
-  const NpyArray& a = in.at("origins_" + std::to_string(s));
-  const auto v = a.to_vector<double>();
-  std::vector<Eigen::Vector3d> o;
-  for (size_t t = 0; t < a.shape[0]; ++t) o.emplace_back(v[3 * t], v[3 * t + 1], v[3 * t + 2]);
-  return o;
-}
-
 void check_miou_case(const std::string& name) {
   const auto dir = ref_dir() / name;
   const Npz in = read_npz(dir / "inputs.npz");
@@ -84,7 +76,7 @@ Cast cast_case(const RayCase& c, const Npz& in) {
   for (size_t s = 0; s < gt.shape[0]; ++s) {
     const auto g = test::sample_u8(gt, s), p = test::sample_u8(in.at("sem_pred"), s);
     std::vector<RayHit> hg, hp;
-    cast_rays_pair(c.grid, g.data(), p.data(), uint8_t(c.free_id), origins_of(in, s), pat, {}, hg, hp);
+    cast_rays_pair(c.grid, g.data(), p.data(), uint8_t(c.free_id), test::origins_of(in, s), pat, {}, hg, hp);
     r.gt.push_back(std::move(hg));
     r.pred.push_back(std::move(hp));
   }

@@ -10,14 +10,6 @@ using hocc::test::ref_dir;
 
 namespace {
 
-std::vector<Eigen::Vector3d> origins_of(const Npz& in, size_t s) {
-  const NpyArray& a = in.at("origins_" + std::to_string(s));
-  const auto v = a.to_vector<double>();
-  std::vector<Eigen::Vector3d> o;
-  for (size_t t = 0; t < a.shape[0]; ++t) o.emplace_back(v[3 * t], v[3 * t + 1], v[3 * t + 2]);
-  return o;
-}
-
 struct Case {
   std::string name;
   GridSpec grid;
@@ -61,7 +53,7 @@ void run_case(const Case& c, bool reference_port, bool fma = true, bool simd = t
   opt.avx512 = avx512;
   for (size_t s = 0; s < gt.shape[0]; ++s) {
     const auto g = test::sample_u8(gt, s), p = test::sample_u8(pr, s);
-    const auto origins = origins_of(in, s);
+    const auto origins = test::origins_of(in, s);
     const NpyArray& rg = mid.at("pcd_gt_" + std::to_string(s));
     const NpyArray& rp = mid.at("pcd_pred_" + std::to_string(s));
     const size_t cols = rg.shape[1];

@@ -19,6 +19,7 @@
 #include "data/dataset.h"
 #include "eval/runner/frames.h"
 #include "eval/runner/runner.h"
+#include "common/test_util.h"
 
 namespace fs = std::filesystem;
 
@@ -27,14 +28,7 @@ namespace {
 
 const fs::path kConfigs = fs::path(HOCC_SOURCE_DIR) / "configs";
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using test::error_of;
 
 fs::path temp_dir(const std::string& tag) {
   const fs::path p = fs::temp_directory_path() / ("hocc_runner_" + tag + "_" + std::to_string(::getpid()));

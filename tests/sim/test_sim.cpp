@@ -12,6 +12,7 @@
 #include "core/atomic_file.h"
 #include "core/config.h"
 #include "core/error.h"
+#include "core/transform.h"
 #include "data/dataset.h"
 #include "data/sim/simulator.h"
 
@@ -21,7 +22,6 @@ using namespace hocc::sim;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 std::string tiny_config(const std::string& type, int train, int val, int frames, double scale = 0.1) {
   const std::string cls = type == "home" ? "home" : type;
