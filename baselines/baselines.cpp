@@ -4,6 +4,7 @@
 
 #include "baselines/bevdet.h"
 #include "baselines/bevfusion.h"
+#include "baselines/fbocc.h"
 #include "baselines/references.h"
 
 namespace hocc::baselines {
@@ -13,6 +14,7 @@ void register_baselines() {
   std::call_once(once, [] {
     register_bevdet();
     register_bevfusion();
+    register_fbocc();
     register_references();
   });
 }

@@ -34,7 +34,7 @@ LssCameraConfig LssCameraConfig::from_config(const ConfigNode& node, double dept
   if (node.has("depth_encoder")) {
     const ConfigNode en = node.child("depth_encoder");
     c.encoder_channels = models::get_int_in(en, "channels", 256, 1, 4096);
-    c.encoder_convs = models::get_int_in(en, "convs", 2, 1, 8);
+    c.encoder_convs = models::get_int_in(en, "convs", 2, 1, 16);
     en.finish();
   }
   return c;
@@ -96,10 +96,12 @@ torch::Tensor lift_points(const torch::Tensor& rays, const torch::Tensor& T_ego_
   return pts;
 }
 
-torch::Tensor lss_pool(const torch::Tensor& depth, const torch::Tensor& context, const torch::Tensor& points_ego,
-                       const torch::Tensor& valid, const models::BevGrid& bev, double z_min_m, double z_max_m) {
+torch::Tensor lss_pool_3d(const torch::Tensor& depth, const torch::Tensor& context, const torch::Tensor& points_ego,
+                          const torch::Tensor& valid, const models::BevGrid& bev, double z_min_m, double z_max_m,
+                          int64_t nz) {
   const int64_t B = points_ego.size(0), N = points_ego.size(1), D = points_ego.size(2), P = points_ego.size(3);
   const int64_t C = context.size(1);
+  TORCH_CHECK(nz >= 1 && z_max_m > z_min_m, "lss_pool_3d: need nz >= 1 slabs over z_min_m < z_max_m");
   TORCH_CHECK(depth.size(0) == B * N && depth.size(1) == D && depth.size(2) * depth.size(3) == P,
               "lss_pool: depth must be [B N, D, fH, fW] matching points_ego");
   TORCH_CHECK(context.size(0) == B * N && context.size(2) * context.size(3) == P, "lss_pool: context shape");
@@ -107,6 +109,8 @@ torch::Tensor lss_pool(const torch::Tensor& depth, const torch::Tensor& context,
   torch::Tensor ix = torch::floor((pts.select(4, 0) - bev.x_min) / bev.cell_m).to(torch::kLong);
   torch::Tensor iy = torch::floor((pts.select(4, 1) - bev.y_min) / bev.cell_m).to(torch::kLong);
   torch::Tensor z = pts.select(4, 2);
+  // The slab of z in [z_min_m, z_max_m); the clamp only catches rounding at the top edge.
+  torch::Tensor iz = torch::floor((z - z_min_m) * (double(nz) / (z_max_m - z_min_m))).to(torch::kLong).clamp(0, nz - 1);
   // Filter before gathering (14.4 pitfall 4): inside the grid on every axis, from a valid pixel.
   torch::Tensor kept = (ix >= 0) & (ix < bev.nx) & (iy >= 0) & (iy < bev.ny) & (z >= z_min_m) & (z < z_max_m) &
                        valid.unsqueeze(2);  // [B, N, D, P]
@@ -119,12 +123,20 @@ torch::Tensor lss_pool(const torch::Tensor& depth, const torch::Tensor& context,
   torch::Tensor b = bn.div(N, "floor");
   torch::Tensor ranks_depth = (bn * D + d) * P + p;  // into depth [BN, D, P]
   torch::Tensor ranks_feat = bn * P + p;             // into context rows [BN * P, C]
-  torch::Tensor ranks_bev = (b * bev.nx + ix.flatten().index_select(0, flat)) * bev.ny + iy.flatten().index_select(0, flat);
+  // Voxel (b, z, x, y) of the channels-last accumulator [B, nz, X, Y, C].
+  torch::Tensor ranks_vox =
+      ((b * nz + iz.flatten().index_select(0, flat)) * bev.nx + ix.flatten().index_select(0, flat)) * bev.ny +
+      iy.flatten().index_select(0, flat);
   torch::Tensor feat_rows = context.flatten(2).permute({0, 2, 1}).reshape({B * N * P, C});
   torch::Tensor vals = feat_rows.index_select(0, ranks_feat) * depth.reshape({-1}).index_select(0, ranks_depth).unsqueeze(1);
   // Channels-last accumulation (14.4 pitfall 5), then one permute.
-  torch::Tensor acc = torch::zeros({B * bev.nx * bev.ny, C}, context.options()).index_add(0, ranks_bev, vals);
-  return acc.view({B, bev.nx, bev.ny, C}).permute({0, 3, 1, 2}).contiguous();
+  torch::Tensor acc = torch::zeros({B * nz * bev.nx * bev.ny, C}, context.options()).index_add(0, ranks_vox, vals);
+  return acc.view({B, nz, bev.nx, bev.ny, C}).permute({0, 4, 1, 2, 3}).contiguous();
+}
+
+torch::Tensor lss_pool(const torch::Tensor& depth, const torch::Tensor& context, const torch::Tensor& points_ego,
+                       const torch::Tensor& valid, const models::BevGrid& bev, double z_min_m, double z_max_m) {
+  return lss_pool_3d(depth, context, points_ego, valid, bev, z_min_m, z_max_m, 1).squeeze(2);
 }
 
 LssCamera::LssCamera(torch::nn::Module& owner, const LssCameraConfig& cfg) : cfg_(cfg) {
@@ -151,8 +163,7 @@ std::vector<std::string> LssCamera::block_names() const {
   return {"image_backbone", "image_neck", "depth_net"};
 }
 
-LssCamera::Output LssCamera::forward(const models::FrameBatch& in, const models::BevGrid& bev, double z_min_m,
-                                     double z_max_m, bool training, const std::string& who) {
+LssCamera::Lifted LssCamera::lift(const models::FrameBatch& in, bool training, const std::string& who) {
   const int64_t B = in.batch_size();
   TORCH_CHECK(in.images.defined() && in.images.dim() == 5, who, ": images must be [B, N, 3, H, W]");
   const int64_t N = in.images.size(1);
@@ -178,22 +189,28 @@ LssCamera::Output LssCamera::forward(const models::FrameBatch& in, const models:
     x = models::counted(depth_net_, x);  // [BN, D + C, fH, fW]
   }
   const int64_t D = cfg_.depth_bins, fH = x.size(2), fW = x.size(3);
-  torch::Tensor depth = torch::softmax(x.slice(1, 0, D), 1);
-  torch::Tensor context = x.slice(1, D, D + cfg_.context_channels);
+  Lifted out;
+  out.depth = torch::softmax(x.slice(1, 0, D), 1);
+  out.context = x.slice(1, D, D + cfg_.context_channels);
 
   // Lift: every (bin, pixel) point in the ego frame; BEV augmentation (lidar_aug) applied forward.
   Frustum fr = frustum_rays(in.cameras, in.img_aug, B, cfg_.image_w, cfg_.image_h, fW, fH, cfg_.projection);
-  torch::Tensor pts = lift_points(fr.rays, in.T_ego_from_cam, bins_, in.lidar_aug);
-  Output out;
-  out.bev = lss_pool(depth, context, pts, fr.valid, bev, z_min_m, z_max_m);
+  out.points_ego = lift_points(fr.rays, in.T_ego_from_cam, bins_, in.lidar_aug);
+  out.valid = fr.valid;
   if (training && cfg_.depth_loss_weight > 0 && int64_t(in.points.size()) == B) {
     const double step = (cfg_.depth_max_m - cfg_.depth_min_m) / double(D);
     const torch::Tensor target =
         models::lidar_depth_bins(in.points, in.lidar_aug, in.cameras, in.T_ego_from_cam, in.img_aug, cfg_.image_w,
                                  cfg_.image_h, fW, fH, models::DepthBins{cfg_.depth_min_m, step, D}, cfg_.projection);
-    out.depth_loss = cfg_.depth_loss_weight * models::depth_bce_loss(depth, target);
+    out.depth_loss = cfg_.depth_loss_weight * models::depth_bce_loss(out.depth, target);
   }
   return out;
+}
+
+LssCamera::Output LssCamera::forward(const models::FrameBatch& in, const models::BevGrid& bev, double z_min_m,
+                                     double z_max_m, bool training, const std::string& who) {
+  Lifted l = lift(in, training, who);
+  return Output{lss_pool(l.depth, l.context, l.points_ego, l.valid, bev, z_min_m, z_max_m), l.depth_loss};
 }
 
 }  // namespace hocc::baselines

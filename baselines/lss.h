@@ -1,6 +1,7 @@
 // The LSS camera branch shared by the camera baselines (models.md section 3): image ResNet + FPN,
 // a 1x1 depth / context head, the lift of every feature pixel's ray at each distance bin into the
-// ego frame and the voxel pooling into a BEV plane with the Z axis collapsed; in training, the
+// ego frame and the voxel pooling into a BEV plane with the Z axis collapsed (or into a volume,
+// lss_pool_3d); in training, the
 // BEVDepth-style depth loss against the LiDAR (section 3.5, models/depth_supervision.h).
 //
 // Rays come from the one core camera model (distortion-aware: every feature pixel's ray through
@@ -15,7 +16,7 @@
 //   depth: {min_m, max_m, bins, loss_weight}    distance range along the ray (metres), number of
 //                                               bins D, weight of the depth loss (0 = off)
 //   context_channels (C)
-//   depth_encoder: {channels, convs}             optional Conv3x3-BN-ReLU blocks before the 1x1
+//   depth_encoder: {channels, convs (1..16)}     optional Conv3x3-BN-ReLU blocks before the 1x1
 //                                               depth / context conv (BEVFusion's DepthLSS: 2 x 256)
 #pragma once
 
@@ -64,12 +65,18 @@ Frustum frustum_rays(const std::vector<CameraModel>& cams, const torch::Tensor& 
 torch::Tensor lift_points(const torch::Tensor& rays, const torch::Tensor& T_ego_from_cam, const torch::Tensor& bins_m,
                           const torch::Tensor& lidar_aug);
 
-/// LSS voxel pooling with the Z axis collapsed (models.md 3.4, the index_add variant):
+/// LSS voxel pooling (models.md 3.4, the index_add variant) into nz height slabs of equal
+/// thickness (z_max_m - z_min_m) / nz:
 ///   depth      [BN, D, fH, fW] probabilities      context [BN, C, fH, fW]
 ///   points_ego [B, N, D, fH * fW, 3] ego-frame points of each (bin, pixel), metres
 ///   valid      [B, N, fH * fW] pixels with a ray
-/// Sums depth * context of every point inside the grid's x / y / z range into its BEV cell.
-/// Returns [B, C, X, Y] (models/common.h layout).
+/// Sums depth * context of every point inside the grid's x / y range and z in [z_min_m, z_max_m)
+/// into its voxel. Returns [B, C, nz, X, Y] (the models/common.h volume layout).
+torch::Tensor lss_pool_3d(const torch::Tensor& depth, const torch::Tensor& context, const torch::Tensor& points_ego,
+                          const torch::Tensor& valid, const models::BevGrid& bev, double z_min_m, double z_max_m,
+                          int64_t nz);
+
+/// The same pooling with the Z axis collapsed (lss_pool_3d with one slab): [B, C, X, Y].
 torch::Tensor lss_pool(const torch::Tensor& depth, const torch::Tensor& context, const torch::Tensor& points_ego,
                        const torch::Tensor& valid, const models::BevGrid& bev, double z_min_m, double z_max_m);
 
@@ -85,6 +92,17 @@ class LssCamera {
     torch::Tensor bev;         ///< [B, C, X, Y] pooled context on the given BEV grid
     torch::Tensor depth_loss;  ///< weighted depth loss, or undefined (inference, no points, weight 0)
   };
+  /// The camera branch up to the pooling: what forward() pools, for models that use the depth
+  /// distribution and context features themselves (FB-OCC's depth-aware backward projection).
+  struct Lifted {
+    torch::Tensor depth;       ///< [BN, D, fH, fW] softmax over the distance bins (image order b-major)
+    torch::Tensor context;     ///< [BN, C, fH, fW] context features
+    torch::Tensor points_ego;  ///< [B, N, D, fH * fW, 3] double: each (bin, pixel) in the (augmented) ego frame, m
+    torch::Tensor valid;       ///< [B, N, fH * fW] bool: pixels with a ray
+    torch::Tensor depth_loss;  ///< as in Output
+  };
+  /// Images -> depth, context and lifted points (and the depth loss under the conditions of forward()).
+  Lifted lift(const models::FrameBatch& in, bool training, const std::string& who);
   /// The batch's images [B, N, 3, image_h, image_w] -> BEV features on `bev` from the points with
   /// z in [z_min_m, z_max_m) (ego frame, metres, after lidar_aug). With `training`, LiDAR points
   /// in the batch and a positive loss weight, also the depth loss. `who` names the model in errors.
@@ -92,6 +110,8 @@ class LssCamera {
                  bool training, const std::string& who);
   std::vector<std::string> block_names() const;
   const LssCameraConfig& config() const { return cfg_; }
+  /// Bin centres [D] double, metres along the unit ray: min_m + k (max_m - min_m) / D.
+  const torch::Tensor& bins() const { return bins_; }
 
  private:
   LssCameraConfig cfg_;

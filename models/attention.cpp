@@ -1,5 +1,6 @@
 #include "models/attention.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/config.h"
@@ -8,6 +9,36 @@ namespace hocc::models {
 
 namespace F = torch::nn::functional;
 namespace nn = torch::nn;
+
+namespace {
+
+// Deformable DETR's initialisation (models.md 6) of the sampling offsets [.. M, L, A, P, 2] (A
+// anchors of P points each): weights 0, the bias puts point k of every anchor at distance k + 1
+// along one ray per head; attention weights and bias 0 (uniform); value / output projections
+// xavier with zero bias.
+void init_deformable(nn::Linear& offsets, nn::Linear& attn, nn::Linear& value_proj, nn::Linear& out_proj, int64_t M,
+                     int64_t L, int64_t A, int64_t P) {
+  torch::NoGradGuard ng;
+  nn::init::zeros_(offsets->weight);
+  torch::Tensor bias = torch::zeros({M, L, A, P, 2});
+  for (int64_t h = 0; h < M; ++h) {
+    const double th = 2 * M_PI * double(h) / double(M);
+    const double cx = std::cos(th), cy = std::sin(th), mx = std::max(std::abs(cx), std::abs(cy));
+    for (int64_t k = 0; k < P; ++k) {
+      bias.select(0, h).select(2, k).select(2, 0).fill_(double(k + 1) * cx / mx);
+      bias.select(0, h).select(2, k).select(2, 1).fill_(double(k + 1) * cy / mx);
+    }
+  }
+  offsets->bias.copy_(bias.view(-1));
+  nn::init::zeros_(attn->weight);
+  nn::init::zeros_(attn->bias);
+  for (auto* lin : {&value_proj, &out_proj}) {
+    nn::init::xavier_uniform_((*lin)->weight);
+    nn::init::zeros_((*lin)->bias);
+  }
+}
+
+}  // namespace
 
 torch::Tensor ms_deform_attn_core(const std::vector<torch::Tensor>& values, const torch::Tensor& loc,
                                   const torch::Tensor& weights) {
@@ -53,25 +84,8 @@ SpatialCrossAttentionImpl::SpatialCrossAttentionImpl(const CrossAttnConfig& c, i
   attn = register_module("attn", nn::Linear(C, M * L * A * P));
   out_proj = register_module("out_proj", nn::Linear(C, C));
   drop = register_module("drop", nn::Dropout(cfg.dropout));
+  init_deformable(offsets, attn, value_proj, out_proj, M, L, A, P);
   torch::NoGradGuard ng;
-  // Offsets start on M rays (one per head), point k of each anchor at distance k + 1 along it.
-  nn::init::zeros_(offsets->weight);
-  torch::Tensor bias = torch::zeros({M, L, A, P, 2});
-  for (int64_t h = 0; h < M; ++h) {
-    const double th = 2 * M_PI * double(h) / double(M);
-    const double cx = std::cos(th), cy = std::sin(th), mx = std::max(std::abs(cx), std::abs(cy));
-    for (int64_t k = 0; k < P; ++k) {
-      bias.select(0, h).select(2, k).select(2, 0).fill_(double(k + 1) * cx / mx);
-      bias.select(0, h).select(2, k).select(2, 1).fill_(double(k + 1) * cy / mx);
-    }
-  }
-  offsets->bias.copy_(bias.view(-1));
-  nn::init::zeros_(attn->weight);
-  nn::init::zeros_(attn->bias);
-  for (auto* lin : {&value_proj, &out_proj}) {
-    nn::init::xavier_uniform_((*lin)->weight);
-    nn::init::zeros_((*lin)->bias);
-  }
   nn::init::xavier_uniform_(value_conv->weight);
   nn::init::zeros_(value_conv->bias);
 }
@@ -85,7 +99,8 @@ torch::Tensor SpatialCrossAttentionImpl::anchors(const BevGrid& grid) const {
 }
 
 torch::Tensor SpatialCrossAttentionImpl::forward(const torch::Tensor& query, const std::vector<torch::Tensor>& cam_feats,
-                                                 const CameraProjection& proj, int64_t N) {
+                                                 const CameraProjection& proj, int64_t N,
+                                                 const torch::Tensor& anchor_weight) {
   const int64_t B = query.size(0), C = query.size(1), X = query.size(2), Y = query.size(3);
   const int64_t Lq = X * Y, M = cfg.heads, L = cfg.levels, A = int64_t(cfg.z_anchors_m.size()),
                 P = cfg.points_per_anchor, D = C / M;
@@ -136,7 +151,14 @@ torch::Tensor SpatialCrossAttentionImpl::forward(const torch::Tensor& query, con
   torch::Tensor logits = counted(attn, qs).view({B * N, max_len, M, L, A, P});
   // Invalid anchors (behind / outside this camera) get no weight; each query here has one valid.
   logits = logits.masked_fill(~vref.view({B * N, max_len, 1, 1, A, 1}), -1e9);
-  torch::Tensor w = torch::softmax(logits.view({B * N, max_len, M, L * A * P}), 3).view({B * N, max_len, M, L, A * P});
+  torch::Tensor w = torch::softmax(logits.view({B * N, max_len, M, L * A * P}), 3).view({B * N, max_len, M, L, A, P});
+  if (anchor_weight.defined()) {
+    TORCH_CHECK(anchor_weight.numel() == B * N * Lq * A, "cross-attention: anchor_weight must be [B, N, X * Y * A]");
+    torch::Tensor aw = anchor_weight.to(w.scalar_type()).reshape({B * N, Lq, A})
+                           .gather(1, gather.view({B * N, max_len, 1}).expand({B * N, max_len, A}));
+    w = w * aw.view({B * N, max_len, 1, 1, A, 1});
+  }
+  w = w.view({B * N, max_len, M, L, A * P});
   torch::Tensor out = ms_deform_attn_core(values, sample.view({B * N, max_len, M, L, A * P, 2}), w);  // [BN, ml, C]
   out = out * used.unsqueeze(2).to(out.scalar_type());
 
@@ -149,6 +171,33 @@ torch::Tensor SpatialCrossAttentionImpl::forward(const torch::Tensor& query, con
   // No camera sees the cell: 0 (out_proj's bias would otherwise leak in).
   res = res * (count > 0).to(res.scalar_type());
   return res.view({B, X, Y, C}).permute({0, 3, 1, 2}).contiguous();
+}
+
+BevSelfAttentionImpl::BevSelfAttentionImpl(int64_t C, int64_t M, int64_t P) : heads(M), points(P) {
+  TORCH_CHECK(C % M == 0, "BevSelfAttention: channels must be divisible by heads");
+  value_proj = register_module("value_proj", nn::Linear(C, C));
+  offsets = register_module("offsets", nn::Linear(C, M * P * 2));
+  attn = register_module("attn", nn::Linear(C, M * P));
+  out_proj = register_module("out_proj", nn::Linear(C, C));
+  init_deformable(offsets, attn, value_proj, out_proj, M, 1, 1, P);
+}
+
+torch::Tensor BevSelfAttentionImpl::forward(const torch::Tensor& query, const torch::Tensor& value) {
+  const int64_t B = query.size(0), C = query.size(1), X = query.size(2), Y = query.size(3), Lq = X * Y;
+  const int64_t M = heads, P = points;
+  // The map as an image of X rows and Y columns: cell (i, j) at loc ((j + 0.5) / Y, (i + 0.5) / X).
+  torch::Tensor q = query.flatten(2).transpose(1, 2);                                   // [B, Lq, C]
+  torch::Tensor v = counted(value_proj, value.flatten(2).transpose(1, 2));              // [B, Lq, C]
+  v = v.transpose(1, 2).reshape({B, M, C / M, X, Y});
+  auto g = torch::meshgrid({(torch::arange(X, torch::kFloat) + 0.5) / double(X), (torch::arange(Y, torch::kFloat) + 0.5) / double(Y)},
+                           "ij");
+  torch::Tensor ref = torch::stack({g[1].reshape(-1), g[0].reshape(-1)}, 1).to(q.scalar_type());  // [Lq, 2] (x = col, y = row)
+  torch::Tensor norm = torch::tensor({float(Y), float(X)}, q.options());
+  torch::Tensor off = counted(offsets, q).view({B, Lq, M, 1, P, 2});
+  torch::Tensor loc = ref.view({1, Lq, 1, 1, 1, 2}) + off / norm;
+  torch::Tensor w = torch::softmax(counted(attn, q).view({B, Lq, M, P}), 3).view({B, Lq, M, 1, P});
+  torch::Tensor out = counted(out_proj, ms_deform_attn_core({v}, loc, w));  // [B, Lq, C]
+  return out.transpose(1, 2).reshape({B, C, X, Y});
 }
 
 BevPositionImpl::BevPositionImpl(int64_t channels, int64_t nx, int64_t ny) {

@@ -41,9 +41,14 @@ struct SpatialCrossAttentionImpl : torch::nn::Module {
   /// query     [B, C, X, Y] BEV queries (LiDAR features + position)
   /// cam_feats per level l: [B * N, C_in, H_l, W_l] camera features (image order b-major)
   /// proj      projection of the anchors, Q = X * Y * A points ordered (cell x-major, anchor fastest)
+  /// anchor_weight [B, N, Q] float (proj's layout) or undefined: multiplies the softmaxed attention
+  ///           weights of all of anchor a's points in camera n (FB-OCC's depth-aware weighting:
+  ///           the predicted probability that the pixel's surface is at the anchor's distance),
+  ///           so an anchor of weight 0 contributes nothing; the weights are not renormalised.
+  ///           Undefined = weight 1 everywhere (the plain SCA).
   /// Returns [B, C, X, Y].
   torch::Tensor forward(const torch::Tensor& query, const std::vector<torch::Tensor>& cam_feats,
-                        const CameraProjection& proj, int64_t num_cams);
+                        const CameraProjection& proj, int64_t num_cams, const torch::Tensor& anchor_weight = {});
   /// Ego-frame anchor points of the grid: [X * Y * A, 3].
   torch::Tensor anchors(const BevGrid& grid) const;
 
@@ -53,6 +58,20 @@ struct SpatialCrossAttentionImpl : torch::nn::Module {
   torch::nn::Dropout drop{nullptr};
 };
 TORCH_MODULE(SpatialCrossAttention);
+
+/// Deformable self-attention on a BEV map (mmcv MultiScaleDeformableAttention with one level, as
+/// BEVFormer's and FB-OCC's BEV encoder layer): each cell's query samples P points per head of the
+/// projected map around its own centre (offsets in cells); no residual, no dropout (the caller's).
+/// Same initialisation as SpatialCrossAttention.
+struct BevSelfAttentionImpl : torch::nn::Module {
+  BevSelfAttentionImpl(int64_t channels, int64_t heads, int64_t points);
+  /// query [B, C, X, Y] (offsets and weights come from it), value [B, C, X, Y] (the map sampled)
+  /// -> [B, C, X, Y].
+  torch::Tensor forward(const torch::Tensor& query, const torch::Tensor& value);
+  int64_t heads, points;
+  torch::nn::Linear value_proj{nullptr}, offsets{nullptr}, attn{nullptr}, out_proj{nullptr};
+};
+TORCH_MODULE(BevSelfAttention);
 
 /// Learned row / column position embedding (mmdet LearnedPositionalEncoding): [1, C, X, Y] with
 /// the first C/2 channels from the x row and the rest from the y column.

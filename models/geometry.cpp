@@ -105,6 +105,13 @@ CameraProjection project_to_cameras(const torch::Tensor& points_ego, const std::
   return out;
 }
 
+torch::Tensor unaugment_points(const torch::Tensor& points_aug, const torch::Tensor& lidar_aug) {
+  if (!lidar_aug.defined()) return points_aug;
+  torch::Tensor inv = torch::linalg::inv(lidar_aug.to(torch::kDouble));
+  return torch::matmul(points_aug.to(torch::kDouble), inv.slice(1, 0, 3).slice(2, 0, 3).transpose(1, 2)) +
+         inv.slice(1, 0, 3).select(2, 3).unsqueeze(1);
+}
+
 torch::Tensor BevGrid::cell_centers() const {
   torch::Tensor xs = x_min + (torch::arange(nx, torch::kDouble) + 0.5) * cell_m;
   torch::Tensor ys = y_min + (torch::arange(ny, torch::kDouble) + 0.5) * cell_m;

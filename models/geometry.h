@@ -42,6 +42,12 @@ CameraProjection project_to_cameras(const torch::Tensor& points_ego, const std::
                                     const torch::Tensor& T_ego_from_cam, const torch::Tensor& img_aug, int64_t W_in,
                                     int64_t H_in, ProjectionMode mode);
 
+/// Maps points of the augmented ego frame back to the true ego frame (InverseAug, section 7):
+///   points_aug [B, Q, 3] (any float type), metres; lidar_aug [B, 4, 4] augmented <- true ego, or
+///   undefined (then the points are returned unchanged).
+/// Returns [B, Q, 3] double (unchanged points keep their dtype).
+torch::Tensor unaugment_points(const torch::Tensor& points_aug, const torch::Tensor& lidar_aug);
+
 /// A BEV plane: nx x ny square cells of cell_m metres from (x_min, y_min), ego frame; layout
 /// [B, C, X, Y] (models/common.h).
 struct BevGrid {

@@ -176,11 +176,7 @@ ModelOutput HumanoidOccImpl::forward(const FrameBatch& in) {
     }
     MacScope sc("cross_attention");
     // Reference points in the (augmented) ego frame, mapped back to the true ego frame (InverseAug).
-    torch::Tensor ref = anchors_.unsqueeze(0).expand({B, anchors_.size(0), 3});
-    if (in.lidar_aug.defined()) {
-      torch::Tensor inv = torch::linalg::inv(in.lidar_aug.to(torch::kDouble));
-      ref = torch::matmul(ref, inv.slice(1, 0, 3).slice(2, 0, 3).transpose(1, 2)) + inv.slice(1, 0, 3).select(2, 3).unsqueeze(1);
-    }
+    torch::Tensor ref = unaugment_points(anchors_.unsqueeze(0).expand({B, anchors_.size(0), 3}), in.lidar_aug);
     cams = in.cameras;
     if (cfg_.undistorted_input)
       for (auto& c : cams) c = undistorted_camera(c);

@@ -16,7 +16,7 @@ namespace {
 TEST(ModelRegistry, EveryModelHasADisplayNameAndModality) {
   register_baselines();
   const std::vector<std::string> names = models::registered_models();
-  for (const char* want : {"humanoidocc", "bevdet", "bevfusion", "prior", "lidar_sweep"})
+  for (const char* want : {"humanoidocc", "bevdet", "bevfusion", "fbocc", "prior", "lidar_sweep"})
     EXPECT_NE(std::find(names.begin(), names.end(), want), names.end()) << want;
   const std::vector<std::string> modalities{"camera", "lidar", "camera+lidar", "none"};
   for (const std::string& n : names) {
@@ -28,6 +28,7 @@ TEST(ModelRegistry, EveryModelHasADisplayNameAndModality) {
   }
   EXPECT_EQ(models::model_entry("bevfusion").display_name, "BEVFusion");
   EXPECT_EQ(models::model_entry("humanoidocc").display_name, "HumanoidOcc");
+  EXPECT_EQ(models::model_entry("fbocc").display_name, "FB-OCC");
 }
 
 TEST(ModelRegistry, ABuiltModelReportsItsConfiguredSensors) {
@@ -78,6 +79,8 @@ TEST(ModelRegistry, ShippedBaselineConfigsBuildThePaperOnesAtTheReportsSize) {
   EXPECT_EQ(models::count_parameters(*models::load_model(cfg_path("bevfusion_small.yaml"), ctx)), 1020986);
   const double bevfusion = double(models::count_parameters(*models::load_model(cfg_path("bevfusion_paper.yaml"), ctx)));
   EXPECT_LT(std::abs(bevfusion - 60.6e6) / 60.6e6, 0.02) << bevfusion;  // the report's BEVFusion
+  const double fbocc = double(models::count_parameters(*models::load_model(cfg_path("fbocc_paper.yaml"), ctx)));
+  EXPECT_LT(std::abs(fbocc - 76.8e6) / 76.8e6, 0.02) << fbocc;  // the report's FB-OCC
 }
 
 }  // namespace
