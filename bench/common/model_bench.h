@@ -59,10 +59,11 @@ inline models::FrameBatch ring_batch(const models::OccupancyModel& m, int64_t po
   return b;
 }
 
-/// Times training steps (forward + loss on random labels of the stride-2 output grid + backward
+/// Times training steps (forward + loss on random labels of the model's output grid + backward
 /// + AdamW) on one batch.
 inline void run_train_steps(benchmark::State& state, models::OccupancyModel& m, const models::FrameBatch& b) {
-  torch::Tensor labels = torch::randint(0, 14, {1, 100, 100, 12});
+  const auto dims = m.output_grid().dims;
+  torch::Tensor labels = torch::randint(0, 14, {1, int64_t(dims.x()), int64_t(dims.y()), int64_t(dims.z())});
   torch::optim::AdamW opt(m.parameters(), torch::optim::AdamWOptions(2e-4));
   models::LossConfig lc;
   m.train();
