@@ -20,22 +20,14 @@ BevDetConfig BevDetConfig::from_config(const ConfigNode& node, const models::Mod
 }
 
 BevDetImpl::BevDetImpl(const BevDetConfig& cfg, const models::ModelContext& ctx)
-    : cfg_(cfg), ctx_(ctx), history_(cfg.past_frames, models::BevGrid{}) {
-  const GridSpec& g = ctx.grid;
-  const int64_t s = cfg.bev_stride;
-  bev_ = models::BevGrid{g.min_m.x(), g.min_m.y(), g.voxel_m * double(s), g.dims.x() / s, g.dims.y() / s};
-  history_ = models::HistoryQueue(cfg.past_frames, bev_);
-  camera_ = LssCamera(*this, cfg.camera);
+    : LssBaseline("bevdet", "camera", ctx, cfg.output_stride, cfg.camera, cfg.past_frames,
+                  bev_grid_at(ctx.grid, cfg.bev_stride)),
+      cfg_(cfg),
+      bev_(bev_grid_at(ctx.grid, cfg.bev_stride)) {
   bev_encoder_ =
       register_module("bev_encoder", models::BevEncoder(cfg.camera.context_channels * (1 + cfg.past_frames), cfg.bev));
   head_ = register_module("head", models::ChannelToHeightHead(cfg.bev.out_channels, ctx.num_classes, cfg.head));
-  blocks_ = camera_.block_names();
   blocks_.insert(blocks_.end(), {"bev_encoder", "head"});
-}
-
-GridSpec BevDetImpl::output_grid() const {
-  const GridSpec& g = ctx_.grid;
-  return GridSpec::from_range(g.min_m, g.max_m, g.voxel_m * double(cfg_.output_stride), "bevdet output grid");
 }
 
 models::ModelOutput BevDetImpl::forward(const models::FrameBatch& in) {

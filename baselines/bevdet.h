@@ -34,27 +34,15 @@ struct BevDetConfig {
   static BevDetConfig from_config(const ConfigNode& node, const models::ModelContext& ctx);
 };
 
-class BevDetImpl : public models::OccupancyModel {
+class BevDetImpl : public LssBaseline {
  public:
   BevDetImpl(const BevDetConfig& cfg, const models::ModelContext& ctx);
   models::ModelOutput forward(const models::FrameBatch& batch) override;
-  void reset_history() override { history_.reset(); }
-  void set_history_enabled(bool on) override { history_.set_enabled(on); }
-  GridSpec output_grid() const override;
-  int64_t output_stride() const override { return cfg_.output_stride; }
-  std::pair<int64_t, int64_t> image_size() const override { return {cfg_.camera.image_w, cfg_.camera.image_h}; }
-  std::vector<std::string> blocks() const override { return blocks_; }
-  std::string name() const override { return "bevdet"; }
-  std::string modality() const override { return "camera"; }
   const models::BevGrid& bev_grid() const { return bev_; }
 
  private:
   BevDetConfig cfg_;
-  models::ModelContext ctx_;
   models::BevGrid bev_;
-  std::vector<std::string> blocks_;
-  models::HistoryQueue history_;
-  LssCamera camera_;
   models::BevEncoder bev_encoder_{nullptr};
   models::ChannelToHeightHead head_{nullptr};
 };

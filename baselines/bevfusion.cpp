@@ -30,16 +30,16 @@ BevFusionConfig BevFusionConfig::from_config(const ConfigNode& node, const model
 }
 
 BevFusionImpl::BevFusionImpl(const BevFusionConfig& cfg, const models::ModelContext& ctx)
-    : cfg_(cfg), ctx_(ctx), history_(cfg.past_frames, models::BevGrid{}) {
+    : LssBaseline("bevfusion", "camera+lidar", ctx, cfg.output_stride, cfg.camera, cfg.past_frames,
+                  bev_grid_at(ctx.grid, cfg.bev_stride)),
+      cfg_(cfg),
+      bev_(bev_grid_at(ctx.grid, cfg.bev_stride)) {
   const GridSpec& g = ctx.grid;
   const int64_t s = cfg.bev_stride, ds = cfg.camera_downsample;
-  bev_ = models::BevGrid{g.min_m.x(), g.min_m.y(), g.voxel_m * double(s), g.dims.x() / s, g.dims.y() / s};
   // The LSS cell is the fused cell / camera_downsample (finer than the dataset voxel when bev_stride is 1).
   cam_bev_ = models::BevGrid{g.min_m.x(), g.min_m.y(), g.voxel_m * double(s) / double(ds), bev_.nx * ds, bev_.ny * ds};
-  history_ = models::HistoryQueue(cfg.past_frames, bev_);
   pillar_grid_ = models::PillarGrid{g.min_m.x(), g.min_m.y(), g.min_m.z(), g.max_m.x(), g.max_m.y(), g.max_m.z(),
                                     bev_.cell_m, bev_.nx, bev_.ny, cfg.max_points, cfg.max_pillars};
-  camera_ = LssCamera(*this, cfg.camera);
   // BEVFusion's `downsample` block: the camera BEV to the LiDAR's resolution.
   const int64_t C = cfg.camera.context_channels;
   torch::nn::Sequential down;
@@ -48,7 +48,6 @@ BevFusionImpl::BevFusionImpl(const BevFusionConfig& cfg, const models::ModelCont
   down->push_back(models::ConvBNAct(C, C, 3));
   camera_down_ = register_module("camera_downsample", down);
   pfn_ = register_module("pillar_net", models::PillarFeatureNet(cfg.pfn_channels));
-  blocks_ = camera_.block_names();
   blocks_.insert(blocks_.end(), {"camera_downsample", "pillar_net"});
   int64_t lidar_channels = cfg.pfn_channels;
   if (cfg.lidar_backbone) {
@@ -60,11 +59,6 @@ BevFusionImpl::BevFusionImpl(const BevFusionConfig& cfg, const models::ModelCont
   decoder_ = register_module("decoder", models::Second(cfg.fused_channels * (1 + cfg.past_frames), cfg.decoder));
   head_ = register_module("head", models::ChannelToHeightHead(decoder_->out_channels(), ctx.num_classes, cfg.head));
   blocks_.insert(blocks_.end(), {"fuser", "decoder", "head"});
-}
-
-GridSpec BevFusionImpl::output_grid() const {
-  const GridSpec& g = ctx_.grid;
-  return GridSpec::from_range(g.min_m, g.max_m, g.voxel_m * double(cfg_.output_stride), "bevfusion output grid");
 }
 
 models::ModelOutput BevFusionImpl::forward(const models::FrameBatch& in) {

@@ -46,29 +46,17 @@ struct BevFusionConfig {
   static BevFusionConfig from_config(const ConfigNode& node, const models::ModelContext& ctx);
 };
 
-class BevFusionImpl : public models::OccupancyModel {
+class BevFusionImpl : public LssBaseline {
  public:
   BevFusionImpl(const BevFusionConfig& cfg, const models::ModelContext& ctx);
   models::ModelOutput forward(const models::FrameBatch& batch) override;
-  void reset_history() override { history_.reset(); }
-  void set_history_enabled(bool on) override { history_.set_enabled(on); }
-  GridSpec output_grid() const override;
-  int64_t output_stride() const override { return cfg_.output_stride; }
-  std::pair<int64_t, int64_t> image_size() const override { return {cfg_.camera.image_w, cfg_.camera.image_h}; }
-  std::vector<std::string> blocks() const override { return blocks_; }
-  std::string name() const override { return "bevfusion"; }
-  std::string modality() const override { return "camera+lidar"; }
   const models::BevGrid& bev_grid() const { return bev_; }
   const models::BevGrid& camera_grid() const { return cam_bev_; }
 
  private:
   BevFusionConfig cfg_;
-  models::ModelContext ctx_;
   models::BevGrid bev_, cam_bev_;
   models::PillarGrid pillar_grid_;
-  std::vector<std::string> blocks_;
-  models::HistoryQueue history_;
-  LssCamera camera_;
   torch::nn::Sequential camera_down_{nullptr};
   models::PillarFeatureNet pfn_{nullptr};
   models::Second lidar_backbone_{nullptr};

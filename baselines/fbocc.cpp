@@ -115,14 +115,12 @@ torch::Tensor BackwardProjectionImpl::forward(const torch::Tensor& lss_bev, cons
 }
 
 FbOccImpl::FbOccImpl(const FbOccConfig& cfg, const models::ModelContext& ctx)
-    : cfg_(cfg), ctx_(ctx), history_(cfg.past_frames, models::BevGrid{}) {
-  const GridSpec& g = ctx.grid;
-  const int64_t s = cfg.voxel_stride, C = cfg.camera.context_channels;
-  grid_ = models::BevGrid{g.min_m.x(), g.min_m.y(), g.voxel_m * double(s), g.dims.x() / s, g.dims.y() / s};
-  nz_ = g.dims.z() / s;
-  history_ = models::HistoryQueue(cfg.past_frames, grid_);
-  camera_ = LssCamera(*this, cfg.camera);
-  blocks_ = camera_.block_names();
+    : LssBaseline("fbocc", "camera", ctx, cfg.output_stride, cfg.camera, cfg.past_frames,
+                  bev_grid_at(ctx.grid, cfg.voxel_stride)),
+      cfg_(cfg),
+      grid_(bev_grid_at(ctx.grid, cfg.voxel_stride)),
+      nz_(ctx.grid.dims.z() / cfg.voxel_stride) {
+  const int64_t C = cfg.camera.context_channels;
   backward_ = register_module("backward_projection", BackwardProjection(cfg.backward, C, grid_));
   anchors_ = register_buffer("anchors", backward_->cross_attn->anchors(grid_));
   blocks_.push_back("backward_projection");
@@ -135,11 +133,6 @@ FbOccImpl::FbOccImpl(const FbOccConfig& cfg, const models::ModelContext& ctx)
   head_ = register_module("head", FbOccHead(cfg.encoder.fpn_channels, int64_t(cfg.encoder.channels.size()),
                                             cfg.head_channels, ctx.num_classes));
   blocks_.insert(blocks_.end(), {"voxel_encoder", "voxel_neck", "head"});
-}
-
-GridSpec FbOccImpl::output_grid() const {
-  const GridSpec& g = ctx_.grid;
-  return GridSpec::from_range(g.min_m, g.max_m, g.voxel_m * double(cfg_.output_stride), "fbocc output grid");
 }
 
 models::ModelOutput FbOccImpl::forward(const models::FrameBatch& in) {

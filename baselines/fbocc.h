@@ -88,30 +88,18 @@ struct BackwardProjectionImpl : torch::nn::Module {
 };
 TORCH_MODULE(BackwardProjection);
 
-class FbOccImpl : public models::OccupancyModel {
+class FbOccImpl : public LssBaseline {
  public:
   FbOccImpl(const FbOccConfig& cfg, const models::ModelContext& ctx);
   models::ModelOutput forward(const models::FrameBatch& batch) override;
-  void reset_history() override { history_.reset(); }
-  void set_history_enabled(bool on) override { history_.set_enabled(on); }
-  GridSpec output_grid() const override;
-  int64_t output_stride() const override { return cfg_.output_stride; }
-  std::pair<int64_t, int64_t> image_size() const override { return {cfg_.camera.image_w, cfg_.camera.image_h}; }
-  std::vector<std::string> blocks() const override { return blocks_; }
-  std::string name() const override { return "fbocc"; }
-  std::string modality() const override { return "camera"; }
   /// The volume's XY cells (voxel_stride x dataset voxel) and its number of Z slabs.
   const models::BevGrid& voxel_grid() const { return grid_; }
   int64_t voxel_z() const { return nz_; }
 
  private:
   FbOccConfig cfg_;
-  models::ModelContext ctx_;
   models::BevGrid grid_;
   int64_t nz_ = 0;
-  std::vector<std::string> blocks_;
-  models::HistoryQueue history_;
-  LssCamera camera_;
   torch::Tensor anchors_;  ///< [X Y A, 3] ego-frame anchor points (buffer)
   BackwardProjection backward_{nullptr};
   ConvNorm3d history_fuse_{nullptr};

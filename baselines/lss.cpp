@@ -213,4 +213,25 @@ LssCamera::Output LssCamera::forward(const models::FrameBatch& in, const models:
   return Output{lss_pool(l.depth, l.context, l.points_ego, l.valid, bev, z_min_m, z_max_m), l.depth_loss};
 }
 
+models::BevGrid bev_grid_at(const GridSpec& g, int64_t stride) {
+  return models::BevGrid{g.min_m.x(), g.min_m.y(), g.voxel_m * double(stride), g.dims.x() / stride, g.dims.y() / stride};
+}
+
+LssBaseline::LssBaseline(std::string name, std::string modality, const models::ModelContext& ctx,
+                         int64_t output_stride, const LssCameraConfig& camera, int64_t past_frames,
+                         const models::BevGrid& history_grid)
+    : ctx_(ctx),
+      history_(past_frames, history_grid),
+      name_(std::move(name)),
+      modality_(std::move(modality)),
+      output_stride_(output_stride) {
+  camera_ = LssCamera(*this, camera);
+  blocks_ = camera_.block_names();
+}
+
+GridSpec LssBaseline::output_grid() const {
+  const GridSpec& g = ctx_.grid;
+  return GridSpec::from_range(g.min_m, g.max_m, g.voxel_m * double(output_stride_), name_ + " output grid");
+}
+
 }  // namespace hocc::baselines

@@ -122,4 +122,40 @@ class LssCamera {
   torch::nn::Conv2d depth_net_{nullptr};
 };
 
+/// The BEV plane of `grid` at `stride` dataset voxels per cell (same origin, cells of stride x
+/// voxel_m metres; X and Y divisible by stride).
+models::BevGrid bev_grid_at(const GridSpec& grid, int64_t stride);
+
+/// The shell shared by the LSS baselines (BEVDet, BEVFusion, FB-OCC): name, sensors, output grid,
+/// input image size, the camera branch (registered first, so its tensors and blocks lead), the
+/// temporal queue and the block list; each model adds its own layers and forward.
+class LssBaseline : public models::OccupancyModel {
+ public:
+  void reset_history() override { history_.reset(); }
+  void set_history_enabled(bool on) override { history_.set_enabled(on); }
+  /// The dataset grid at output_stride x its voxel (ego frame, metres).
+  GridSpec output_grid() const override;
+  int64_t output_stride() const override { return output_stride_; }
+  std::pair<int64_t, int64_t> image_size() const override {
+    return {camera_.config().image_w, camera_.config().image_h};
+  }
+  std::vector<std::string> blocks() const override { return blocks_; }
+  std::string name() const override { return name_; }
+  std::string modality() const override { return modality_; }
+
+ protected:
+  /// `history_grid`: the plane on which the past_frames queue warps its features (ego frame).
+  LssBaseline(std::string name, std::string modality, const models::ModelContext& ctx, int64_t output_stride,
+              const LssCameraConfig& camera, int64_t past_frames, const models::BevGrid& history_grid);
+
+  models::ModelContext ctx_;
+  models::HistoryQueue history_;
+  LssCamera camera_;
+  std::vector<std::string> blocks_;  ///< the camera branch's, then each model appends its own
+
+ private:
+  std::string name_, modality_;
+  int64_t output_stride_;
+};
+
 }  // namespace hocc::baselines

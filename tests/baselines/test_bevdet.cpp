@@ -16,13 +16,6 @@ namespace {
 using models::FrameBatch;
 using models::ModelContext;
 
-models::ModelContext tiny_context() {
-  ModelContext ctx;
-  ctx.grid = GridSpec::from_range(Eigen::Vector3d(-1.6, -1.6, -0.4), Eigen::Vector3d(1.6, 1.6, 0.4), 0.1);
-  ctx.num_classes = 4;
-  return ctx;
-}
-
 std::string tiny_yaml(const std::string& extra = "", int past = 1) {
   return "model: bevdet\nseed: 3\nnetwork:\n  past_frames: " + std::to_string(past) +
          "\n  image_size: [64, 48]\n  output_stride: 2\n"
@@ -35,7 +28,7 @@ std::string tiny_yaml(const std::string& extra = "", int past = 1) {
 
 std::shared_ptr<models::OccupancyModel> tiny_model(const std::string& extra = "", int past = 1) {
   register_baselines();
-  return models::create_model(ConfigNode::parse(tiny_yaml(extra, past), "bevdet.yaml"), tiny_context());
+  return models::create_model(ConfigNode::parse(tiny_yaml(extra, past), "bevdet.yaml"), models::testing::tiny_context());
 }
 
 TEST(BevDetFrustum, RaysProjectBackToTheirFullResolutionPixel) {
@@ -148,7 +141,7 @@ TEST(BevDetLift, APixelsRayAtEachBinLandsWhereTheCameraModelSays) {
 
 TEST(BevDet, ForwardShapesGradientFlowAndHistory) {
   auto m = tiny_model();
-  const ModelContext ctx = tiny_context();
+  const ModelContext ctx = models::testing::tiny_context();
   std::vector<CameraModel> cams;
   std::vector<Transform> T;
   models::testing::make_ring(3, 320, 240, &cams, &T);
@@ -171,12 +164,7 @@ TEST(BevDet, ForwardShapesGradientFlowAndHistory) {
 TEST(BevDet, ConfigErrorsNameTheKey) {
   register_baselines();
   auto expect_error = [](const std::string& yaml, const std::string& needle) {
-    try {
-      models::create_model(ConfigNode::parse(yaml, "m.yaml"), tiny_context());
-      ADD_FAILURE() << "no error for " << needle;
-    } catch (const InputError& e) {
-      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
-    }
+    models::testing::expect_config_error(yaml, needle, models::testing::tiny_context());
   };
   expect_error(tiny_yaml("  modality: lidar\n"), "network.modality");
   expect_error(tiny_yaml("", 4), "network.past_frames");
@@ -191,7 +179,7 @@ TEST(BevDet, ConfigErrorsNameTheKey) {
 // reaches the depth head; inference (eval mode, or no points) and loss_weight 0 add nothing.
 TEST(BevDet, DepthLossFromLidarPointsInTrainingOnly) {
   auto m = tiny_model();
-  const ModelContext ctx = tiny_context();
+  const ModelContext ctx = models::testing::tiny_context();
   std::vector<CameraModel> cams;
   std::vector<Transform> T;
   models::testing::make_ring(3, 320, 240, &cams, &T);
@@ -218,22 +206,9 @@ TEST(BevDet, DepthLossFromLidarPointsInTrainingOnly) {
 
 TEST(BevDet, OverfitsTwoFrames) {
   auto m = tiny_model("", 1);
-  const ModelContext ctx = tiny_context();
-  std::vector<CameraModel> cams;
-  std::vector<Transform> T;
-  models::testing::make_ring(2, 320, 240, &cams, &T);
-  torch::manual_seed(11);
   std::vector<FrameBatch> frames;
   std::vector<torch::Tensor> targets;
-  for (int f = 0; f < 2; ++f) {
-    torch::Tensor lab = torch::zeros({1, 32, 32, 8}, torch::kLong);
-    lab.narrow(3, 0, 2).fill_(1);
-    lab.narrow(1, 8 + 8 * f, 8).narrow(2, 4, 10).narrow(3, 2, 4).fill_(2 + f);
-    FrameBatch b = models::synthetic_batch(*m, ctx, cams, T, 1, 10, 100 + f);
-    b.sequence_start = torch::tensor({f == 0});
-    frames.push_back(b);
-    targets.push_back(models::downsample_labels(lab, 2, 0, 255));
-  }
+  models::testing::two_box_frames(*m, 2, &frames, &targets);
   const models::testing::OverfitResult r = models::testing::overfit(*m, frames, targets, 60, 4);
   EXPECT_LT(r.last_loss, 0.5 * r.first_loss) << "first " << r.first_loss << " last " << r.last_loss;
   EXPECT_GT(r.miou, 0.5);

@@ -15,13 +15,6 @@ namespace {
 using models::FrameBatch;
 using models::ModelContext;
 
-ModelContext tiny_context() {
-  ModelContext ctx;
-  ctx.grid = GridSpec::from_range(Eigen::Vector3d(-1.6, -1.6, -0.4), Eigen::Vector3d(1.6, 1.6, 0.4), 0.1);
-  ctx.num_classes = 4;
-  return ctx;
-}
-
 std::string tiny_yaml(const std::string& extra = "", int past = 0) {
   return "model: bevfusion\nseed: 5\nnetwork:\n  past_frames: " + std::to_string(past) +
          "\n  image_size: [64, 48]\n  output_stride: 1\n  bev_stride: 2\n"
@@ -35,14 +28,14 @@ std::string tiny_yaml(const std::string& extra = "", int past = 0) {
 
 std::shared_ptr<models::OccupancyModel> tiny_model(const std::string& extra = "", int past = 0) {
   register_baselines();
-  return models::create_model(ConfigNode::parse(tiny_yaml(extra, past), "bevfusion.yaml"), tiny_context());
+  return models::create_model(ConfigNode::parse(tiny_yaml(extra, past), "bevfusion.yaml"), models::testing::tiny_context());
 }
 
 FrameBatch tiny_batch(const models::OccupancyModel& m, int64_t B, int64_t points, uint64_t seed, int cams_n = 3) {
   std::vector<CameraModel> cams;
   std::vector<Transform> T;
   models::testing::make_ring(cams_n, 320, 240, &cams, &T);
-  return models::synthetic_batch(m, tiny_context(), cams, T, B, points, seed);
+  return models::synthetic_batch(m, models::testing::tiny_context(), cams, T, B, points, seed);
 }
 
 bool has_grad(const torch::nn::Module& m, const std::string& prefix) {
@@ -75,7 +68,7 @@ TEST(BevFusion, GridsShapesAndGradientsIntoBothBranches) {
   // With a 0.1 m fused BEV the LSS pools at 0.05 m (the paper configuration's 400 x 400).
   std::string y = tiny_yaml();
   auto fine = models::create_model(ConfigNode::parse(y.replace(y.find("bev_stride: 2"), 13, "bev_stride: 1"), "m.yaml"),
-                                   tiny_context());
+                                   models::testing::tiny_context());
   auto* ff = dynamic_cast<BevFusionImpl*>(fine.get());
   ASSERT_NE(ff, nullptr);
   EXPECT_EQ(ff->camera_grid().nx, 64);
@@ -132,7 +125,7 @@ TEST(BevFusion, DepthLossWhenConfigured) {
   std::string y = tiny_yaml();
   y.replace(y.find("bins: 12"), 8, "bins: 12, loss_weight: 0.5");
   register_baselines();
-  auto m = models::create_model(ConfigNode::parse(y, "m.yaml"), tiny_context());
+  auto m = models::create_model(ConfigNode::parse(y, "m.yaml"), models::testing::tiny_context());
   FrameBatch b = tiny_batch(*m, 1, 400, 7);
   m->train();
   auto out = m->forward(b);
@@ -145,12 +138,7 @@ TEST(BevFusion, DepthLossWhenConfigured) {
 TEST(BevFusion, ConfigErrorsNameTheKey) {
   register_baselines();
   auto expect_error = [](const std::string& yaml, const std::string& needle) {
-    try {
-      models::create_model(ConfigNode::parse(yaml, "m.yaml"), tiny_context());
-      ADD_FAILURE() << "no error for " << needle;
-    } catch (const InputError& e) {
-      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
-    }
+    models::testing::expect_config_error(yaml, needle, models::testing::tiny_context());
   };
   expect_error(tiny_yaml("  modality: camera\n"), "network.modality");
   expect_error(tiny_yaml("", 4), "network.past_frames");

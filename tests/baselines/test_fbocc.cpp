@@ -16,13 +16,6 @@ namespace {
 using models::FrameBatch;
 using models::ModelContext;
 
-models::ModelContext tiny_context() {
-  ModelContext ctx;
-  ctx.grid = GridSpec::from_range(Eigen::Vector3d(-1.6, -1.6, -0.4), Eigen::Vector3d(1.6, 1.6, 0.4), 0.1);
-  ctx.num_classes = 4;
-  return ctx;
-}
-
 // 32 x 32 x 8 grid; voxel_stride 4: an 8 x 8 x 2 volume, the head's deblock at 16 x 16 x 4.
 std::string tiny_yaml(const std::string& extra = "", int past = 2, int output_stride = 2) {
   return "model: fbocc\nseed: 3\nnetwork:\n  past_frames: " + std::to_string(past) +
@@ -37,14 +30,14 @@ std::string tiny_yaml(const std::string& extra = "", int past = 2, int output_st
 
 std::shared_ptr<models::OccupancyModel> tiny_model(const std::string& extra = "", int past = 2, int output_stride = 2) {
   register_baselines();
-  return models::create_model(ConfigNode::parse(tiny_yaml(extra, past, output_stride), "fbocc.yaml"), tiny_context());
+  return models::create_model(ConfigNode::parse(tiny_yaml(extra, past, output_stride), "fbocc.yaml"), models::testing::tiny_context());
 }
 
 FrameBatch tiny_batch(const models::OccupancyModel& m, int64_t B, uint64_t seed) {
   std::vector<CameraModel> cams;
   std::vector<Transform> T;
   models::testing::make_ring(3, 320, 240, &cams, &T);
-  FrameBatch b = models::synthetic_batch(m, tiny_context(), cams, T, B, 10, seed);
+  FrameBatch b = models::synthetic_batch(m, models::testing::tiny_context(), cams, T, B, 10, seed);
   b.points.clear();  // camera-only: no LiDAR needed
   return b;
 }
@@ -206,12 +199,7 @@ TEST(FbOcc, HistoryChangesTheOutputAndResetDropsIt) {
 TEST(FbOcc, ConfigErrorsNameTheKey) {
   register_baselines();
   auto expect_error = [](const std::string& yaml, const std::string& needle) {
-    try {
-      models::create_model(ConfigNode::parse(yaml, "m.yaml"), tiny_context());
-      ADD_FAILURE() << "no error for " << needle;
-    } catch (const InputError& e) {
-      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
-    }
+    models::testing::expect_config_error(yaml, needle, models::testing::tiny_context());
   };
   std::string y = tiny_yaml();
   expect_error(y.replace(y.find("voxel_stride: 4"), 15, "voxel_stride: 3"), "network.voxel_stride");
@@ -230,22 +218,9 @@ TEST(FbOcc, ConfigErrorsNameTheKey) {
 
 TEST(FbOcc, OverfitsTwoFrames) {
   auto m = tiny_model("", 1);
-  const ModelContext ctx = tiny_context();
-  std::vector<CameraModel> cams;
-  std::vector<Transform> T;
-  models::testing::make_ring(2, 320, 240, &cams, &T);
-  torch::manual_seed(11);
   std::vector<FrameBatch> frames;
   std::vector<torch::Tensor> targets;
-  for (int f = 0; f < 2; ++f) {
-    torch::Tensor lab = torch::zeros({1, 32, 32, 8}, torch::kLong);
-    lab.narrow(3, 0, 2).fill_(1);
-    lab.narrow(1, 8 + 8 * f, 8).narrow(2, 4, 10).narrow(3, 2, 4).fill_(2 + f);
-    FrameBatch b = models::synthetic_batch(*m, ctx, cams, T, 1, 10, 100 + f);
-    b.sequence_start = torch::tensor({f == 0});
-    frames.push_back(b);
-    targets.push_back(models::downsample_labels(lab, 2, 0, 255));
-  }
+  models::testing::two_box_frames(*m, 2, &frames, &targets);
   // 100 steps (BEVDet's test: 60): the random BEV embedding and the deeper 3D stack start slower
   // (at 60 steps the loss has fallen 4x, the two boxes are not yet apart).
   const models::testing::OverfitResult r = models::testing::overfit(*m, frames, targets, 100, 4);

@@ -9,6 +9,7 @@
 #include "core/config.h"
 #include "core/error.h"
 #include "models/model.h"
+#include "models/test_util.h"
 
 namespace hocc::baselines {
 namespace {
@@ -63,24 +64,15 @@ TEST(ModelRegistry, UnknownNameListsTheKnownOnes) {
   EXPECT_THROW(models::model_entry("fbocc9"), InputError);
 }
 
-models::ModelContext home_context() {
-  models::ModelContext ctx;
-  ctx.grid = GridSpec::humanoid();
-  ctx.num_classes = 14;
-  return ctx;
-}
-
-std::string cfg_path(const std::string& name) { return std::string(HOCC_SOURCE_DIR) + "/configs/models/" + name; }
-
 TEST(ModelRegistry, ShippedBaselineConfigsBuildThePaperOnesAtTheReportsSize) {
   register_baselines();
-  const models::ModelContext ctx = home_context();
-  EXPECT_EQ(models::count_parameters(*models::load_model(cfg_path("bevdet_small.yaml"), ctx)), 1301690);
-  EXPECT_EQ(models::count_parameters(*models::load_model(cfg_path("bevfusion_small.yaml"), ctx)), 1020986);
-  EXPECT_EQ(models::count_parameters(*models::load_model(cfg_path("fbocc_small.yaml"), ctx)), 1894350);
-  const double bevfusion = double(models::count_parameters(*models::load_model(cfg_path("bevfusion_paper.yaml"), ctx)));
+  const models::ModelContext ctx = models::testing::home_context();
+  EXPECT_EQ(models::count_parameters(*models::load_model(models::testing::model_config_path("bevdet_small.yaml"), ctx)), 1301690);
+  EXPECT_EQ(models::count_parameters(*models::load_model(models::testing::model_config_path("bevfusion_small.yaml"), ctx)), 1020986);
+  EXPECT_EQ(models::count_parameters(*models::load_model(models::testing::model_config_path("fbocc_small.yaml"), ctx)), 1894350);
+  const double bevfusion = double(models::count_parameters(*models::load_model(models::testing::model_config_path("bevfusion_paper.yaml"), ctx)));
   EXPECT_LT(std::abs(bevfusion - 60.6e6) / 60.6e6, 0.02) << bevfusion;  // the report's BEVFusion
-  const double fbocc = double(models::count_parameters(*models::load_model(cfg_path("fbocc_paper.yaml"), ctx)));
+  const double fbocc = double(models::count_parameters(*models::load_model(models::testing::model_config_path("fbocc_paper.yaml"), ctx)));
   EXPECT_LT(std::abs(fbocc - 76.8e6) / 76.8e6, 0.02) << fbocc;  // the report's FB-OCC
 }
 

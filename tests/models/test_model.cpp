@@ -7,20 +7,10 @@
 #include "models/humanoidocc.h"
 #include "models/losses.h"
 #include "test_util.h"
+#include "models/test_util.h"
 
 namespace hocc::models {
 namespace {
-
-ModelContext home_context() {
-  ModelContext ctx;
-  ctx.grid = GridSpec::humanoid();
-  ctx.num_classes = 14;
-  ctx.free_id = 0;
-  ctx.ignore_id = 255;
-  return ctx;
-}
-
-std::string cfg_path(const std::string& name) { return std::string(HOCC_SOURCE_DIR) + "/configs/models/" + name; }
 
 // A tiny network on a 3.2 x 3.2 x 0.8 m grid (32 x 32 x 8 at 0.1 m; BEV 16 x 16).
 std::string tiny_yaml(const std::string& extra = "", const std::string& modality = "both", int past = 1) {
@@ -46,8 +36,8 @@ ModelContext tiny_context() {
 }
 
 TEST(HumanoidOcc, SmallConfigForwardShapeAndParameterCount) {
-  auto ctx = home_context();
-  auto model = load_model(cfg_path("humanoidocc_small.yaml"), ctx);
+  auto ctx = testing::home_context();
+  auto model = load_model(testing::model_config_path("humanoidocc_small.yaml"), ctx);
   const int64_t params = count_parameters(*model);
   // models.md 13.3: 1.90 M (measured on the reference prototype).
   EXPECT_GT(params, 1.75e6);
@@ -66,7 +56,7 @@ TEST(HumanoidOcc, SmallConfigForwardShapeAndParameterCount) {
 }
 
 TEST(HumanoidOcc, PaperConfigParameterCountWithinTwoPercentOfReport) {
-  auto model = load_model(cfg_path("humanoidocc_paper.yaml"), home_context());
+  auto model = load_model(testing::model_config_path("humanoidocc_paper.yaml"), testing::home_context());
   const double params = double(count_parameters(*model));
   EXPECT_LT(std::abs(params - 40.5e6) / 40.5e6, 0.02) << params;
   EXPECT_EQ(model->image_size(), (std::pair<int64_t, int64_t>{960, 768}));

@@ -1,15 +1,53 @@
 // Shared fixtures of the models tests: a small camera ring with each camera model type.
 #pragma once
 
+#include <gtest/gtest.h>
+
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include "core/camera.h"
+#include "core/config.h"
+#include "core/error.h"
 #include "core/transform.h"
 #include "models/losses.h"
 #include "models/model.h"
 
 namespace hocc::models::testing {
+
+/// A 3.2 x 3.2 x 0.8 m grid at 0.1 m (32 x 32 x 8 voxels, ego frame) with 4 classes: the small
+/// world of the networks' unit tests.
+inline ModelContext tiny_context() {
+  ModelContext ctx;
+  ctx.grid = GridSpec::from_range(Eigen::Vector3d(-1.6, -1.6, -0.4), Eigen::Vector3d(1.6, 1.6, 0.4), 0.1);
+  ctx.num_classes = 4;
+  return ctx;
+}
+
+/// The humanoid grid with the 14 ids of the home class set (free 0, ignore 255): the shipped configs.
+inline ModelContext home_context() {
+  ModelContext ctx;
+  ctx.grid = GridSpec::humanoid();
+  ctx.num_classes = 14;
+  return ctx;
+}
+
+/// Path of a shipped model config (configs/models/<name>).
+inline std::string model_config_path(const std::string& name) {
+  return std::string(HOCC_SOURCE_DIR) + "/configs/models/" + name;
+}
+
+/// Expects building the model of `yaml` (a registered model) on `ctx` to fail with an InputError
+/// whose message contains `needle` (the config key).
+inline void expect_config_error(const std::string& yaml, const std::string& needle, const ModelContext& ctx) {
+  try {
+    create_model(ConfigNode::parse(yaml, "m.yaml"), ctx);
+    ADD_FAILURE() << "no error for " << needle;
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+  }
+}
 
 /// Camera body (x forward, y left, z up) yawed by `yaw` at height z -> OpenCV optical frame.
 inline Transform ring_extrinsic(double yaw, double z = 0.2) {
@@ -43,6 +81,28 @@ inline void make_ring(int n, int w, int h, std::vector<CameraModel>* cams, std::
   for (int i = 0; i < n; ++i) {
     cams->push_back(make_camera(types[i % 3], w, h));
     T->push_back(ring_extrinsic(2 * M_PI * i / n));
+  }
+}
+
+/// Two frames of one sequence on tiny_context(): floor (class 1) in the two lowest z layers and a
+/// box of class 2 + f at a different place in each frame f, seen by a ring of 2 cameras (synthetic
+/// images, 10 LiDAR points); the labels at output stride `stride` (downsample_labels). The
+/// baselines' overfit tests train on them.
+inline void two_box_frames(const OccupancyModel& m, int64_t stride, std::vector<FrameBatch>* frames,
+                           std::vector<torch::Tensor>* targets) {
+  const ModelContext ctx = tiny_context();
+  std::vector<CameraModel> cams;
+  std::vector<Transform> T;
+  make_ring(2, 320, 240, &cams, &T);
+  torch::manual_seed(11);
+  for (int f = 0; f < 2; ++f) {
+    torch::Tensor lab = torch::zeros({1, 32, 32, 8}, torch::kLong);
+    lab.narrow(3, 0, 2).fill_(1);
+    lab.narrow(1, 8 + 8 * f, 8).narrow(2, 4, 10).narrow(3, 2, 4).fill_(2 + f);
+    FrameBatch b = synthetic_batch(m, ctx, cams, T, 1, 10, 100 + f);
+    b.sequence_start = torch::tensor({f == 0});
+    frames->push_back(b);
+    targets->push_back(downsample_labels(lab, stride, ctx.free_id, ctx.ignore_id));
   }
 }
 
