@@ -1,6 +1,6 @@
-# The report's main table on the quick profile: HumanoidOcc small against the baselines built so
-# far (BEVDet4D-Depth- and BEVFusion-style small; FB-Occ is not built yet), each with 1 and 2
-# frames like the report's table, and the two non-learned references; the same data, recipe and
+# The report's main table on the quick profile: HumanoidOcc small against the three baselines
+# (BEVDet4D-Depth-, FB-OCC- and BEVFusion-style small), each with 1 and 2 frames like the report's
+# table, and the two non-learned references; the same data, recipe and
 # evaluation. Shares out/quick with the main job, so the dataset and the HumanoidOcc run are
 # reused from it.
 #   hocc run --config configs/experiments/main_quick.yaml
@@ -25,6 +25,11 @@ stages:
       config: configs/models/bevdet_small.yaml
     - name: bevdet_small_f1
       config: configs/models/bevdet_small.yaml
+      override: {network: {past_frames: 0}}
+    - name: fbocc_small
+      config: configs/models/fbocc_small.yaml
+    - name: fbocc_small_f1
+      config: configs/models/fbocc_small.yaml
       override: {network: {past_frames: 0}}
     - name: bevfusion_small
       config: configs/models/bevfusion_small.yaml

@@ -31,8 +31,9 @@ network:
 loss:
   focal: 1.0
   lovasz: 1.0
-  sem_scal: 1.0
-  geo_scal: 1.0
+  sem_scal: 0.5                  # camera only: sem_scal's per-class recall terms spread occupancy over
+  geo_scal: 4.0                  # free space and geo_scal's precision term holds it back (learning.md,
+                                 # finding 17: geometric IoU 14.5 -> 21.6-22.0 % for BEVDet)
   focal_alpha: 0.25
   focal_gamma: 2.0
   sem_scal_include_empty: false

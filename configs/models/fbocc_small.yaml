@@ -3,7 +3,7 @@
 # its stride-8 level, a 1x1 depth / context head: 28 distance bins along each ray + 32 context
 # channels, trained against LiDAR depth) pooled into a 50 x 50 x 6 volume at 0.4 m (Z kept); the
 # depth-aware backward projection (50 x 50 BEV queries, 4 heads, 4 Z anchors x 2 points) re-added to
-# every slab; T = 3 voxel frames; ResNet3D 32/64/128 -> FPN3D 64 -> the FB-OCC head (deblock to
+# every slab; T = 2 voxel frames; ResNet3D 32/64/128 -> FPN3D 64 -> the FB-OCC head (deblock to
 # 100 x 100 x 12, logits upsampled to the full 200 x 200 x 24 grid). Trained with the same recipe
 # as bevdet_small so that the two compare.
 model: fbocc
@@ -11,7 +11,8 @@ seed: 0
 network:
   modality: camera               # camera only (the only choice)
   projection: distortion_aware   # distortion_aware | pinhole (rays of the feature pixels)
-  past_frames: 2                 # 0..3 past voxel volumes, warped in the plane (T = 3)
+  past_frames: 1                 # 0..3 past voxel volumes, warped in the plane: T = 2 as the
+                                 # report's main table (models.md's small T = 3 is past_frames: 2)
   image_size: [240, 192]         # network input W, H
   output_stride: 1               # output voxel = dataset voxel: the full grid
   voxel_stride: 4                # volume voxel = 4 x dataset voxel (0.4 m): 50 x 50 x 6
@@ -33,8 +34,9 @@ network:
 loss:
   focal: 1.0
   lovasz: 1.0
-  sem_scal: 1.0
-  geo_scal: 1.0
+  sem_scal: 0.5                  # camera only: sem_scal's per-class recall terms spread occupancy over
+  geo_scal: 4.0                  # free space and geo_scal's precision term holds it back (learning.md,
+                                 # finding 17: geometric IoU 14.5 -> 21.6-22.0 % for BEVDet)
   focal_alpha: 0.25
   focal_gamma: 2.0
   sem_scal_include_empty: false

@@ -69,7 +69,7 @@ TEST(ModelRegistry, ShippedBaselineConfigsBuildThePaperOnesAtTheReportsSize) {
   const models::ModelContext ctx = models::testing::home_context();
   EXPECT_EQ(models::count_parameters(*models::load_model(models::testing::model_config_path("bevdet_small.yaml"), ctx)), 1301690);
   EXPECT_EQ(models::count_parameters(*models::load_model(models::testing::model_config_path("bevfusion_small.yaml"), ctx)), 1020986);
-  EXPECT_EQ(models::count_parameters(*models::load_model(models::testing::model_config_path("fbocc_small.yaml"), ctx)), 1894350);
+  EXPECT_EQ(models::count_parameters(*models::load_model(models::testing::model_config_path("fbocc_small.yaml"), ctx)), 1893326);
   const double bevfusion = double(models::count_parameters(*models::load_model(models::testing::model_config_path("bevfusion_paper.yaml"), ctx)));
   EXPECT_LT(std::abs(bevfusion - 60.6e6) / 60.6e6, 0.02) << bevfusion;  // the report's BEVFusion
   const double fbocc = double(models::count_parameters(*models::load_model(models::testing::model_config_path("fbocc_paper.yaml"), ctx)));
