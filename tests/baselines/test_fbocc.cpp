@@ -1,8 +1,10 @@
 // The FB-OCC-style baseline: the 3D LSS pool against hand-computed sums (and its Z collapse against
 // the BEV pool), the deblock against conv_transpose3d, the depth-aware weighting (depth sampling
 // and an anchor of weight 0 contributing nothing), shapes, gradient flow into every block, the
-// voxel history, config errors and overfitting two frames.
+// voxel history, saving and loading the weights, config errors and overfitting two frames.
 #include <gtest/gtest.h>
+
+#include <sstream>
 
 #include "baselines/baselines.h"
 #include "baselines/fbocc.h"
@@ -194,6 +196,32 @@ TEST(FbOcc, HistoryChangesTheOutputAndResetDropsIt) {
   // History off: every frame is a sequence start.
   m->set_history_enabled(false);
   EXPECT_TRUE(torch::allclose(m->forward(b2).logits, fresh, 1e-5, 1e-6));
+}
+
+TEST(FbOcc, WeightsRoundTripThroughTorchSave) {
+  // A model saved after a few steps (BatchNorm running statistics moved) and loaded into a model
+  // built from another seed predicts the same logits: every parameter and buffer is registered.
+  auto m = tiny_model("", 1);
+  std::vector<FrameBatch> frames;
+  std::vector<torch::Tensor> targets;
+  models::testing::two_box_frames(*m, 2, &frames, &targets);
+  models::testing::overfit(*m, frames, targets, 3, 4);
+  m->eval();
+  torch::NoGradGuard ng;
+  m->reset_history();
+  const torch::Tensor want = m->forward(frames[0]).logits;
+  std::stringstream s;
+  torch::save(std::static_pointer_cast<torch::nn::Module>(m), s);
+  std::string y = tiny_yaml("", 1);
+  register_baselines();
+  auto m2 = models::create_model(ConfigNode::parse(y.replace(y.find("seed: 3"), 7, "seed: 9"), "fbocc.yaml"),
+                                 models::testing::tiny_context());
+  m2->eval();
+  EXPECT_FALSE(torch::equal(m2->forward(frames[0]).logits, want));  // another seed, other weights
+  auto base = std::static_pointer_cast<torch::nn::Module>(m2);
+  torch::load(base, s);
+  m2->reset_history();
+  EXPECT_TRUE(torch::equal(m2->forward(frames[0]).logits, want));
 }
 
 TEST(FbOcc, ConfigErrorsNameTheKey) {
