@@ -31,10 +31,19 @@ struct GridF {
   int dims[3];
 };
 
+// double(float32(x)). Why volatile: GCC 12.2 at -O2 vectorises grid_f's x and y conversions as a
+// pair and, in some inlined copies (setup_ray, cast_rays_reference) but not in others
+// (cast_impl), folds the double -> float -> double round trip away: for a min_m that is not a
+// float32 value the reference port and the fast path took different grid corners.
+inline double float32_of(double x) {
+  volatile float f = static_cast<float>(x);
+  return f;
+}
+
 GridF grid_f(const GridSpec& g) {
   GridF r;
   for (int a = 0; a < 3; ++a) {
-    r.min[a] = static_cast<double>(static_cast<float>(g.min_m[a]));
+    r.min[a] = float32_of(g.min_m[a]);
     r.dims[a] = g.dims[a];
   }
   r.voxel_f = static_cast<float>(g.voxel_m);

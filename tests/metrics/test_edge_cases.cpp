@@ -318,3 +318,44 @@ TEST(RayCastEdge, SimdKernelEqualsScalarAndReference) {
     }
   }
 }
+
+TEST(RayCastEdge, GridCornerRoundedToFloat32) {
+  // The reference takes the grid corner through float32, so a corner that is no float32 value
+  // must give the rows of its float32 rounding on every path (GCC 12 once dropped the rounding of
+  // x and y in some inlined copies of the conversion only: fast path and reference disagreed).
+  GridSpec g;
+  g.dims = {40, 30, 8};
+  g.voxel_m = 0.25;
+  g.min_m = {-5.0 - 1.1e-7, -3.7 + 3e-8, -1.0 + 1.3e-7};
+  GridSpec g32 = g;
+  for (int a = 0; a < 3; ++a) g32.min_m[a] = static_cast<float>(g.min_m[a]);
+  ASSERT_NE(g32.min_m.x(), g.min_m.x());
+  std::vector<uint8_t> sem(g.num_voxels());
+  uint32_t r = 3;
+  for (auto& v : sem) {
+    r = r * 1664525u + 1013904223u;
+    v = (r >> 24) < 4 ? 1 + (r >> 8) % 3 : 0;
+  }
+  const std::vector<Eigen::Vector3d> origins = {{0.3, -0.2, 0.1}, {4.9, 3.6, 0.9}, {-6, 0, 0}};
+  const RayPattern pat = RayPattern::sparseocc();
+  size_t setups_differ = 0;
+  for (const auto& o : origins)
+    for (const auto& d : pat.dirs) {
+      const RaySetup s = setup_ray(g, o, d, {}), s32 = setup_ray(g32, o, d, {});
+      setups_differ += std::memcmp(&s, &s32, sizeof s) != 0;
+    }
+  EXPECT_EQ(setups_differ, 0u);
+  const auto ref32 = cast_rays_reference(g32, sem.data(), 0, origins, pat);
+  for (int path : {-1, 0, 1, 2}) {  // reference port, scalar fast path, AVX2, AVX-512
+    RayCastOptions opt;
+    opt.simd = path > 0;
+    opt.avx512 = path == 2;
+    const auto h = path < 0 ? cast_rays_reference(g, sem.data(), 0, origins, pat)
+                            : cast_rays(g, sem.data(), 0, origins, pat, opt);
+    ASSERT_EQ(h.size(), ref32.size());
+    for (size_t k = 0; k < h.size(); ++k) {
+      ASSERT_EQ(h[k].voxel, ref32[k].voxel) << k << " path " << path;
+      ASSERT_EQ(std::memcmp(&h[k].depth_m, &ref32[k].depth_m, 4), 0) << k << " path " << path;
+    }
+  }
+}
