@@ -3,6 +3,6 @@
 if(NOT TARGET hocc_models)
   return()
 endif()
-add_library(hocc_baselines baselines.cpp bevdet.cpp bevfusion.cpp fbocc.cpp lss.cpp references.cpp voxel3d.cpp)
+add_library(hocc_baselines baselines.cpp bevdet.cpp bevfusion.cpp depth_net.cpp fbocc.cpp lss.cpp references.cpp voxel3d.cpp)
 target_link_libraries(hocc_baselines PUBLIC hocc_models)
 target_precompile_headers(hocc_baselines REUSE_FROM hocc_models)

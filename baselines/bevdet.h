@@ -1,8 +1,9 @@
 // BEVDet4D-style camera-only occupancy baseline (models.md sections 3, 4, 10, 11, 13.4): image
-// ResNet + FPN, a 1x1 depth / context head, the LSS view transformer (a depth distribution over
-// distance bins per feature pixel, lifted along each pixel's ray and pooled into the BEV plane with
-// the Z axis collapsed), the BEVDet4D temporal queue, the BEV encoder and the channel-to-height
-// head shared with HumanoidOcc.
+// ResNet + FPN, a depth / context head (LSS's 1x1 conv, or BEVDepth's camera-aware CM_DepthNet
+// with depth_net: {type: cm}, baselines/depth_net.h), the LSS view transformer (a depth
+// distribution over distance bins per feature pixel, lifted along each pixel's ray and pooled into
+// the BEV plane with the Z axis collapsed), the BEVDet4D temporal queue, the BEV encoder and the
+// channel-to-height head shared with HumanoidOcc.
 //
 // The camera branch (images -> BEV, depth supervision) is baselines/lss.h; its depth loss is the
 // report's BEVDet-Depth (models.md 3.5): LiDAR is used for that loss only, inference is camera-only.
@@ -14,8 +15,8 @@
 //   projection: distortion_aware | pinhole
 //   past_frames: 0..3         image_size: [W, H]        output_stride: 1 | 2 | 4
 //   bev_stride: output_stride x 1 | 2 | 4 (BEV cell; the head upsamples to the output grid)
-//   image_backbone, fpn, depth, context_channels: the LSS camera branch (baselines/lss.h;
-//                                  depth.loss_weight default 1.0)
+//   image_backbone, fpn, depth, context_channels, depth_encoder, depth_net: the LSS camera
+//                                  branch (baselines/lss.h; depth.loss_weight default 1.0)
 //   bev_encoder: BevEncoderConfig  head: {height_channels, blocks3d}
 #pragma once
 

@@ -12,16 +12,17 @@
 // from the camera centre (hocc's LSS bins are distances along the unit ray), so anchors in free
 // or occluded space contribute little.
 //
-// Simplified against the reference: the DepthNet is LSS's 1x1 head (optionally after Conv3x3
-// blocks, depth_encoder) instead of the camera-aware CM_DepthNet; at most 3 past frames, without
+// The depth net is LSS's 1x1 head (optionally after Conv3x3 blocks, depth_encoder) or, with
+// depth_net: {type: cm}, the reference's camera-aware CM_DepthNet (baselines/depth_net.h).
+// Simplified against the reference: at most 3 past frames, without
 // FB-OCC's per-frame time channel and per-frame conv; the history warp is planar (yaw and
 // translation; the ego frame is gravity-aligned, models.md 4.2); no image or BEV augmentation beyond
 // what FrameBatch carries.
 //
 // Config keys (configs/models/fbocc_small.yaml):
 //   model: fbocc              seed: 0           modality: camera (the only choice)
-//   projection, image_size, image_backbone, fpn, depth, context_channels (C), depth_encoder: the
-//                             LSS camera branch (baselines/lss.h; depth.loss_weight default 1.0)
+//   projection, image_size, image_backbone, fpn, depth, context_channels (C), depth_encoder,
+//   depth_net:                the LSS camera branch (baselines/lss.h; depth.loss_weight default 1.0)
 //   voxel_stride: 2 | 4 | 8   volume voxel = voxel_stride x dataset voxel on every axis (default 4)
 //   output_stride: 1 | 2 | 4  logits grid; voxel_stride / 2 must be a multiple of it (the head's
 //                             deblock doubles the volume; coarser than the output it is upsampled)

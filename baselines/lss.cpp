@@ -37,6 +37,9 @@ LssCameraConfig LssCameraConfig::from_config(const ConfigNode& node, double dept
     c.encoder_convs = models::get_int_in(en, "convs", 2, 1, 16);
     en.finish();
   }
+  if (node.has("depth_net")) c.depth_net = DepthNetConfig::from_config(node.child("depth_net"));
+  if (c.depth_net.cm && c.encoder_convs > 0)
+    node.fail_key("depth_encoder", "not with depth_net type cm (its reduce_conv takes the FPN features)");
   return c;
 }
 
@@ -151,8 +154,11 @@ LssCamera::LssCamera(torch::nn::Module& owner, const LssCameraConfig& cfg) : cfg
       enc->push_back(models::ConvBNAct(in, cfg.encoder_channels, 3));
     depth_encoder_ = owner.register_module("depth_encoder", enc);
   }
-  depth_net_ = owner.register_module(
-      "depth_net", torch::nn::Conv2d(torch::nn::Conv2dOptions(in, cfg.depth_bins + cfg.context_channels, 1)));
+  if (cfg.depth_net.cm)
+    cm_depth_net_ = owner.register_module("depth_net", CmDepthNet(in, cfg.depth_bins, cfg.context_channels, cfg.depth_net));
+  else
+    depth_net_ = owner.register_module(
+        "depth_net", torch::nn::Conv2d(torch::nn::Conv2dOptions(in, cfg.depth_bins + cfg.context_channels, 1)));
   // Bin centres: arange(min, max, step) with D bins (models.md 3.2), along the unit ray.
   const double step = (cfg.depth_max_m - cfg.depth_min_m) / double(cfg.depth_bins);
   bins_ = owner.register_buffer("depth_bins", torch::arange(cfg.depth_bins, torch::kDouble) * step + cfg.depth_min_m);
@@ -184,14 +190,20 @@ LssCamera::Lifted LssCamera::lift(const models::FrameBatch& in, bool training, c
     models::MacScope sc("depth_encoder");
     x = depth_encoder_->forward(x);
   }
-  {
-    models::MacScope sc("depth_net");
-    x = models::counted(depth_net_, x);  // [BN, D + C, fH, fW]
-  }
   const int64_t D = cfg_.depth_bins, fH = x.size(2), fW = x.size(3);
   Lifted out;
-  out.depth = torch::softmax(x.slice(1, 0, D), 1);
-  out.context = x.slice(1, D, D + cfg_.context_channels);
+  {
+    models::MacScope sc("depth_net");
+    if (cm_depth_net_) {
+      CmDepthNetImpl::Output o = cm_depth_net_->forward(x, camera_vector(in, cfg_.image_w, cfg_.image_h));
+      out.depth = o.depth;
+      out.context = o.context;
+    } else {
+      x = models::counted(depth_net_, x);  // [BN, D + C, fH, fW]
+      out.depth = torch::softmax(x.slice(1, 0, D), 1);
+      out.context = x.slice(1, D, D + cfg_.context_channels);
+    }
+  }
 
   // Lift: every (bin, pixel) point in the ego frame; BEV augmentation (lidar_aug) applied forward.
   Frustum fr = frustum_rays(in.cameras, in.img_aug, B, cfg_.image_w, cfg_.image_h, fW, fH, cfg_.projection);

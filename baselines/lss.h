@@ -18,11 +18,15 @@
 //   context_channels (C)
 //   depth_encoder: {channels, convs (1..16)}     optional Conv3x3-BN-ReLU blocks before the 1x1
 //                                               depth / context conv (BEVFusion's DepthLSS: 2 x 256)
+//   depth_net: {type: conv | cm, ...}            conv (default): the 1x1 conv to D + C; cm: BEVDepth's
+//                                               camera-aware CM_DepthNet (baselines/depth_net.h; not
+//                                               with depth_encoder)
 #pragma once
 
 #include <string>
 #include <vector>
 
+#include "baselines/depth_net.h"
 #include "models/backbone.h"
 #include "models/geometry.h"
 #include "models/model.h"
@@ -39,6 +43,7 @@ struct LssCameraConfig {
   double depth_loss_weight = 1.0;  ///< BEVDepth's depth BCE (models.md 3.5); 0 = no depth supervision
   int64_t context_channels = 64;
   int64_t encoder_channels = 0, encoder_convs = 0;  ///< depth_encoder; 0 convs = the 1x1 conv alone
+  DepthNetConfig depth_net;                          ///< the plain 1x1 conv unless depth_net.cm
   /// Reads the keys above from `node`; `depth_loss_weight` is the default of depth.loss_weight.
   static LssCameraConfig from_config(const ConfigNode& node, double depth_loss_weight);
 };
@@ -81,8 +86,9 @@ torch::Tensor lss_pool(const torch::Tensor& depth, const torch::Tensor& context,
                        const torch::Tensor& valid, const models::BevGrid& bev, double z_min_m, double z_max_m);
 
 /// The camera branch. Its modules are registered on the owning model as "image_backbone",
-/// "image_neck", ["depth_encoder",] "depth_net" (block names of model-info and tensor names of
-/// checkpoints) and the bin centres as the buffer "depth_bins".
+/// "image_neck", ["depth_encoder",] "depth_net" (the 1x1 Conv2d, or the CmDepthNet with
+/// depth_net.cm; block names of model-info and tensor names of checkpoints) and the bin centres as
+/// the buffer "depth_bins".
 class LssCamera {
  public:
   LssCamera() = default;
@@ -119,7 +125,8 @@ class LssCamera {
   models::ResNet backbone_{nullptr};
   models::FPN fpn_{nullptr};
   torch::nn::Sequential depth_encoder_{nullptr};
-  torch::nn::Conv2d depth_net_{nullptr};
+  torch::nn::Conv2d depth_net_{nullptr};  ///< one of these two
+  CmDepthNet cm_depth_net_{nullptr};
 };
 
 /// The BEV plane of `grid` at `stride` dataset voxels per cell (same origin, cells of stride x

@@ -1,5 +1,5 @@
 if(NOT TARGET hocc_baselines)
   return()
 endif()
-hocc_add_test(NAME test_baselines SOURCES test_bevdet.cpp test_bevfusion.cpp test_fbocc.cpp test_references.cpp test_registry.cpp LIBS hocc_baselines)
+hocc_add_test(NAME test_baselines SOURCES test_bevdet.cpp test_bevfusion.cpp test_depth_net.cpp test_fbocc.cpp test_references.cpp test_registry.cpp LIBS hocc_baselines)
 target_precompile_headers(test_baselines PRIVATE <torch/torch.h>)

@@ -31,6 +31,14 @@ std::shared_ptr<models::OccupancyModel> tiny_model(const std::string& extra = ""
   return models::create_model(ConfigNode::parse(tiny_yaml(extra, past), "bevdet.yaml"), models::testing::tiny_context());
 }
 
+// B frames of a ring of 3 cameras with `points` LiDAR points each (synthetic_batch on tiny_context()).
+FrameBatch ring_batch(const models::OccupancyModel& m, int64_t B, int64_t points, uint64_t seed) {
+  std::vector<CameraModel> cams;
+  std::vector<Transform> T;
+  models::testing::make_ring(3, 320, 240, &cams, &T);
+  return models::synthetic_batch(m, models::testing::tiny_context(), cams, T, B, points, seed);
+}
+
 TEST(BevDetFrustum, RaysProjectBackToTheirFullResolutionPixel) {
   std::vector<CameraModel> cams;
   std::vector<Transform> T;
@@ -141,11 +149,7 @@ TEST(BevDetLift, APixelsRayAtEachBinLandsWhereTheCameraModelSays) {
 
 TEST(BevDet, ForwardShapesGradientFlowAndHistory) {
   auto m = tiny_model();
-  const ModelContext ctx = models::testing::tiny_context();
-  std::vector<CameraModel> cams;
-  std::vector<Transform> T;
-  models::testing::make_ring(3, 320, 240, &cams, &T);
-  FrameBatch b = models::synthetic_batch(*m, ctx, cams, T, 2, 10, 5);
+  FrameBatch b = ring_batch(*m, 2, 10, 5);
   b.points.clear();  // camera-only: no LiDAR needed
   auto out = m->forward(b);
   EXPECT_EQ(out.logits.sizes(), (std::vector<int64_t>{2, 4, 16, 16, 4}));
@@ -173,6 +177,41 @@ TEST(BevDet, ConfigErrorsNameTheKey) {
   expect_error(tiny_yaml("  projection: fisheye\n"), "network.projection");
   y = tiny_yaml();
   expect_error(y.replace(y.find("bins: 12"), 8, "bins: 12, loss_weight: -1"), "network.depth.loss_weight");
+  expect_error(tiny_yaml("  depth_net: {type: dcn}\n"), "network.depth_net.type");
+  expect_error(tiny_yaml("  depth_net: {mid_channels: 8}\n"), "mid_channels");  // type conv has no other key
+  expect_error(tiny_yaml("  depth_net: {type: cm}\n  depth_encoder: {channels: 8, convs: 1}\n"), "network.depth_encoder");
+  expect_error(tiny_yaml("  depth_net: {type: cm, aspp: false, aspp_mid_channels: 8}\n"),
+               "network.depth_net.aspp_mid_channels");
+}
+
+// depth_net type conv (the default) is the plain 1x1 conv, named as before; type cm puts the
+// CM_DepthNet under the same block, and the model trains through it with the depth loss.
+TEST(BevDet, TheDepthNetTypeIsAConfigChoice) {
+  auto names = [](const torch::nn::Module& m) {
+    std::vector<std::string> v;
+    for (const auto& kv : m.named_parameters()) v.push_back(kv.key() + " " + c10::str(kv.value().sizes()));
+    return v;
+  };
+  auto plain = tiny_model();
+  EXPECT_EQ(names(*tiny_model("  depth_net: {type: conv}\n")), names(*plain));
+  const std::vector<std::string> pn = names(*plain);
+  EXPECT_NE(std::find(pn.begin(), pn.end(), "depth_net.weight [20, 16, 1, 1]"), pn.end());
+  auto cm = tiny_model("  depth_net: {type: cm, mid_channels: 16, aspp_mid_channels: 8}\n");
+  EXPECT_EQ(cm->blocks(), plain->blocks());
+  FrameBatch b = ring_batch(*cm, 1, 400, 7);
+  cm->train();
+  auto out = cm->forward(b);
+  EXPECT_EQ(out.logits.sizes(), (std::vector<int64_t>{1, 4, 16, 16, 4}));
+  ASSERT_TRUE(out.aux_loss.defined());
+  (out.logits.sum() + out.aux_loss).backward();
+  int n = 0;
+  for (const auto& kv : cm->named_parameters()) {
+    if (kv.key().rfind("depth_net.", 0) != 0) continue;
+    ++n;
+    ASSERT_TRUE(kv.value().grad().defined()) << kv.key();
+    EXPECT_GT(kv.value().grad().abs().sum().item<double>(), 0) << kv.key();
+  }
+  EXPECT_GT(n, 40);
 }
 
 // BEVDepth supervision: a training forward with LiDAR points adds the depth loss, and its gradient
@@ -180,10 +219,7 @@ TEST(BevDet, ConfigErrorsNameTheKey) {
 TEST(BevDet, DepthLossFromLidarPointsInTrainingOnly) {
   auto m = tiny_model();
   const ModelContext ctx = models::testing::tiny_context();
-  std::vector<CameraModel> cams;
-  std::vector<Transform> T;
-  models::testing::make_ring(3, 320, 240, &cams, &T);
-  FrameBatch b = models::synthetic_batch(*m, ctx, cams, T, 2, 400, 7);
+  FrameBatch b = ring_batch(*m, 2, 400, 7);
   m->train();
   auto out = m->forward(b);
   ASSERT_TRUE(out.aux_loss.defined());
