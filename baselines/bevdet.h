@@ -10,7 +10,7 @@
 //
 // Not in this version: image and BEV augmentation of the camera branch beyond what FrameBatch carries.
 //
-// Config keys (configs/models/bevdet_small.yaml):
+// Config keys (configs/models/bevdet_small.yaml, bevdet_paper.yaml):
 //   model: bevdet             seed: 0           modality: camera (the only choice)
 //   projection: distortion_aware | pinhole
 //   past_frames: 0..3         image_size: [W, H]        output_stride: 1 | 2 | 4

@@ -70,10 +70,15 @@ TEST(ModelRegistry, ShippedBaselineConfigsBuildThePaperOnesAtTheReportsSize) {
   EXPECT_EQ(models::count_parameters(*models::load_model(models::testing::model_config_path("bevdet_small.yaml"), ctx)), 1301690);
   EXPECT_EQ(models::count_parameters(*models::load_model(models::testing::model_config_path("bevfusion_small.yaml"), ctx)), 1020986);
   EXPECT_EQ(models::count_parameters(*models::load_model(models::testing::model_config_path("fbocc_small.yaml"), ctx)), 1893326);
-  const double bevfusion = double(models::count_parameters(*models::load_model(models::testing::model_config_path("bevfusion_paper.yaml"), ctx)));
-  EXPECT_LT(std::abs(bevfusion - 60.6e6) / 60.6e6, 0.02) << bevfusion;  // the report's BEVFusion
-  const double fbocc = double(models::count_parameters(*models::load_model(models::testing::model_config_path("fbocc_paper.yaml"), ctx)));
-  EXPECT_LT(std::abs(fbocc - 76.8e6) / 76.8e6, 0.02) << fbocc;  // the report's FB-OCC
+  // The paper configurations: exact counts at 14 classes, and within `tol` of the report's totals.
+  auto expect_paper = [&](const char* config, int64_t exact, double report, double tol) {
+    const int64_t n = models::count_parameters(*models::load_model(models::testing::model_config_path(config), ctx));
+    EXPECT_EQ(n, exact) << config;
+    EXPECT_LT(std::abs(double(n) - report) / report, tol) << config << ": " << n;
+  };
+  expect_paper("bevfusion_paper.yaml", 60045430, 60.6e6, 0.02);
+  expect_paper("fbocc_paper.yaml", 76878562, 76.8e6, 0.02);
+  expect_paper("bevdet_paper.yaml", 75367020, 75.37e6, 0.01);  // the report's BEVDet4D-Depth
 }
 
 }  // namespace
