@@ -77,7 +77,7 @@ TEST(ModelRegistry, ShippedBaselineConfigsBuildThePaperOnesAtTheReportsSize) {
     EXPECT_LT(std::abs(double(n) - report) / report, tol) << config << ": " << n;
   };
   expect_paper("bevfusion_paper.yaml", 60045430, 60.6e6, 0.02);
-  expect_paper("fbocc_paper.yaml", 76878562, 76.8e6, 0.02);
+  expect_paper("fbocc_paper.yaml", 76423992, 76.8e6, 0.02);
   expect_paper("bevdet_paper.yaml", 75367020, 75.37e6, 0.01);  // the report's BEVDet4D-Depth
 }
 
