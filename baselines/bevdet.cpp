@@ -44,10 +44,11 @@ models::ModelOutput BevDetImpl::forward(const models::FrameBatch& in) {
 }
 
 void register_bevdet() {
-  models::register_model({"bevdet", "BEVDet4D-Depth", "camera",
-                          [](const ConfigNode& cfg, const models::ModelContext& ctx) -> std::shared_ptr<models::OccupancyModel> {
-                            return std::make_shared<BevDetImpl>(BevDetConfig::from_config(cfg, ctx), ctx);
-                          }});
+  models::register_model(
+      {"bevdet", "BEVDet4D-Depth", "camera",
+       [](const ConfigNode& cfg, const models::ModelContext& ctx) -> std::shared_ptr<models::OccupancyModel> {
+         return std::make_shared<BevDetImpl>(BevDetConfig::from_config(cfg, ctx), ctx);
+       }});
 }
 
 }  // namespace hocc::baselines

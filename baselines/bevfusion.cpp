@@ -38,8 +38,8 @@ BevFusionImpl::BevFusionImpl(const BevFusionConfig& cfg, const models::ModelCont
   const int64_t s = cfg.bev_stride, ds = cfg.camera_downsample;
   // The LSS cell is the fused cell / camera_downsample (finer than the dataset voxel when bev_stride is 1).
   cam_bev_ = models::BevGrid{g.min_m.x(), g.min_m.y(), g.voxel_m * double(s) / double(ds), bev_.nx * ds, bev_.ny * ds};
-  pillar_grid_ = models::PillarGrid{g.min_m.x(), g.min_m.y(), g.min_m.z(), g.max_m.x(), g.max_m.y(), g.max_m.z(),
-                                    bev_.cell_m, bev_.nx, bev_.ny, cfg.max_points, cfg.max_pillars};
+  pillar_grid_ = models::PillarGrid{g.min_m.x(), g.min_m.y(), g.min_m.z(), g.max_m.x(),    g.max_m.y(),    g.max_m.z(),
+                                    bev_.cell_m, bev_.nx,     bev_.ny,     cfg.max_points, cfg.max_pillars};
   // BEVFusion's `downsample` block: the camera BEV to the LiDAR's resolution.
   const int64_t C = cfg.camera.context_channels;
   torch::nn::Sequential down;
@@ -75,7 +75,8 @@ models::ModelOutput BevFusionImpl::forward(const models::FrameBatch& in) {
   {
     models::MacScope sc("pillar_net");
     models::Pillars p = models::voxelize(in.points, pillar_grid_);
-    lidar_bev = models::scatter_pillars(pfn_->forward(models::decorate(p, pillar_grid_)), p.coords, B, bev_.nx, bev_.ny);
+    lidar_bev =
+        models::scatter_pillars(pfn_->forward(models::decorate(p, pillar_grid_)), p.coords, B, bev_.nx, bev_.ny);
   }
   if (lidar_backbone_) {
     models::MacScope sc("lidar_backbone");
@@ -97,10 +98,11 @@ models::ModelOutput BevFusionImpl::forward(const models::FrameBatch& in) {
 }
 
 void register_bevfusion() {
-  models::register_model({"bevfusion", "BEVFusion", "camera+lidar",
-                          [](const ConfigNode& cfg, const models::ModelContext& ctx) -> std::shared_ptr<models::OccupancyModel> {
-                            return std::make_shared<BevFusionImpl>(BevFusionConfig::from_config(cfg, ctx), ctx);
-                          }});
+  models::register_model(
+      {"bevfusion", "BEVFusion", "camera+lidar",
+       [](const ConfigNode& cfg, const models::ModelContext& ctx) -> std::shared_ptr<models::OccupancyModel> {
+         return std::make_shared<BevFusionImpl>(BevFusionConfig::from_config(cfg, ctx), ctx);
+       }});
 }
 
 }  // namespace hocc::baselines

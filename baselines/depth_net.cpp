@@ -42,7 +42,8 @@ torch::Tensor camera_vector(const models::FrameBatch& in, int64_t W_in, int64_t 
   std::vector<torch::Tensor> K_in, resize_inv;
   for (const CameraModel& c : in.cameras) {
     const torch::Tensor R = models::resize_aug(c, W_in, H_in);
-    const torch::Tensor K = torch::tensor({c.fx, 0.0, c.cx, 0.0, c.fy, c.cy, 0.0, 0.0, 1.0}, torch::kDouble).view({3, 3});
+    const torch::Tensor K =
+        torch::tensor({c.fx, 0.0, c.cx, 0.0, c.fy, c.cy, 0.0, 0.0, 1.0}, torch::kDouble).view({3, 3});
     const torch::Tensor Kr = R.matmul(K);
     K_in.push_back(torch::stack({Kr[0][0], Kr[1][1], Kr[0][2], Kr[1][2]}));
     resize_inv.push_back(torch::inverse(R));
@@ -52,13 +53,13 @@ torch::Tensor camera_vector(const models::FrameBatch& in, int64_t W_in, int64_t 
   const torch::Tensor G = in.img_aug.defined() ? in.img_aug.to(torch::kDouble).matmul(torch::stack(resize_inv))
                                                : eye.slice(0, 0, 3).slice(1, 0, 3).expand({B, N, 3, 3});
   const torch::Tensor L = in.lidar_aug.defined() ? in.lidar_aug.to(torch::kDouble) : eye.expand({B, 4, 4});
-  const torch::Tensor bda = torch::stack({L.select(1, 0).select(1, 0), L.select(1, 0).select(1, 1),
-                                          L.select(1, 1).select(1, 0), L.select(1, 1).select(1, 1),
-                                          L.select(1, 2).select(1, 2)},
-                                         1);  // [B, 5]
-  const torch::Tensor v = torch::cat({intr, G.slice(2, 0, 2).flatten(2), bda.unsqueeze(1).expand({B, N, 5}),
-                                      T.slice(2, 0, 3).flatten(2)},
-                                     2);  // [B, N, 27]
+  const torch::Tensor bda =
+      torch::stack({L.select(1, 0).select(1, 0), L.select(1, 0).select(1, 1), L.select(1, 1).select(1, 0),
+                    L.select(1, 1).select(1, 1), L.select(1, 2).select(1, 2)},
+                   1);  // [B, 5]
+  const torch::Tensor v =
+      torch::cat({intr, G.slice(2, 0, 2).flatten(2), bda.unsqueeze(1).expand({B, N, 5}), T.slice(2, 0, 3).flatten(2)},
+                 2);  // [B, N, 27]
   return v.reshape({B * N, kCameraVectorSize}).to(torch::kFloat);
 }
 
@@ -79,15 +80,19 @@ torch::Tensor CameraSEImpl::forward(const torch::Tensor& x, const torch::Tensor&
 
 AsppBranchImpl::AsppBranchImpl(int64_t in, int64_t out, int64_t k, int64_t dilation)
     : conv(register_module(
-          "conv", nn::Conv2d(nn::Conv2dOptions(in, out, k).padding(dilation * (k / 2)).dilation(dilation).bias(false)))),
+          "conv",
+          nn::Conv2d(nn::Conv2dOptions(in, out, k).padding(dilation * (k / 2)).dilation(dilation).bias(false)))),
       bn(register_module("bn", nn::BatchNorm2d(out))) {}
 
-torch::Tensor AsppBranchImpl::forward(const torch::Tensor& x) { return torch::relu(bn->forward(models::counted(conv, x))); }
+torch::Tensor AsppBranchImpl::forward(const torch::Tensor& x) {
+  return torch::relu(bn->forward(models::counted(conv, x)));
+}
 
 AsppImpl::AsppImpl(int64_t in, int64_t mid) {
   const int64_t dilations[4] = {1, 6, 12, 18};
   for (int i = 0; i < 4; ++i)
-    branches.push_back(register_module("branch" + std::to_string(i), AsppBranch(in, mid, i == 0 ? 1 : 3, dilations[i])));
+    branches.push_back(
+        register_module("branch" + std::to_string(i), AsppBranch(in, mid, i == 0 ? 1 : 3, dilations[i])));
   branches.push_back(register_module("pool", AsppBranch(in, mid, 1, 1)));
   project = register_module("project", models::ConvBNAct(5 * mid, in, 1));
   dropout = register_module("dropout", nn::Dropout(0.5));

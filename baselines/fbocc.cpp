@@ -16,11 +16,13 @@ FbOccConfig FbOccConfig::from_config(const ConfigNode& node, const models::Model
   const int64_t vs = c.voxel_stride = node.get<int64_t>("voxel_stride", c.voxel_stride);
   if (vs != 2 && vs != 4 && vs != 8) node.fail_key("voxel_stride", "expected 2, 4 or 8");
   if ((vs / 2) % c.output_stride)
-    node.fail_key("voxel_stride", "the head doubles the volume: voxel_stride / 2 must be a multiple of output_stride (" +
-                                      std::to_string(c.output_stride) + ")");
+    node.fail_key("voxel_stride",
+                  "the head doubles the volume: voxel_stride / 2 must be a multiple of output_stride (" +
+                      std::to_string(c.output_stride) + ")");
   const auto& d = ctx.grid.dims;
   if (d.x() % vs || d.y() % vs || d.z() % vs)
-    node.fail_key("voxel_stride", "the grid " + ctx.grid.describe() + " is not a whole number of voxel strides on every axis");
+    node.fail_key("voxel_stride",
+                  "the grid " + ctx.grid.describe() + " is not a whole number of voxel strides on every axis");
 
   // The cross-attention reads the context features: its width is C, one level.
   models::CrossAttnConfig& x = c.backward.cross;
@@ -40,7 +42,8 @@ FbOccConfig FbOccConfig::from_config(const ConfigNode& node, const models::Model
     c.backward.self_points = models::get_int_in(bn, "self_points", c.backward.self_points, 1, 32);
     c.backward.ffn_channels = models::get_int_in(bn, "ffn_channels", 4 * x.channels, 1, 16384);
     c.backward.dropout = bn.get<double>("dropout", c.backward.dropout);
-    if (!(c.backward.dropout >= 0 && c.backward.dropout < 1)) bn.fail_key("dropout", "expected a probability in [0, 1)");
+    if (!(c.backward.dropout >= 0 && c.backward.dropout < 1))
+      bn.fail_key("dropout", "expected a probability in [0, 1)");
     if (x.channels % x.heads) bn.fail_key("heads", "context_channels must be divisible by heads");
     bn.finish();
   } else if (x.channels % x.heads) {
@@ -64,7 +67,8 @@ torch::Tensor depth_at_anchors(const torch::Tensor& depth, const torch::Tensor& 
   TORCH_CHECK(uv.size(0) * uv.size(1) == BN && D >= 2 && bins_m.size(0) == D, "depth_at_anchors: shapes");
   const double lo = bins_m[0].item<double>(), step = (bins_m[D - 1].item<double>() - lo) / double(D - 1);
   torch::Tensor bn = torch::arange(BN, torch::kLong).view({BN, 1});
-  torch::Tensor k = torch::round((distance_m.to(torch::kDouble).reshape({BN, Q}) - lo) / step).clamp(0, D - 1).to(torch::kLong);
+  torch::Tensor k =
+      torch::round((distance_m.to(torch::kDouble).reshape({BN, Q}) - lo) / step).clamp(0, D - 1).to(torch::kLong);
   // Feature-grid coordinates of the input pixels (align_corners: the frustum's linspace); invalid
   // projections (non-finite, far outside) are parked outside the grid and sample 0.
   auto coord = [&](int64_t axis, int64_t f, int64_t in) {
@@ -87,7 +91,8 @@ torch::Tensor depth_at_anchors(const torch::Tensor& depth, const torch::Tensor& 
   return out.view({uv.size(0), uv.size(1), Q});
 }
 
-BackwardProjectionImpl::BackwardProjectionImpl(const BackwardProjectionConfig& cfg, int64_t C, const models::BevGrid& g) {
+BackwardProjectionImpl::BackwardProjectionImpl(const BackwardProjectionConfig& cfg, int64_t C,
+                                               const models::BevGrid& g) {
   // nn.Embedding's N(0, 1), as FB-OCC's bev_embedding.
   embedding = register_parameter("embedding", torch::randn({1, C, g.nx, g.ny}));
   position = register_module("position", models::BevPosition(C, g.nx, g.ny));
@@ -105,7 +110,9 @@ torch::Tensor BackwardProjectionImpl::forward(const torch::Tensor& lss_bev, cons
                                               const models::CameraProjection& proj, int64_t N,
                                               const torch::Tensor& anchor_weight) {
   // LayerNorm over channels of a [B, C, X, Y] map.
-  auto ln = [](nn::LayerNorm& n, const torch::Tensor& x) { return n->forward(x.permute({0, 2, 3, 1})).permute({0, 3, 1, 2}); };
+  auto ln = [](nn::LayerNorm& n, const torch::Tensor& x) {
+    return n->forward(x.permute({0, 2, 3, 1})).permute({0, 3, 1, 2});
+  };
   torch::Tensor q = embedding + lss_bev + position->forward();
   q = ln(norm1, q + drop->forward(self_attn->forward(q, q)));
   q = ln(norm2, q + cross_attn->forward(q, {context}, proj, N, anchor_weight));  // SCA has its own dropout
@@ -125,7 +132,8 @@ FbOccImpl::FbOccImpl(const FbOccConfig& cfg, const models::ModelContext& ctx)
   anchors_ = register_buffer("anchors", backward_->cross_attn->anchors(grid_));
   blocks_.push_back("backward_projection");
   if (cfg.past_frames > 0) {
-    history_fuse_ = register_module("history", ConvNorm3d(C * (1 + cfg.past_frames), C, 1, 1, ConvNorm3dImpl::Norm::kBatch));
+    history_fuse_ =
+        register_module("history", ConvNorm3d(C * (1 + cfg.past_frames), C, 1, 1, ConvNorm3dImpl::Norm::kBatch));
     blocks_.push_back("history");
   }
   encoder_ = register_module("voxel_encoder", ResNet3D(C, cfg.encoder));
@@ -146,12 +154,14 @@ models::ModelOutput FbOccImpl::forward(const models::FrameBatch& in) {
     models::MacScope sc("backward_projection");
     // Anchors in the (augmented) ego frame, mapped back to the true ego frame of the cameras.
     torch::Tensor ref = models::unaugment_points(anchors_.unsqueeze(0).expand({B, anchors_.size(0), 3}), in.lidar_aug);
-    const models::CameraProjection proj = models::project_to_cameras(
-        ref, in.cameras, in.T_ego_from_cam, in.img_aug, cfg_.camera.image_w, cfg_.camera.image_h, cfg_.camera.projection);
+    const models::CameraProjection proj =
+        models::project_to_cameras(ref, in.cameras, in.T_ego_from_cam, in.img_aug, cfg_.camera.image_w,
+                                   cfg_.camera.image_h, cfg_.camera.projection);
     // Distance from each camera centre (the LSS bins are along the unit ray).
-    torch::Tensor centres = in.T_ego_from_cam.to(torch::kDouble).slice(2, 0, 3).select(3, 3);        // [B, N, 3]
+    torch::Tensor centres = in.T_ego_from_cam.to(torch::kDouble).slice(2, 0, 3).select(3, 3);         // [B, N, 3]
     torch::Tensor dist = (ref.to(torch::kDouble).unsqueeze(1) - centres.unsqueeze(2)).norm(2, {-1});  // [B, N, Q]
-    torch::Tensor weight = depth_at_anchors(l.depth, proj.uv, dist, camera_.bins(), cfg_.camera.image_w, cfg_.camera.image_h);
+    torch::Tensor weight =
+        depth_at_anchors(l.depth, proj.uv, dist, camera_.bins(), cfg_.camera.image_w, cfg_.camera.image_h);
     torch::Tensor bev = backward_->forward(vol.mean(2), l.context, proj, N, weight);
     vol = vol + bev.unsqueeze(2);  // re-add to every Z slab
   }
@@ -175,15 +185,17 @@ models::ModelOutput FbOccImpl::forward(const models::FrameBatch& in) {
   const GridSpec og = output_grid();
   const std::vector<int64_t> size{og.dims.z(), og.dims.x(), og.dims.y()};
   if (!logits.sizes().slice(2).equals(size))
-    logits = F::interpolate(logits, F::InterpolateFuncOptions().size(size).mode(torch::kTrilinear).align_corners(false));
+    logits =
+        F::interpolate(logits, F::InterpolateFuncOptions().size(size).mode(torch::kTrilinear).align_corners(false));
   return models::ModelOutput{logits.permute({0, 1, 3, 4, 2}), l.depth_loss};  // -> [B, K, X, Y, Z]
 }
 
 void register_fbocc() {
-  models::register_model({"fbocc", "FB-OCC", "camera",
-                          [](const ConfigNode& cfg, const models::ModelContext& ctx) -> std::shared_ptr<models::OccupancyModel> {
-                            return std::make_shared<FbOccImpl>(FbOccConfig::from_config(cfg, ctx), ctx);
-                          }});
+  models::register_model(
+      {"fbocc", "FB-OCC", "camera",
+       [](const ConfigNode& cfg, const models::ModelContext& ctx) -> std::shared_ptr<models::OccupancyModel> {
+         return std::make_shared<FbOccImpl>(FbOccConfig::from_config(cfg, ctx), ctx);
+       }});
 }
 
 }  // namespace hocc::baselines

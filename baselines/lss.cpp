@@ -14,7 +14,8 @@ LssCameraConfig LssCameraConfig::from_config(const ConfigNode& node, double dept
   LssCameraConfig c;
   c.depth_loss_weight = depth_loss_weight;
   c.projection = models::parse_projection_mode(
-      models::get_choice(node, "projection", "distortion_aware", {"distortion_aware", "pinhole"}), node.where("projection"));
+      models::get_choice(node, "projection", "distortion_aware", {"distortion_aware", "pinhole"}),
+      node.where("projection"));
   models::read_image_size(node, &c.image_w, &c.image_h);
   if (!node.has("image_backbone")) node.fail_key("image_backbone", "required (the LSS camera branch)");
   c.backbone = models::ResNetConfig::from_config(node.child("image_backbone"));
@@ -116,7 +117,7 @@ torch::Tensor lss_pool_3d(const torch::Tensor& depth, const torch::Tensor& conte
   torch::Tensor iz = torch::floor((z - z_min_m) * (double(nz) / (z_max_m - z_min_m))).to(torch::kLong).clamp(0, nz - 1);
   // Filter before gathering (14.4 pitfall 4): inside the grid on every axis, from a valid pixel.
   torch::Tensor kept = (ix >= 0) & (ix < bev.nx) & (iy >= 0) & (iy < bev.ny) & (z >= z_min_m) & (z < z_max_m) &
-                       valid.unsqueeze(2);  // [B, N, D, P]
+                       valid.unsqueeze(2);             // [B, N, D, P]
   torch::Tensor idx = torch::nonzero(kept.flatten());  // [K, 1], ascending: the summation order is fixed
   torch::Tensor flat = idx.select(1, 0);
   // Decompose the flat index (b, n, d, p) of [B, N, D, P].
@@ -131,7 +132,8 @@ torch::Tensor lss_pool_3d(const torch::Tensor& depth, const torch::Tensor& conte
       ((b * nz + iz.flatten().index_select(0, flat)) * bev.nx + ix.flatten().index_select(0, flat)) * bev.ny +
       iy.flatten().index_select(0, flat);
   torch::Tensor feat_rows = context.flatten(2).permute({0, 2, 1}).reshape({B * N * P, C});
-  torch::Tensor vals = feat_rows.index_select(0, ranks_feat) * depth.reshape({-1}).index_select(0, ranks_depth).unsqueeze(1);
+  torch::Tensor vals =
+      feat_rows.index_select(0, ranks_feat) * depth.reshape({-1}).index_select(0, ranks_depth).unsqueeze(1);
   // Channels-last accumulation (14.4 pitfall 5), then one permute.
   torch::Tensor acc = torch::zeros({B * nz * bev.nx * bev.ny, C}, context.options()).index_add(0, ranks_vox, vals);
   return acc.view({B, nz, bev.nx, bev.ny, C}).permute({0, 4, 1, 2, 3}).contiguous();
@@ -155,7 +157,8 @@ LssCamera::LssCamera(torch::nn::Module& owner, const LssCameraConfig& cfg) : cfg
     depth_encoder_ = owner.register_module("depth_encoder", enc);
   }
   if (cfg.depth_net.cm)
-    cm_depth_net_ = owner.register_module("depth_net", CmDepthNet(in, cfg.depth_bins, cfg.context_channels, cfg.depth_net));
+    cm_depth_net_ =
+        owner.register_module("depth_net", CmDepthNet(in, cfg.depth_bins, cfg.context_channels, cfg.depth_net));
   else
     depth_net_ = owner.register_module(
         "depth_net", torch::nn::Conv2d(torch::nn::Conv2dOptions(in, cfg.depth_bins + cfg.context_channels, 1)));
@@ -226,12 +229,12 @@ LssCamera::Output LssCamera::forward(const models::FrameBatch& in, const models:
 }
 
 models::BevGrid bev_grid_at(const GridSpec& g, int64_t stride) {
-  return models::BevGrid{g.min_m.x(), g.min_m.y(), g.voxel_m * double(stride), g.dims.x() / stride, g.dims.y() / stride};
+  return models::BevGrid{g.min_m.x(), g.min_m.y(), g.voxel_m * double(stride), g.dims.x() / stride,
+                         g.dims.y() / stride};
 }
 
-LssBaseline::LssBaseline(std::string name, std::string modality, const models::ModelContext& ctx,
-                         int64_t output_stride, const LssCameraConfig& camera, int64_t past_frames,
-                         const models::BevGrid& history_grid)
+LssBaseline::LssBaseline(std::string name, std::string modality, const models::ModelContext& ctx, int64_t output_stride,
+                         const LssCameraConfig& camera, int64_t past_frames, const models::BevGrid& history_grid)
     : ctx_(ctx),
       history_(past_frames, history_grid),
       name_(std::move(name)),

@@ -43,7 +43,7 @@ struct LssCameraConfig {
   double depth_loss_weight = 1.0;  ///< BEVDepth's depth BCE (models.md 3.5); 0 = no depth supervision
   int64_t context_channels = 64;
   int64_t encoder_channels = 0, encoder_convs = 0;  ///< depth_encoder; 0 convs = the 1x1 conv alone
-  DepthNetConfig depth_net;                          ///< the plain 1x1 conv unless depth_net.cm
+  DepthNetConfig depth_net;                         ///< the plain 1x1 conv unless depth_net.cm
   /// Reads the keys above from `node`; `depth_loss_weight` is the default of depth.loss_weight.
   static LssCameraConfig from_config(const ConfigNode& node, double depth_loss_weight);
 };

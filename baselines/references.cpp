@@ -26,7 +26,8 @@ void PriorImpl::observe(const models::FrameBatch&, const torch::Tensor& target) 
     torch::Tensor y = target[b].to(torch::kLong);
     torch::Tensor valid = y != ctx_.ignore_id;
     // counts[y, voxel] += 1 for the valid voxels: one flat index_add.
-    torch::Tensor flat = (y.clamp(0, K - 1) * y.numel() + torch::arange(y.numel()).view(y.sizes())).masked_select(valid);
+    torch::Tensor flat =
+        (y.clamp(0, K - 1) * y.numel() + torch::arange(y.numel()).view(y.sizes())).masked_select(valid);
     counts_.view({-1}).index_add_(0, flat, torch::ones({flat.numel()}, torch::kInt));
   }
 }
@@ -76,16 +77,18 @@ models::ModelOutput LidarSweepImpl::forward(const models::FrameBatch& in) {
 }
 
 void register_references() {
-  models::register_model({"prior", "Prior (voxel majority)", "none",
-                          [](const ConfigNode& cfg, const models::ModelContext& ctx) -> std::shared_ptr<models::OccupancyModel> {
-                            (void)cfg;  // no keys: create_model finishes the section
-                            return std::make_shared<PriorImpl>(ctx);
-                          }});
-  models::register_model({"lidar_sweep", "LiDAR sweep (layer majority)", "lidar",
-                          [](const ConfigNode& cfg, const models::ModelContext& ctx) -> std::shared_ptr<models::OccupancyModel> {
-                            (void)cfg;
-                            return std::make_shared<LidarSweepImpl>(ctx);
-                          }});
+  models::register_model(
+      {"prior", "Prior (voxel majority)", "none",
+       [](const ConfigNode& cfg, const models::ModelContext& ctx) -> std::shared_ptr<models::OccupancyModel> {
+         (void)cfg;  // no keys: create_model finishes the section
+         return std::make_shared<PriorImpl>(ctx);
+       }});
+  models::register_model(
+      {"lidar_sweep", "LiDAR sweep (layer majority)", "lidar",
+       [](const ConfigNode& cfg, const models::ModelContext& ctx) -> std::shared_ptr<models::OccupancyModel> {
+         (void)cfg;
+         return std::make_shared<LidarSweepImpl>(ctx);
+       }});
 }
 
 }  // namespace hocc::baselines

@@ -42,10 +42,8 @@ int64_t group_norm_groups(int64_t channels) { return std::gcd<int64_t>(32, chann
 ConvNorm3dImpl::ConvNorm3dImpl(int64_t in, int64_t out, int64_t k, int64_t stride, Norm norm, bool relu_)
     : relu(relu_) {
   conv = register_module("conv", models::Conv3dZFold(in, out, k, k, stride, false));
-  if (norm == Norm::kBatch)
-    bn = register_module("bn", nn::BatchNorm3d(out));
-  else
-    gn = register_module("gn", nn::GroupNorm(nn::GroupNormOptions(group_norm_groups(out), out)));
+  if (norm == Norm::kBatch) bn = register_module("bn", nn::BatchNorm3d(out));
+  else gn = register_module("gn", nn::GroupNorm(nn::GroupNormOptions(group_norm_groups(out), out)));
 }
 
 torch::Tensor ConvNorm3dImpl::forward(const torch::Tensor& x) {
@@ -90,7 +88,8 @@ std::vector<torch::Tensor> ResNet3DImpl::forward(const torch::Tensor& x) {
 
 FPN3DImpl::FPN3DImpl(const std::vector<int64_t>& in_channels, int64_t F) {
   for (size_t l = 0; l < in_channels.size(); ++l) {
-    laterals.push_back(register_module("lateral" + std::to_string(l), ConvNorm3d(in_channels[l], F, 1, 1, Norm::kGroup)));
+    laterals.push_back(
+        register_module("lateral" + std::to_string(l), ConvNorm3d(in_channels[l], F, 1, 1, Norm::kGroup)));
     outs.push_back(register_module("out" + std::to_string(l), ConvNorm3d(F, F, 3, 1, Norm::kGroup)));
   }
 }
@@ -115,7 +114,7 @@ torch::Tensor Deconv3dK2Impl::forward(const torch::Tensor& x) {
   const int64_t B = x.size(0), Z = x.size(2), X = x.size(3), Y = x.size(4);
   // The 1x1x1 conv as a 1x1 Conv2d over [B, in, Z, X * Y]: output channel (c, a, b, d) row-major.
   torch::Tensor w = weight.reshape({in, out * 8}).t().reshape({out * 8, in, 1, 1});
-  torch::Tensor y = F::conv2d(x.reshape({B, in, Z, X * Y}), w);        // [B, 8 out, Z, X Y]
+  torch::Tensor y = F::conv2d(x.reshape({B, in, Z, X * Y}), w);              // [B, 8 out, Z, X Y]
   y = y.view({B, out, 2, 2, 2, Z, X, Y}).permute({0, 1, 5, 2, 6, 3, 7, 4});  // [B, out, Z, a, X, b, Y, d]
   auto& mc = models::MacCounter::get();
   if (mc.enabled()) mc.add(B * Z * X * Y * in * out * 8);

@@ -48,13 +48,10 @@ std::string read_file(const fs::path& path) {
   return ss.str();
 }
 
-StagingDir::StagingDir(fs::path final_path, bool replace)
-    : final_(std::move(final_path)), replace_(replace) {
+StagingDir::StagingDir(fs::path final_path, bool replace) : final_(std::move(final_path)), replace_(replace) {
   if (!replace_ && fs::exists(final_)) throw InputError(final_.string() + ": already exists");
   if (final_.has_parent_path()) fs::create_directories(final_.parent_path());
-  staging_ = temp_sibling(final_.lexically_normal().string().back() == '/'
-                              ? final_.parent_path()
-                              : final_);
+  staging_ = temp_sibling(final_.lexically_normal().string().back() == '/' ? final_.parent_path() : final_);
   fs::remove_all(staging_);
   fs::create_directories(staging_);
 }

@@ -13,7 +13,6 @@ namespace hocc {
 
 namespace {
 
-
 // Rational radial factor and its derivative with respect to r^2.
 inline void rational_radial(const std::array<double, 8>& d, double r2, double* s, double* ds_dr2, double* den_out) {
   const double k1 = d[0], k2 = d[1], k3 = d[4], k4 = d[5], k5 = d[6], k6 = d[7];
@@ -110,7 +109,8 @@ bool CameraModel::undistort(const Eigen::Vector2d& xy_d, Eigen::Vector2d* xy) co
       kb_theta_d(dist, th, &thd, &dthd);
       const double f = thd - rd;
       if (std::abs(f) < 1e-14) break;
-      if (f > 0) hi = th; else lo = th;
+      if (f > 0) hi = th;
+      else lo = th;
       double next = dthd > 0 ? th - f / dthd : 0.5 * (lo + hi);
       if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
       th = next;
@@ -239,7 +239,8 @@ Eigen::Vector2d CameraModel::fov_deg() const {
   const bool ok = unproject({-0.5, cy}, &l) && unproject({width - 0.5, cy}, &r) && unproject({cx, -0.5}, &t) &&
                   unproject({cx, height - 0.5}, &b);
   if (!ok) return {std::nan(""), std::nan("")};
-  return {std::acos(std::clamp(l.dot(r), -1.0, 1.0)) * 180 / kPi, std::acos(std::clamp(t.dot(b), -1.0, 1.0)) * 180 / kPi};
+  return {std::acos(std::clamp(l.dot(r), -1.0, 1.0)) * 180 / kPi,
+          std::acos(std::clamp(t.dot(b), -1.0, 1.0)) * 180 / kPi};
 }
 
 cv::Mat CameraModel::K() const { return (cv::Mat_<double>(3, 3) << fx, 0, cx, 0, fy, cy, 0, 0, 1); }
@@ -308,7 +309,8 @@ CameraModel CameraModel::from_config(const ConfigNode& node) {
         for (int it = 0; it < 56; ++it) {
           f = 0.5 * (lo + hi);
           const double got = c.fov_deg()[axis];
-          if (!std::isnan(got) && got < fov[axis]) hi = f; else lo = f;  // larger f: narrower FOV; NaN: too wide
+          if (!std::isnan(got) && got < fov[axis]) hi = f;
+          else lo = f;  // larger f: narrower FOV; NaN: too wide
         }
       }
     }

@@ -38,8 +38,8 @@ struct CameraModel {
   enum class Type { kPinhole, kRational, kKannalaBrandt };
 
   Type type = Type::kPinhole;
-  double fx = 500, fy = 500;   ///< focal lengths, pixels
-  double cx = 320, cy = 240;   ///< principal point, pixels
+  double fx = 500, fy = 500;  ///< focal lengths, pixels
+  double cx = 320, cy = 240;  ///< principal point, pixels
   int width = 640, height = 480;
   /// Distortion coefficients. kRational: OpenCV order k1,k2,p1,p2,k3,k4,k5,k6. kKannalaBrandt:
   /// k1..k4 in [0..3], the rest 0. kPinhole: all 0.

@@ -41,12 +41,14 @@ ClassSet ClassSet::from_config(const ConfigNode& node) {
   cs.free_id = static_cast<uint8_t>(node.get<int>("free_id"));
   const int ignore = node.get<int>("ignore_id", 255);
   if (ignore < 0 || ignore > 255) node.fail_key("ignore_id", "expected an id in 0..255");
-  if (ignore == kEgoBodyLabel) node.fail_key("ignore_id", "254 is reserved for LiDAR returns from the robot's own body");
+  if (ignore == kEgoBodyLabel)
+    node.fail_key("ignore_id", "254 is reserved for LiDAR returns from the robot's own body");
   cs.ignore_id = static_cast<uint8_t>(ignore);
   for (const auto& c : node.list("classes")) {
     ClassInfo ci;
     const int id = c.get<int>("id");
-    if (id < 0 || id >= kEgoBodyLabel) c.fail_key("id", "expected an id in 0..253 (254 is reserved for the robot's own body)");
+    if (id < 0 || id >= kEgoBodyLabel)
+      c.fail_key("id", "expected an id in 0..253 (254 is reserved for the robot's own body)");
     ci.id = static_cast<uint8_t>(id);
     ci.name = c.get<std::string>("name");
     const auto col = c.get<std::vector<int>>("color", {128, 128, 128});
@@ -83,7 +85,8 @@ ClassSet ClassSet::load(const std::filesystem::path& p) { return from_config(Con
 ClassSet ClassSet::builtin(const std::string& n) {
   const auto p = config_dir() / "classes" / (n + ".yaml");
   if (!std::filesystem::exists(p))
-    throw InputError("class set '" + n + "': no file " + p.string() + " (built-in sets: home, industrial, outdoor, occ3d)");
+    throw InputError("class set '" + n + "': no file " + p.string() +
+                     " (built-in sets: home, industrial, outdoor, occ3d)");
   return load(p);
 }
 

@@ -38,11 +38,11 @@ struct ClassInfo {
 
 struct ClassSet {
   std::string name;
-  std::vector<ClassInfo> classes;   ///< sorted by id; ids are 0..num_ids()-1 without gaps
+  std::vector<ClassInfo> classes;  ///< sorted by id; ids are 0..num_ids()-1 without gaps
   uint8_t free_id = 0;
   uint8_t ignore_id = 255;
-  std::vector<uint8_t> evaluated;   ///< ids that enter the mean
-  std::vector<uint8_t> dynamic;     ///< ids of classes that move
+  std::vector<uint8_t> evaluated;  ///< ids that enter the mean
+  std::vector<uint8_t> dynamic;    ///< ids of classes that move
 
   /// Number of label ids (including free), i.e. the size of the confusion matrix.
   int num_ids() const { return static_cast<int>(classes.size()); }

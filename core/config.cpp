@@ -32,7 +32,9 @@ ConfigNode ConfigNode::parse(const std::string& text, const std::string& source)
 }
 
 ConfigNode::ConfigNode(YAML::Node node, std::string file, std::string path)
-    : node_(std::move(node)), file_(std::move(file)), path_(std::move(path)),
+    : node_(std::move(node)),
+      file_(std::move(file)),
+      path_(std::move(path)),
       used_(std::make_shared<std::set<std::string>>()) {}
 
 std::string ConfigNode::where(const std::string& key) const {
@@ -72,8 +74,7 @@ ConfigNode ConfigNode::child(const std::string& key) const {
 std::vector<ConfigNode> ConfigNode::elements() const {
   if (!node_.IsSequence()) fail("expected a list, got " + detail::yaml_type_name(node_));
   std::vector<ConfigNode> out;
-  for (size_t i = 0; i < node_.size(); ++i)
-    out.emplace_back(node_[i], file_, path_ + "[" + std::to_string(i) + "]");
+  for (size_t i = 0; i < node_.size(); ++i) out.emplace_back(node_[i], file_, path_ + "[" + std::to_string(i) + "]");
   return out;
 }
 

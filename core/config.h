@@ -40,12 +40,15 @@ class ConfigNode {
   /// Keys of a map node, in file order.
   std::vector<std::string> keys() const;
 
-  template <typename T> T get(const std::string& key) const;
-  template <typename T> T get(const std::string& key, const T& fallback) const {
+  template <typename T>
+  T get(const std::string& key) const;
+  template <typename T>
+  T get(const std::string& key, const T& fallback) const {
     return has(key) ? get<T>(key) : fallback;
   }
   /// This node's own scalar value as T.
-  template <typename T> T as() const;
+  template <typename T>
+  T as() const;
 
   /// Throws for every key of this map node that no reader asked for.
   void finish() const;

@@ -9,9 +9,7 @@ namespace hocc {
 
 GridSpec GridSpec::humanoid() { return GridSpec{}; }
 
-GridSpec GridSpec::occ3d() {
-  return from_range({-40, -40, -1.0}, {40, 40, 5.4}, 0.4, "occ3d grid");
-}
+GridSpec GridSpec::occ3d() { return from_range({-40, -40, -1.0}, {40, 40, 5.4}, 0.4, "occ3d grid"); }
 
 GridSpec GridSpec::from_range(const Eigen::Vector3d& min_m, const Eigen::Vector3d& max_m, double voxel_m,
                               const std::string& where) {
@@ -25,8 +23,8 @@ GridSpec GridSpec::from_range(const Eigen::Vector3d& min_m, const Eigen::Vector3
     const double r = std::round(n);
     if (!(max_m[a] > min_m[a]) || std::abs(n - r) > 1e-6 * std::max(1.0, r))
       throw InputError(where + ": range along axis " + "xyz"[a] + " [" + std::to_string(min_m[a]) + ", " +
-                       std::to_string(max_m[a]) + "] is not a positive whole number of " +
-                       std::to_string(voxel_m) + " m voxels");
+                       std::to_string(max_m[a]) + "] is not a positive whole number of " + std::to_string(voxel_m) +
+                       " m voxels");
     g.dims[a] = static_cast<int>(r);
   }
   return g;
@@ -59,9 +57,9 @@ std::optional<Eigen::Vector3i> GridSpec::voxel_of(const Eigen::Vector3d& p) cons
 
 std::string GridSpec::describe() const {
   std::ostringstream s;
-  s << dims.x() << " x " << dims.y() << " x " << dims.z() << " voxels of " << voxel_m << " m over ["
-    << min_m.x() << ", " << max_m.x() << "] x [" << min_m.y() << ", " << max_m.y() << "] x [" << min_m.z()
-    << ", " << max_m.z() << "] m";
+  s << dims.x() << " x " << dims.y() << " x " << dims.z() << " voxels of " << voxel_m << " m over [" << min_m.x()
+    << ", " << max_m.x() << "] x [" << min_m.y() << ", " << max_m.y() << "] x [" << min_m.z() << ", " << max_m.z()
+    << "] m";
   return s.str();
 }
 

@@ -19,10 +19,10 @@ namespace hocc {
 class ConfigNode;
 
 struct GridSpec {
-  Eigen::Vector3d min_m{-10.0, -10.0, -1.5};   ///< lower corner, ego frame, metres
-  Eigen::Vector3d max_m{10.0, 10.0, 0.9};      ///< upper corner, ego frame, metres
-  double voxel_m = 0.1;                        ///< edge length of a voxel, metres
-  Eigen::Vector3i dims{200, 200, 24};          ///< voxels along x, y, z
+  Eigen::Vector3d min_m{-10.0, -10.0, -1.5};  ///< lower corner, ego frame, metres
+  Eigen::Vector3d max_m{10.0, 10.0, 0.9};     ///< upper corner, ego frame, metres
+  double voxel_m = 0.1;                       ///< edge length of a voxel, metres
+  Eigen::Vector3i dims{200, 200, 24};         ///< voxels along x, y, z
 
   /// The report's humanoid grid: x, y in [-10, 10), z in [-1.5, 0.9), 0.1 m, 200 x 200 x 24.
   static GridSpec humanoid();

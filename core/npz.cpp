@@ -16,10 +16,19 @@ namespace hocc {
 
 size_t dtype_size(DType t) {
   switch (t) {
-    case DType::kBool: case DType::kU8: case DType::kI8: return 1;
-    case DType::kU16: case DType::kI16: case DType::kF16: return 2;
-    case DType::kU32: case DType::kI32: case DType::kF32: case DType::kUnicode: return 4;
-    case DType::kU64: case DType::kI64: case DType::kF64: return 8;
+    case DType::kBool:
+    case DType::kU8:
+    case DType::kI8: return 1;
+    case DType::kU16:
+    case DType::kI16:
+    case DType::kF16: return 2;
+    case DType::kU32:
+    case DType::kI32:
+    case DType::kF32:
+    case DType::kUnicode: return 4;
+    case DType::kU64:
+    case DType::kI64:
+    case DType::kF64: return 8;
   }
   return 1;
 }
@@ -57,8 +66,7 @@ std::string NpyArray::shape_string() const {
 }
 
 void NpyArray::check_type(DType t) const {
-  if (t != dtype)
-    throw InputError("array has dtype " + dtype_descr(dtype) + ", expected " + dtype_descr(t));
+  if (t != dtype) throw InputError("array has dtype " + dtype_descr(dtype) + ", expected " + dtype_descr(t));
 }
 
 std::vector<std::string> NpyArray::to_strings() const {
@@ -82,13 +90,18 @@ DType parse_descr(const std::string& d, size_t& item_size, const std::string& wh
   if (d.size() < 3) throw InputError(where + ": unsupported dtype '" + d + "'");
   const char order = d[0], kind = d[1];
   const std::string width = d.substr(2);
-  if (order == '>' && width != "1")
-    throw InputError(where + ": big-endian dtype '" + d + "' is not supported");
+  if (order == '>' && width != "1") throw InputError(where + ": big-endian dtype '" + d + "' is not supported");
   int w = 0;
-  try { w = std::stoi(width); } catch (...) { throw InputError(where + ": unsupported dtype '" + d + "'"); }
+  try {
+    w = std::stoi(width);
+  } catch (...) {
+    throw InputError(where + ": unsupported dtype '" + d + "'");
+  }
   item_size = static_cast<size_t>(w);
   switch (kind) {
-    case 'b': if (w == 1) return DType::kBool; break;
+    case 'b':
+      if (w == 1) return DType::kBool;
+      break;
     case 'u':
       if (w == 1) return DType::kU8;
       if (w == 2) return DType::kU16;
@@ -159,8 +172,7 @@ void to_c_order(NpyArray& a) {
 
 NpyArray parse_npy(const uint8_t* data, size_t size, const std::string& where) {
   static const char kMagic[] = "\x93NUMPY";
-  if (size < 10 || std::memcmp(data, kMagic, 6) != 0)
-    throw InputError(where + ": not an NPY array (bad magic)");
+  if (size < 10 || std::memcmp(data, kMagic, 6) != 0) throw InputError(where + ": not an NPY array (bad magic)");
   const int major = data[6];
   size_t header_len, offset;
   if (major == 1) {
@@ -183,13 +195,16 @@ NpyArray parse_npy(const uint8_t* data, size_t size, const std::string& where) {
   std::string num;
   for (char ch : sh) {
     if (std::isdigit(static_cast<unsigned char>(ch))) num.push_back(ch);
-    else if (!num.empty()) { a.shape.push_back(std::stoull(num)); num.clear(); }
+    else if (!num.empty()) {
+      a.shape.push_back(std::stoull(num));
+      num.clear();
+    }
   }
   const size_t body = a.num_elements() * a.item_size;
   const size_t start = offset + header_len;
   if (size - start < body)
-    throw InputError(where + ": truncated NPY data (" + std::to_string(size - start) + " of " +
-                     std::to_string(body) + " bytes for shape " + a.shape_string() + ")");
+    throw InputError(where + ": truncated NPY data (" + std::to_string(size - start) + " of " + std::to_string(body) +
+                     " bytes for shape " + a.shape_string() + ")");
   a.bytes.assign(data + start, data + start + body);
   if (fortran) to_c_order(a);
   return a;
@@ -223,7 +238,7 @@ Npz read_npz(const fs::path& path) {
   if (!fs::exists(path)) throw InputError(where + ": file not found");
   int err = 0;
   std::unique_ptr<zip_t, decltype(&zip_discard)> z(zip_open(path.c_str(), ZIP_RDONLY | ZIP_CHECKCONS, &err),
-                                                  &zip_discard);
+                                                   &zip_discard);
   if (!z) {
     zip_error_t ze;
     zip_error_init_with_code(&ze, err);
@@ -268,7 +283,10 @@ void write_npz(const fs::path& path, const Npz& arrays, bool compress) {
         zip_source_t* src = zip_source_buffer(z, p.data(), p.size(), 0);
         if (!src) throw InputError(path.string() + ": zip_source_buffer failed");
         const zip_int64_t idx = zip_file_add(z, (key + ".npy").c_str(), src, ZIP_FL_ENC_UTF_8);
-        if (idx < 0) { zip_source_free(src); throw InputError(path.string() + ": cannot add " + key); }
+        if (idx < 0) {
+          zip_source_free(src);
+          throw InputError(path.string() + ": cannot add " + key);
+        }
         zip_set_file_compression(z, idx, compress ? ZIP_CM_DEFLATE : ZIP_CM_STORE, compress ? 6 : 0);
         // Fixed timestamp (1980-01-01) so that the same arrays give the same bytes.
         zip_file_set_dostime(z, idx, 0, (0 << 9) | (1 << 5) | 1, 0);

@@ -28,25 +28,59 @@ size_t dtype_size(DType t);
 /// numpy's descr for a type ("|b1", "<f8", ...).
 std::string dtype_descr(DType t);
 
-template <typename T> struct DTypeOf;
-template <> struct DTypeOf<bool> { static constexpr DType value = DType::kBool; };
-template <> struct DTypeOf<uint8_t> { static constexpr DType value = DType::kU8; };
-template <> struct DTypeOf<int8_t> { static constexpr DType value = DType::kI8; };
-template <> struct DTypeOf<uint16_t> { static constexpr DType value = DType::kU16; };
-template <> struct DTypeOf<int16_t> { static constexpr DType value = DType::kI16; };
-template <> struct DTypeOf<uint32_t> { static constexpr DType value = DType::kU32; };
-template <> struct DTypeOf<int32_t> { static constexpr DType value = DType::kI32; };
-template <> struct DTypeOf<uint64_t> { static constexpr DType value = DType::kU64; };
-template <> struct DTypeOf<int64_t> { static constexpr DType value = DType::kI64; };
-template <> struct DTypeOf<float> { static constexpr DType value = DType::kF32; };
-template <> struct DTypeOf<double> { static constexpr DType value = DType::kF64; };
+template <typename T>
+struct DTypeOf;
+template <>
+struct DTypeOf<bool> {
+  static constexpr DType value = DType::kBool;
+};
+template <>
+struct DTypeOf<uint8_t> {
+  static constexpr DType value = DType::kU8;
+};
+template <>
+struct DTypeOf<int8_t> {
+  static constexpr DType value = DType::kI8;
+};
+template <>
+struct DTypeOf<uint16_t> {
+  static constexpr DType value = DType::kU16;
+};
+template <>
+struct DTypeOf<int16_t> {
+  static constexpr DType value = DType::kI16;
+};
+template <>
+struct DTypeOf<uint32_t> {
+  static constexpr DType value = DType::kU32;
+};
+template <>
+struct DTypeOf<int32_t> {
+  static constexpr DType value = DType::kI32;
+};
+template <>
+struct DTypeOf<uint64_t> {
+  static constexpr DType value = DType::kU64;
+};
+template <>
+struct DTypeOf<int64_t> {
+  static constexpr DType value = DType::kI64;
+};
+template <>
+struct DTypeOf<float> {
+  static constexpr DType value = DType::kF32;
+};
+template <>
+struct DTypeOf<double> {
+  static constexpr DType value = DType::kF64;
+};
 
 /// One array: element type, shape and the raw little-endian bytes in C order.
 struct NpyArray {
   DType dtype = DType::kU8;
   std::vector<size_t> shape;
-  size_t item_size = 1;          ///< bytes per element (for kUnicode: 4 * characters)
-  std::vector<uint8_t> bytes;    ///< size() == item_size * num_elements()
+  size_t item_size = 1;        ///< bytes per element (for kUnicode: 4 * characters)
+  std::vector<uint8_t> bytes;  ///< size() == item_size * num_elements()
 
   size_t num_elements() const;
   std::string shape_string() const;  ///< "(200, 200, 16)"
@@ -75,9 +109,15 @@ struct NpyArray {
     return a;
   }
   template <typename T>
-  const T* data() const { check_type(DTypeOf<T>::value); return reinterpret_cast<const T*>(bytes.data()); }
+  const T* data() const {
+    check_type(DTypeOf<T>::value);
+    return reinterpret_cast<const T*>(bytes.data());
+  }
   template <typename T>
-  T* data() { check_type(DTypeOf<T>::value); return reinterpret_cast<T*>(bytes.data()); }
+  T* data() {
+    check_type(DTypeOf<T>::value);
+    return reinterpret_cast<T*>(bytes.data());
+  }
   /// Copies the values into a vector of T, converting from any numeric dtype (bool -> 0/1).
   template <typename T>
   std::vector<T> to_vector() const;
@@ -105,8 +145,8 @@ Npz read_npz(const std::filesystem::path& path);
 void write_npz(const std::filesystem::path& path, const Npz& arrays, bool compress = true);
 
 /// Looks up `key` and checks its dtype and (when non-empty) shape; the error names file and key.
-const NpyArray& npz_get(const Npz& npz, const std::string& key, const std::string& where,
-                        DType dtype, const std::vector<size_t>& shape = {});
+const NpyArray& npz_get(const Npz& npz, const std::string& key, const std::string& where, DType dtype,
+                        const std::vector<size_t>& shape = {});
 
 // ---- implementation of the templates ----
 namespace detail {
@@ -126,7 +166,9 @@ std::vector<T> NpyArray::to_vector() const {
   std::vector<T> out(n);
   const uint8_t* s = bytes.data();
   switch (dtype) {
-    case DType::kBool: for (size_t i = 0; i < n; ++i) out[i] = static_cast<T>(s[i] != 0); break;
+    case DType::kBool:
+      for (size_t i = 0; i < n; ++i) out[i] = static_cast<T>(s[i] != 0);
+      break;
     case DType::kU8: detail::convert_all<uint8_t>(s, n, out); break;
     case DType::kI8: detail::convert_all<int8_t>(s, n, out); break;
     case DType::kU16: detail::convert_all<uint16_t>(s, n, out); break;

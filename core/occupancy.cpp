@@ -31,8 +31,10 @@ OccupancyFrame read_occupancy(const std::filesystem::path& path, const std::opti
   auto it = z.find("semantics");
   if (it == z.end()) throw InputError(where + ": missing array 'semantics'");
   const NpyArray& s = it->second;
-  if (s.dtype != DType::kU8) throw InputError(where + ": 'semantics' has dtype " + dtype_descr(s.dtype) + ", expected |u1 (uint8)");
-  if (s.shape.size() != 3) throw InputError(where + ": 'semantics' has shape " + s.shape_string() + ", expected (X, Y, Z)");
+  if (s.dtype != DType::kU8)
+    throw InputError(where + ": 'semantics' has dtype " + dtype_descr(s.dtype) + ", expected |u1 (uint8)");
+  if (s.shape.size() != 3)
+    throw InputError(where + ": 'semantics' has shape " + s.shape_string() + ", expected (X, Y, Z)");
   o.dims = Eigen::Vector3i(int(s.shape[0]), int(s.shape[1]), int(s.shape[2]));
   if (expected && o.dims != *expected)
     throw InputError(where + ": 'semantics' has shape " + s.shape_string() + ", expected (" +
@@ -46,7 +48,8 @@ OccupancyFrame read_occupancy(const std::filesystem::path& path, const std::opti
       continue;
     }
     if (m->second.shape != s.shape)
-      throw InputError(where + ": '" + key + "' has shape " + m->second.shape_string() + ", expected " + s.shape_string());
+      throw InputError(where + ": '" + key + "' has shape " + m->second.shape_string() + ", expected " +
+                       s.shape_string());
     (std::string(key) == "mask_lidar" ? o.mask_lidar : o.mask_camera) = as_bool_bytes(m->second, where, key);
   }
   auto r = z.find("ray_origins");

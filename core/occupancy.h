@@ -17,9 +17,9 @@ namespace hocc {
 
 struct OccupancyFrame {
   Eigen::Vector3i dims{0, 0, 0};
-  std::vector<uint8_t> semantics;    ///< X*Y*Z class ids, x-major
-  std::vector<uint8_t> mask_lidar;   ///< 0/1, empty when absent
-  std::vector<uint8_t> mask_camera;  ///< 0/1, empty when absent
+  std::vector<uint8_t> semantics;            ///< X*Y*Z class ids, x-major
+  std::vector<uint8_t> mask_lidar;           ///< 0/1, empty when absent
+  std::vector<uint8_t> mask_camera;          ///< 0/1, empty when absent
   std::vector<Eigen::Vector3d> ray_origins;  ///< empty when absent
 
   size_t size() const { return semantics.size(); }

@@ -30,10 +30,8 @@ template <class F>
 void parallel_for(size_t n, int threads, size_t grain, F&& body) {
   grain = std::max<size_t>(1, grain);
   auto call = [&](size_t b, size_t e, int w) {
-    if constexpr (std::is_invocable_v<F&, size_t, size_t, int>)
-      body(b, e, w);
-    else
-      body(b, e);
+    if constexpr (std::is_invocable_v<F&, size_t, size_t, int>) body(b, e, w);
+    else body(b, e);
   };
   const size_t chunks = (n + grain - 1) / grain;
   const int nt = int(std::min<size_t>(size_t(resolve_threads(threads)), chunks));

@@ -13,8 +13,12 @@ bool Progress::interactive() {
 }
 
 Progress::Progress(std::string label, size_t total, std::string unit)
-    : label_(std::move(label)), unit_(std::move(unit)), total_(total),
-      start_(std::chrono::steady_clock::now()), last_draw_(start_), live_(interactive()) {}
+    : label_(std::move(label)),
+      unit_(std::move(unit)),
+      total_(total),
+      start_(std::chrono::steady_clock::now()),
+      last_draw_(start_),
+      live_(interactive()) {}
 
 Progress::~Progress() { finish(); }
 

@@ -44,12 +44,12 @@ struct CameraSensor {
 
 struct LidarSensor {
   std::string name = "lidar";
-  std::vector<double> elevations_deg;   ///< one per beam (ring r = index), ascending
+  std::vector<double> elevations_deg;  ///< one per beam (ring r = index), ascending
   double azimuth_step_deg = 0.2;
-  double min_range_m = 0.1;             ///< blind zone
+  double min_range_m = 0.1;  ///< blind zone
   double max_range_m = 40.0;
-  double rate_hz = 10.0;                ///< sweeps per second
-  double range_noise_m = 0.02;          ///< 1-sigma range noise
+  double rate_hz = 10.0;        ///< sweeps per second
+  double range_noise_m = 0.02;  ///< 1-sigma range noise
   Transform T_ego_from_lidar = Transform::Identity();
   int num_azimuths() const;
 };

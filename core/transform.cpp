@@ -38,7 +38,8 @@ std::array<double, 16> to_row_major(const Transform& T) {
 }
 
 Transform from_row_major(const std::vector<double>& m, const std::string& where) {
-  if (m.size() != 16) throw InputError(where + ": expected 16 numbers (row-major 4x4), got " + std::to_string(m.size()));
+  if (m.size() != 16)
+    throw InputError(where + ": expected 16 numbers (row-major 4x4), got " + std::to_string(m.size()));
   Eigen::Matrix4d M;
   for (int r = 0; r < 4; ++r)
     for (int c = 0; c < 4; ++c) {

@@ -30,7 +30,9 @@ inline constexpr double kPi = 3.14159265358979323846;
 
 /// Elementary transforms: a translation (metres) and rotations about the parent's x, y and z axes
 /// (radians, right-handed).
-inline Transform translation(double x_m, double y_m, double z_m) { return Transform(Eigen::Translation3d(x_m, y_m, z_m)); }
+inline Transform translation(double x_m, double y_m, double z_m) {
+  return Transform(Eigen::Translation3d(x_m, y_m, z_m));
+}
 inline Transform translation(const Eigen::Vector3d& t_m) { return Transform(Eigen::Translation3d(t_m)); }
 inline Transform rot_x(double rad) { return Transform(Eigen::AngleAxisd(rad, Eigen::Vector3d::UnitX())); }
 inline Transform rot_y(double rad) { return Transform(Eigen::AngleAxisd(rad, Eigen::Vector3d::UnitY())); }

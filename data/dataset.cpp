@@ -20,9 +20,7 @@ namespace hocc {
 
 // ---------------------------------------------------------------- boxes and sweeps
 
-Transform Box::T_ego_from_box() const {
-  return make_transform_rpy(center_m, 0.0, 0.0, yaw_rad);
-}
+Transform Box::T_ego_from_box() const { return make_transform_rpy(center_m, 0.0, 0.0, yaw_rad); }
 
 bool Box::contains(const Eigen::Vector3d& p, double margin) const {
   const Eigen::Vector3d q = T_ego_from_box().inverse() * p;
@@ -295,8 +293,8 @@ OccupancyFrame Dataset::read_labels(const std::string& clip, const std::string& 
   for (size_t i = 0; i < o.semantics.size(); ++i) {
     const uint8_t v = o.semantics[i];
     if (v >= classes_.num_ids() && v != classes_.ignore_id)
-      throw InputError(where + ": 'semantics' holds label " + std::to_string(v) + ", not a class of '" +
-                       classes_.name + "'");
+      throw InputError(where + ": 'semantics' holds label " + std::to_string(v) + ", not a class of '" + classes_.name +
+                       "'");
   }
   return o;
 }
@@ -333,9 +331,10 @@ std::string meta_yaml(const DatasetMeta& m, const GridSpec& g) {
   std::ostringstream o;
   o << std::setprecision(17);
   o << "# hocc dataset (docs/FORMAT.md)\nformat: hocc-dataset\nversion: 1\nname: " << m.name
-    << "\nscene_type: " << m.scene_type << "\nframe_rate_hz: " << m.frame_rate_hz << "\nimage_format: " << m.image_format
-    << "\ngrid:\n  range_m: [" << g.min_m.x() << ", " << g.min_m.y() << ", " << g.min_m.z() << ", " << g.max_m.x()
-    << ", " << g.max_m.y() << ", " << g.max_m.z() << "]\n  voxel_m: " << g.voxel_m << "\nclips: [";
+    << "\nscene_type: " << m.scene_type << "\nframe_rate_hz: " << m.frame_rate_hz
+    << "\nimage_format: " << m.image_format << "\ngrid:\n  range_m: [" << g.min_m.x() << ", " << g.min_m.y() << ", "
+    << g.min_m.z() << ", " << g.max_m.x() << ", " << g.max_m.y() << ", " << g.max_m.z() << "]\n  voxel_m: " << g.voxel_m
+    << "\nclips: [";
   for (size_t i = 0; i < m.clips.size(); ++i) o << (i ? ", " : "") << m.clips[i];
   o << "]\nsplits:\n";
   for (const auto& [k, v] : m.splits) {
@@ -393,7 +392,8 @@ void DatasetWriter::write_lidar(const std::string& clip, const std::string& fram
   write_pcd(root_ / clip / frame / "lidar.pcd", s);
 }
 
-void DatasetWriter::write_boxes(const std::string& clip, const std::string& frame, const std::vector<Box>& boxes) const {
+void DatasetWriter::write_boxes(const std::string& clip, const std::string& frame,
+                                const std::vector<Box>& boxes) const {
   json j;
   j["boxes"] = json::array();
   for (const auto& b : boxes) {
@@ -416,7 +416,8 @@ void DatasetWriter::write_image(const std::string& clip, const std::string& fram
   std::vector<int> params;
   if (ext == "jpg") params = {cv::IMWRITE_JPEG_QUALITY, 92};
   else params = {cv::IMWRITE_PNG_COMPRESSION, 3};
-  if (!cv::imencode("." + ext, bgr, buf, params)) throw InputError("encoding image for " + clip + "/" + frame + " failed");
+  if (!cv::imencode("." + ext, bgr, buf, params))
+    throw InputError("encoding image for " + clip + "/" + frame + " failed");
   write_file_atomically(root_ / clip / frame / (camera + "." + ext), std::string(buf.begin(), buf.end()));
 }
 

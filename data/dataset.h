@@ -38,11 +38,11 @@ namespace hocc {
 
 /// A dynamic object's 3D box at one frame, in that frame's ego frame.
 struct Box {
-  int id = 0;                          ///< instance id, stable over the clip (> 0)
-  int class_id = 0;                    ///< class of the class set
-  Eigen::Vector3d center_m{0, 0, 0};   ///< box centre, ego frame
-  Eigen::Vector3d size_m{1, 1, 1};     ///< length (along heading), width, height
-  double yaw_rad = 0;                  ///< heading about ego z
+  int id = 0;                         ///< instance id, stable over the clip (> 0)
+  int class_id = 0;                   ///< class of the class set
+  Eigen::Vector3d center_m{0, 0, 0};  ///< box centre, ego frame
+  Eigen::Vector3d size_m{1, 1, 1};    ///< length (along heading), width, height
+  double yaw_rad = 0;                 ///< heading about ego z
   /// Special posture (sitting, bending, carrying): the box also holds other objects, so points
   /// inside belong to the object only where their point label says so.
   bool special_posture = false;
@@ -55,19 +55,19 @@ struct Box {
 /// One LiDAR sweep, structure of arrays; points in the LiDAR frame at their capture time.
 struct LidarSweep {
   std::vector<Eigen::Vector3f> xyz_m;
-  std::vector<float> intensity;    ///< 0..1
-  std::vector<uint16_t> ring;      ///< beam index (0 = lowest elevation)
-  std::vector<float> time_s;       ///< capture time relative to the frame timestamp
-  std::vector<uint8_t> label;      ///< class id (point-wise annotation)
-  std::vector<int32_t> instance;   ///< object id (Box::id), 0 for static points
+  std::vector<float> intensity;   ///< 0..1
+  std::vector<uint16_t> ring;     ///< beam index (0 = lowest elevation)
+  std::vector<float> time_s;      ///< capture time relative to the frame timestamp
+  std::vector<uint8_t> label;     ///< class id (point-wise annotation)
+  std::vector<int32_t> instance;  ///< object id (Box::id), 0 for static points
   size_t size() const { return xyz_m.size(); }
   void reserve(size_t n);
   void push_back(const Eigen::Vector3f& p, float inten, uint16_t r, float t, uint8_t l, int32_t inst);
 };
 
 struct FrameInfo {
-  std::string id;                    ///< folder name, e.g. "000012"
-  double timestamp_s = 0;            ///< seconds from the start of the clip
+  std::string id;                                           ///< folder name, e.g. "000012"
+  double timestamp_s = 0;                                   ///< seconds from the start of the clip
   Transform T_world_from_ego = Transform::Identity();       ///< ground-truth pose
   Transform T_world_from_ego_odom = Transform::Identity();  ///< the robot's own estimate
   /// Head tilt at this frame (pitch, roll: pure rotation): sensor poses in the ego frame are
@@ -77,17 +77,17 @@ struct FrameInfo {
 
 struct ClipInfo {
   std::string name;
-  std::string scene;                 ///< free text, e.g. "home/apartment"
+  std::string scene;  ///< free text, e.g. "home/apartment"
   std::vector<FrameInfo> frames;
 };
 
 struct DatasetMeta {
   std::string name;
-  std::string scene_type;            ///< home | industrial | outdoor | recorded ...
+  std::string scene_type;  ///< home | industrial | outdoor | recorded ...
   double frame_rate_hz = 10;
-  std::string image_format = "png";  ///< png | jpg
+  std::string image_format = "png";                        ///< png | jpg
   std::map<std::string, std::vector<std::string>> splits;  ///< split name -> clip names
-  std::vector<std::string> clips;    ///< all clips, in order
+  std::vector<std::string> clips;                          ///< all clips, in order
   /// Free-form record of how the data was made (config, seed, tool versions), as YAML text of a
   /// map; empty when absent. Read back verbatim and written again by DatasetWriter::write_meta.
   std::string provenance_yaml;
@@ -145,7 +145,7 @@ class DatasetWriter {
   /// `classes_yaml_path` is copied verbatim so that the class set keeps its comments.
   DatasetWriter(std::filesystem::path root, DatasetMeta meta, const std::filesystem::path& classes_yaml_path,
                 const GridSpec& grid, const Rig& rig);
-  void write_clip(const ClipInfo& clip) const;   ///< <clip>/clip.json
+  void write_clip(const ClipInfo& clip) const;  ///< <clip>/clip.json
   void write_lidar(const std::string& clip, const std::string& frame, const LidarSweep& sweep) const;
   void write_boxes(const std::string& clip, const std::string& frame, const std::vector<Box>& boxes) const;
   void write_image(const std::string& clip, const std::string& frame, const std::string& camera,

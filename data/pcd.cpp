@@ -23,23 +23,51 @@ struct FieldSpec {
 };
 // Point layout written by hocc: 28 bytes per point.
 constexpr FieldSpec kFields[] = {
-    {"x", pcl::PCLPointField::FLOAT32, 0},       {"y", pcl::PCLPointField::FLOAT32, 4},
-    {"z", pcl::PCLPointField::FLOAT32, 8},       {"intensity", pcl::PCLPointField::FLOAT32, 12},
-    {"ring", pcl::PCLPointField::UINT16, 16},    {"label", pcl::PCLPointField::UINT8, 18},
-    {"time", pcl::PCLPointField::FLOAT32, 20},   {"instance", pcl::PCLPointField::INT32, 24},
+    {"x", pcl::PCLPointField::FLOAT32, 0},     {"y", pcl::PCLPointField::FLOAT32, 4},
+    {"z", pcl::PCLPointField::FLOAT32, 8},     {"intensity", pcl::PCLPointField::FLOAT32, 12},
+    {"ring", pcl::PCLPointField::UINT16, 16},  {"label", pcl::PCLPointField::UINT8, 18},
+    {"time", pcl::PCLPointField::FLOAT32, 20}, {"instance", pcl::PCLPointField::INT32, 24},
 };
 constexpr uint32_t kPointStep = 28;
 
 double read_value(const uint8_t* p, uint8_t type) {
   switch (type) {
-    case pcl::PCLPointField::INT8: { int8_t v; std::memcpy(&v, p, 1); return v; }
+    case pcl::PCLPointField::INT8: {
+      int8_t v;
+      std::memcpy(&v, p, 1);
+      return v;
+    }
     case pcl::PCLPointField::UINT8: return *p;
-    case pcl::PCLPointField::INT16: { int16_t v; std::memcpy(&v, p, 2); return v; }
-    case pcl::PCLPointField::UINT16: { uint16_t v; std::memcpy(&v, p, 2); return v; }
-    case pcl::PCLPointField::INT32: { int32_t v; std::memcpy(&v, p, 4); return v; }
-    case pcl::PCLPointField::UINT32: { uint32_t v; std::memcpy(&v, p, 4); return v; }
-    case pcl::PCLPointField::FLOAT32: { float v; std::memcpy(&v, p, 4); return v; }
-    case pcl::PCLPointField::FLOAT64: { double v; std::memcpy(&v, p, 8); return v; }
+    case pcl::PCLPointField::INT16: {
+      int16_t v;
+      std::memcpy(&v, p, 2);
+      return v;
+    }
+    case pcl::PCLPointField::UINT16: {
+      uint16_t v;
+      std::memcpy(&v, p, 2);
+      return v;
+    }
+    case pcl::PCLPointField::INT32: {
+      int32_t v;
+      std::memcpy(&v, p, 4);
+      return v;
+    }
+    case pcl::PCLPointField::UINT32: {
+      uint32_t v;
+      std::memcpy(&v, p, 4);
+      return v;
+    }
+    case pcl::PCLPointField::FLOAT32: {
+      float v;
+      std::memcpy(&v, p, 4);
+      return v;
+    }
+    case pcl::PCLPointField::FLOAT64: {
+      double v;
+      std::memcpy(&v, p, 8);
+      return v;
+    }
     default: return 0;
   }
 }
@@ -103,10 +131,11 @@ void write_pcd(const fs::path& path, const LidarSweep& s) {
     pcl::PCDWriter w;
     if (s.size() == 0) {
       // PCL refuses to write an empty binary cloud; an empty sweep is still a valid frame.
-      write_file_atomically(tmp,
-                            "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z intensity ring label time "
-                            "instance\nSIZE 4 4 4 4 2 1 4 4\nTYPE F F F F U U F I\nCOUNT 1 1 1 1 1 1 1 1\nWIDTH 0\nHEIGHT "
-                            "1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 0\nDATA binary\n");
+      write_file_atomically(
+          tmp,
+          "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z intensity ring label time "
+          "instance\nSIZE 4 4 4 4 2 1 4 4\nTYPE F F F F U U F I\nCOUNT 1 1 1 1 1 1 1 1\nWIDTH 0\nHEIGHT "
+          "1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 0\nDATA binary\n");
       return;
     }
     // LZF-compressed binary: about half the size of plain binary, read by PCL and Open3D alike.

@@ -75,13 +75,13 @@ void run_annotate(const AnnotateArgs& a) {
     std::cout << r.clip << ": " << r.frames_written << " frames, " << r.points << " points (" << r.points_static
               << " static, " << r.points_dynamic << " dynamic, " << r.points_out_of_range << " out of range, "
               << r.points_stray << " of objects outside their boxes"
-              << (r.points_body ? ", " + std::to_string(r.points_body) + " on the robot's body" : std::string()) << "), "
-              << r.static_cells << " static cells, " << r.objects << " objects, " << r.warnings.size()
+              << (r.points_body ? ", " + std::to_string(r.points_body) + " on the robot's body" : std::string())
+              << "), " << r.static_cells << " static cells, " << r.objects << " objects, " << r.warnings.size()
               << " warnings, " << r.seconds_pass1 + r.seconds_pass2 << " s\n";
   auto print_error = [](const char* what, const annotate::PoseErrorStats& e) {
     std::cout << "  " << what << " pose error: translation median " << e.trans_median_m << " m, p95 " << e.trans_p95_m
-              << " m, max " << e.trans_max_m << " m; yaw median " << e.yaw_median_deg << " deg, p95 "
-              << e.yaw_p95_deg << " deg, max " << e.yaw_max_deg << " deg\n";
+              << " m, max " << e.trans_max_m << " m; yaw median " << e.yaw_median_deg << " deg, p95 " << e.yaw_p95_deg
+              << " deg, max " << e.yaw_max_deg << " deg\n";
   };
   for (const auto& r : reports) {
     if (r.odometry_error || r.aligned_error) std::cout << r.clip << ":\n";
@@ -97,9 +97,8 @@ void run_annotate(const AnnotateArgs& a) {
   const fs::path json_path(a.fidelity);
   fs::path md_path(json_path);
   md_path.replace_extension(".md");
-  const annotate::FidelityStats all =
-      annotate::write_fidelity_report(ds, clips, fo, a.align == "none" ? a.poses : a.poses + "+" + a.align,
-                                      a.camera_stride, json_path);
+  const annotate::FidelityStats all = annotate::write_fidelity_report(
+      ds, clips, fo, a.align == "none" ? a.poses : a.poses + "+" + a.align, a.camera_stride, json_path);
   std::cout << "fidelity: mIoU " << all.miou(false) * 100 << " %, geometric IoU " << all.geometric_iou(false) * 100
             << " %, never observed " << (all.true_occupied ? 100.0 * all.never_observed / all.true_occupied : 0)
             << " % -> " << json_path.string() << ", " << md_path.string() << "\n";

@@ -45,16 +45,22 @@ void run_eval(const EvalArgs& a, CommandContext& ctx) {
 }  // namespace
 
 void register_eval(CLI::App& app, CommandContext& ctx) {
-  auto* cmd = app.add_subcommand("eval", "mIoU and RayIoU of predictions against ground truth (exact Occ3D / SparseOcc metrics)");
+  auto* cmd = app.add_subcommand(
+      "eval", "mIoU and RayIoU of predictions against ground truth (exact Occ3D / SparseOcc metrics)");
   auto a = std::make_shared<EvalArgs>();
   cmd->add_option("--gt", a->gt, "Ground truth: hocc dataset or GT_ROOT/<clip>/<frame>/labels.npz")->required();
-  cmd->add_option("--pred", a->pred, "Predictions: PRED_ROOT/<clip>/<frame>/labels.npz or <clip>/<frame>.npz")->required();
-  cmd->add_option("--preset", a->preset, "Metric preset (configs/metrics/<name>.yaml: occ3d, humanoid, humanoid-rig-lidar); default humanoid for a dataset, occ3d otherwise");
+  cmd->add_option("--pred", a->pred, "Predictions: PRED_ROOT/<clip>/<frame>/labels.npz or <clip>/<frame>.npz")
+      ->required();
+  cmd->add_option("--preset", a->preset,
+                  "Metric preset (configs/metrics/<name>.yaml: occ3d, humanoid, humanoid-rig-lidar); default humanoid "
+                  "for a dataset, occ3d otherwise");
   cmd->add_option("--metric-config", a->metric_config, "Metric configuration YAML (docs/METRICS.md)");
   cmd->add_option("--out", a->out, "RESULT.json")->required();
   cmd->add_option("--shard", a->shard, "Evaluate only frames k with k % N == i (i/N); merge with `hocc merge`");
-  cmd->add_option("--split", a->split, "With a hocc dataset as --gt: evaluate only this split's clips (train, val, ...; default all)");
-  cmd->add_flag("--allow-missing", a->allow_missing, "Skip frames with missing / malformed files (counted in the result)");
+  cmd->add_option("--split", a->split,
+                  "With a hocc dataset as --gt: evaluate only this split's clips (train, val, ...; default all)");
+  cmd->add_flag("--allow-missing", a->allow_missing,
+                "Skip frames with missing / malformed files (counted in the result)");
   cmd->add_option("--threads", a->threads, "Ray casting threads (0 = all cores)");
   cmd->callback([a, &ctx]() { run_eval(*a, ctx); });
 }

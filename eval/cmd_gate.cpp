@@ -32,8 +32,9 @@ nlohmann::json read_result(const std::string& path, const char* what) {
 }  // namespace
 
 void register_gate(CLI::App& app, CommandContext& ctx) {
-  auto* cmd = app.add_subcommand("gate", "Compare an `hocc eval` result with a baseline result (regression gate: "
-                                         "exit 1 when a check fails)");
+  auto* cmd = app.add_subcommand("gate",
+                                 "Compare an `hocc eval` result with a baseline result (regression gate: "
+                                 "exit 1 when a check fails)");
   struct Opts {
     std::string result, baseline, config, out;
   };

@@ -80,7 +80,8 @@ void register_info(CLI::App& app, CommandContext& ctx) {
     size_t total = 0;
     for (const auto& [l, n] : label_points) total += n;
     for (const auto& [l, n] : label_points)
-      std::printf(" %s %.1f%%", l == kEgoBodyLabel ? "ego_body" : d.classes().name_of(l).c_str(), total ? 100.0 * n / total : 0.0);
+      std::printf(" %s %.1f%%", l == kEgoBodyLabel ? "ego_body" : d.classes().name_of(l).c_str(),
+                  total ? 100.0 * n / total : 0.0);
     std::printf("\nvalid       every file of every frame\n");
     ctx.exit_code = 0;
   });

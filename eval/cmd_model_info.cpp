@@ -19,8 +19,9 @@ void register_model_info(CLI::App& app, CommandContext& ctx) {
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--config", o->config, "Model config (configs/models/*.yaml)")->required();
-  cmd->add_option("--data", o->data, "Dataset whose grid, classes and rig to use (default: humanoid grid, "
-                                     "configs/rig/humanoid_head.yaml)");
+  cmd->add_option("--data", o->data,
+                  "Dataset whose grid, classes and rig to use (default: humanoid grid, "
+                  "configs/rig/humanoid_head.yaml)");
   cmd->add_option("--classes", o->classes, "Built-in class set when --data is not given")->capture_default_str();
   cmd->add_option("--points", o->points, "LiDAR points of the synthetic frame")
       ->capture_default_str()

@@ -12,8 +12,9 @@ namespace hocc::cli {
 
 void register_predict(CLI::App& app, CommandContext& ctx) {
 #if HOCC_HAVE_RUNNER
-  auto* cmd = app.add_subcommand("predict", "Predict occupancy for a split with a trained run (sequential per clip, "
-                                            "with history); writes PRED_DIR/<clip>/<frame>/labels.npz");
+  auto* cmd = app.add_subcommand("predict",
+                                 "Predict occupancy for a split with a trained run (sequential per clip, "
+                                 "with history); writes PRED_DIR/<clip>/<frame>/labels.npz");
   auto o = std::make_shared<runner::PredictOptions>();
   cmd->add_option("--run", o->run, "Run folder of hocc train (config.yaml, model.pt)")->required();
   cmd->add_option("--data", o->data, "Dataset folder")->required();

@@ -88,13 +88,11 @@ std::string view_stem(const std::string& v) {
 void render_label_files(const RenderArgs& a, const fs::path& out) {
   render::Renderer renderer;
   const render::RenderOptions ro = render_options(a);
-  if (!a.pred.empty() && a.labels.size() != 1)
-    throw InputError("--pred compares with exactly one --labels file");
+  if (!a.pred.empty() && a.labels.size() != 1) throw InputError("--pred compares with exactly one --labels file");
   for (const std::string& file : a.labels) {
     OccupancyFrame gt = read_occupancy(file, std::nullopt, false);
     const GridSpec grid = grid_for(a, gt.dims, file);
-    const ClassSet cs = load_classes(a.classes.empty() ? (grid == GridSpec::occ3d() ? "occ3d" : "home")
-                                                       : a.classes);
+    const ClassSet cs = load_classes(a.classes.empty() ? (grid == GridSpec::occ3d() ? "occ3d" : "home") : a.classes);
     const render::VoxelPalette pal = render::VoxelPalette::from_classes(cs);
     const std::string stem = fs::path(file).stem().string();
     std::optional<OccupancyFrame> pred;
@@ -129,8 +127,8 @@ void render_label_files(const RenderArgs& a, const fs::path& out) {
 std::optional<OccupancyFrame> find_prediction(const RenderArgs& a, const Dataset& ds, const std::string& clip,
                                               const std::string& frame) {
   if (a.pred_root.empty()) return std::nullopt;
-  for (const fs::path& p : {fs::path(a.pred_root) / clip / frame / "labels.npz",
-                            fs::path(a.pred_root) / clip / (frame + ".npz")})
+  for (const fs::path& p :
+       {fs::path(a.pred_root) / clip / frame / "labels.npz", fs::path(a.pred_root) / clip / (frame + ".npz")})
     if (fs::exists(p)) return read_occupancy(p, ds.grid().dims, false);
   throw InputError(a.pred_root + ": no prediction for clip " + clip + ", frame " + frame + " (looked for " + clip +
                    "/" + frame + "/labels.npz and " + clip + "/" + frame + ".npz)");
@@ -204,8 +202,9 @@ void register_render(CLI::App& app, CommandContext& ctx) {
   auto a = std::make_shared<RenderArgs>();
   cmd->add_option("--labels", a->labels, "labels.npz / prediction .npz files to render (bare files)");
   cmd->add_option("--pred", a->pred, "Prediction .npz to compare with the one --labels file (GT | pred | error)");
-  cmd->add_option("--classes", a->classes, "Class set: a built-in name (home, occ3d, ...) or a YAML file "
-                                           "(default: the dataset's; for bare files home, or occ3d on its grid)");
+  cmd->add_option("--classes", a->classes,
+                  "Class set: a built-in name (home, occ3d, ...) or a YAML file "
+                  "(default: the dataset's; for bare files home, or occ3d on its grid)");
   cmd->add_option("--grid", a->grid, "Grid of bare files: auto (by shape), humanoid or occ3d")
       ->check(CLI::IsMember({"auto", "humanoid", "occ3d"}));
   cmd->add_option("--range", a->range, "Grid range of bare files: xmin ymin zmin xmax ymax zmax (ego frame, m)")

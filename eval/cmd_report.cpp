@@ -15,12 +15,15 @@ void register_report(CLI::App& app, CommandContext& ctx) {
   auto opt = std::make_shared<render::ReportOptions>();
   auto manifest = std::make_shared<std::string>();
   auto out = std::make_shared<std::string>();
-  cmd->add_option("--results", *manifest, "Experiment manifest JSON listing the runs and their RESULT.json "
-                                          "(docs/REPORT.md)")->required();
+  cmd->add_option("--results", *manifest,
+                  "Experiment manifest JSON listing the runs and their RESULT.json "
+                  "(docs/REPORT.md)")
+      ->required();
   cmd->add_option("--out", *out, "Report folder to create (must not exist unless --force)")->required();
   cmd->add_flag("--force", opt->force, "Replace an existing report folder");
   cmd->add_option("--image-width", opt->image_width, "Width of each gallery view, pixels")->check(CLI::Range(64, 4096));
-  cmd->add_option("--image-height", opt->image_height, "Height of each gallery view, pixels")->check(CLI::Range(64, 4096));
+  cmd->add_option("--image-height", opt->image_height, "Height of each gallery view, pixels")
+      ->check(CLI::Range(64, 4096));
   cmd->callback([opt, manifest, out, &ctx]() {
     opt->manifest = *manifest;
     opt->out = *out;

@@ -15,8 +15,10 @@
 namespace hocc::cli {
 
 void register_run(CLI::App& app, CommandContext& ctx) {
-  auto* cmd = app.add_subcommand("run", "Run an experiment end to end (simulate, annotate, train, predict, eval, gate, report), "
-                                        "reusing cached stages");
+  auto* cmd =
+      app.add_subcommand("run",
+                         "Run an experiment end to end (simulate, annotate, train, predict, eval, gate, report), "
+                         "reusing cached stages");
   struct Opts {
     std::string config;
     std::string out_dir;
@@ -26,8 +28,9 @@ void register_run(CLI::App& app, CommandContext& ctx) {
   auto o = std::make_shared<Opts>();
   cmd->add_option("--config", o->config, "Experiment YAML (configs/experiments/*.yaml)")->required();
   cmd->add_flag("--force", o->force, "Re-run every stage even when its cached output exists");
-  cmd->add_flag("--reuse-stale-cache", o->reuse_stale,
-                "Reuse cached stages made by another hocc build (by default they are re-run: other code may give other output)");
+  cmd->add_flag(
+      "--reuse-stale-cache", o->reuse_stale,
+      "Reuse cached stages made by another hocc build (by default they are re-run: other code may give other output)");
   cmd->add_option("--out-dir", o->out_dir, "Override the experiment's out_dir");
   CLI::App* root = &app;
   cmd->callback([o, &ctx, root]() {

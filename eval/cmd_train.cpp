@@ -11,8 +11,9 @@ namespace hocc::cli {
 
 void register_train(CLI::App& app, CommandContext& ctx) {
 #if HOCC_HAVE_RUNNER
-  auto* cmd = app.add_subcommand("train", "Train a network (AdamW, cosine schedule, continuous-frame) on a dataset's "
-                                          "train split; checkpoints in RUN_DIR");
+  auto* cmd = app.add_subcommand("train",
+                                 "Train a network (AdamW, cosine schedule, continuous-frame) on a dataset's "
+                                 "train split; checkpoints in RUN_DIR");
   auto o = std::make_shared<runner::TrainOptions>();
   cmd->add_option("--config", o->config, "Model config (configs/models/*.yaml; its train: section drives training)")
       ->required();

@@ -14,14 +14,14 @@ struct CommandContext {
   bool verbose = false;
 };
 
-void register_info(CLI::App& app, CommandContext& ctx);      // hocc info DATASET
-void register_simulate(CLI::App& app, CommandContext& ctx);  // hocc simulate --config C --out DIR
-void register_annotate(CLI::App& app, CommandContext& ctx);  // hocc annotate --data DATASET
-void register_eval(CLI::App& app, CommandContext& ctx);      // hocc eval --gt GT --pred PRED --out RESULT.json
-void register_merge(CLI::App& app, CommandContext& ctx);     // hocc merge RESULT... --out MERGED.json
-void register_run(CLI::App& app, CommandContext& ctx);       // hocc run --config EXPERIMENT
-void register_render(CLI::App& app, CommandContext& ctx);    // hocc render --labels|--dataset ... --out DIR
-void register_report(CLI::App& app, CommandContext& ctx);    // hocc report --results MANIFEST --out DIR
+void register_info(CLI::App& app, CommandContext& ctx);        // hocc info DATASET
+void register_simulate(CLI::App& app, CommandContext& ctx);    // hocc simulate --config C --out DIR
+void register_annotate(CLI::App& app, CommandContext& ctx);    // hocc annotate --data DATASET
+void register_eval(CLI::App& app, CommandContext& ctx);        // hocc eval --gt GT --pred PRED --out RESULT.json
+void register_merge(CLI::App& app, CommandContext& ctx);       // hocc merge RESULT... --out MERGED.json
+void register_run(CLI::App& app, CommandContext& ctx);         // hocc run --config EXPERIMENT
+void register_render(CLI::App& app, CommandContext& ctx);      // hocc render --labels|--dataset ... --out DIR
+void register_report(CLI::App& app, CommandContext& ctx);      // hocc report --results MANIFEST --out DIR
 void register_train(CLI::App& app, CommandContext& ctx);       // hocc train --config C --data DATASET --out RUN_DIR
 void register_predict(CLI::App& app, CommandContext& ctx);     // hocc predict --run RUN_DIR --data DATASET --out PRED
 void register_model_info(CLI::App& app, CommandContext& ctx);  // hocc model-info --config C

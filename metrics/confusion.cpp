@@ -32,7 +32,8 @@ MaskPolicy mask_policy_from_string(const std::string& s, const std::string& wher
   if (s == "lidar") return MaskPolicy::kLidar;
   if (s == "none") return MaskPolicy::kNone;
   if (s == "camera_and_lidar") return MaskPolicy::kCameraAndLidar;
-  throw InputError(where_what(where, "unknown mask policy '" + s + "' (expected camera, lidar, none, camera_and_lidar)"));
+  throw InputError(
+      where_what(where, "unknown mask policy '" + s + "' (expected camera, lidar, none, camera_and_lidar)"));
 }
 
 std::string to_string(NanRule r) { return r == NanRule::kCvpr2023 ? "cvpr2023" : "sparseocc"; }
@@ -90,20 +91,23 @@ void ConfusionAccumulator::update(const uint8_t* gt, const uint8_t* pred, const 
     unsigned m;
     switch (policy) {
       case MaskPolicy::kCamera:
-        m = ~_mm_movemask_epi8(_mm_cmpeq_epi8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(mc + i)), zero)) & 0xFFFFu;
+        m = ~_mm_movemask_epi8(_mm_cmpeq_epi8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(mc + i)), zero)) &
+            0xFFFFu;
         break;
       case MaskPolicy::kLidar:
-        m = ~_mm_movemask_epi8(_mm_cmpeq_epi8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(ml + i)), zero)) & 0xFFFFu;
+        m = ~_mm_movemask_epi8(_mm_cmpeq_epi8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(ml + i)), zero)) &
+            0xFFFFu;
         break;
       case MaskPolicy::kCameraAndLidar:
         m = ~_mm_movemask_epi8(_mm_cmpeq_epi8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(mc + i)), zero)) &
-            ~_mm_movemask_epi8(_mm_cmpeq_epi8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(ml + i)), zero)) & 0xFFFFu;
+            ~_mm_movemask_epi8(_mm_cmpeq_epi8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(ml + i)), zero)) &
+            0xFFFFu;
         break;
       default: m = 0xFFFFu; break;
     }
     if (!m) continue;
-    const unsigned ff = static_cast<unsigned>(
-        _mm_movemask_epi8(_mm_and_si128(_mm_cmpeq_epi8(g, vf), _mm_cmpeq_epi8(p, vf))));
+    const unsigned ff =
+        static_cast<unsigned>(_mm_movemask_epi8(_mm_and_si128(_mm_cmpeq_epi8(g, vf), _mm_cmpeq_epi8(p, vf))));
     free_free += static_cast<uint64_t>(__builtin_popcount(m & ff));
     unsigned rest = m & ~ff;
     bool flip = false;
@@ -122,7 +126,10 @@ void ConfusionAccumulator::update(const uint8_t* gt, const uint8_t* pred, const 
 }
 
 void ConfusionAccumulator::merge(const ConfusionAccumulator& o) {
-  if (num_ids_ == 0 && hist_.empty()) { *this = o; return; }
+  if (num_ids_ == 0 && hist_.empty()) {
+    *this = o;
+    return;
+  }
   if (o.num_ids_ != num_ids_ || o.free_id_ != free_id_)
     throw std::invalid_argument("ConfusionAccumulator::merge: different class sets");
   for (size_t k = 0; k < hist_.size(); ++k) hist_[k] += o.hist_[k];

@@ -52,8 +52,8 @@ class ConfusionAccumulator {
 
   /// Adds one frame of n voxels. `mask_camera` / `mask_lidar` (0/1 per voxel) may be null when
   /// the policy does not need them; a needed null mask is a std::invalid_argument.
-  void update(const uint8_t* gt, const uint8_t* pred, const uint8_t* mask_camera, const uint8_t* mask_lidar,
-              size_t n, MaskPolicy policy);
+  void update(const uint8_t* gt, const uint8_t* pred, const uint8_t* mask_camera, const uint8_t* mask_lidar, size_t n,
+              MaskPolicy policy);
   /// Adds the counts of another accumulator (same num_ids / free_id, else std::invalid_argument).
   void merge(const ConfusionAccumulator& other);
   /// IoU etc. over `evaluated` ids with the given NaN rule.

@@ -22,7 +22,8 @@ nlohmann::json num_or_null(double v) { return std::isnan(v) ? nlohmann::json(nul
 RayPattern pattern_from_spec(const nlohmann::json& spec, const std::string& where) {
   if (spec.is_string()) {
     if (spec.get<std::string>() == "sparseocc") return RayPattern::sparseocc();
-    throw InputError(where_what(where, "unknown ray pattern '" + spec.get<std::string>() + "' (expected sparseocc or a map)"));
+    throw InputError(
+        where_what(where, "unknown ray pattern '" + spec.get<std::string>() + "' (expected sparseocc or a map)"));
   }
   const double d2r = 3.14159265358979323846 / 180.0;
   if (spec.contains("pitches_deg")) {
@@ -34,7 +35,8 @@ RayPattern pattern_from_spec(const nlohmann::json& spec, const std::string& wher
   if (spec.contains("elevations_deg"))
     return RayPattern::lidar_beams("lidar_beams", spec.at("elevations_deg").get<std::vector<double>>(),
                                    spec.at("azimuth_step_deg").get<double>());
-  throw InputError(where_what(where, "ray pattern needs pitches_deg + azimuths_deg or elevations_deg + azimuth_step_deg"));
+  throw InputError(
+      where_what(where, "ray pattern needs pitches_deg + azimuths_deg or elevations_deg + azimuth_step_deg"));
 }
 
 nlohmann::json yaml_to_json(const YAML::Node& n) {
@@ -89,7 +91,9 @@ MetricConfig MetricConfig::load(const std::filesystem::path& yaml) {
     c.class_names = cl.get<std::vector<std::string>>("names");
     c.free_id = cl.get<int>("free_id");
     if (cl.has("evaluated")) c.evaluated = cl.get<std::vector<int>>("evaluated");
-    else for (int i = 0; i < int(c.class_names.size()); ++i) if (i != c.free_id) c.evaluated.push_back(i);
+    else
+      for (int i = 0; i < int(c.class_names.size()); ++i)
+        if (i != c.free_id) c.evaluated.push_back(i);
     cl.finish();
   }
   if (c.class_names.empty() || c.class_names.size() > 255) root.fail_key("classes", "needs 1..255 class names");
@@ -117,7 +121,8 @@ MetricConfig MetricConfig::load(const std::filesystem::path& yaml) {
       for (const auto& v : r.list("variants")) {
         RayVariant rv{v.get<std::string>("name"), v.get<std::vector<double>>("thresholds_m")};
         if (rv.thresholds_m.empty()) v.fail_key("thresholds_m", "needs at least one threshold");
-        for (double t : rv.thresholds_m) if (!(t > 0)) v.fail_key("thresholds_m", "thresholds must be > 0");
+        for (double t : rv.thresholds_m)
+          if (!(t > 0)) v.fail_key("thresholds_m", "thresholds must be > 0");
         v.finish();
         c.ray_variants.push_back(rv);
       }
@@ -141,7 +146,8 @@ MetricConfig MetricConfig::load(const std::filesystem::path& yaml) {
   if (root.has("bands_m")) {
     for (const auto& b : root.list("bands_m")) {
       const auto v = b.as<std::vector<double>>();
-      if (v.size() != 2 || !(v[1] > v[0]) || v[0] < 0) root.fail_key("bands_m", "each band is [min, max) with 0 <= min < max");
+      if (v.size() != 2 || !(v[1] > v[0]) || v[0] < 0)
+        root.fail_key("bands_m", "each band is [min, max) with 0 <= min < max");
       c.bands.push_back({v[0], v[1]});
     }
   }
@@ -159,9 +165,10 @@ MetricConfig MetricConfig::load(const std::filesystem::path& yaml) {
 nlohmann::json MetricConfig::to_json() const {
   nlohmann::json j;
   j["preset"] = preset;
-  j["grid"] = {{"range_m", {grid.min_m.x(), grid.min_m.y(), grid.min_m.z(), grid.max_m.x(), grid.max_m.y(), grid.max_m.z()}},
-               {"voxel_m", grid.voxel_m},
-               {"dims", {grid.dims.x(), grid.dims.y(), grid.dims.z()}}};
+  j["grid"] = {
+      {"range_m", {grid.min_m.x(), grid.min_m.y(), grid.min_m.z(), grid.max_m.x(), grid.max_m.y(), grid.max_m.z()}},
+      {"voxel_m", grid.voxel_m},
+      {"dims", {grid.dims.x(), grid.dims.y(), grid.dims.z()}}};
   j["classes"] = {{"names", class_names}, {"free_id", free_id}, {"evaluated", evaluated}};
   j["mask"] = to_string(mask);
   j["nan_rule"] = to_string(nan_rule);
@@ -189,7 +196,8 @@ MetricConfig MetricConfig::from_json(const nlohmann::json& j, const std::string&
     MetricConfig c;
     c.preset = j.at("preset").get<std::string>();
     const auto r = j.at("grid").at("range_m").get<std::vector<double>>();
-    c.grid = GridSpec::from_range({r.at(0), r.at(1), r.at(2)}, {r.at(3), r.at(4), r.at(5)}, j.at("grid").at("voxel_m").get<double>(), where);
+    c.grid = GridSpec::from_range({r.at(0), r.at(1), r.at(2)}, {r.at(3), r.at(4), r.at(5)},
+                                  j.at("grid").at("voxel_m").get<double>(), where);
     c.class_names = j.at("classes").at("names").get<std::vector<std::string>>();
     c.free_id = j.at("classes").at("free_id").get<int>();
     c.evaluated = j.at("classes").at("evaluated").get<std::vector<int>>();
@@ -200,11 +208,14 @@ MetricConfig MetricConfig::from_json(const nlohmann::json& j, const std::string&
     c.pattern_spec = rays.at("pattern");
     c.pattern = pattern_from_spec(c.pattern_spec, where);
     c.ray_variants.clear();
-    for (const auto& v : rays.at("variants")) c.ray_variants.push_back({v.at("name").get<std::string>(), v.at("thresholds_m").get<std::vector<double>>()});
-    c.origin_precision = rays.at("origin_precision").get<std::string>() == "float32" ? OriginPrecision::kFloat32 : OriginPrecision::kFloat64;
+    for (const auto& v : rays.at("variants"))
+      c.ray_variants.push_back({v.at("name").get<std::string>(), v.at("thresholds_m").get<std::vector<double>>()});
+    c.origin_precision = rays.at("origin_precision").get<std::string>() == "float32" ? OriginPrecision::kFloat32
+                                                                                     : OriginPrecision::kFloat64;
     c.origin_limit_m = rays.at("origin_limit_m").get<double>();
     c.max_origins = rays.at("max_origins").get<size_t>();
-    for (const auto& o : rays.at("fixed_origins")) c.fixed_origins.emplace_back(o.at(0).get<double>(), o.at(1).get<double>(), o.at(2).get<double>());
+    for (const auto& o : rays.at("fixed_origins"))
+      c.fixed_origins.emplace_back(o.at(0).get<double>(), o.at(1).get<double>(), o.at(2).get<double>());
     for (const auto& b : j.at("bands_m")) c.bands.push_back({b.at(0).get<double>(), b.at(1).get<double>()});
     c.bootstrap_resamples = j.at("bootstrap").at("resamples").get<int>();
     c.bootstrap_seed = j.at("bootstrap").at("seed").get<uint64_t>();
@@ -261,7 +272,10 @@ Evaluator::Evaluator(MetricConfig cfg) : cfg_(std::move(cfg)) {
         const double d = std::hypot(c.x(), c.y());
         uint8_t b = 255;
         for (size_t k = 0; k < cfg_.bands.size(); ++k)
-          if (d >= cfg_.bands[k].min_m && d < cfg_.bands[k].max_m) { b = static_cast<uint8_t>(k); break; }
+          if (d >= cfg_.bands[k].min_m && d < cfg_.bands[k].max_m) {
+            b = static_cast<uint8_t>(k);
+            break;
+          }
         for (int z = 0; z < g.dims.z(); ++z) voxel_band_[g.flat(i, j, z)] = b;
       }
   }
@@ -311,7 +325,8 @@ void Evaluator::add_frame(const FrameInput& f, int threads) {
       std::vector<uint8_t> keep(hg.size());
       for (size_t b = 0; b < cfg_.bands.size(); ++b) {
         for (size_t k = 0; k < hg.size(); ++k) {
-          const Eigen::Vector3d p = f.origins[k / nr] + cfg_.pattern.dirs[k % nr].cast<double>() * double(hg[k].depth_m);
+          const Eigen::Vector3d p =
+              f.origins[k / nr] + cfg_.pattern.dirs[k % nr].cast<double>() * double(hg[k].depth_m);
           const double d = std::hypot(p.x(), p.y());
           keep[k] = d >= cfg_.bands[b].min_m && d < cfg_.bands[b].max_m;
         }
@@ -324,7 +339,8 @@ void Evaluator::add_frame(const FrameInput& f, int threads) {
 
 namespace {
 
-nlohmann::json by_name(const std::vector<double>& v, const std::vector<std::string>& names, const std::vector<int>& ids) {
+nlohmann::json by_name(const std::vector<double>& v, const std::vector<std::string>& names,
+                       const std::vector<int>& ids) {
   nlohmann::json o = nlohmann::json::object();
   for (int c : ids) o[names[c]] = num_or_null(v[c]);
   return o;
@@ -348,7 +364,6 @@ void ray_summary(nlohmann::json& out, const std::string& name, const RayTally& t
   out[name + "_per_class"] = per;
 }
 
-
 }  // namespace
 
 nlohmann::json Evaluator::result() const {
@@ -359,7 +374,9 @@ nlohmann::json Evaluator::result() const {
   j["preset"] = cfg_.preset;
   j["config"] = cfg_.to_json();
   if (!shard_.empty()) j["shard"] = shard_;
-  j["frames"] = {{"evaluated", total.frames}, {"skipped", skipped_.size()}, {"skipped_frames", skipped_},
+  j["frames"] = {{"evaluated", total.frames},
+                 {"skipped", skipped_.size()},
+                 {"skipped_frames", skipped_},
                  {"clips", clips_.size()}};
   const auto cr = total.confusion.compute(cfg_.evaluated, cfg_.nan_rule);
   const auto ids = all_ids(cfg_.num_ids());
@@ -368,10 +385,13 @@ nlohmann::json Evaluator::result() const {
   j["precision"] = by_name(cr.precision, cfg_.class_names, ids);
   j["recall"] = by_name(cr.recall, cfg_.class_names, ids);
   j["geometric_IoU"] = num_or_null(cr.geometric_iou);
-  const auto other = total.confusion.compute(cfg_.evaluated, cfg_.nan_rule == NanRule::kCvpr2023 ? NanRule::kSparseOcc : NanRule::kCvpr2023);
-  j[cfg_.nan_rule == NanRule::kCvpr2023 ? "mIoU_sparseocc_nan_rule" : "mIoU_cvpr2023_nan_rule"] = num_or_null(other.miou);
+  const auto other = total.confusion.compute(
+      cfg_.evaluated, cfg_.nan_rule == NanRule::kCvpr2023 ? NanRule::kSparseOcc : NanRule::kCvpr2023);
+  j[cfg_.nan_rule == NanRule::kCvpr2023 ? "mIoU_sparseocc_nan_rule" : "mIoU_cvpr2023_nan_rule"] =
+      num_or_null(other.miou);
   if (cfg_.rays)
-    for (size_t v = 0; v < cfg_.ray_variants.size(); ++v) ray_summary(j, cfg_.ray_variants[v].name, total.rays[v], cfg_);
+    for (size_t v = 0; v < cfg_.ray_variants.size(); ++v)
+      ray_summary(j, cfg_.ray_variants[v].name, total.rays[v], cfg_);
   if (!cfg_.bands.empty()) {
     nlohmann::json bands = nlohmann::json::object();
     for (size_t b = 0; b < cfg_.bands.size(); ++b) {
@@ -404,7 +424,8 @@ nlohmann::json Evaluator::result() const {
         if (cfg_.rays) r.push_back(s.rays.front().compute(cfg_.evaluated).ray_iou);
       }
       ci["mIoU"] = {num_or_null(percentile(m, 0.025)), num_or_null(percentile(m, 0.975))};
-      if (cfg_.rays) ci[cfg_.ray_variants.front().name] = {num_or_null(percentile(r, 0.025)), num_or_null(percentile(r, 0.975))};
+      if (cfg_.rays)
+        ci[cfg_.ray_variants.front().name] = {num_or_null(percentile(r, 0.025)), num_or_null(percentile(r, 0.975))};
     } else {
       ci["mIoU"] = nullptr;
       ci["note"] = "needs at least 2 clips";
@@ -429,7 +450,8 @@ Evaluator Evaluator::merge_results(const std::vector<nlohmann::json>& results, c
     if (!r.contains("format") || r["format"] != "hocc-metrics-result/1")
       throw InputError(where_what(where[i], "not a hocc metrics result (format key)"));
     if (r.at("config") != results[0].at("config"))
-      throw InputError(where_what(where[i], "metric configuration differs from " + where[0] + "; results cannot be merged"));
+      throw InputError(
+          where_what(where[i], "metric configuration differs from " + where[0] + "; results cannot be merged"));
     for (const auto& [clip, cj] : r.at("counts").at("per_clip").items()) {
       ClipAccumulators a = ClipAccumulators::from_json(cj, where[i] + ": counts.per_clip." + clip);
       auto it = e.clips_.find(clip);
@@ -461,7 +483,8 @@ std::string format_table(const nlohmann::json& r) {
   }
   o << "preset " << r.at("preset").get<std::string>() << ", " << r.at("frames").at("evaluated") << " frames in "
     << r.at("frames").at("clips") << " clips (" << r.at("frames").at("skipped") << " skipped); values in %\n";
-  o << std::left << std::setw(22) << "class" << "   IoU";
+  o << std::left << std::setw(22) << "class"
+    << "   IoU";
   for (size_t v = 0; v < variants.size(); ++v)
     for (const auto& t : thr[v]) o << std::setw(0) << "  " << std::setw(10) << (variants[v] + "@" + t).substr(0, 10);
   o << "\n";
@@ -487,8 +510,11 @@ std::string format_table(const nlohmann::json& r) {
     }
   const auto& ci = r.at("ci95");
   if (ci.contains("mIoU") && !ci.at("mIoU").is_null())
-    o << "95% CI (bootstrap over " << ci.at("clips") << " clips): mIoU [" << f(ci["mIoU"][0]) << "," << f(ci["mIoU"][1]) << "]"
-      << (variants.empty() ? "" : "   " + variants[0] + " [" + f(ci[variants[0]][0]) + "," + f(ci[variants[0]][1]) + "]") << "\n";
+    o << "95% CI (bootstrap over " << ci.at("clips") << " clips): mIoU [" << f(ci["mIoU"][0]) << "," << f(ci["mIoU"][1])
+      << "]"
+      << (variants.empty() ? ""
+                           : "   " + variants[0] + " [" + f(ci[variants[0]][0]) + "," + f(ci[variants[0]][1]) + "]")
+      << "\n";
   return o.str();
 }
 

@@ -46,7 +46,7 @@ struct MetricConfig {
   RayPattern pattern = RayPattern::sparseocc();
   std::vector<RayVariant> ray_variants{{"RayIoU", {1, 2, 4}}};
   OriginPrecision origin_precision = OriginPrecision::kFloat64;
-  double origin_limit_m = 39.0;   ///< |x|, |y| < limit for pose-derived origins
+  double origin_limit_m = 39.0;  ///< |x|, |y| < limit for pose-derived origins
   size_t max_origins = 8;
   std::vector<Eigen::Vector3d> fixed_origins;  ///< used when a frame has neither given nor pose origins
   std::vector<DistanceBand> bands;
@@ -77,9 +77,9 @@ struct FrameInput {
 struct ClipAccumulators {
   uint64_t frames = 0;
   ConfusionAccumulator confusion;
-  std::vector<RayTally> rays;                  ///< per ray variant
+  std::vector<RayTally> rays;  ///< per ray variant
   std::vector<ConfusionAccumulator> band_confusion;
-  std::vector<RayTally> band_rays;             ///< per band, thresholds of the first variant
+  std::vector<RayTally> band_rays;  ///< per band, thresholds of the first variant
   void merge(const ClipAccumulators& o);
   nlohmann::json to_json() const;
   static ClipAccumulators from_json(const nlohmann::json& j, const std::string& where);

@@ -24,8 +24,8 @@ namespace {
 // Fast traversal of one ray for up to two occupancy bit planes (bit 0 and bit 1 of occ2).
 // Stops as soon as every requested plane has its first occupied voxel. noinline: inlined into
 // cast_one_scalar, GCC -O2 made the scalar fast path about 5% slower.
-__attribute__((noinline)) void traverse(const RaySetup& s, const GridF& g, const uint8_t* occ2, uint8_t planes, int max_step,
-                     uint32_t hit_voxel[2], double hit_dist[2], bool& entered) {
+__attribute__((noinline)) void traverse(const RaySetup& s, const GridF& g, const uint8_t* occ2, uint8_t planes,
+                                        int max_step, uint32_t hit_voxel[2], double hit_dist[2], bool& entered) {
   int v[3] = {s.v[0], s.v[1], s.v[2]};
   double tm[3] = {s.t_max[0], s.t_max[1], s.t_max[2]};
   const double td[3] = {s.t_delta[0], s.t_delta[1], s.t_delta[2]};
@@ -56,8 +56,14 @@ __attribute__((noinline)) void traverse(const RaySetup& s, const GridF& g, const
       last_voxel = static_cast<uint32_t>(idx);
       last_dist = dist;
       if (o) {
-        if (o & 1) { hit_voxel[0] = last_voxel; hit_dist[0] = dist; }
-        if (o & 2) { hit_voxel[1] = last_voxel; hit_dist[1] = dist; }
+        if (o & 1) {
+          hit_voxel[0] = last_voxel;
+          hit_dist[0] = dist;
+        }
+        if (o & 2) {
+          hit_voxel[1] = last_voxel;
+          hit_dist[1] = dist;
+        }
         need &= static_cast<uint8_t>(~o);
         if (!need) break;
       }
@@ -74,8 +80,13 @@ __attribute__((noinline)) void traverse(const RaySetup& s, const GridF& g, const
   entered = was_inside;
   for (int p = 0; p < 2; ++p) {
     if (need & (1u << p)) {
-      if (was_inside) { hit_voxel[p] = last_voxel; hit_dist[p] = last_dist; }
-      else { hit_voxel[p] = 0; hit_dist[p] = -1.0; }
+      if (was_inside) {
+        hit_voxel[p] = last_voxel;
+        hit_dist[p] = last_dist;
+      } else {
+        hit_voxel[p] = 0;
+        hit_dist[p] = -1.0;
+      }
     }
   }
 }
@@ -147,8 +158,18 @@ void cast_impl(const GridSpec& grid, const uint8_t* sem_a, const uint8_t* sem_b,
   const size_t n = origins.size() * nr;
   out_a->resize(n);
   if (out_b) out_b->resize(n);
-  CastCtx c{&g, occ2.data(), nullptr, planes, &origins, &pattern, &opt,
-            sem_a, sem_b, out_a->data(), out_b ? out_b->data() : nullptr, nr};
+  CastCtx c{&g,
+            occ2.data(),
+            nullptr,
+            planes,
+            &origins,
+            &pattern,
+            &opt,
+            sem_a,
+            sem_b,
+            out_a->data(),
+            out_b ? out_b->data() : nullptr,
+            nr};
   bool simd = false;
 #if HOCC_RAY_AVX2
   simd = opt.simd && detail::cpu_has_avx2() && int64_t(g.dims[0]) + g.dims[1] + g.dims[2] <= opt.max_step;
@@ -162,8 +183,14 @@ void cast_impl(const GridSpec& grid, const uint8_t* sem_a, const uint8_t* sem_b,
   // Chunks of 2048 rays: both cores stay busy when rays differ in length.
   parallel_for(n, opt.threads, 2048, [&](size_t b, size_t e) {
 #if HOCC_RAY_AVX2
-    if (simd && avx512) { detail::cast_range_avx512(c, b, e); return; }
-    if (simd) { detail::cast_range_avx2(c, b, e); return; }
+    if (simd && avx512) {
+      detail::cast_range_avx512(c, b, e);
+      return;
+    }
+    if (simd) {
+      detail::cast_range_avx2(c, b, e);
+      return;
+    }
 #endif
     (void)simd;
     cast_range_scalar(c, b, e);
@@ -244,25 +271,46 @@ std::vector<RayHit> cast_rays_reference(const GridSpec& grid, const uint8_t* sem
         const bool inside = (0 <= vx && vx < vxsize) && (0 <= vy && vy < vysize) && (0 <= vz && vz < vzsize);
         if (inside) {
           was_inside = true;
-          path[3 * count] = vx; path[3 * count + 1] = vy; path[3 * count + 2] = vz;
+          path[3 * count] = vx;
+          path[3 * count + 1] = vy;
+          path[3 * count + 2] = vz;
         } else if (was_inside) {
           break;
         }
         double _d = 0.0;
         if (tMaxX < tMaxY) {
-          if (tMaxX < tMaxZ) { _d = tMaxX; vx += stepX; tMaxX += tDeltaX; }
-          else { _d = tMaxZ; vz += stepZ; tMaxZ += tDeltaZ; }
+          if (tMaxX < tMaxZ) {
+            _d = tMaxX;
+            vx += stepX;
+            tMaxX += tDeltaX;
+          } else {
+            _d = tMaxZ;
+            vz += stepZ;
+            tMaxZ += tDeltaZ;
+          }
         } else {
-          if (tMaxY < tMaxZ) { _d = tMaxY; vy += stepY; tMaxY += tDeltaY; }
-          else { _d = tMaxZ; vz += stepZ; tMaxZ += tDeltaZ; }
+          if (tMaxY < tMaxZ) {
+            _d = tMaxY;
+            vy += stepY;
+            tMaxY += tDeltaY;
+          } else {
+            _d = tMaxZ;
+            vz += stepZ;
+            tMaxZ += tDeltaZ;
+          }
         }
         if (inside) {
           const size_t fi = grid.flat(path[3 * count], path[3 * count + 1], path[3 * count + 2]);
           const double _sigma = sigma[fi];
           const double _delta = std::max(0.0, _d - last_d);
           const double sd = _sigma * _delta;
-          if (count == 0) { csd[count] = sd; p[count] = 1 - std::exp(-sd); }
-          else { csd[count] = csd[count - 1] + sd; p[count] = std::exp(-csd[count - 1]) - std::exp(-csd[count]); }
+          if (count == 0) {
+            csd[count] = sd;
+            p[count] = 1 - std::exp(-sd);
+          } else {
+            csd[count] = csd[count - 1] + sd;
+            p[count] = std::exp(-csd[count - 1]) - std::exp(-csd[count]);
+          }
           d[count] = _d;
           count++;
         }
@@ -278,7 +326,9 @@ std::vector<RayHit> cast_rays_reference(const GridSpec& grid, const uint8_t* sem
           const size_t fi = grid.flat(path[3 * i], path[3 * i + 1], path[3 * i + 2]);
           if (sigma[fi] > 0.5) {
             exp_d = d[i];
-            x = path[3 * i]; y = path[3 * i + 1]; z = path[3 * i + 2];
+            x = path[3 * i];
+            y = path[3 * i + 1];
+            z = path[3 * i + 2];
             break;
           }
         }
@@ -306,8 +356,8 @@ std::vector<RayHit> cast_rays(const GridSpec& grid, const uint8_t* sem, uint8_t 
 }
 
 void cast_rays_pair(const GridSpec& grid, const uint8_t* sem_gt, const uint8_t* sem_pred, uint8_t free_id,
-                    const std::vector<Eigen::Vector3d>& origins_m, const RayPattern& pattern,
-                    const RayCastOptions& opt, std::vector<RayHit>& out_gt, std::vector<RayHit>& out_pred) {
+                    const std::vector<Eigen::Vector3d>& origins_m, const RayPattern& pattern, const RayCastOptions& opt,
+                    std::vector<RayHit>& out_gt, std::vector<RayHit>& out_pred) {
   cast_impl(grid, sem_gt, sem_pred, free_id, origins_m, pattern, opt, &out_gt, &out_pred);
 }
 

@@ -63,17 +63,17 @@ struct RayPattern {
 
 /// The result of one ray on one grid.
 struct RayHit {
-  uint32_t voxel = 0;    ///< flat x-major index of the hit voxel (0 = voxel (0,0,0) when not entered)
-  float depth_m = 0.f;   ///< float32(float32(exit distance in voxels) * float32(voxel)); -voxel if never entered
-  uint8_t label = 0;     ///< semantics at `voxel` (free id when the ray leaves the grid without a hit)
-  uint8_t entered = 0;   ///< 1 if the ray entered the grid
+  uint32_t voxel = 0;   ///< flat x-major index of the hit voxel (0 = voxel (0,0,0) when not entered)
+  float depth_m = 0.f;  ///< float32(float32(exit distance in voxels) * float32(voxel)); -voxel if never entered
+  uint8_t label = 0;    ///< semantics at `voxel` (free id when the ray leaves the grid without a hit)
+  uint8_t entered = 0;  ///< 1 if the ray entered the grid
 };
 
 /// Voxel-space set-up of one ray, exactly as the kernel computes it.
 struct RaySetup {
-  double o[3];        ///< origin in voxel units (float32 values)
-  double d[3];        ///< unit direction (double)
-  int v[3];           ///< starting voxel ((int) truncation of o)
+  double o[3];  ///< origin in voxel units (float32 values)
+  double d[3];  ///< unit direction (double)
+  int v[3];     ///< starting voxel ((int) truncation of o)
   int step[3];
   double t_max[3];
   double t_delta[3];
@@ -87,8 +87,8 @@ RaySetup setup_ray(const GridSpec& grid, const Eigen::Vector3d& origin_m, const 
 /// compositing as in dvr.cu). `sem` is X*Y*Z x-major; voxels are occupied when sem != free_id.
 /// Output rows are origin-major: hits[t * dirs + r].
 std::vector<RayHit> cast_rays_reference(const GridSpec& grid, const uint8_t* sem, uint8_t free_id,
-                                        const std::vector<Eigen::Vector3d>& origins_m,
-                                        const RayPattern& pattern, const RayCastOptions& opt = {});
+                                        const std::vector<Eigen::Vector3d>& origins_m, const RayPattern& pattern,
+                                        const RayCastOptions& opt = {});
 
 /// Fast exact casting of one grid (same rows as cast_rays_reference).
 std::vector<RayHit> cast_rays(const GridSpec& grid, const uint8_t* sem, uint8_t free_id,
@@ -98,8 +98,8 @@ std::vector<RayHit> cast_rays(const GridSpec& grid, const uint8_t* sem, uint8_t 
 /// Fast exact casting of a ground-truth and a predicted grid along the same rays (one traversal
 /// serves both). `out_gt` / `out_pred` are resized to origins * dirs rows.
 void cast_rays_pair(const GridSpec& grid, const uint8_t* sem_gt, const uint8_t* sem_pred, uint8_t free_id,
-                    const std::vector<Eigen::Vector3d>& origins_m, const RayPattern& pattern,
-                    const RayCastOptions& opt, std::vector<RayHit>& out_gt, std::vector<RayHit>& out_pred);
+                    const std::vector<Eigen::Vector3d>& origins_m, const RayPattern& pattern, const RayCastOptions& opt,
+                    std::vector<RayHit>& out_gt, std::vector<RayHit>& out_pred);
 
 /// Rotation of a quaternion [w, x, y, z] as pyquaternion computes it (normalised unless
 /// |1 - |q|^2| < 1e-14; R = (Q(q) * conj(Qbar(q))^T)[1:, 1:]).

@@ -30,10 +30,10 @@ namespace hocc::metrics::detail {
 
 // The grid as the reference sees it: it feeds the corner and voxel size through float32 tensors.
 struct GridF {
-  double min[3];      // ego frame, m: double(float32(min_m))
-  double voxel;       // m: double(float32(voxel))
-  float voxel_f;      // m: float32(voxel)
-  int dims[3];        // X, Y, Z
+  double min[3];  // ego frame, m: double(float32(min_m))
+  double voxel;   // m: double(float32(voxel))
+  float voxel_f;  // m: float32(voxel)
+  int dims[3];    // X, Y, Z
 };
 
 // Why: nvcc contracts a*b + c into fma by default; the reference rows were matched with this.
@@ -93,9 +93,9 @@ inline float depth_m(double depth_vox, float voxel_f) { return static_cast<float
 /// direction k % nr from origin k / nr (origin-major rows, as the public API returns them).
 struct CastCtx {
   const GridF* g;
-  const uint8_t* occ2;        // X*Y*Z x-major; bit 0: grid a occupied, bit 1: grid b occupied
-  const uint8_t* occ_padded;  // the same with a one-voxel border (SIMD kernels; see pad_occupancy)
-  uint8_t planes;             // 1: grid a only, 3: grids a and b
+  const uint8_t* occ2;                          // X*Y*Z x-major; bit 0: grid a occupied, bit 1: grid b occupied
+  const uint8_t* occ_padded;                    // the same with a one-voxel border (SIMD kernels; see pad_occupancy)
+  uint8_t planes;                               // 1: grid a only, 3: grids a and b
   const std::vector<Eigen::Vector3d>* origins;  // ego frame, m
   const RayPattern* pattern;
   const RayCastOptions* opt;

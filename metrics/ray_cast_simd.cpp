@@ -46,8 +46,8 @@ inline void store_setup(SetupBatch& B, int j, const RaySetup& s) {
 __attribute__((target("avx2,fma"))) void setup_batch(const CastCtx& c, size_t k0, int n, SetupBatch& B) {
   const RayCastOptions& opt = *c.opt;
   if (opt.origin_precision != OriginPrecision::kFloat64 || !opt.fma_length) {
-    for (int j = 0; j < n; ++j) store_setup(B, j, setup_from_fma(*c.g, (*c.origins)[(k0 + j) / c.nr],
-                                                               c.pattern->dirs[(k0 + j) % c.nr], opt));
+    for (int j = 0; j < n; ++j)
+      store_setup(B, j, setup_from_fma(*c.g, (*c.origins)[(k0 + j) / c.nr], c.pattern->dirs[(k0 + j) % c.nr], opt));
     return;
   }
   const GridF& g = *c.g;
@@ -76,7 +76,8 @@ __attribute__((target("avx2,fma"))) void setup_batch(const CastCtx& c, size_t k0
       const __m256d da = _mm256_setr_pd((*dr[0])[a], (*dr[1])[a], (*dr[2])[a], (*dr[3])[a]);
       const __m256d mn = _mm256_set1_pd(g.min[a]);
       ov[a] = _mm256_cvtps_pd(_mm256_cvtpd_ps(_mm256_div_pd(_mm256_sub_pd(oa, mn), voxel)));
-      const __m256d ev = _mm256_cvtps_pd(_mm256_cvtpd_ps(_mm256_div_pd(_mm256_sub_pd(_mm256_add_pd(da, oa), mn), voxel)));
+      const __m256d ev =
+          _mm256_cvtps_pd(_mm256_cvtpd_ps(_mm256_div_pd(_mm256_sub_pd(_mm256_add_pd(da, oa), mn), voxel)));
       r[a] = _mm256_sub_pd(ev, ov[a]);
     }
     const __m256d len =
@@ -85,10 +86,10 @@ __attribute__((target("avx2,fma"))) void setup_batch(const CastCtx& c, size_t k0
     for (int a = 0; a < 3; ++a) {
       const __m256d d = _mm256_div_pd(r[a], len);
       const __m128i v = _mm256_cvttpd_epi32(ov[a]);
-      const __m256d ge = _mm256_cmp_pd(d, zero, _CMP_GE_OQ);         // step = d >= 0 ? 1 : -1
+      const __m256d ge = _mm256_cmp_pd(d, zero, _CMP_GE_OQ);  // step = d >= 0 ? 1 : -1
       const __m256d stepd = _mm256_blendv_pd(_mm256_set1_pd(-1.0), one, ge);
       const __m256d next = _mm256_add_pd(_mm256_cvtepi32_pd(v), _mm256_and_pd(ge, one));
-      const __m256d nz = _mm256_cmp_pd(d, zero, _CMP_NEQ_UQ);        // d != 0
+      const __m256d nz = _mm256_cmp_pd(d, zero, _CMP_NEQ_UQ);  // d != 0
       const __m256d tm = _mm256_blendv_pd(dmax, _mm256_div_pd(_mm256_sub_pd(next, ov[a]), d), nz);
       const __m256d td = _mm256_blendv_pd(dmax, _mm256_div_pd(stepd, d), nz);
       alignas(32) double tmv[4], tdv[4], sv[4];
@@ -129,12 +130,12 @@ struct alignas(64) LaneStateT {
   double tx[kSlots], ty[kSlots], tz[kSlots];
   double dx[kSlots], dy[kSlots], dz[kSlots];
   int64_t idx[kSlots], sx[kSlots], sy[kSlots], sz[kSlots];  // padded index, signed strides
-  int64_t pidx[kSlots];   // previous voxel (padded index) and the distance at which it was left
+  int64_t pidx[kSlots];  // previous voxel (padded index) and the distance at which it was left
   double pdist[kSlots];
-  double dist[kSlots];    // exit distance of voxel idx (slow path only)
-  int64_t nidx[kSlots];   // state after the step (slow path only)
+  double dist[kSlots];   // exit distance of voxel idx (slow path only)
+  int64_t nidx[kSlots];  // state after the step (slow path only)
   double ntx[kSlots], nty[kSlots], ntz[kSlots];
-  int32_t need[kSlots];   // planes still without a hit | kOutside; 0 = parked slot
+  int32_t need[kSlots];  // planes still without a hit | kOutside; 0 = parked slot
   int32_t occ[kSlots];
   size_t ray[kSlots];
   uint32_t hv[kSlots][2];
@@ -153,9 +154,17 @@ class LaneDriver {
   int nactive = 0;  // slots holding a ray; the kernel is done at 0
 
   LaneDriver(const CastCtx& c, size_t b, size_t e)
-      : c_(c), X_(c.g->dims[0]), Y_(c.g->dims[1]), Z_(c.g->dims[2]), PY_(Y_ + 2), PZ_(Z_ + 2),
-        stride_{PY_ * PZ_, PZ_, 1}, PYZ32_(static_cast<uint32_t>(PY_ * PZ_)), PZ32_(static_cast<uint32_t>(PZ_)),
-        next_(b), e_(e) {
+      : c_(c),
+        X_(c.g->dims[0]),
+        Y_(c.g->dims[1]),
+        Z_(c.g->dims[2]),
+        PY_(Y_ + 2),
+        PZ_(Z_ + 2),
+        stride_{PY_ * PZ_, PZ_, 1},
+        PYZ32_(static_cast<uint32_t>(PY_ * PZ_)),
+        PZ32_(static_cast<uint32_t>(PZ_)),
+        next_(b),
+        e_(e) {
     for (int l = 0; l < kSlots; ++l) {
       refill(l);
       nactive += L.active[l];
@@ -182,7 +191,10 @@ class LaneDriver {
             L.hd[l][p] = L.dist[l];
           }
         L.need[l] &= ~o;
-        if (!(L.need[l] & 3)) { finish(l); continue; }
+        if (!(L.need[l] & 3)) {
+          finish(l);
+          continue;
+        }
       }
       // the lane goes on: commit its step
       L.pidx[l] = L.idx[l];
@@ -226,8 +238,12 @@ class LaneDriver {
         s.v[a] = B_.v[a][j];
         s.step[a] = B_.step[a][j];
       }
-      L.tx[l] = s.t_max[0]; L.ty[l] = s.t_max[1]; L.tz[l] = s.t_max[2];
-      L.dx[l] = s.t_delta[0]; L.dy[l] = s.t_delta[1]; L.dz[l] = s.t_delta[2];
+      L.tx[l] = s.t_max[0];
+      L.ty[l] = s.t_max[1];
+      L.tz[l] = s.t_max[2];
+      L.dx[l] = s.t_delta[0];
+      L.dy[l] = s.t_delta[1];
+      L.dz[l] = s.t_delta[2];
       L.idx[l] = ((s.v[0] + 1) * PY_ + (s.v[1] + 1)) * PZ_ + (s.v[2] + 1);
       L.sx[l] = stride_[0] * s.step[0];
       L.sy[l] = stride_[1] * s.step[1];
@@ -256,11 +272,11 @@ class LaneDriver {
 
   const CastCtx& c_;
   const int X_, Y_, Z_;
-  const int64_t PY_, PZ_;      // padded grid: (X+2) x (Y+2) x (Z+2), x-major
-  const int64_t stride_[3];    // padded strides of x, y, z
+  const int64_t PY_, PZ_;    // padded grid: (X+2) x (Y+2) x (Z+2), x-major
+  const int64_t stride_[3];  // padded strides of x, y, z
   const uint32_t PYZ32_, PZ32_;
-  size_t next_, e_;            // rays next_ .. e_-1 are still to load
-  SetupBatch B_;               // set-ups of rays next_ - bpos_ .. next_ - bpos_ + bn_ - 1
+  size_t next_, e_;  // rays next_ .. e_-1 are still to load
+  SetupBatch B_;     // set-ups of rays next_ - bpos_ .. next_ - bpos_ + bn_ - 1
   int bpos_ = 0, bn_ = 0;
 };
 
@@ -292,7 +308,7 @@ __attribute__((target("avx2"), always_inline)) inline Group load_group(const Avx
 // One traversal step of the four lanes of group gi. Returns true (after spilling the group) when
 // some lane's voxel is occupied in a needed grid or outside the grid.
 __attribute__((target("avx2"), always_inline)) inline bool step_group(Group& G, Avx2State& L, int gi,
-                                                                       const uint8_t* occ) {
+                                                                      const uint8_t* occ) {
   const int o = gi * kLanes256;
   const __m128i oc = _mm_and_si128(_mm256_i64gather_epi32(reinterpret_cast<const int*>(occ), G.idx, 1), G.need);
   const __m256d xy = _mm256_cmp_pd(G.tx, G.ty, _CMP_LT_OQ);
@@ -345,8 +361,7 @@ struct Group512 {
   __m256i need;
 };
 
-__attribute__((target("avx512f,avx2,fma"), always_inline)) inline Group512 load_group512(const Avx512State& L,
-                                                                                         int gi) {
+__attribute__((target("avx512f,avx2,fma"), always_inline)) inline Group512 load_group512(const Avx512State& L, int gi) {
   const int o = gi * kLanes512;
   Group512 G;
   G.tx = _mm512_load_pd(L.tx + o);
@@ -376,9 +391,9 @@ __attribute__((target("avx512f,avx2,fma"), always_inline)) inline bool step_grou
   const __m512d ntx = _mm512_mask_add_pd(G.tx, cx, G.tx, _mm512_load_pd(L.dx + o));
   const __m512d nty = _mm512_mask_add_pd(G.ty, cy, G.ty, _mm512_load_pd(L.dy + o));
   const __m512d ntz = _mm512_mask_add_pd(G.tz, cz, G.tz, _mm512_load_pd(L.dz + o));
-  const __m512i sel = _mm512_mask_blend_epi64(cx, _mm512_mask_blend_epi64(cy, _mm512_load_si512(L.sz + o),
-                                                                          _mm512_load_si512(L.sy + o)),
-                                              _mm512_load_si512(L.sx + o));
+  const __m512i sel =
+      _mm512_mask_blend_epi64(cx, _mm512_mask_blend_epi64(cy, _mm512_load_si512(L.sz + o), _mm512_load_si512(L.sy + o)),
+                              _mm512_load_si512(L.sx + o));
   const __m512i nidx = _mm512_add_epi64(G.idx, sel);
   if (!_mm256_testz_si256(oc, oc)) {
     _mm512_store_si512(L.idx + o, G.idx);
@@ -409,8 +424,14 @@ __attribute__((target("avx2"))) void cast_range_avx2(const CastCtx& c, size_t b,
   while (D.nactive > 0) {
     const bool s0 = step_group(g0, D.L, 0, c.occ_padded);
     const bool s1 = step_group(g1, D.L, 1, c.occ_padded);
-    if (s0) { D.handle(0); g0 = load_group(D.L, 0); }
-    if (s1) { D.handle(1); g1 = load_group(D.L, 1); }
+    if (s0) {
+      D.handle(0);
+      g0 = load_group(D.L, 0);
+    }
+    if (s1) {
+      D.handle(1);
+      g1 = load_group(D.L, 1);
+    }
   }
 }
 
@@ -420,8 +441,14 @@ __attribute__((target("avx512f,avx2,fma"))) void cast_range_avx512(const CastCtx
   while (D.nactive > 0) {
     const bool s0 = step_group512(g0, D.L, 0, c.occ_padded);
     const bool s1 = step_group512(g1, D.L, 1, c.occ_padded);
-    if (s0) { D.handle(0); g0 = load_group512(D.L, 0); }
-    if (s1) { D.handle(1); g1 = load_group512(D.L, 1); }
+    if (s0) {
+      D.handle(0);
+      g0 = load_group512(D.L, 0);
+    }
+    if (s1) {
+      D.handle(1);
+      g1 = load_group512(D.L, 1);
+    }
   }
 }
 

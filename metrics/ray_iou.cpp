@@ -79,7 +79,10 @@ std::string FixedSum::to_string() const {
   unsigned __int128 u = static_cast<unsigned __int128>(v_);
   if (u == 0) return "0";
   std::string s;
-  while (u) { s.push_back(static_cast<char>('0' + int(u % 10))); u /= 10; }
+  while (u) {
+    s.push_back(static_cast<char>('0' + int(u % 10)));
+    u /= 10;
+  }
   std::reverse(s.begin(), s.end());
   return s;
 }
@@ -149,7 +152,10 @@ void RayTally::update(const RayHit* gt, const RayHit* pred, size_t n, const uint
     if (p < K) pred_cnt_[p]++;
     if (g == p && g < K) {
       float gd = gt[k].depth_m, pd = pred[k].depth_m;
-      if (f16) { gd = round_to_half(gd); pd = round_to_half(pd); }
+      if (f16) {
+        gd = round_to_half(gd);
+        pd = round_to_half(pd);
+      }
       const float l1 = std::abs(pd - gd);
       for (size_t t = 0; t < T; ++t)
         if (l1 < thr_f_[t]) tp_[t * K + g]++;
@@ -158,10 +164,16 @@ void RayTally::update(const RayHit* gt, const RayHit* pred, size_t n, const uint
 }
 
 void RayTally::merge(const RayTally& o) {
-  if (num_ids_ == 0) { *this = o; return; }
+  if (num_ids_ == 0) {
+    *this = o;
+    return;
+  }
   if (o.num_ids_ != num_ids_ || o.free_id_ != free_id_ || o.thresholds_ != thresholds_)
     throw std::invalid_argument("RayTally::merge: different configurations");
-  for (int c = 0; c < num_ids_; ++c) { gt_cnt_[c] += o.gt_cnt_[c]; pred_cnt_[c] += o.pred_cnt_[c]; }
+  for (int c = 0; c < num_ids_; ++c) {
+    gt_cnt_[c] += o.gt_cnt_[c];
+    pred_cnt_[c] += o.pred_cnt_[c];
+  }
   for (size_t i = 0; i < tp_.size(); ++i) tp_[i] += o.tp_[i];
   rows_ += o.rows_;
 }
@@ -225,7 +237,10 @@ RayTally RayTally::from_json(const nlohmann::json& j, const std::string& where) 
 // ---------------------------------------------------------------- RayPQ
 RayPQTally::RayPQTally(int num_ids, int free_id, std::vector<double> thresholds, std::vector<int> thing_ids,
                        int min_points)
-    : num_ids_(num_ids), free_id_(free_id), min_points_(min_points), thresholds_(std::move(thresholds)),
+    : num_ids_(num_ids),
+      free_id_(free_id),
+      min_points_(min_points),
+      thresholds_(std::move(thresholds)),
       thing_ids_(std::move(thing_ids)) {
   if (num_ids <= 0 || num_ids > 255 || free_id < 0 || free_id >= num_ids)
     throw std::invalid_argument("RayPQTally: bad class ids");
@@ -263,11 +278,13 @@ void RayPQTally::update(const RayHit* gt, const RayHit* pred, size_t n, const in
     else if (c != sg[k]) c = -2;
   }
   cls_of[0] = F;
-  for (auto& c : cls_of) if (c < 0) c = F;
+  for (auto& c : cls_of)
+    if (c < 0) c = F;
   // 2. new ids from 1, class by class
   std::vector<int64_t> fin(m, 0);
   std::vector<char> present(num_ids_, 0);
-  for (size_t k = 0; k < m; ++k) if (sg[k] < num_ids_) present[sg[k]] = 1;
+  for (size_t k = 0; k < m; ++k)
+    if (sg[k] < num_ids_) present[sg[k]] = 1;
   int64_t count = 1;
   std::vector<int64_t> new_id_of(size_t(max_id) + 1, 0);
   for (int c = 0; c < num_ids_; ++c) {
@@ -277,13 +294,17 @@ void RayPQTally::update(const RayHit* gt, const RayHit* pred, size_t n, const in
       std::fill(new_id_of.begin(), new_id_of.end(), 0);
       bool any = false;
       for (size_t id = 0; id < cls_of.size(); ++id)
-        if (cls_of[id] == c) { new_id_of[id] = count++; any = true; }
+        if (cls_of[id] == c) {
+          new_id_of[id] = count++;
+          any = true;
+        }
       if (any)
         for (size_t k = 0; k < m; ++k)
           if (ig[k] >= 0 && ig[k] <= max_id && cls_of[size_t(ig[k])] == c) fin[k] = new_id_of[size_t(ig[k])];
     } else {
       const int64_t id = count++;
-      for (size_t k = 0; k < m; ++k) if (sg[k] == c) fin[k] = id;
+      for (size_t k = 0; k < m; ++k)
+        if (sg[k] == c) fin[k] = id;
     }
   }
   // 3. segments and matching per threshold and class (ids shifted by one: 0 stays "ignore")
@@ -314,18 +335,26 @@ void RayPQTally::update(const RayHit* gt, const RayHit* pred, size_t n, const in
           matched_p[pid] = true;
         }
       }
-      for (const auto& [id, a] : area_g) if (a >= min_points_ && !matched_g.count(id)) fn_[ti]++;
-      for (const auto& [id, a] : area_p) if (a >= min_points_ && !matched_p.count(id)) fp_[ti]++;
+      for (const auto& [id, a] : area_g)
+        if (a >= min_points_ && !matched_g.count(id)) fn_[ti]++;
+      for (const auto& [id, a] : area_p)
+        if (a >= min_points_ && !matched_p.count(id)) fp_[ti]++;
     }
   }
 }
 
 void RayPQTally::merge(const RayPQTally& o) {
-  if (num_ids_ == 0) { *this = o; return; }
+  if (num_ids_ == 0) {
+    *this = o;
+    return;
+  }
   if (o.num_ids_ != num_ids_ || o.free_id_ != free_id_ || o.thresholds_ != thresholds_ || o.thing_ids_ != thing_ids_)
     throw std::invalid_argument("RayPQTally::merge: different configurations");
   for (size_t i = 0; i < tp_.size(); ++i) {
-    tp_[i] += o.tp_[i]; fp_[i] += o.fp_[i]; fn_[i] += o.fn_[i]; iou_sum_[i].merge(o.iou_sum_[i]);
+    tp_[i] += o.tp_[i];
+    fp_[i] += o.fp_[i];
+    fn_[i] += o.fn_[i];
+    iou_sum_[i].merge(o.iou_sum_[i]);
   }
 }
 
@@ -347,7 +376,10 @@ RayPQResult RayPQTally::compute(const std::vector<int>& evaluated) const {
       rq[c] = tp / std::max(tp + 0.5 * fp + 0.5 * fn, eps);
       pq[c] = (tp_[i] + fp_[i] + fn_[i]) > 0 ? sq[c] * rq[c] : kNaN;
     }
-    for (int c : evaluated) { ev.push_back(pq[c]); all.push_back(pq[c]); }
+    for (int c : evaluated) {
+      ev.push_back(pq[c]);
+      all.push_back(pq[c]);
+    }
     r.ray_pq_at.push_back(nanmean(ev));
     r.pq.push_back(pq);
     r.sq.push_back(sq);
@@ -373,8 +405,9 @@ nlohmann::json RayPQTally::to_json() const {
 
 RayPQTally RayPQTally::from_json(const nlohmann::json& j, const std::string& where) {
   return json_guard(where, [&]() {
-    RayPQTally r(j.at("num_ids").get<int>(), j.at("free_id").get<int>(), j.at("thresholds_m").get<std::vector<double>>(),
-                 j.at("thing_ids").get<std::vector<int>>(), j.at("min_points").get<int>());
+    RayPQTally r(j.at("num_ids").get<int>(), j.at("free_id").get<int>(),
+                 j.at("thresholds_m").get<std::vector<double>>(), j.at("thing_ids").get<std::vector<int>>(),
+                 j.at("min_points").get<int>());
     const size_t n = r.tp_.size();
     r.tp_ = json_vec<uint64_t>(j, "tp", n, where);
     r.fp_ = json_vec<uint64_t>(j, "fp", n, where);
@@ -387,8 +420,12 @@ RayPQTally RayPQTally::from_json(const nlohmann::json& j, const std::string& whe
 // ---------------------------------------------------------------- Flow
 FlowTally::FlowTally(int num_ids, int free_id, std::vector<double> thresholds, std::vector<int> flow_ids,
                      size_t ave_threshold_index, bool server_variant)
-    : num_ids_(num_ids), free_id_(free_id), thresholds_(std::move(thresholds)), flow_ids_(std::move(flow_ids)),
-      ave_t_(ave_threshold_index), server_(server_variant) {
+    : num_ids_(num_ids),
+      free_id_(free_id),
+      thresholds_(std::move(thresholds)),
+      flow_ids_(std::move(flow_ids)),
+      ave_t_(ave_threshold_index),
+      server_(server_variant) {
   if (ave_t_ >= thresholds_.size()) throw std::invalid_argument("FlowTally: AVE threshold index out of range");
   sum_.assign(thresholds_.size() * num_ids, FixedSum());
   cnt_.assign(thresholds_.size() * num_ids, 0);
@@ -397,17 +434,24 @@ FlowTally::FlowTally(int num_ids, int free_id, std::vector<double> thresholds, s
 void FlowTally::update(const RayHit* gt, const RayHit* pred, size_t n, const float* fg, const float* fp) {
   const int F = free_id_;
   std::vector<size_t> kept;
-  for (size_t k = 0; k < n; ++k) if (gt[k].label != F) kept.push_back(k);
+  for (size_t k = 0; k < n; ++k)
+    if (gt[k].label != F) kept.push_back(k);
   auto err = [&](size_t k) {
     float gx = fg[2 * size_t(gt[k].voxel)], gy = fg[2 * size_t(gt[k].voxel) + 1];
     float px = fp[2 * size_t(pred[k].voxel)], py = fp[2 * size_t(pred[k].voxel) + 1];
-    if (server_) { gx = round_to_half(gx); gy = round_to_half(gy); px = round_to_half(px); py = round_to_half(py); }
+    if (server_) {
+      gx = round_to_half(gx);
+      gy = round_to_half(gy);
+      px = round_to_half(px);
+      py = round_to_half(py);
+    }
     const float dx = gx - px, dy = gy - py;
     const float s = dx * dx + dy * dy;  // numpy: add.reduce over the axis of length 2, float32
     return std::sqrt(s);
   };
   std::vector<float> all_err;
-  if (server_) for (size_t k : kept) all_err.push_back(err(k));
+  if (server_)
+    for (size_t k : kept) all_err.push_back(err(k));
   for (size_t t = 0; t < thresholds_.size(); ++t) {
     const float thr = static_cast<float>(thresholds_[t]);
     for (int c : flow_ids_) {
@@ -415,7 +459,10 @@ void FlowTally::update(const RayHit* gt, const RayHit* pred, size_t n, const flo
       for (size_t k : kept) {
         if (gt[k].label != c || pred[k].label != c) continue;
         float gd = gt[k].depth_m, pd = pred[k].depth_m;
-        if (server_) { gd = round_to_half(gd); pd = round_to_half(pd); }
+        if (server_) {
+          gd = round_to_half(gd);
+          pd = round_to_half(pd);
+        }
         if (std::abs(pd - gd) < thr) e.push_back(server_ ? 0.f : err(k));
       }
       if (e.empty()) continue;
@@ -432,10 +479,16 @@ void FlowTally::update(const RayHit* gt, const RayHit* pred, size_t n, const flo
 }
 
 void FlowTally::merge(const FlowTally& o) {
-  if (num_ids_ == 0) { *this = o; return; }
+  if (num_ids_ == 0) {
+    *this = o;
+    return;
+  }
   if (o.num_ids_ != num_ids_ || o.thresholds_ != thresholds_ || o.flow_ids_ != flow_ids_ || o.server_ != server_)
     throw std::invalid_argument("FlowTally::merge: different configurations");
-  for (size_t i = 0; i < sum_.size(); ++i) { sum_[i].merge(o.sum_[i]); cnt_[i] += o.cnt_[i]; }
+  for (size_t i = 0; i < sum_.size(); ++i) {
+    sum_[i].merge(o.sum_[i]);
+    cnt_[i] += o.cnt_[i];
+  }
 }
 
 bool FlowTally::operator==(const FlowTally& o) const {

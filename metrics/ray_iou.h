@@ -67,8 +67,8 @@ class RayTally {
   uint64_t tp(size_t t, int c) const { return tp_[t * num_ids_ + c]; }
   uint64_t rows() const { return rows_; }
   bool operator==(const RayTally& o) const {
-    return num_ids_ == o.num_ids_ && free_id_ == o.free_id_ && thresholds_ == o.thresholds_ &&
-           gt_cnt_ == o.gt_cnt_ && pred_cnt_ == o.pred_cnt_ && tp_ == o.tp_ && rows_ == o.rows_;
+    return num_ids_ == o.num_ids_ && free_id_ == o.free_id_ && thresholds_ == o.thresholds_ && gt_cnt_ == o.gt_cnt_ &&
+           pred_cnt_ == o.pred_cnt_ && tp_ == o.tp_ && rows_ == o.rows_;
   }
   nlohmann::json to_json() const;
   static RayTally from_json(const nlohmann::json& j, const std::string& where);
@@ -94,8 +94,7 @@ class RayPQTally {
   /// `thing_ids`: classes whose GT instances are separate segments (SparseOcc: car, truck,
   /// construction_vehicle, bus, trailer, motorcycle, bicycle, pedestrian by name); other non-free
   /// classes are one segment per sample. min_points: segments smaller than this are not FN / FP.
-  RayPQTally(int num_ids, int free_id, std::vector<double> thresholds, std::vector<int> thing_ids,
-             int min_points = 10);
+  RayPQTally(int num_ids, int free_id, std::vector<double> thresholds, std::vector<int> thing_ids, int min_points = 10);
   /// One sample's rows (all rows; the kept-row filter is applied here). inst_gt / inst_pred are
   /// the instance grids (x-major, int32) read at each row's hit voxel.
   void update(const RayHit* gt, const RayHit* pred, size_t n, const int32_t* inst_gt, const int32_t* inst_pred);
@@ -141,8 +140,8 @@ class FlowTally {
   std::vector<int> flow_ids_;
   size_t ave_t_ = 1;
   bool server_ = false;
-  std::vector<FixedSum> sum_;   // [t][c]
-  std::vector<uint64_t> cnt_;   // [t][c]
+  std::vector<FixedSum> sum_;  // [t][c]
+  std::vector<uint64_t> cnt_;  // [t][c]
 };
 
 /// OccScore = 0.9 * RayIoU + 0.1 * max(1 - mAVE, 0).

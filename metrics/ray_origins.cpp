@@ -35,8 +35,8 @@ Eigen::Matrix4d pose_matrix(const Eigen::Vector3d& t_m, const Eigen::Vector4d& q
   return m;
 }
 
-std::vector<Eigen::Vector3d> ego_pose_origins(const std::vector<Eigen::Matrix4d>& G, size_t i,
-                                              const Eigen::Matrix4d& E, double limit_m, size_t max_origins) {
+std::vector<Eigen::Vector3d> ego_pose_origins(const std::vector<Eigen::Matrix4d>& G, size_t i, const Eigen::Matrix4d& E,
+                                              double limit_m, size_t max_origins) {
   if (i >= G.size()) throw std::invalid_argument("ego_pose_origins: frame index out of range");
   const Eigen::Matrix4d Gi_inv = G[i].partialPivLu().inverse();
   std::vector<Eigen::Vector3d> cands;

@@ -46,7 +46,7 @@ torch::Tensor ms_deform_attn_core(const std::vector<torch::Tensor>& values, cons
   TORCH_CHECK(int64_t(values.size()) == L, "ms_deform_attn_core: one value map per level");
   const int64_t D = values[0].size(2);
   // [Bv, Lq, M, L, P, 2] -> per level [Bv * M, Lq, P, 2]
-  torch::Tensor grid = (2 * loc - 1).permute({0, 2, 3, 1, 4, 5});                 // [Bv, M, L, Lq, P, 2]
+  torch::Tensor grid = (2 * loc - 1).permute({0, 2, 3, 1, 4, 5});                      // [Bv, M, L, Lq, P, 2]
   torch::Tensor w = weights.permute({0, 2, 1, 3, 4}).reshape({Bv * M, 1, Lq, L * P});  // level-major last dim
   std::vector<torch::Tensor> sampled;
   for (int64_t l = 0; l < L; ++l) {
@@ -98,7 +98,8 @@ torch::Tensor SpatialCrossAttentionImpl::anchors(const BevGrid& grid) const {
   return torch::cat({xy, z.view({1, A, 1}).expand({c.size(0), A, 1})}, 2).reshape({-1, 3});
 }
 
-torch::Tensor SpatialCrossAttentionImpl::forward(const torch::Tensor& query, const std::vector<torch::Tensor>& cam_feats,
+torch::Tensor SpatialCrossAttentionImpl::forward(const torch::Tensor& query,
+                                                 const std::vector<torch::Tensor>& cam_feats,
                                                  const CameraProjection& proj, int64_t N,
                                                  const torch::Tensor& anchor_weight) {
   const int64_t B = query.size(0), C = query.size(1), X = query.size(2), Y = query.size(3);
@@ -136,16 +137,19 @@ torch::Tensor SpatialCrossAttentionImpl::forward(const torch::Tensor& query, con
     used[i].slice(0, 0, n).fill_(true);
   }
   torch::Tensor bsel = torch::arange(B * N).div(N, "floor").view({B * N, 1}).expand({B * N, max_len});
-  torch::Tensor qs = q.index({bsel, gather});                                    // [BN, ml, C]
-  torch::Tensor ref = loc.view({B * N, Lq, A, 2}).gather(
-      1, gather.view({B * N, max_len, 1, 1}).expand({B * N, max_len, A, 2}));   // [BN, ml, A, 2]
-  torch::Tensor vref = valid.view({B * N, Lq, A}).gather(1, gather.view({B * N, max_len, 1}).expand({B * N, max_len, A}));
+  torch::Tensor qs = q.index({bsel, gather});  // [BN, ml, C]
+  torch::Tensor ref =
+      loc.view({B * N, Lq, A, 2})
+          .gather(1, gather.view({B * N, max_len, 1, 1}).expand({B * N, max_len, A, 2}));  // [BN, ml, A, 2]
+  torch::Tensor vref =
+      valid.view({B * N, Lq, A}).gather(1, gather.view({B * N, max_len, 1}).expand({B * N, max_len, A}));
 
   // Offsets are in feature pixels of each level (divided by (W_l, H_l)); anchor a's points sit
   // around anchor a's projection.
   torch::Tensor off = counted(offsets, qs).view({B * N, max_len, M, L, A, P, 2});
   std::vector<torch::Tensor> wh;
-  for (int64_t l = 0; l < L; ++l) wh.push_back(torch::tensor({float(values[size_t(l)].size(4)), float(values[size_t(l)].size(3))}));
+  for (int64_t l = 0; l < L; ++l)
+    wh.push_back(torch::tensor({float(values[size_t(l)].size(4)), float(values[size_t(l)].size(3))}));
   torch::Tensor norm = torch::stack(wh, 0).view({1, 1, 1, L, 1, 1, 2});
   torch::Tensor sample = ref.view({B * N, max_len, 1, 1, A, 1, 2}) + off / norm;
   torch::Tensor logits = counted(attn, qs).view({B * N, max_len, M, L, A, P});
@@ -154,7 +158,8 @@ torch::Tensor SpatialCrossAttentionImpl::forward(const torch::Tensor& query, con
   torch::Tensor w = torch::softmax(logits.view({B * N, max_len, M, L * A * P}), 3).view({B * N, max_len, M, L, A, P});
   if (anchor_weight.defined()) {
     TORCH_CHECK(anchor_weight.numel() == B * N * Lq * A, "cross-attention: anchor_weight must be [B, N, X * Y * A]");
-    torch::Tensor aw = anchor_weight.to(w.scalar_type()).reshape({B * N, Lq, A})
+    torch::Tensor aw = anchor_weight.to(w.scalar_type())
+                           .reshape({B * N, Lq, A})
                            .gather(1, gather.view({B * N, max_len, 1}).expand({B * N, max_len, A}));
     w = w * aw.view({B * N, max_len, 1, 1, A, 1});
   }
@@ -186,12 +191,13 @@ torch::Tensor BevSelfAttentionImpl::forward(const torch::Tensor& query, const to
   const int64_t B = query.size(0), C = query.size(1), X = query.size(2), Y = query.size(3), Lq = X * Y;
   const int64_t M = heads, P = points;
   // The map as an image of X rows and Y columns: cell (i, j) at loc ((j + 0.5) / Y, (i + 0.5) / X).
-  torch::Tensor q = query.flatten(2).transpose(1, 2);                                   // [B, Lq, C]
-  torch::Tensor v = counted(value_proj, value.flatten(2).transpose(1, 2));              // [B, Lq, C]
+  torch::Tensor q = query.flatten(2).transpose(1, 2);                       // [B, Lq, C]
+  torch::Tensor v = counted(value_proj, value.flatten(2).transpose(1, 2));  // [B, Lq, C]
   v = v.transpose(1, 2).reshape({B, M, C / M, X, Y});
-  auto g = torch::meshgrid({(torch::arange(X, torch::kFloat) + 0.5) / double(X), (torch::arange(Y, torch::kFloat) + 0.5) / double(Y)},
-                           "ij");
-  torch::Tensor ref = torch::stack({g[1].reshape(-1), g[0].reshape(-1)}, 1).to(q.scalar_type());  // [Lq, 2] (x = col, y = row)
+  auto g = torch::meshgrid(
+      {(torch::arange(X, torch::kFloat) + 0.5) / double(X), (torch::arange(Y, torch::kFloat) + 0.5) / double(Y)}, "ij");
+  torch::Tensor ref =
+      torch::stack({g[1].reshape(-1), g[0].reshape(-1)}, 1).to(q.scalar_type());  // [Lq, 2] (x = col, y = row)
   torch::Tensor norm = torch::tensor({float(Y), float(X)}, q.options());
   torch::Tensor off = counted(offsets, q).view({B, Lq, M, 1, P, 2});
   torch::Tensor loc = ref.view({1, Lq, 1, 1, 1, 2}) + off / norm;
@@ -206,7 +212,9 @@ BevPositionImpl::BevPositionImpl(int64_t channels, int64_t nx, int64_t ny) {
 }
 
 torch::Tensor BevPositionImpl::forward() const {
-  return torch::cat({row.expand({row.size(0), row.size(1), col.size(2)}), col.expand({col.size(0), row.size(1), col.size(2)})}, 0)
+  return torch::cat(
+             {row.expand({row.size(0), row.size(1), col.size(2)}), col.expand({col.size(0), row.size(1), col.size(2)})},
+             0)
       .unsqueeze(0);
 }
 

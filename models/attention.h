@@ -19,9 +19,9 @@ torch::Tensor ms_deform_attn_core(const std::vector<torch::Tensor>& values, cons
                                   const torch::Tensor& weights);
 
 struct CrossAttnConfig {
-  int64_t channels = 128;   ///< query / value width C
-  int64_t heads = 8;        ///< M
-  int64_t levels = 2;       ///< L camera feature levels used (finest first)
+  int64_t channels = 128;  ///< query / value width C
+  int64_t heads = 8;       ///< M
+  int64_t levels = 2;      ///< L camera feature levels used (finest first)
   int64_t points_per_anchor = 2;
   std::vector<double> z_anchors_m{-1.2, -0.6, 0.0, 0.6};  ///< ego-frame heights of the reference points
   double dropout = 0.1;

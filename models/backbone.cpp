@@ -117,9 +117,11 @@ FPNImpl::FPNImpl(const std::vector<int64_t>& in_channels, const FPNConfig& c) : 
     throw InputError("fpn.num_outs (" + std::to_string(cfg.num_outs) + ") exceeds the number of backbone outputs (" +
                      std::to_string(in_channels.size()) + ")");
   for (size_t l = 0; l < in_channels.size(); ++l)
-    lateral.push_back(register_module("lateral" + std::to_string(l), conv(in_channels[l], cfg.out_channels, 1, 1, true)));
+    lateral.push_back(
+        register_module("lateral" + std::to_string(l), conv(in_channels[l], cfg.out_channels, 1, 1, true)));
   for (int64_t l = 0; l < cfg.num_outs; ++l)
-    output.push_back(register_module("output" + std::to_string(l), conv(cfg.out_channels, cfg.out_channels, 3, 1, true)));
+    output.push_back(
+        register_module("output" + std::to_string(l), conv(cfg.out_channels, cfg.out_channels, 3, 1, true)));
   for (auto& m : modules(false))
     if (auto* cv = m->as<nn::Conv2d>()) {
       nn::init::xavier_uniform_(cv->weight);
@@ -131,10 +133,10 @@ std::vector<torch::Tensor> FPNImpl::forward(const std::vector<torch::Tensor>& fe
   std::vector<torch::Tensor> lat(feats.size());
   for (size_t l = 0; l < feats.size(); ++l) lat[l] = counted(lateral[l], feats[l]);
   for (size_t l = feats.size() - 1; l > 0; --l) {
-    auto up = torch::nn::functional::interpolate(
-        lat[l], torch::nn::functional::InterpolateFuncOptions()
-                    .size(std::vector<int64_t>{lat[l - 1].size(2), lat[l - 1].size(3)})
-                    .mode(torch::kNearest));
+    auto up = torch::nn::functional::interpolate(lat[l],
+                                                 torch::nn::functional::InterpolateFuncOptions()
+                                                     .size(std::vector<int64_t>{lat[l - 1].size(2), lat[l - 1].size(3)})
+                                                     .mode(torch::kNearest));
     lat[l - 1] = lat[l - 1] + up;
   }
   std::vector<torch::Tensor> out;

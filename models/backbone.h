@@ -10,11 +10,11 @@
 namespace hocc::models {
 
 struct ResNetConfig {
-  std::string block = "basic";          ///< basic (ResNet-18/34) | bottleneck (ResNet-50)
-  std::vector<int64_t> layers{2, 2, 2, 2};  ///< blocks per stage
+  std::string block = "basic";                     ///< basic (ResNet-18/34) | bottleneck (ResNet-50)
+  std::vector<int64_t> layers{2, 2, 2, 2};         ///< blocks per stage
   std::vector<int64_t> widths{64, 128, 256, 512};  ///< stage widths before the bottleneck expansion (x4)
   int64_t stem_channels = 64;
-  int64_t stem_kernel = 7;              ///< 7 (torchvision) or 3 (tiny CPU variant); stride 2, then maxpool
+  int64_t stem_kernel = 7;                ///< 7 (torchvision) or 3 (tiny CPU variant); stride 2, then maxpool
   std::vector<int64_t> out_stages{2, 3};  ///< which stages to return (2 = C4, 3 = C5)
 
   /// Keys: depth (18 | 34 | 50 presets) or block + layers; widths; stem_channels; stem_kernel;

@@ -82,7 +82,8 @@ BevEncoderConfig BevEncoderConfig::from_config(const ConfigNode& node) {
   BevEncoderConfig c;
   if (node.has("channels")) c.channels = get_int_list(node, "channels");
   if (node.has("blocks")) c.blocks = get_int_list(node, "blocks");
-  if (c.channels.size() != 3 || c.blocks.size() != 3) node.fail("channels and blocks need 3 entries (FPN_LSS uses stages 0 and 2)");
+  if (c.channels.size() != 3 || c.blocks.size() != 3)
+    node.fail("channels and blocks need 3 entries (FPN_LSS uses stages 0 and 2)");
   for (auto b : c.blocks)
     if (b < 1) node.fail_key("blocks", "every stage needs at least one block");
   c.neck_mid = get_int_in(node, "neck_mid", c.neck_mid, 1, 4096);
@@ -142,7 +143,8 @@ torch::Tensor Conv3dZFoldImpl::forward(const torch::Tensor& x) {
     res = ZTapSum::apply(y, p);
   } else {
     torch::Tensor yp = p > 0 ? torch::cat({torch::zeros({B, p, kz, out, Xo, Yo}, y.options()), y,
-                                           torch::zeros({B, p, kz, out, Xo, Yo}, y.options())}, 1)
+                                           torch::zeros({B, p, kz, out, Xo, Yo}, y.options())},
+                                          1)
                              : y;
     for (int64_t t = 0; t < kz; ++t) {
       torch::Tensor term = yp.slice(1, t, t + stride * (Zo - 1) + 1, stride).select(2, t);  // [B, Zo, out, Xo, Yo]

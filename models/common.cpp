@@ -103,8 +103,10 @@ torch::Tensor counted(torch::nn::Linear& m, const torch::Tensor& x) {
 ConvBNActImpl::ConvBNActImpl(int64_t in, int64_t out, int64_t k, int64_t stride, bool relu_, double bn_eps,
                              double bn_momentum)
     : relu(relu_) {
-  conv = register_module("conv", torch::nn::Conv2d(torch::nn::Conv2dOptions(in, out, k).stride(stride).padding(k / 2).bias(false)));
-  bn = register_module("bn", torch::nn::BatchNorm2d(torch::nn::BatchNormOptions(out).eps(bn_eps).momentum(bn_momentum)));
+  conv = register_module(
+      "conv", torch::nn::Conv2d(torch::nn::Conv2dOptions(in, out, k).stride(stride).padding(k / 2).bias(false)));
+  bn =
+      register_module("bn", torch::nn::BatchNorm2d(torch::nn::BatchNormOptions(out).eps(bn_eps).momentum(bn_momentum)));
 }
 
 torch::Tensor ConvBNActImpl::forward(const torch::Tensor& x) {

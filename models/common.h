@@ -35,7 +35,11 @@ void install_runtime();
 class MacCounter {
  public:
   static MacCounter& get();
-  void start() { enabled_ = true; macs_.clear(); order_.clear(); }
+  void start() {
+    enabled_ = true;
+    macs_.clear();
+    order_.clear();
+  }
   void stop() { enabled_ = false; }
   bool enabled() const { return enabled_; }
   void add(int64_t macs);

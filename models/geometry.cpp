@@ -26,11 +26,10 @@ namespace {
 
 // (x'', y'') of normalised pinhole coordinates (x, y), the formulas of core/camera.h.
 std::pair<torch::Tensor, torch::Tensor> distort(const CameraModel& c, const torch::Tensor& x, const torch::Tensor& y,
-                                                 const torch::Tensor& theta) {
+                                                const torch::Tensor& theta) {
   const auto& d = c.dist;
   switch (c.type) {
-    case CameraModel::Type::kPinhole:
-      return {x, y};
+    case CameraModel::Type::kPinhole: return {x, y};
     case CameraModel::Type::kRational: {
       torch::Tensor r2 = x * x + y * y;
       torch::Tensor r4 = r2 * r2, r6 = r4 * r2;
@@ -66,7 +65,7 @@ CameraProjection project_to_cameras(const torch::Tensor& points_ego, const std::
     const CameraModel& c = cams[size_t(n)];
     torch::Tensor R = T.select(1, n).slice(1, 0, 3).slice(2, 0, 3);  // [B, 3, 3]
     torch::Tensor t = T.select(1, n).slice(1, 0, 3).select(2, 3);    // [B, 3]
-    torch::Tensor Pc = torch::matmul(P - t.unsqueeze(1), R);          // rows: R^T (P - t)
+    torch::Tensor Pc = torch::matmul(P - t.unsqueeze(1), R);         // rows: R^T (P - t)
     torch::Tensor X = Pc.select(2, 0), Y = Pc.select(2, 1), Z = Pc.select(2, 2);
     torch::Tensor rxy = torch::sqrt(X * X + Y * Y);
     torch::Tensor valid = Z > 1e-9 * torch::sqrt(X * X + Y * Y + Z * Z);
@@ -123,15 +122,17 @@ torch::Tensor warp_bev(const torch::Tensor& feat_prev, const torch::Tensor& T_pr
   const int64_t B = feat_prev.size(0);
   TORCH_CHECK(feat_prev.size(2) == g.nx && feat_prev.size(3) == g.ny, "warp_bev: feature size differs from the grid");
   torch::Tensor c = g.cell_centers();  // [XY, 2]
-  torch::Tensor p = torch::cat({c, torch::zeros({c.size(0), 1}, torch::kDouble), torch::ones({c.size(0), 1}, torch::kDouble)}, 1);
+  torch::Tensor p =
+      torch::cat({c, torch::zeros({c.size(0), 1}, torch::kDouble), torch::ones({c.size(0), 1}, torch::kDouble)}, 1);
   torch::Tensor q = torch::matmul(T_prev_from_cur.to(torch::kDouble), p.t().unsqueeze(0).expand({B, 4, c.size(0)}));
   // [B, C, X, Y]: grid_sample's width axis is y (last dim), its height axis is x.
   torch::Tensor gx = 2 * (q.select(1, 1) - g.y_min) / (g.ny * g.cell_m) - 1;
   torch::Tensor gy = 2 * (q.select(1, 0) - g.x_min) / (g.nx * g.cell_m) - 1;
   torch::Tensor grid = torch::stack({gx, gy}, 2).view({B, g.nx, g.ny, 2}).to(feat_prev.scalar_type());
   namespace F = torch::nn::functional;
-  return F::grid_sample(feat_prev, grid,
-                        F::GridSampleFuncOptions().mode(torch::kBilinear).padding_mode(torch::kZeros).align_corners(false));
+  return F::grid_sample(
+      feat_prev, grid,
+      F::GridSampleFuncOptions().mode(torch::kBilinear).padding_mode(torch::kZeros).align_corners(false));
 }
 
 torch::Tensor HistoryQueue::fuse(const torch::Tensor& feat, const torch::Tensor& T_world_from_ego,

@@ -76,7 +76,10 @@ class HistoryQueue {
   /// [B] bool or undefined (= all false). Returns [B, C * (1 + K), X, Y].
   torch::Tensor fuse(const torch::Tensor& feat, const torch::Tensor& T_world_from_ego,
                      const torch::Tensor& sequence_start);
-  void reset() { feats_.clear(); poses_.clear(); }
+  void reset() {
+    feats_.clear();
+    poses_.clear();
+  }
   /// Temporal fusion off (e.g. the first training epoch): every frame behaves as a sequence start.
   void set_enabled(bool on) { enabled_ = on; }
   bool enabled() const { return enabled_; }

@@ -12,8 +12,8 @@ HumanoidOccConfig HumanoidOccConfig::from_config(const ConfigNode& node, const M
   const std::string modality = get_choice(node, "modality", "both", {"both", "camera", "lidar"});
   c.use_camera = modality != "lidar";
   c.use_lidar = modality != "camera";
-  c.projection = parse_projection_mode(get_choice(node, "projection", "distortion_aware", {"distortion_aware", "pinhole"}),
-                                       node.where("projection"));
+  c.projection = parse_projection_mode(
+      get_choice(node, "projection", "distortion_aware", {"distortion_aware", "pinhole"}), node.where("projection"));
   c.undistorted_input = get_choice(node, "image_input", "raw", {"raw", "undistorted"}) == "undistorted";
   if (c.undistorted_input && c.projection != ProjectionMode::kPinhole)
     node.fail_key("image_input", "undistorted images are pinhole images: use projection: pinhole with them");
@@ -44,7 +44,8 @@ HumanoidOccConfig HumanoidOccConfig::from_config(const ConfigNode& node, const M
   if (node.has("head")) c.head = OccHeadConfig::from_config(node.child("head"));
   const std::string skip = get_choice(node, "lidar_skip", "none", {"none", "occupancy", "occupancy_intensity"});
   c.lidar_skip_channels = skip == "none" ? 0 : skip == "occupancy" ? 1 : 2;
-  if (c.lidar_skip_channels > 0 && !c.use_lidar) node.fail_key("lidar_skip", "needs the LiDAR (modality both or lidar)");
+  if (c.lidar_skip_channels > 0 && !c.use_lidar)
+    node.fail_key("lidar_skip", "needs the LiDAR (modality both or lidar)");
   c.image_semantic_aux = node.get<double>("image_semantic_aux", 0.0);
   c.lidar_semantic_aux = node.get<double>("lidar_semantic_aux", 0.0);
   if (c.image_semantic_aux < 0 || c.lidar_semantic_aux < 0)
@@ -81,8 +82,8 @@ HumanoidOccImpl::HumanoidOccImpl(const HumanoidOccConfig& cfg, const ModelContex
   const int64_t s = cfg.bev_stride;
   bev_ = BevGrid{g.min_m.x(), g.min_m.y(), g.voxel_m * double(s), g.dims.x() / s, g.dims.y() / s};
   history_ = HistoryQueue(cfg.past_frames, bev_);
-  pillar_grid_ = PillarGrid{g.min_m.x(), g.min_m.y(), g.min_m.z(), g.max_m.x(), g.max_m.y(), g.max_m.z(),
-                            bev_.cell_m, bev_.nx, bev_.ny, cfg.max_points, cfg.max_pillars};
+  pillar_grid_ = PillarGrid{g.min_m.x(), g.min_m.y(), g.min_m.z(), g.max_m.x(),    g.max_m.y(),    g.max_m.z(),
+                            bev_.cell_m, bev_.nx,     bev_.ny,     cfg.max_points, cfg.max_pillars};
   const int64_t Cq = cfg.query_channels;
   if (cfg.use_camera) {
     backbone_ = register_module("image_backbone", ResNet(cfg.backbone));
@@ -163,9 +164,10 @@ ModelOutput HumanoidOccImpl::forward(const FrameBatch& in) {
   if (cfg_.use_camera) {
     TORCH_CHECK(in.images.defined() && in.images.dim() == 5, "HumanoidOcc: images must be [B, N, 3, H, W]");
     const int64_t N = in.images.size(1);
-    TORCH_CHECK(int64_t(in.cameras.size()) == N, "HumanoidOcc: ", in.cameras.size(), " camera models for ", N, " images");
-    TORCH_CHECK(in.images.size(3) == cfg_.image_h && in.images.size(4) == cfg_.image_w,
-                "HumanoidOcc: images must be ", cfg_.image_w, "x", cfg_.image_h, " (W x H)");
+    TORCH_CHECK(int64_t(in.cameras.size()) == N, "HumanoidOcc: ", in.cameras.size(), " camera models for ", N,
+                " images");
+    TORCH_CHECK(in.images.size(3) == cfg_.image_h && in.images.size(4) == cfg_.image_w, "HumanoidOcc: images must be ",
+                cfg_.image_w, "x", cfg_.image_h, " (W x H)");
     {
       MacScope sc("image_backbone");
       feats = backbone_->forward(in.images.flatten(0, 1));
@@ -181,10 +183,10 @@ ModelOutput HumanoidOccImpl::forward(const FrameBatch& in) {
     if (cfg_.undistorted_input)
       for (auto& c : cams) c = undistorted_camera(c);
     if (aux && image_aux_)
-      add_aux(cfg_.image_semantic_aux * image_point_label_loss(feats[0], image_aux_, in.points, in.point_labels, in.lidar_aug, cams,
-                                                               in.T_ego_from_cam, in.img_aug, cfg_.image_w,
-                                                               cfg_.image_h, cfg_.projection, cfg_.aux_points,
-                                                               ctx_.free_id, ctx_.ignore_id));
+      add_aux(cfg_.image_semantic_aux * image_point_label_loss(feats[0], image_aux_, in.points, in.point_labels,
+                                                               in.lidar_aug, cams, in.T_ego_from_cam, in.img_aug,
+                                                               cfg_.image_w, cfg_.image_h, cfg_.projection,
+                                                               cfg_.aux_points, ctx_.free_id, ctx_.ignore_id));
     CameraProjection proj =
         project_to_cameras(ref, cams, in.T_ego_from_cam, in.img_aug, cfg_.image_w, cfg_.image_h, cfg_.projection);
     torch::Tensor query = (cfg_.use_lidar ? q_lidar : query_embed_.expand({B, -1, bev_.nx, bev_.ny})) + pos_->forward();

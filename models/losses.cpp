@@ -60,7 +60,8 @@ torch::Tensor lovasz_softmax(const torch::Tensor& probs, const torch::Tensor& la
   return count ? total / double(count) : total;
 }
 
-torch::Tensor geo_scal_loss(const torch::Tensor& probs, const torch::Tensor& labels, int64_t empty_id, int64_t ignore_id) {
+torch::Tensor geo_scal_loss(const torch::Tensor& probs, const torch::Tensor& labels, int64_t empty_id,
+                            int64_t ignore_id) {
   auto [p, y] = select_valid(probs, labels, ignore_id);
   torch::Tensor loss = probs.sum() * 0;
   if (y.numel() == 0) return loss;
@@ -75,8 +76,8 @@ torch::Tensor geo_scal_loss(const torch::Tensor& probs, const torch::Tensor& lab
   return loss;
 }
 
-torch::Tensor sem_scal_loss(const torch::Tensor& probs, const torch::Tensor& labels, const std::vector<int64_t>& classes,
-                            int64_t ignore_id) {
+torch::Tensor sem_scal_loss(const torch::Tensor& probs, const torch::Tensor& labels,
+                            const std::vector<int64_t>& classes, int64_t ignore_id) {
   auto [p, y] = select_valid(probs, labels, ignore_id);
   torch::Tensor loss = probs.sum() * 0;
   int64_t count = 0;
@@ -97,8 +98,10 @@ torch::Tensor sem_scal_loss(const torch::Tensor& probs, const torch::Tensor& lab
 
 LossConfig LossConfig::from_config(const ConfigNode& node) {
   LossConfig c;
-  for (auto [key, dst] : {std::pair<const char*, double*>{"focal", &c.focal}, {"lovasz", &c.lovasz},
-                          {"sem_scal", &c.sem_scal}, {"geo_scal", &c.geo_scal}}) {
+  for (auto [key, dst] : {std::pair<const char*, double*>{"focal", &c.focal},
+                          {"lovasz", &c.lovasz},
+                          {"sem_scal", &c.sem_scal},
+                          {"geo_scal", &c.geo_scal}}) {
     *dst = node.get<double>(key, *dst);
     if (*dst < 0) node.fail_key(key, "loss weights must be >= 0");
   }

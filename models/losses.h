@@ -14,8 +14,8 @@ namespace hocc::models {
 /// t = onehot(y), p = sigmoid(z): FL = -alpha_t (1 - p_t)^gamma log(p_t) (computed as
 /// BCEWithLogits * alpha_t * (1 - p_t)^gamma), times class_weights[k] when given; summed over k,
 /// averaged over valid voxels. 0 when no voxel is valid.
-torch::Tensor focal_loss(const torch::Tensor& logits, const torch::Tensor& labels, int64_t ignore_id, double alpha = 0.25,
-                         double gamma = 2.0, const torch::Tensor& class_weights = {});
+torch::Tensor focal_loss(const torch::Tensor& logits, const torch::Tensor& labels, int64_t ignore_id,
+                         double alpha = 0.25, double gamma = 2.0, const torch::Tensor& class_weights = {});
 
 /// Lovasz-softmax (Berman et al.) on probabilities [V, K]: mean over the classes present among
 /// the valid labels (classes = "present") of dot(sorted errors |fg_c - p_c| (desc), lovasz_grad);
@@ -28,15 +28,16 @@ torch::Tensor lovasz_softmax(const torch::Tensor& probs, const torch::Tensor& la
 /// specificity = sum((1 - t_ne) p[:, empty]) / sum(1 - t_ne).
 /// Each -log is clamped at 100 (F.binary_cross_entropy's log clamp); a term whose denominator is 0
 /// (e.g. recall when no voxel is occupied) is left out rather than giving NaN.
-torch::Tensor geo_scal_loss(const torch::Tensor& probs, const torch::Tensor& labels, int64_t empty_id, int64_t ignore_id);
+torch::Tensor geo_scal_loss(const torch::Tensor& probs, const torch::Tensor& labels, int64_t empty_id,
+                            int64_t ignore_id);
 
 /// MonoScene sem_scal on probabilities [V, K]: for every class i in `classes` present among the
 /// valid labels (t = (y == i)): -log(sum(p_i t) / sum(p_i)) if sum(p_i) > 0, -log(sum(p_i t) /
 /// sum(t)), and -log(sum((1 - p_i)(1 - t)) / sum(1 - t)) if sum(1 - t) > 0; the sum over those
 /// classes divided by their count. MonoScene passes all K classes (empty included); FB-OCC /
 /// FlashOcc pass the non-empty ones only. Same log clamp as geo_scal. 0 when none is present.
-torch::Tensor sem_scal_loss(const torch::Tensor& probs, const torch::Tensor& labels, const std::vector<int64_t>& classes,
-                            int64_t ignore_id);
+torch::Tensor sem_scal_loss(const torch::Tensor& probs, const torch::Tensor& labels,
+                            const std::vector<int64_t>& classes, int64_t ignore_id);
 
 struct LossConfig {
   double focal = 1.0, lovasz = 1.0, sem_scal = 1.0, geo_scal = 1.0;  ///< term weights

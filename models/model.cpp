@@ -60,7 +60,8 @@ int64_t read_bev_stride(const ConfigNode& node, const GridSpec& grid, int64_t ou
   const int64_t f = s / output_stride;
   if (s % output_stride || (f != 1 && f != 2 && f != 4))
     node.fail_key("bev_stride", "expected output_stride x 1, 2 or 4 (" + std::to_string(output_stride) + ", " +
-                                    std::to_string(2 * output_stride) + " or " + std::to_string(4 * output_stride) + ")");
+                                    std::to_string(2 * output_stride) + " or " + std::to_string(4 * output_stride) +
+                                    ")");
   if (grid.dims.x() % s || grid.dims.y() % s)
     node.fail_key("bev_stride", "the grid " + grid.describe() + " is not a whole number of BEV cells along x and y");
   return s;
@@ -191,7 +192,8 @@ FrameBatch synthetic_batch(const OccupancyModel& model, const ModelContext& ctx,
   const GridSpec& g = ctx.grid;
   torch::Tensor lo = torch::tensor({g.min_m.x(), g.min_m.y(), g.min_m.z(), 0.0}, torch::kFloat);
   torch::Tensor hi = torch::tensor({g.max_m.x(), g.max_m.y(), g.max_m.z(), 1.0}, torch::kFloat);
-  for (int64_t b = 0; b < B; ++b) fb.points.push_back(lo + (hi - lo) * torch::rand({num_points, 4}, gen, torch::kFloat));
+  for (int64_t b = 0; b < B; ++b)
+    fb.points.push_back(lo + (hi - lo) * torch::rand({num_points, 4}, gen, torch::kFloat));
   fb.T_world_from_ego = torch::eye(4, torch::kDouble).unsqueeze(0).repeat({B, 1, 1});
   fb.sequence_start = torch::ones({B}, torch::kBool);
   return fb;
@@ -224,8 +226,8 @@ torch::Tensor downsample_labels(const torch::Tensor& labels, int64_t s, int64_t 
     best_n = torch::where(better, n, best_n);
   }
   torch::Tensor any_free = (ch == free_id).any(-1);
-  torch::Tensor out = torch::where(best >= 0, best, torch::where(any_free, torch::full_like(best, free_id),
-                                                                 torch::full_like(best, ignore_id)));
+  torch::Tensor out = torch::where(
+      best >= 0, best, torch::where(any_free, torch::full_like(best, free_id), torch::full_like(best, ignore_id)));
   return out;
 }
 

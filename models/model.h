@@ -68,9 +68,9 @@ struct ModelOutput {
 
 /// What a model needs to know about the dataset it runs on.
 struct ModelContext {
-  GridSpec grid;              ///< the dataset's occupancy grid
-  int64_t num_classes = 0;    ///< label ids 0..K-1 (ClassSet::num_ids)
-  int64_t free_id = 0;        ///< the empty class
+  GridSpec grid;            ///< the dataset's occupancy grid
+  int64_t num_classes = 0;  ///< label ids 0..K-1 (ClassSet::num_ids)
+  int64_t free_id = 0;      ///< the empty class
   int64_t ignore_id = 255;
 };
 
@@ -154,7 +154,8 @@ std::string format_model_info(const std::vector<BlockInfo>& info);
 /// A random but well-formed batch for the model: images N(0, 1), `num_points` LiDAR points
 /// uniform in the grid, the given cameras and extrinsics, identity poses.
 FrameBatch synthetic_batch(const OccupancyModel& model, const ModelContext& ctx, const std::vector<CameraModel>& cams,
-                           const std::vector<Transform>& T_ego_from_cam, int64_t batch, int64_t num_points, uint64_t seed);
+                           const std::vector<Transform>& T_ego_from_cam, int64_t batch, int64_t num_points,
+                           uint64_t seed);
 
 /// BGR 8-bit image -> [3, H, W] float RGB, resized (INTER_AREA) to W x H and normalised with the
 /// ImageNet mean / std.

@@ -13,8 +13,8 @@ torch::Tensor labelled_point_subset(const torch::Tensor& labels, int64_t max_poi
   const int64_t n = idx.numel();
   if (max_points > 0 && n > max_points) {
     // Every (n / max_points)-th point: spread over the sweep (rings and azimuths), no RNG.
-    idx = idx.index({torch::floor(torch::arange(max_points, torch::kDouble) * (double(n) / double(max_points)))
-                         .to(torch::kLong)});
+    idx = idx.index(
+        {torch::floor(torch::arange(max_points, torch::kDouble) * (double(n) / double(max_points))).to(torch::kLong)});
   }
   return idx;
 }
@@ -31,9 +31,10 @@ torch::Tensor ce_or_zero(const torch::Tensor& f, const torch::Tensor& y, torch::
 
 torch::Tensor image_point_label_loss(const torch::Tensor& feats, torch::nn::Linear& classifier,
                                      const std::vector<torch::Tensor>& points, const std::vector<torch::Tensor>& labels,
-                                     const torch::Tensor& lidar_aug, const std::vector<CameraModel>& cams, const torch::Tensor& T_ego_from_cam,
-                                     const torch::Tensor& img_aug, int64_t W_in, int64_t H_in, ProjectionMode mode,
-                                     int64_t max_points, int64_t free_id, int64_t ignore_id) {
+                                     const torch::Tensor& lidar_aug, const std::vector<CameraModel>& cams,
+                                     const torch::Tensor& T_ego_from_cam, const torch::Tensor& img_aug, int64_t W_in,
+                                     int64_t H_in, ProjectionMode mode, int64_t max_points, int64_t free_id,
+                                     int64_t ignore_id) {
   const int64_t B = int64_t(points.size()), N = int64_t(cams.size());
   TORCH_CHECK(int64_t(labels.size()) == B, "image_point_label_loss: one label tensor per sample is needed");
   TORCH_CHECK(feats.size(0) == B * N, "image_point_label_loss: feats must be [B * N, C, h, w]");
@@ -49,15 +50,14 @@ torch::Tensor image_point_label_loss(const torch::Tensor& feats, torch::nn::Line
     xyz = xyz.unsqueeze(0);
     const torch::Tensor y = labels[size_t(b)].index_select(0, idx).to(torch::kLong);
     const torch::Tensor aug = img_aug.defined() ? img_aug.slice(0, b, b + 1) : torch::Tensor();
-    const CameraProjection pr =
-        project_to_cameras(xyz, cams, T_ego_from_cam.slice(0, b, b + 1), aug, W_in, H_in, mode);
+    const CameraProjection pr = project_to_cameras(xyz, cams, T_ego_from_cam.slice(0, b, b + 1), aug, W_in, H_in, mode);
     // grid_sample(align_corners = false) takes 2 loc - 1; [N, Q, 1, 2] -> [N, C, Q, 1].
     const torch::Tensor grid = (pr.loc[0] * 2.0 - 1.0).to(feats.scalar_type()).unsqueeze(2);
     const torch::Tensor s = F::grid_sample(feats.slice(0, b * N, (b + 1) * N), grid,
                                            F::GridSampleFuncOptions().mode(torch::kBilinear).align_corners(false))
                                 .squeeze(3)
                                 .permute({0, 2, 1});  // [N, Q, C]
-    const torch::Tensor v = pr.valid[0];            // [N, Q]
+    const torch::Tensor v = pr.valid[0];              // [N, Q]
     rows.push_back(s.index({v}));
     ys.push_back(y.unsqueeze(0).expand({N, y.size(0)}).index({v}));
   }

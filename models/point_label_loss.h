@@ -31,9 +31,10 @@ torch::Tensor labelled_point_subset(const torch::Tensor& labels, int64_t max_poi
 /// Returns a scalar (0 with a graph when no point is seen).
 torch::Tensor image_point_label_loss(const torch::Tensor& feats, torch::nn::Linear& classifier,
                                      const std::vector<torch::Tensor>& points, const std::vector<torch::Tensor>& labels,
-                                     const torch::Tensor& lidar_aug, const std::vector<CameraModel>& cams, const torch::Tensor& T_ego_from_cam,
-                                     const torch::Tensor& img_aug, int64_t W_in, int64_t H_in, ProjectionMode mode,
-                                     int64_t max_points, int64_t free_id, int64_t ignore_id);
+                                     const torch::Tensor& lidar_aug, const std::vector<CameraModel>& cams,
+                                     const torch::Tensor& T_ego_from_cam, const torch::Tensor& img_aug, int64_t W_in,
+                                     int64_t H_in, ProjectionMode mode, int64_t max_points, int64_t free_id,
+                                     int64_t ignore_id);
 
 /// The same on a BEV feature map [B, C, X, Y] (layout of models/common.h) sampled at each labelled
 /// point's (x, y) cell; points outside the BEV plane are skipped.

@@ -12,7 +12,8 @@ namespace F = torch::nn::functional;
 SweepVoxels sweep_voxels(const torch::Tensor& points, const torch::Tensor& labels, const GridSpec& g,
                          int64_t num_classes, int64_t free_id, int64_t ignore_id) {
   const torch::Tensor pts = points.to(torch::kFloat).contiguous();
-  if (pts.dim() != 2 || pts.size(1) < 4) throw InputError("sweep_voxels: points must be [P, >= 4] (x, y, z, intensity)");
+  if (pts.dim() != 2 || pts.size(1) < 4)
+    throw InputError("sweep_voxels: points must be [P, >= 4] (x, y, z, intensity)");
   const bool with_labels = labels.defined();
   if (with_labels && labels.numel() != pts.size(0)) throw InputError("sweep_voxels: one label per point is needed");
   const torch::Tensor lab = with_labels ? labels.to(torch::kLong).contiguous() : torch::Tensor();
@@ -70,10 +71,11 @@ PointPainterImpl::PointPainterImpl(int64_t fpn_channels, int64_t num_classes, co
 }
 
 std::vector<torch::Tensor> PointPainterImpl::forward(const torch::Tensor& images, const torch::Tensor& feats,
-                                                     const std::vector<SweepVoxels>& voxels, const torch::Tensor& lidar_aug,
-                                                     const std::vector<CameraModel>& cams, const torch::Tensor& T_ego_from_cam,
-                                                     const torch::Tensor& img_aug, int64_t W_in, int64_t H_in,
-                                                     ProjectionMode mode) {
+                                                     const std::vector<SweepVoxels>& voxels,
+                                                     const torch::Tensor& lidar_aug,
+                                                     const std::vector<CameraModel>& cams,
+                                                     const torch::Tensor& T_ego_from_cam, const torch::Tensor& img_aug,
+                                                     int64_t W_in, int64_t H_in, ProjectionMode mode) {
   const int64_t B = int64_t(voxels.size()), N = int64_t(cams.size());
   TORCH_CHECK(images.size(0) == B * N && feats.size(0) == B * N, "PointPainter: images / feats must be [B * N, ...]");
   const torch::Tensor local = torch::relu(local2_->forward(torch::relu(local1_->forward(images))));
@@ -82,7 +84,8 @@ std::vector<torch::Tensor> PointPainterImpl::forward(const torch::Tensor& images
   for (int64_t b = 0; b < B; ++b) {
     const SweepVoxels& v = voxels[size_t(b)];
     if (v.index.numel() == 0) {  // nothing to paint: an empty score table that keeps the graph
-      out.push_back(fc2_->forward(torch::relu(fc1_->forward(torch::zeros({0, fc1_->options.in_features()}, images.options())))));
+      out.push_back(
+          fc2_->forward(torch::relu(fc1_->forward(torch::zeros({0, fc1_->options.in_features()}, images.options())))));
       continue;
     }
     torch::Tensor xyz = v.mean.slice(1, 0, 3).to(torch::kDouble);
@@ -100,7 +103,7 @@ std::vector<torch::Tensor> PointPainterImpl::forward(const torch::Tensor& images
     };
     const torch::Tensor s = torch::cat({sample(images), sample(local), sample(feats)}, 2);  // [N, M, C']
     const torch::Tensor w = pr.valid[0].to(s.scalar_type()).unsqueeze(2);                   // [N, M, 1]
-    const torch::Tensor seen = w.sum(0);                                                     // [M, 1]
+    const torch::Tensor seen = w.sum(0);                                                    // [M, 1]
     const torch::Tensor f = (s * w).sum(0) / seen.clamp_min(1.0);
     // Height and intensity of the voxel's points (augmented frame: the grid's frame).
     const torch::Tensor extra = torch::cat({v.mean.slice(1, 2, 4), seen / double(N)}, 1).to(s.scalar_type());

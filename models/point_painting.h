@@ -31,9 +31,9 @@ SweepVoxels sweep_voxels(const torch::Tensor& points, const torch::Tensor& label
                          int64_t num_classes, int64_t free_id, int64_t ignore_id);
 
 struct PaintingConfig {
-  double aux = 1.0;            ///< weight of the cross-entropy of the voxel scores (training only)
-  int64_t local_channels = 16; ///< full-resolution image features (two 3x3 convolutions)
-  int64_t hidden = 64;         ///< width of the per-voxel MLP
+  double aux = 1.0;             ///< weight of the cross-entropy of the voxel scores (training only)
+  int64_t local_channels = 16;  ///< full-resolution image features (two 3x3 convolutions)
+  int64_t hidden = 64;          ///< width of the per-voxel MLP
 };
 
 /// Per-voxel class scores from image features: for each voxel the features at its projection

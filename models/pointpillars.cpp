@@ -61,7 +61,8 @@ torch::Tensor lidar_occupancy(const std::vector<torch::Tensor>& points, const Gr
   for (int64_t b = 0; b < B; ++b) {
     torch::Tensor pts = points[size_t(b)].to(torch::kFloat).contiguous();
     if (pts.dim() != 2 || pts.size(1) < 4)
-      throw InputError("lidar_occupancy: points of sample " + std::to_string(b) + " must be [P, >=4] (x, y, z, intensity)");
+      throw InputError("lidar_occupancy: points of sample " + std::to_string(b) +
+                       " must be [P, >=4] (x, y, z, intensity)");
     auto a = pts.accessor<float, 2>();
     float* ob = o + b * C * V;
     if (with_intensity) count.assign(size_t(V), 0.f);
@@ -138,7 +139,8 @@ SecondConfig SecondConfig::from_config(const ConfigNode& node) {
   for (size_t l = 0; l < L; ++l) {
     total *= c.strides[l];
     if (c.up_strides[l] != total)
-      node.fail_key("up_strides", "each level's up-stride must equal its total stride (output at the input resolution)");
+      node.fail_key("up_strides",
+                    "each level's up-stride must equal its total stride (output at the input resolution)");
   }
   node.finish();
   return c;
@@ -148,11 +150,13 @@ SecondImpl::SecondImpl(int64_t in, const SecondConfig& c) : cfg(c) {
   for (size_t l = 0; l < cfg.channels.size(); ++l) {
     nn::Sequential seq;
     seq->push_back(ConvBNAct(in, cfg.channels[l], 3, cfg.strides[l], true, 1e-3, 0.01));
-    for (int64_t k = 0; k < cfg.layers[l]; ++k) seq->push_back(ConvBNAct(cfg.channels[l], cfg.channels[l], 3, 1, true, 1e-3, 0.01));
+    for (int64_t k = 0; k < cfg.layers[l]; ++k)
+      seq->push_back(ConvBNAct(cfg.channels[l], cfg.channels[l], 3, 1, true, 1e-3, 0.01));
     stages.push_back(register_module("stage" + std::to_string(l), seq));
     const int64_t s = cfg.up_strides[l];
-    ups.push_back(register_module("up" + std::to_string(l),
-                                  nn::ConvTranspose2d(nn::ConvTranspose2dOptions(cfg.channels[l], cfg.up_channels, s).stride(s).bias(false))));
+    ups.push_back(register_module(
+        "up" + std::to_string(l),
+        nn::ConvTranspose2d(nn::ConvTranspose2dOptions(cfg.channels[l], cfg.up_channels, s).stride(s).bias(false))));
     up_bns.push_back(register_module("up_bn" + std::to_string(l),
                                      nn::BatchNorm2d(nn::BatchNormOptions(cfg.up_channels).eps(1e-3).momentum(0.01))));
     in = cfg.channels[l];

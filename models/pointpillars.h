@@ -14,10 +14,10 @@ namespace hocc::models {
 struct PillarGrid {
   double x_min = -10, y_min = -10, z_min = -1.5;  ///< metres, ego frame
   double x_max = 10, y_max = 10, z_max = 0.9;
-  double pillar_m = 0.1;                          ///< pillar edge (square pillars)
-  int64_t nx = 200, ny = 200;                     ///< cells along x, y
-  int64_t max_points = 32;                        ///< points kept per pillar (first in input order)
-  int64_t max_pillars = 30000;                    ///< pillars kept per sample (first in input order)
+  double pillar_m = 0.1;        ///< pillar edge (square pillars)
+  int64_t nx = 200, ny = 200;   ///< cells along x, y
+  int64_t max_points = 32;      ///< points kept per pillar (first in input order)
+  int64_t max_pillars = 30000;  ///< pillars kept per sample (first in input order)
 };
 
 /// Pillars of one batch, concatenated over samples.
@@ -38,7 +38,8 @@ Pillars voxelize(const std::vector<torch::Tensor>& points, const PillarGrid& gri
 /// points (0 where there are none). points[b]: [P_b, >= 4] float, ego frame, metres; points
 /// outside the grid are dropped. Gives the head the sweep's geometry at the output resolution,
 /// which the pillars' max over points cannot keep (a pillar holds one vector for its column).
-torch::Tensor lidar_occupancy(const std::vector<torch::Tensor>& points, const GridSpec& grid, bool with_intensity = false);
+torch::Tensor lidar_occupancy(const std::vector<torch::Tensor>& points, const GridSpec& grid,
+                              bool with_intensity = false);
 
 /// 9-D decoration [x, y, z, r, x - mean_x, y - mean_y, z - mean_z, x - pillar_cx, y - pillar_cy],
 /// padded rows re-zeroed. Returns [P, M, 9].
@@ -61,7 +62,7 @@ torch::Tensor scatter_pillars(const torch::Tensor& feats, const torch::Tensor& c
 
 struct SecondConfig {
   std::vector<int64_t> channels{64, 128, 256};
-  std::vector<int64_t> layers{3, 5, 5};   ///< extra 3x3 convs after each stage's strided conv
+  std::vector<int64_t> layers{3, 5, 5};  ///< extra 3x3 convs after each stage's strided conv
   std::vector<int64_t> strides{1, 2, 2};
   std::vector<int64_t> up_strides{1, 2, 4};  ///< SECONDFPN deconv stride per level (total stride 1)
   int64_t up_channels = 128;

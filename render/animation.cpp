@@ -23,7 +23,7 @@ std::string encode_animated_webp(const std::vector<cv::Mat>& frames, const Anima
   eo.anim_params.loop_count = opt.loop_count;
   eo.allow_mixed = 0;
   std::unique_ptr<WebPAnimEncoder, void (*)(WebPAnimEncoder*)> enc(WebPAnimEncoderNew(w, h, &eo),
-                                                                    WebPAnimEncoderDelete);
+                                                                   WebPAnimEncoderDelete);
   if (!enc) throw std::runtime_error("animation: WebPAnimEncoderNew failed");
   WebPConfig cfg;
   if (!WebPConfigInit(&cfg)) throw std::runtime_error("animation: WebPConfigInit failed");

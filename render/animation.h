@@ -13,10 +13,10 @@
 namespace hocc::render {
 
 struct AnimationOptions {
-  int frame_ms = 100;       ///< display time of each frame, milliseconds
-  float quality = 80.f;     ///< lossy quality 0..100 (ignored when lossless)
+  int frame_ms = 100;    ///< display time of each frame, milliseconds
+  float quality = 80.f;  ///< lossy quality 0..100 (ignored when lossless)
   bool lossless = false;
-  int loop_count = 0;       ///< 0 = loop forever
+  int loop_count = 0;  ///< 0 = loop forever
 };
 
 /// Encodes BGR 8-bit frames of equal size as an animated WebP (libwebp's WebPAnimEncoder) and

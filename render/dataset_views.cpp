@@ -18,8 +18,7 @@ const FrameInfo& find_frame(const Dataset& ds, const std::string& clip, const st
 }  // namespace
 
 std::vector<NamedImage> frame_views(Renderer& renderer, const Dataset& ds, const std::string& clip,
-                                    const std::string& frame, const OccupancyFrame* pred,
-                                    const FrameViewOptions& opt) {
+                                    const std::string& frame, const OccupancyFrame* pred, const FrameViewOptions& opt) {
   std::vector<NamedImage> out;
   const FrameInfo& fi = find_frame(ds, clip, frame);
   const GridSpec& grid = ds.grid();
@@ -56,18 +55,19 @@ std::vector<NamedImage> frame_views(Renderer& renderer, const Dataset& ds, const
   if (opt.lidar) {
     const LidarSweep sweep = ds.read_lidar(clip, frame);
     pts_ego = lidar_to_ego(sweep.xyz_m, rig.lidar.T_ego_from_lidar, fi.T_ego_from_rig);
-    pts_rgb = color_points(pts_ego, sweep.label, sweep.intensity, opt.lidar_coloring, cs, grid.min_m.z(),
-                           grid.max_m.z());
+    pts_rgb =
+        color_points(pts_ego, sweep.label, sweep.intensity, opt.lidar_coloring, cs, grid.min_m.z(), grid.max_m.z());
     PointLayer layer{pts_ego, pts_rgb, 2.0f};
     RenderScene s;
     s.grid = &grid;
     s.points = &layer;
     RenderOptions ro = opt.render;
     ro.edges = false;
-    const char* mode = opt.lidar_coloring == PointColoring::kClass ? "class"
-                       : opt.lidar_coloring == PointColoring::kHeight ? "height" : "intensity";
-    out.push_back({"lidar_perspective", where + ": LiDAR sweep (" + std::to_string(sweep.size()) +
-                                            " points) coloured by " + mode,
+    const char* mode = opt.lidar_coloring == PointColoring::kClass    ? "class"
+                       : opt.lidar_coloring == PointColoring::kHeight ? "height"
+                                                                      : "intensity";
+    out.push_back({"lidar_perspective",
+                   where + ": LiDAR sweep (" + std::to_string(sweep.size()) + " points) coloured by " + mode,
                    with_title(renderer.render(s, ViewCamera::orbit(grid, 200, 35), ro), "LiDAR, perspective")});
     out.push_back({"lidar_bev", where + ": LiDAR sweep, bird's eye, coloured by " + mode,
                    with_title(renderer.render(s, ViewCamera::birds_eye(grid, aspect), ro), "LiDAR, bird's eye")});
@@ -93,8 +93,9 @@ std::vector<NamedImage> frame_views(Renderer& renderer, const Dataset& ds, const
                                       pts_ego, nullptr, kDepthRange_m, std::max(1, im.cols / 480));
         proj.push_back(im);
       }
-      out.push_back({"lidar_in_images", where + ": LiDAR points projected through the distorted camera models (" +
-                                            std::to_string(total) + " projections, coloured by depth 0-10 m)",
+      out.push_back({"lidar_in_images",
+                     where + ": LiDAR points projected through the distorted camera models (" + std::to_string(total) +
+                         " projections, coloured by depth 0-10 m)",
                      camera_mosaic(proj, names, opt.tile_width)});
     }
   }

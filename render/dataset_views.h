@@ -22,13 +22,13 @@ struct NamedImage {
 };
 
 struct FrameViewOptions {
-  RenderOptions render;            ///< size of each voxel / LiDAR view
-  std::string view = "chase";      ///< camera preset (view_by_name)
+  RenderOptions render;        ///< size of each voxel / LiDAR view
+  std::string view = "chase";  ///< camera preset (view_by_name)
   PointColoring lidar_coloring = PointColoring::kClass;
-  int tile_width = 480;            ///< mosaic tile width, pixels
-  int panorama_height = 240;       ///< panorama strip height, pixels
-  bool images = true;              ///< camera mosaic, panorama, LiDAR-in-images (needs the images)
-  bool lidar = true;               ///< LiDAR views (needs lidar.pcd)
+  int tile_width = 480;       ///< mosaic tile width, pixels
+  int panorama_height = 240;  ///< panorama strip height, pixels
+  bool images = true;         ///< camera mosaic, panorama, LiDAR-in-images (needs the images)
+  bool lidar = true;          ///< LiDAR views (needs lidar.pcd)
 };
 
 /// Renders the views of DATASET/<clip>/<frame>. Occupancy views need labels.npz (skipped when

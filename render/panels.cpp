@@ -52,10 +52,10 @@ VoxelPalette error_palette() {
   VoxelPalette p;
   p.drawn.fill(false);
   p.color.fill({255, 0, 255});
-  p.color[1] = {0, 158, 115};   // TP: bluish green
-  p.color[2] = {213, 94, 0};    // FP: vermillion
-  p.color[3] = {0, 114, 178};   // FN: blue
-  p.color[4] = {204, 121, 167}; // wrong class: reddish purple
+  p.color[1] = {0, 158, 115};    // TP: bluish green
+  p.color[2] = {213, 94, 0};     // FP: vermillion
+  p.color[3] = {0, 114, 178};    // FN: blue
+  p.color[4] = {204, 121, 167};  // wrong class: reddish purple
   for (int k = 1; k < kNumErrorKinds; ++k) p.drawn[k] = true;
   return p;
 }
@@ -143,8 +143,8 @@ ComparisonPanel comparison_panel(Renderer& renderer, const GridSpec& grid, const
   std::vector<std::pair<Rgb, std::string>> err_entries;
   const VoxelPalette ep = error_palette();
   for (int k = 1; k < kNumErrorKinds; ++k)
-    err_entries.emplace_back(ep.color[k], std::string(error_kind_name(ErrorKind(k))) + " (" +
-                                              std::to_string(out.counts.count[k]) + ")");
+    err_entries.emplace_back(
+        ep.color[k], std::string(error_kind_name(ErrorKind(k))) + " (" + std::to_string(out.counts.count[k]) + ")");
   const cv::Mat l1 = legend_strip(class_legend(cs, {&gt, &pred}), row.cols);
   const cv::Mat l2 = legend_strip(err_entries, row.cols);
   cv::vconcat(std::vector<cv::Mat>{row, l1, l2}, out.image);
@@ -187,8 +187,8 @@ cv::Mat camera_mosaic(const std::vector<cv::Mat>& images, const std::vector<std:
   for (size_t n = 0; n < images.size(); ++n) {
     cv::Mat t;
     cv::resize(as_bgr(images[n], names[n]), t, cv::Size(tile_width, tile_h), 0, 0, cv::INTER_AREA);
-    labelled(t, names[n]).copyTo(out(cv::Rect(int(n % columns) * tile_width, int(n / columns) * tile_h, tile_width,
-                                              tile_h)));
+    labelled(t, names[n])
+        .copyTo(out(cv::Rect(int(n % columns) * tile_width, int(n / columns) * tile_h, tile_width, tile_h)));
   }
   return out;
 }

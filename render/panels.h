@@ -29,11 +29,11 @@ void write_png(const std::filesystem::path& path, const cv::Mat& bgr);
 
 /// Per-voxel outcome of a prediction against the ground truth.
 enum class ErrorKind : uint8_t {
-  kNone = 0,        ///< both free, GT ignored, or outside the mask: not drawn
-  kTruePositive = 1,  ///< both occupied, same class
-  kFalsePositive = 2, ///< GT free, prediction occupied
-  kFalseNegative = 3, ///< GT occupied, prediction free
-  kWrongClass = 4,    ///< both occupied, different classes
+  kNone = 0,           ///< both free, GT ignored, or outside the mask: not drawn
+  kTruePositive = 1,   ///< both occupied, same class
+  kFalsePositive = 2,  ///< GT free, prediction occupied
+  kFalseNegative = 3,  ///< GT occupied, prediction free
+  kWrongClass = 4,     ///< both occupied, different classes
 };
 inline constexpr int kNumErrorKinds = 5;
 
@@ -64,8 +64,8 @@ std::vector<std::pair<Rgb, std::string>> class_legend(const ClassSet& classes,
                                                       const std::vector<const std::vector<uint8_t>*>& label_arrays);
 
 struct ComparisonPanel {
-  cv::Mat image;          ///< GT | prediction | error, with titles and a legend below
-  ErrorCounts counts;     ///< what the error view shows
+  cv::Mat image;       ///< GT | prediction | error, with titles and a legend below
+  ErrorCounts counts;  ///< what the error view shows
 };
 /// Renders GT, prediction and the error view through the same camera, each options.width x
 /// options.height, side by side, titled, with class and error legends (error counts in the legend).

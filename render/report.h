@@ -27,7 +27,7 @@ struct TableCell {
 
 /// A table written as HTML (in the page), Markdown and CSV (files beside the page).
 struct Table {
-  std::string id;       ///< file stem and HTML id, e.g. "main"
+  std::string id;  ///< file stem and HTML id, e.g. "main"
   std::string title;
   std::string caption;  ///< one line below the title
   std::vector<std::string> header;
@@ -46,10 +46,10 @@ struct Table {
 std::string format_percent(double fraction);
 
 struct ReportOptions {
-  std::filesystem::path manifest;   ///< experiment manifest JSON (docs/REPORT.md)
-  std::filesystem::path out;        ///< report folder to create
-  bool force = false;               ///< replace `out` if it exists
-  int image_width = 960;            ///< size of each rendered voxel / LiDAR view in galleries, pixels
+  std::filesystem::path manifest;  ///< experiment manifest JSON (docs/REPORT.md)
+  std::filesystem::path out;       ///< report folder to create
+  bool force = false;              ///< replace `out` if it exists
+  int image_width = 960;           ///< size of each rendered voxel / LiDAR view in galleries, pixels
   int image_height = 540;
 };
 

@@ -35,14 +35,15 @@ json bands_spec(const json& rows) {
   json s = vl_base("Metric per distance band");
   s["data"] = {{"values", rows}};
   s["facet"] = kMetricColumns;
-  s["spec"] = {{"width", 300},
-               {"height", 220},
-               {"layer",
-                {{{"mark", {{"type", "line"}, {"point", true}}},
-                  {"encoding",
-                   {{"x", {{"field", "band"}, {"type", "ordinal"}, {"sort", {{"field", "order"}}}, {"title", "distance band"}}},
-                    {"y", {{"field", "value"}, {"type", "quantitative"}, {"title", "%"}}},
-                    {"color", {{"field", "run"}, {"type", "nominal"}}}}}}}}};
+  s["spec"] = {
+      {"width", 300},
+      {"height", 220},
+      {"layer",
+       {{{"mark", {{"type", "line"}, {"point", true}}},
+         {"encoding",
+          {{"x", {{"field", "band"}, {"type", "ordinal"}, {"sort", {{"field", "order"}}}, {"title", "distance band"}}},
+           {"y", {{"field", "value"}, {"type", "quantitative"}, {"title", "%"}}},
+           {"color", {{"field", "run"}, {"type", "nominal"}}}}}}}}};
   return s;
 }
 
@@ -51,21 +52,24 @@ json params_spec(const json& rows) {
   s["data"] = {{"values", rows}};
   s["facet"] = kMetricColumns;
   s["resolve"] = {{"scale", {{"y", "independent"}}}};
-  s["spec"] = {
-      {"width", 320},
-      {"height", 240},
-      {"layer",
-       {{{"mark", {{"type", "point"}, {"filled", true}, {"size", 90}}},
-         {"encoding",
-          {{"x", {{"field", "params_m"}, {"type", "quantitative"}, {"title", "parameters (M)"}, {"scale", {{"zero", false}}}}},
-           {"y", {{"field", "value"}, {"type", "quantitative"}, {"title", "%"}, {"scale", {{"zero", false}}}}},
-           {"color", {{"field", "modality"}, {"type", "nominal"}}},
-           {"tooltip", {{{"field", "run"}}, {{"field", "value"}}}}}}},
-        {{"mark", {{"type", "text"}, {"dy", -10}, {"fontSize", 11}}},
-         {"encoding",
-          {{"x", {{"field", "params_m"}, {"type", "quantitative"}}},
-           {"y", {{"field", "value"}, {"type", "quantitative"}}},
-           {"text", {{"field", "method"}}}}}}}}};
+  s["spec"] = {{"width", 320},
+               {"height", 240},
+               {"layer",
+                {{{"mark", {{"type", "point"}, {"filled", true}, {"size", 90}}},
+                  {"encoding",
+                   {{"x",
+                     {{"field", "params_m"},
+                      {"type", "quantitative"},
+                      {"title", "parameters (M)"},
+                      {"scale", {{"zero", false}}}}},
+                    {"y", {{"field", "value"}, {"type", "quantitative"}, {"title", "%"}, {"scale", {{"zero", false}}}}},
+                    {"color", {{"field", "modality"}, {"type", "nominal"}}},
+                    {"tooltip", {{{"field", "run"}}, {{"field", "value"}}}}}}},
+                 {{"mark", {{"type", "text"}, {"dy", -10}, {"fontSize", 11}}},
+                  {"encoding",
+                   {{"x", {{"field", "params_m"}, {"type", "quantitative"}}},
+                    {"y", {{"field", "value"}, {"type", "quantitative"}}},
+                    {"text", {{"field", "method"}}}}}}}}};
   return s;
 }
 
@@ -145,8 +149,11 @@ json class_frequency_spec(const json& rows) {
   s["height"] = 220;
   s["mark"] = "bar";
   s["encoding"] = {{"x", {{"field", "class"}, {"type", "nominal"}, {"sort", "-y"}, {"title", nullptr}}},
-                   {"y", {{"field", "share"}, {"type", "quantitative"}, {"scale", {{"type", "log"}}},
-                          {"title", "share of occupied voxels (%)"}}},
+                   {"y",
+                    {{"field", "share"},
+                     {"type", "quantitative"},
+                     {"scale", {{"type", "log"}}},
+                     {"title", "share of occupied voxels (%)"}}},
                    {"color", {{"field", "color"}, {"type", "nominal"}, {"scale", nullptr}, {"legend", nullptr}}}};
   return s;
 }
@@ -216,12 +223,16 @@ void charts_section(const Manifest& m, Page& page) {
       for (const char* k : {"mIoU", "RayIoU"}) {
         const double v = result_metric(*r, k);
         if (std::isfinite(v))
-          pts.push_back({{"run", r->name}, {"method", r->method}, {"modality", r->modality.empty() ? "-" : r->modality},
-                         {"params_m", r->params_m}, {"metric", k}, {"value", pct(v)}});
+          pts.push_back({{"run", r->name},
+                         {"method", r->method},
+                         {"modality", r->modality.empty() ? "-" : r->modality},
+                         {"params_m", r->params_m},
+                         {"metric", k},
+                         {"value", pct(v)}});
       }
   if (!pts.empty())
-    page.add_chart({"params", "", "The comparison figure: each method's mIoU and RayIoU (%) against its size.",
-                    params_spec(pts)});
+    page.add_chart(
+        {"params", "", "The comparison figure: each method's mIoU and RayIoU (%) against its size.", params_spec(pts)});
   // Per-class IoU bars.
   const auto cls = class_columns(runs);
   json bars = json::array();
@@ -244,12 +255,14 @@ void charts_section(const Manifest& m, Page& page) {
       ci.push_back(row);
     }
   if (!ci.empty())
-    page.add_chart({"ci", "", "Bars: the metric; whiskers: bootstrap 95% CI over clips (absent when the result has none).",
+    page.add_chart({"ci", "",
+                    "Bars: the metric; whiskers: bootstrap 95% CI over clips (absent when the result has none).",
                     ci_spec(ci)});
   // Loss terms only: the epoch, the learning rate and the clock are not losses.
   csv_chart(m, page, &Run::loss_log, "loss_log", {"epoch", "lr", "seconds"}, "losses", "Training losses",
             "Loss logs of the runs that provide one (total and each term, per step).");
-  csv_chart(m, page, &Run::val_log, "val_log", {"frames", "seconds"}, "val_curves", "Validation metrics during training",
+  csv_chart(m, page, &Run::val_log, "val_log", {"frames", "seconds"}, "val_curves",
+            "Validation metrics during training",
             "The train.eval_every evaluations (docs/TRAINING.md): mIoU, geometric IoU and RayIoU (fractions) on the "
             "first frames of each validation clip, against the training step.",
             true);

@@ -30,7 +30,8 @@ void dataset_section(const Manifest& m, Page& page, std::optional<Dataset>& ds) 
   Table t;
   t.id = "dataset";
   t.title = "Dataset";
-  t.caption = ds->meta().name + " (" + ds->meta().scene_type + "), split " + m.split + ", grid " + ds->grid().describe();
+  t.caption =
+      ds->meta().name + " (" + ds->meta().scene_type + "), split " + m.split + ", grid " + ds->grid().describe();
   t.header = {"Split", "Clips", "Frames", "Labelled frames"};
   t.best = {0, 0, 0, 0};
   std::vector<std::string> splits;
@@ -44,8 +45,8 @@ void dataset_section(const Manifest& m, Page& page, std::optional<Dataset>& ds) 
         ++frames;
         labelled += ds->has_labels(c, f.id);
       }
-    t.rows.push_back({text_cell(sp), num_cell(double(cl.size()), 0), num_cell(double(frames), 0),
-                      num_cell(double(labelled), 0)});
+    t.rows.push_back(
+        {text_cell(sp), num_cell(double(cl.size()), 0), num_cell(double(frames), 0), num_cell(double(labelled), 0)});
   }
   page.body << "<section id=\"dataset\"><h2>Dataset</h2>\n";
   page.add_table(t);
@@ -120,16 +121,16 @@ void dataset_gallery(const Manifest& m, Page& page, const Dataset& ds) {
     std::optional<OccupancyFrame> pred;
     if (run) {
       bool found = false;
-      for (const fs::path& p : {run->predictions / it.clip / it.frame / "labels.npz",
-                                run->predictions / it.clip / (it.frame + ".npz")})
+      for (const fs::path& p :
+           {run->predictions / it.clip / it.frame / "labels.npz", run->predictions / it.clip / (it.frame + ".npz")})
         if (!found && fs::exists(p)) pred = read_occupancy(p, ds.grid().dims, false), found = true;
       if (!found)
-        throw InputError(run->where + ": predictions " + run->predictions.string() + ": no prediction for " +
-                         it.clip + "/" + it.frame);
+        throw InputError(run->where + ": predictions " + run->predictions.string() + ": no prediction for " + it.clip +
+                         "/" + it.frame);
     }
     const auto views = frame_views(renderer, ds, it.clip, it.frame, pred ? &*pred : nullptr, fo);
     page.body << "<div class=\"frame\"><h3>" << html_escape(it.title) << (run ? " - " + html_escape(run->name) : "")
-         << "</h3>\n";
+              << "</h3>\n";
     for (const auto& v : views) {
       const std::string file = it.clip + "_" + it.frame + "_" + v.name + ".png";
       page.write_img(file, v.image);

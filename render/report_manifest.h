@@ -19,13 +19,13 @@ inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 /// One run of the manifest's `runs` list and its result.
 struct Run {
   std::string name, method, modality;
-  std::string where;  ///< "<manifest>: runs[i] (<name>)", the prefix of errors about this run
+  std::string where;       ///< "<manifest>: runs[i] (<name>)", the prefix of errors about this run
   double frames = kNaN;    ///< temporal input frames; NaN when not given
   double params_m = kNaN;  ///< parameters, millions; NaN when not given
   bool in_main = true;     ///< a row of the main table (else only in its ablations)
   nlohmann::json settings = nlohmann::json::object();  ///< free-form, shown verbatim
   nlohmann::json timings = nlohmann::json::object();   ///< stage -> wall-clock seconds
-  nlohmann::json result;  ///< the parsed `hocc eval` RESULT.json
+  nlohmann::json result;                               ///< the parsed `hocc eval` RESULT.json
   /// Absolute or manifest-relative files; empty when the manifest names none.
   std::filesystem::path result_path, config_path, loss_log, val_log, predictions;
   std::string seed;
@@ -41,7 +41,7 @@ struct Ablation {
 /// A gallery frame: either a dataset frame (clip, frame) or a bare ground-truth file (and prediction).
 struct GalleryItem {
   std::string title;
-  std::string clip, frame;   ///< dataset frame
+  std::string clip, frame;         ///< dataset frame
   std::filesystem::path gt, pred;  ///< bare labels.npz files
 };
 
@@ -54,12 +54,12 @@ struct Manifest {
   std::vector<Ablation> ablations;
   std::filesystem::path dataset;  ///< empty: no dataset section
   std::string split = "all";
-  int dataset_max_frames = 200;   ///< labelled frames counted for the class frequencies
+  int dataset_max_frames = 200;    ///< labelled frames counted for the class frequencies
   std::filesystem::path fidelity;  ///< annotation fidelity JSON, empty when none
   std::filesystem::path gate;      ///< `hocc gate --out` JSON (hocc-gate/1), empty when none
   std::string gallery_run;         ///< run whose predictions the gallery shows; empty: ground truth only
   std::string gallery_view = "chase";
-  int gallery_max = 3;             ///< frames picked from the split when the gallery lists none
+  int gallery_max = 3;  ///< frames picked from the split when the gallery lists none
   bool gallery_animate = true;
   std::vector<GalleryItem> gallery;
   bool has_gallery = false;

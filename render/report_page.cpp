@@ -32,7 +32,8 @@ std::string figure(const std::string& src, const std::string& caption) {
 std::string page_html(const Manifest& m, const Page& page) {
   std::ostringstream o;
   o << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>" << html_escape(m.title)
-    << "</title>\n<style>\n" << embedded::report_css() << "</style>\n"
+    << "</title>\n<style>\n"
+    << embedded::report_css() << "</style>\n"
     << "<script src=\"assets/vega.min.js\"></script>\n"
        "<script src=\"assets/vega-lite.min.js\"></script>\n"
        "<script src=\"assets/vega-embed.min.js\"></script>\n"

@@ -38,8 +38,8 @@ struct Page {
   ReportOptions opt;
   std::vector<Table> tables;  ///< every table, also written as tables/<id>.md and .csv
   std::vector<Chart> charts;
-  std::ostringstream body;    ///< the sections' HTML, in page order
-  size_t images = 0;          ///< PNG and WebP files written under img/
+  std::ostringstream body;  ///< the sections' HTML, in page order
+  size_t images = 0;        ///< PNG and WebP files written under img/
 
   /// Marks the best cells, keeps the table and writes its HTML into the body.
   void add_table(Table t);

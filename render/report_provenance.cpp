@@ -83,7 +83,8 @@ void provenance_section(const Manifest& m, Page& page) {
     commit = run_cmd("git -C '" + std::string(HOCC_SOURCE_DIR) + "' rev-parse HEAD 2>/dev/null");
     commit_note = "of the source tree that wrote the report";
   }
-  t.rows.push_back({text_cell("git commit"), text_cell(commit.empty() ? "unknown" : commit + " (" + commit_note + ")")});
+  t.rows.push_back(
+      {text_cell("git commit"), text_cell(commit.empty() ? "unknown" : commit + " (" + commit_note + ")")});
   for (const char* k : {"seed", "command", "date", "profile"})
     if (!pstr(k).empty()) t.rows.push_back({text_cell(k), text_cell(pstr(k))});
   if (!pstr("machine").empty()) t.rows.push_back({text_cell("machine (experiments)"), text_cell(pstr("machine"))});
@@ -149,12 +150,12 @@ void provenance_section(const Manifest& m, Page& page) {
     const std::string name = std::to_string(done.size()) + "_" + c.filename().string();
     write_file_atomically(page.out / "provenance" / name, text);
     page.body << "<details><summary>" << html_escape(c.string()) << " (<a href=\"provenance/" << html_escape(name)
-         << "\">file</a>)</summary><pre>" << html_escape(text) << "</pre></details>\n";
+              << "\">file</a>)</summary><pre>" << html_escape(text) << "</pre></details>\n";
   }
   for (const auto& r : m.runs)
     if (const json* c = jptr(r.result, "config"))
       page.body << "<details><summary>metric configuration of run " << html_escape(r.name) << "</summary><pre>"
-           << html_escape(c->dump(2)) << "</pre></details>\n";
+                << html_escape(c->dump(2)) << "</pre></details>\n";
   page.body << "</section>\n";
 }
 

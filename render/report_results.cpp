@@ -67,9 +67,8 @@ std::vector<std::string> ray_columns(const std::vector<const Run*>& runs) {
   // The plain SparseOcc RayIoU first, then other variants.
   std::vector<std::string> variants;
   for (const auto& [name, v] : by_variant) variants.push_back(name);
-  std::stable_sort(variants.begin(), variants.end(), [](const std::string& a, const std::string& b) {
-    return (a == "RayIoU") > (b == "RayIoU");
-  });
+  std::stable_sort(variants.begin(), variants.end(),
+                   [](const std::string& a, const std::string& b) { return (a == "RayIoU") > (b == "RayIoU"); });
   for (const auto& name : variants) {
     auto v = by_variant[name];
     std::sort(v.begin(), v.end());

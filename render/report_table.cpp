@@ -89,7 +89,8 @@ std::string Table::markdown() const {
   o << "\n";
   for (const auto& r : rows) {
     o << "|";
-    for (const auto& cell : r) o << " " << (cell.best ? "**" + md_escape(cell.text) + "**" : md_escape(cell.text)) << " |";
+    for (const auto& cell : r)
+      o << " " << (cell.best ? "**" + md_escape(cell.text) + "**" : md_escape(cell.text)) << " |";
     o << "\n";
   }
   return o.str();
@@ -118,8 +119,11 @@ std::string Table::html() const {
     o << "<tr>";
     for (size_t c = 0; c < r.size(); ++c) {
       const bool num = std::isfinite(r[c].value);
-      o << "<td" << (r[c].best ? " class=\"best num\"" : num ? " class=\"num\"" : "") << ">" << html_escape(r[c].text)
-        << "</td>";
+      o << "<td"
+        << (r[c].best ? " class=\"best num\""
+            : num     ? " class=\"num\""
+                      : "")
+        << ">" << html_escape(r[c].text) << "</td>";
     }
     o << "</tr>\n";
   }

@@ -30,8 +30,8 @@ void precision_recall_table(Page& page, const std::vector<const Run*>& runs) {
   t.caption = "in %, voxel level under the result's mask policy; geometric IoU = occupied vs free.";
   t.header = {"Run", "geometric IoU"};
   t.best = {0, 1};
-  for (const auto& c : cls) t.header.push_back(c + " P"), t.header.push_back(c + " R"), t.best.push_back(1),
-      t.best.push_back(1);
+  for (const auto& c : cls)
+    t.header.push_back(c + " P"), t.header.push_back(c + " R"), t.best.push_back(1), t.best.push_back(1);
   for (const Run* r : runs) {
     std::vector<TableCell> row{text_cell(r->name), pct_cell(result_metric(*r, "geometric_IoU"))};
     const json* p = jptr(r->result, "precision");
@@ -79,13 +79,17 @@ void band_table(Page& page, const std::vector<const Run*>& runs) {
         const double v = bo ? json_num(jptr(*bo, metric)) : kNaN;
         row.push_back(pct_cell(v));
         if (std::isfinite(v))
-          data.push_back({{"run", r->name}, {"band", bands[i]}, {"order", i}, {"metric", metric},
+          data.push_back({{"run", r->name},
+                          {"band", bands[i]},
+                          {"order", i},
+                          {"metric", metric},
                           {"value", std::round(v * 1e6) / 1e4}});
       }
     t.rows.push_back(row);
   }
   page.add_table(t);
-  if (!data.empty()) page.add_chart({"bands", "", "Metric per distance band (% ; one line per run).", bands_spec(data)});
+  if (!data.empty())
+    page.add_chart({"bands", "", "Metric per distance band (% ; one line per run).", bands_spec(data)});
 }
 
 }  // namespace
@@ -109,15 +113,15 @@ void benchmark_section(const Manifest& m, Page& page) {
   if (!refs.empty()) {
     t.header.push_back("vs references");
     t.best.push_back(0);
-    t.caption += " Rows marked reference are non-learned predictors (docs/TRAINING.md); a learned row that does "
-                 "not beat every reference on mIoU, RayIoU and geometric IoU is flagged: it has not learned what "
-                 "the table compares.";
+    t.caption +=
+        " Rows marked reference are non-learned predictors (docs/TRAINING.md); a learned row that does "
+        "not beat every reference on mIoU, RayIoU and geometric IoU is flagged: it has not learned what "
+        "the table compares.";
   }
   for (const auto& c : cls) t.header.push_back(c), t.best.push_back(1);
   for (const Run* r : runs) {
-    std::vector<TableCell> row{text_cell(r->method), text_cell(r->name), text_cell(r->modality),
-                               num_cell(r->frames, 0), num_cell(r->params_m, 1),
-                               pct_cell(result_metric(*r, "mIoU"))};
+    std::vector<TableCell> row{text_cell(r->method),   text_cell(r->name),       text_cell(r->modality),
+                               num_cell(r->frames, 0), num_cell(r->params_m, 1), pct_cell(result_metric(*r, "mIoU"))};
     std::string verdict;
     if (!refs.empty()) {
       if (r->reference) {
@@ -133,8 +137,8 @@ void benchmark_section(const Manifest& m, Page& page) {
     }
     for (const auto& k : rays) row.push_back(pct_cell(result_metric(*r, k)));
     const auto ci = ci_of(*r, "mIoU");
-    row.push_back(text_cell(std::isfinite(ci.first) ? format_percent(ci.first) + " - " + format_percent(ci.second)
-                                                    : ""));
+    row.push_back(
+        text_cell(std::isfinite(ci.first) ? format_percent(ci.first) + " - " + format_percent(ci.second) : ""));
     if (!refs.empty()) row.push_back(text_cell(verdict));
     for (const auto& c : cls) row.push_back(pct_cell(class_iou(*r, c)));
     t.rows.push_back(row);
@@ -180,10 +184,10 @@ void gate_section(const Manifest& m, Page& page) {
                       text_cell(c.value("rule", std::string())), text_cell(outcome)});
   }
   page.body << "<section id=\"gate\"><h2>Regression gate</h2>\n<p class=\"" << (pass ? "gate-pass" : "gate-fail")
-       << "\"><b>" << (pass ? "PASS" : "FAIL") << "</b>: "
-       << (pass ? "every check passed (" + std::to_string(t.rows.size()) + ")"
-                : std::to_string(failed) + " of " + std::to_string(t.rows.size()) + " checks failed")
-       << "</p>\n";
+            << "\"><b>" << (pass ? "PASS" : "FAIL") << "</b>: "
+            << (pass ? "every check passed (" + std::to_string(t.rows.size()) + ")"
+                     : std::to_string(failed) + " of " + std::to_string(t.rows.size()) + " checks failed")
+            << "</p>\n";
   page.add_table(t);
   page.body << "</section>\n";
 }
@@ -273,7 +277,7 @@ void fidelity_section(const Manifest& m, Page& page) {
       Table mt;
       mt.id = "fidelity_" + std::to_string(matrices.size() + 1);
       mt.title = "Annotation fidelity: " + key;
-      mt.header = {"" };
+      mt.header = {""};
       for (auto c = j.begin()->begin(); c != j.begin()->end(); ++c) mt.header.push_back(c.key());
       mt.best.assign(mt.header.size(), 0);
       for (auto it = j.begin(); it != j.end(); ++it) {
@@ -284,9 +288,11 @@ void fidelity_section(const Manifest& m, Page& page) {
       matrices.push_back(mt);
     } else if (j.is_object()) {
       for (auto it = j.begin(); it != j.end(); ++it) walk(*it, key.empty() ? it.key() : key + "." + it.key());
-    } else if (j.is_array() && j.size() <= 16 && std::all_of(j.begin(), j.end(), [](const json& e) { return e.is_primitive(); })) {
+    } else if (j.is_array() && j.size() <= 16 &&
+               std::all_of(j.begin(), j.end(), [](const json& e) { return e.is_primitive(); })) {
       std::string s;
-      for (const auto& e : j) s += (s.empty() ? "" : ", ") + (e.is_number() ? fmt(e.get<double>(), 4) : setting_text(e));
+      for (const auto& e : j)
+        s += (s.empty() ? "" : ", ") + (e.is_number() ? fmt(e.get<double>(), 4) : setting_text(e));
       t.rows.push_back({text_cell(key), text_cell(s)});
     } else if (j.is_array()) {
       for (size_t i = 0; i < j.size(); ++i) walk(j[i], key + "[" + std::to_string(i) + "]");

@@ -121,8 +121,7 @@ ViewCamera view_by_name(const std::string& name, const GridSpec& grid, double as
       size_t used = 0;
       const double az = std::stod(name.substr(6), &used);
       if (used == name.size() - 6 && std::isfinite(az)) return ViewCamera::orbit(grid, az);
-    } catch (const std::exception&) {
-    }
+    } catch (const std::exception&) {}
   }
   throw InputError("view '" + name + "': expected bev, chase, orbit or orbit:<azimuth degrees>");
 }
@@ -135,8 +134,8 @@ void add_quad(VoxelMesh& m, const Eigen::Vector3f q[4], const Rgb& col, int nx, 
               const uint16_t uv[4][2]) {
   const uint32_t base = static_cast<uint32_t>(m.vertices.size());
   for (int k = 0; k < 4; ++k)
-    m.vertices.push_back({q[k].x(), q[k].y(), q[k].z(), col[0], col[1], col[2], 255, int8_t(nx * 127),
-                          int8_t(ny * 127), int8_t(nz * 127), int8_t(lit ? 1 : 0), uv[k][0], uv[k][1]});
+    m.vertices.push_back({q[k].x(), q[k].y(), q[k].z(), col[0], col[1], col[2], 255, int8_t(nx * 127), int8_t(ny * 127),
+                          int8_t(nz * 127), int8_t(lit ? 1 : 0), uv[k][0], uv[k][1]});
   for (uint32_t k : {0u, 1u, 2u, 0u, 2u, 3u}) m.indices.push_back(base + k);
 }
 
@@ -417,9 +416,21 @@ struct Renderer::Impl {
 };
 
 Renderer::Renderer() : impl_(std::make_unique<Impl>()) {
-  const int attribs[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 24, OSMESA_STENCIL_BITS, 0,
-                         OSMESA_ACCUM_BITS, 0, OSMESA_PROFILE, OSMESA_CORE_PROFILE,
-                         OSMESA_CONTEXT_MAJOR_VERSION, 4, OSMESA_CONTEXT_MINOR_VERSION, 5, 0};
+  const int attribs[] = {OSMESA_FORMAT,
+                         OSMESA_RGBA,
+                         OSMESA_DEPTH_BITS,
+                         24,
+                         OSMESA_STENCIL_BITS,
+                         0,
+                         OSMESA_ACCUM_BITS,
+                         0,
+                         OSMESA_PROFILE,
+                         OSMESA_CORE_PROFILE,
+                         OSMESA_CONTEXT_MAJOR_VERSION,
+                         4,
+                         OSMESA_CONTEXT_MINOR_VERSION,
+                         5,
+                         0};
   impl_->ctx = OSMesaCreateContextAttribs(attribs, nullptr);
   if (!impl_->ctx) throw std::runtime_error("render: OSMesa could not create an OpenGL 4.5 core context");
   impl_->make_current(16, 16);

@@ -38,13 +38,13 @@ struct VoxelPalette {
 
 /// A virtual camera looking at the ego frame (OpenGL conventions inside; see project()).
 struct ViewCamera {
-  Eigen::Vector3d eye_m{-10, 0, 8};     ///< camera position, ego frame, metres
-  Eigen::Vector3d target_m{0, 0, 0};    ///< point looked at, ego frame, metres
-  Eigen::Vector3d up{0, 0, 1};          ///< direction that points up in the image, ego frame
+  Eigen::Vector3d eye_m{-10, 0, 8};   ///< camera position, ego frame, metres
+  Eigen::Vector3d target_m{0, 0, 0};  ///< point looked at, ego frame, metres
+  Eigen::Vector3d up{0, 0, 1};        ///< direction that points up in the image, ego frame
   bool orthographic = false;
-  double fov_y_deg = 50;                ///< vertical field of view (perspective)
-  double ortho_height_m = 20;           ///< height of the view (orthographic), metres
-  double near_m = 0.05, far_m = 1000;   ///< clipping distances along the view axis, metres
+  double fov_y_deg = 50;               ///< vertical field of view (perspective)
+  double ortho_height_m = 20;          ///< height of the view (orthographic), metres
+  double near_m = 0.05, far_m = 1000;  ///< clipping distances along the view axis, metres
 
   /// World-to-eye (view) matrix and projection matrix for an image of aspect width / height.
   Eigen::Matrix4d view_matrix() const;
@@ -69,27 +69,27 @@ ViewCamera view_by_name(const std::string& name, const GridSpec& grid, double as
 
 /// Points with one colour each (LiDAR sweeps, markers).
 struct PointLayer {
-  std::vector<Eigen::Vector3f> xyz_ego_m;   ///< ego frame, metres
-  std::vector<Rgb> rgb;                     ///< same length as xyz_ego_m
-  float size_px = 2.0f;                     ///< square point size, pixels
+  std::vector<Eigen::Vector3f> xyz_ego_m;  ///< ego frame, metres
+  std::vector<Rgb> rgb;                    ///< same length as xyz_ego_m
+  float size_px = 2.0f;                    ///< square point size, pixels
 };
 
 struct RenderOptions {
-  int width = 1280, height = 720;          ///< output size, pixels
-  bool lighting = true;   ///< fixed per-face shading (top 1.0, x sides 0.82, y sides 0.68, bottom 0.5);
-                          ///< off: every face shows the exact palette colour
-  bool edges = true;      ///< darken a 1-pixel rim on each voxel face
-  bool draw_bounds = true;  ///< the grid's bounding box as lines
-  bool draw_ego = true;     ///< an arrow at the ego origin pointing forward (+x), with a pole to the floor
-  int msaa_samples = 4;     ///< multisample anti-aliasing (0 or 1 = off; exact colours need off)
+  int width = 1280, height = 720;  ///< output size, pixels
+  bool lighting = true;            ///< fixed per-face shading (top 1.0, x sides 0.82, y sides 0.68, bottom 0.5);
+                                   ///< off: every face shows the exact palette colour
+  bool edges = true;               ///< darken a 1-pixel rim on each voxel face
+  bool draw_bounds = true;         ///< the grid's bounding box as lines
+  bool draw_ego = true;            ///< an arrow at the ego origin pointing forward (+x), with a pole to the floor
+  int msaa_samples = 4;            ///< multisample anti-aliasing (0 or 1 = off; exact colours need off)
   Rgb background{255, 255, 255};
 };
 
 /// What one render draws: an optional voxel grid, optional points.
 struct RenderScene {
-  const GridSpec* grid = nullptr;            ///< grid of `labels` (and of the bounds / ego marker)
-  const uint8_t* labels = nullptr;           ///< grid->num_voxels() ids, x-major (core/grid.h); may be null
-  const VoxelPalette* palette = nullptr;     ///< required when labels are given
+  const GridSpec* grid = nullptr;         ///< grid of `labels` (and of the bounds / ego marker)
+  const uint8_t* labels = nullptr;        ///< grid->num_voxels() ids, x-major (core/grid.h); may be null
+  const VoxelPalette* palette = nullptr;  ///< required when labels are given
   const PointLayer* points = nullptr;
 };
 
@@ -113,8 +113,7 @@ struct VoxelMesh {
 /// Builds the exposed faces of every drawn voxel of `labels` (grid.num_voxels() ids, x-major). A
 /// face is exposed when the neighbour across it is outside the grid or not drawn. `merge` = greedy
 /// merging of coplanar same-class faces (off: one quad per voxel face).
-VoxelMesh build_voxel_mesh(const GridSpec& grid, const uint8_t* labels, const VoxelPalette& palette,
-                           bool merge = true);
+VoxelMesh build_voxel_mesh(const GridSpec& grid, const uint8_t* labels, const VoxelPalette& palette, bool merge = true);
 
 /// An OSMesa context with the shaders of the voxel view. One renderer per thread: render() makes
 /// its context current on the calling thread. Throws std::runtime_error when OSMesa cannot

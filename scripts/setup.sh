@@ -19,8 +19,9 @@ PACKAGES=(
   # off-screen rendering, animations; .vti export with VTK's XML writer (also pulled in by libpcl-dev)
   libosmesa6-dev libwebp-dev libvtk9-dev
   # tests and benchmarks; numpy to check that written files read back in numpy; PyTorch to export
-  # the TorchScript module that `hocc predict --torchscript` is tested with (~30 s to install)
-  libgtest-dev libgmock-dev libbenchmark-dev python3-numpy python3-torch
+  # the TorchScript module that `hocc predict --torchscript` is tested with (~30 s to install);
+  # clang-format for the layout check of .clang-format
+  libgtest-dev libgmock-dev libbenchmark-dev python3-numpy python3-torch clang-format
   # the HTML report is checked in headless Chromium
   chromium
 )

@@ -23,3 +23,5 @@ if(TARGET hocc_experiment)
 endif()
 # Dependency rule between folders and a self-contained tree (tests/structure/check_layout.sh).
 add_test(NAME Structure.LayoutAndSelfContained COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/structure/check_layout.sh ${CMAKE_SOURCE_DIR})
+# The C++ sources follow .clang-format (tests/structure/check_format.sh).
+add_test(NAME Structure.SourcesFormatted COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/structure/check_format.sh ${CMAKE_SOURCE_DIR})

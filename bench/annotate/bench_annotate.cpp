@@ -138,8 +138,7 @@ fs::path generate(int frames) {
         }
         if (hit < 0) continue;
         const double range = best + noise(rng);
-        sw.push_back((dl * range).cast<float>(), 0.5f, uint16_t(r), float(t), uint8_t(objs[hit].cls),
-                     objs[hit].inst);
+        sw.push_back((dl * range).cast<float>(), 0.5f, uint16_t(r), float(t), uint8_t(objs[hit].cls), objs[hit].inst);
       }
     }
     w.write_lidar("c0", fi.id, sw);
@@ -260,8 +259,7 @@ void BM_SimulatedDatasetFidelity(benchmark::State& state) {
   const char* out = std::getenv("HOCC_FIDELITY_OUT");
   if (!data || !out) {
     state.SkipWithError("set HOCC_FIDELITY_DATASET and HOCC_FIDELITY_OUT");
-    for (auto _ : state) {
-    }
+    for (auto _ : state) {}
     return;
   }
   const char* poses_env = std::getenv("HOCC_FIDELITY_POSES");

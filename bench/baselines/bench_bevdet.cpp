@@ -2,7 +2,8 @@
 // synthetic 6-camera batch of bench_models (bench/common/model_bench.h), so the two
 // compare. Results: results/models/.
 //
-//   bench_baselines --benchmark_repetitions=3 --benchmark_out=results/models/bench_bevdet_quiet.json --benchmark_out_format=json
+//   bench_baselines --benchmark_repetitions=3 --benchmark_out=results/models/bench_bevdet_quiet.json
+//   --benchmark_out_format=json
 #include <benchmark/benchmark.h>
 
 #include "baselines/baselines.h"
@@ -24,14 +25,22 @@ void BM_BevDetSmallTrainStep(benchmark::State& state) {
   bench::run_train_steps(state, *m, bench::ring_batch(*m, 10, 1));
   state.counters["params_M"] = double(models::count_parameters(*m)) / 1e6;
 }
-BENCHMARK(BM_BevDetSmallTrainStep)->Unit(benchmark::kMillisecond)->Iterations(10)->MeasureProcessCPUTime()->UseRealTime();
+BENCHMARK(BM_BevDetSmallTrainStep)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(10)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
 
 void BM_BevDetSmallInference(benchmark::State& state) {
   init_runtime();
   auto m = load_small();
   bench::run_inference(state, *m, bench::ring_batch(*m, 10, 2));
 }
-BENCHMARK(BM_BevDetSmallInference)->Unit(benchmark::kMillisecond)->Iterations(10)->MeasureProcessCPUTime()->UseRealTime();
+BENCHMARK(BM_BevDetSmallInference)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(10)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
 
 }  // namespace
 }  // namespace hocc::baselines

@@ -119,8 +119,8 @@ BENCHMARK(BM_RayIoUFast)
     ->UseRealTime();
 
 void BM_MIoUCamera(benchmark::State& st) {
-  static const auto in = read_npz(std::filesystem::path(HOCC_REFERENCE_DIR) / "metrics" /
-                                  "miou_occ3d_full" / "inputs.npz");
+  static const auto in =
+      read_npz(std::filesystem::path(HOCC_REFERENCE_DIR) / "metrics" / "miou_occ3d_full" / "inputs.npz");
   const auto g = slice(in.at("sem_gt"), 0), p = slice(in.at("sem_pred"), 0), mc = slice(in.at("mask_camera"), 0);
   for (auto _ : st) {
     ConfusionAccumulator acc(18, 17);

@@ -21,7 +21,6 @@ namespace {
 
 using bench::home_context;
 
-
 std::shared_ptr<OccupancyModel> load(const std::string& name) {
   return load_model(std::string(HOCC_SOURCE_DIR) + "/configs/models/" + name, home_context());
 }

@@ -24,20 +24,20 @@ std::vector<uint8_t> indoor_scene(const GridSpec& g) {
         for (int k = std::max(k0, 0); k < std::min(k1, g.dims.z()); ++k) lab[g.flat(i, j, k)] = c;
   };
   const int X = g.dims.x(), Y = g.dims.y(), Z = g.dims.z();
-  fill(0, X, 0, Y, 0, 1, 9);                 // floor
-  fill(0, X, 0, 2, 0, Z, 10);                // outer walls
+  fill(0, X, 0, Y, 0, 1, 9);   // floor
+  fill(0, X, 0, 2, 0, Z, 10);  // outer walls
   fill(0, X, Y - 2, Y, 0, Z, 10);
   fill(0, 2, 0, Y, 0, Z, 10);
   fill(X - 2, X, 0, Y, 0, Z, 10);
-  fill(60, 62, 0, 120, 0, Z, 10);            // inner walls with a door gap
+  fill(60, 62, 0, 120, 0, Z, 10);  // inner walls with a door gap
   fill(130, 132, 80, Y, 0, Z, 10);
   std::mt19937 rng(7);
   std::uniform_int_distribution<int> pos(5, 190), size(4, 18), h(3, 12), cls(3, 8);
-  for (int n = 0; n < 40; ++n) {             // furniture
+  for (int n = 0; n < 40; ++n) {  // furniture
     const int i = pos(rng), j = pos(rng), s = size(rng), t = size(rng);
     fill(i, i + s, j, j + t, 1, 1 + h(rng), uint8_t(cls(rng)));
   }
-  for (int n = 0; n < 6; ++n) {              // people
+  for (int n = 0; n < 6; ++n) {  // people
     const int i = pos(rng), j = pos(rng);
     fill(i, i + 5, j, j + 4, 1, 18, 1);
   }
@@ -48,7 +48,8 @@ hocc::ClassSet bench_classes() {
   hocc::ClassSet cs;
   cs.name = "bench";
   for (int id = 0; id <= 12; ++id)
-    cs.classes.push_back({uint8_t(id), "c" + std::to_string(id),
+    cs.classes.push_back({uint8_t(id),
+                          "c" + std::to_string(id),
                           {uint8_t(40 + 17 * id), uint8_t(200 - 11 * id), uint8_t((90 * id) % 256)}});
   return cs;
 }

@@ -107,7 +107,8 @@ BENCHMARK(BM_SmallInferencePerFrame)->Unit(benchmark::kMillisecond)->Iterations(
 void BM_UpsampleThenArgmax(benchmark::State& state) {
   torch::manual_seed(0);
   const torch::Tensor logits = torch::randn({1, 14, 100, 100, 12});
-  for (auto _ : state) benchmark::DoNotOptimize(models::upsample_logits(logits, 2).argmax(1).to(torch::kUInt8).data_ptr());
+  for (auto _ : state)
+    benchmark::DoNotOptimize(models::upsample_logits(logits, 2).argmax(1).to(torch::kUInt8).data_ptr());
 }
 BENCHMARK(BM_UpsampleThenArgmax)->Unit(benchmark::kMillisecond)->Iterations(8);
 

@@ -85,7 +85,19 @@ void BM_SceneAndWalkHome(benchmark::State& state) {
 
 BENCHMARK(BM_FramePaper960x768)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime()->MinTime(5.0);
 BENCHMARK(BM_FrameQuick240x192)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime()->MinTime(3.0);
-BENCHMARK(BM_FramePaper960x768Body)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime()->MinTime(5.0);
-BENCHMARK(BM_FrameQuick240x192Body)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime()->MinTime(3.0);
-BENCHMARK(BM_FrameQuick240x192BodyNoBox)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime()->MinTime(3.0);
+BENCHMARK(BM_FramePaper960x768Body)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MeasureProcessCPUTime()
+    ->MinTime(5.0);
+BENCHMARK(BM_FrameQuick240x192Body)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MeasureProcessCPUTime()
+    ->MinTime(3.0);
+BENCHMARK(BM_FrameQuick240x192BodyNoBox)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MeasureProcessCPUTime()
+    ->MinTime(3.0);
 BENCHMARK(BM_SceneAndWalkHome)->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -21,20 +21,20 @@ Alignment parse_alignment(const std::string& s);
 
 struct AlignOptions {
   std::vector<double> voxel_sizes_m = {0.4, 0.2, 0.1};  ///< ICP scales, coarse to fine (metres)
-  double max_correspondence = 2.0;  ///< correspondence distance = this x the scale's voxel size
-  double tukey = 1.0;               ///< Tukey kernel constant = this x the scale's voxel size
-  int iterations = 30;              ///< ICP iterations per scale
-  double min_fitness = 0.3;         ///< inlier share at the finest scale below which a frame fails
-  double max_jump_m = 0.3;          ///< correction of the start pose above which a frame fails
+  double max_correspondence = 2.0;                      ///< correspondence distance = this x the scale's voxel size
+  double tukey = 1.0;                                   ///< Tukey kernel constant = this x the scale's voxel size
+  int iterations = 30;                                  ///< ICP iterations per scale
+  double min_fitness = 0.3;                             ///< inlier share at the finest scale below which a frame fails
+  double max_jump_m = 0.3;                              ///< correction of the start pose above which a frame fails
   double max_jump_deg = 5.0;
-  double normal_radius = 3.0;       ///< map normals: hybrid search radius = this x voxel, 30 neighbours
+  double normal_radius = 3.0;  ///< map normals: hybrid search radius = this x voxel, 30 neighbours
 };
 
 struct AlignReport {
-  std::vector<double> fitness;      ///< per frame, at the finest scale (frame 0: 1)
-  std::vector<double> rmse_m;       ///< inlier RMSE per frame (frame 0: 0)
-  std::vector<size_t> failed;       ///< frames that kept their start pose
-  std::vector<std::string> reasons; ///< why, aligned with `failed`
+  std::vector<double> fitness;       ///< per frame, at the finest scale (frame 0: 1)
+  std::vector<double> rmse_m;        ///< inlier RMSE per frame (frame 0: 0)
+  std::vector<size_t> failed;        ///< frames that kept their start pose
+  std::vector<std::string> reasons;  ///< why, aligned with `failed`
   double seconds = 0;
 };
 

@@ -103,7 +103,8 @@ class Coverage {
       for (int i = i0; i <= i1; ++i)
         for (int j = j0; j <= j1; ++j) {
           // Tile centre in this frame's ego frame, tested against the grid grown by a tile.
-          const Eigen::Vector3d c((x0_ + i + 0.5) * kTile, (y0_ + j + 0.5) * kTile, P.world_from_ego[f].translation().z());
+          const Eigen::Vector3d c((x0_ + i + 0.5) * kTile, (y0_ + j + 0.5) * kTile,
+                                  P.world_from_ego[f].translation().z());
           const Eigen::Vector3d e = inv * c;
           if (e.x() >= g.min_m.x() - margin && e.x() <= g.max_m.x() + margin && e.y() >= g.min_m.y() - margin &&
               e.y() <= g.max_m.y() + margin)
@@ -351,9 +352,8 @@ ClipReport annotate_clip(const Dataset& ds, const std::string& clip_name, const 
                              std::to_string(r_min) + ", " + std::to_string(r_max) +
                              "] m; annotated from the other frames, mask_lidar empty");
     else if (out.out_of_range > 0)
-      out.warnings.push_back(w + ": dropped " + std::to_string(out.out_of_range) +
-                             " points outside the LiDAR range [" + std::to_string(r_min) + ", " +
-                             std::to_string(r_max) + "] m");
+      out.warnings.push_back(w + ": dropped " + std::to_string(out.out_of_range) + " points outside the LiDAR range [" +
+                             std::to_string(r_min) + ", " + std::to_string(r_max) + "] m");
     return out;
   };
 
@@ -392,26 +392,28 @@ ClipReport annotate_clip(const Dataset& ds, const std::string& clip_name, const 
   std::map<int, CellCloud> objects;
   std::vector<std::vector<uint64_t>> lidar_bits(n);
   std::mutex report_mutex;
-  ordered_pipeline<FramePrep>(n, threads, size_t(2 * threads + 2), [&](size_t f) { return prepare(f, true); }, [&](size_t f, FramePrep& fp) {
-    for (size_t i = 0; i < fp.static_p.size(); ++i) {
-      if (static_map.add(fp.static_p[i], fp.static_slot[i])) ++rep.points_static;
-      else ++rep.points_uncovered;  // beyond the cell range (+-52 km)
-    }
-    for (size_t i = 0; i < fp.dyn_p.size(); ++i) {
-      auto it = objects.find(fp.dyn_id[i]);
-      if (it == objects.end()) it = objects.emplace(fp.dyn_id[i], CellCloud(cell_m, S)).first;
-      it->second.add(fp.dyn_p[i], fp.dyn_slot[i]);
-    }
-    rep.points += fp.points;
-    rep.points_dynamic += fp.dyn_p.size();
-    rep.points_out_of_range += fp.out_of_range;
-    rep.points_body += fp.body;
-    rep.points_uncovered += fp.uncovered;
-    rep.points_stray += fp.stray;
-    for (auto& w : fp.warnings) rep.warnings.push_back(std::move(w));
-    lidar_bits[f] = std::move(fp.lidar_bits);
-    if (progress) progress->advance();
-  });
+  ordered_pipeline<FramePrep>(
+      n, threads, size_t(2 * threads + 2), [&](size_t f) { return prepare(f, true); },
+      [&](size_t f, FramePrep& fp) {
+        for (size_t i = 0; i < fp.static_p.size(); ++i) {
+          if (static_map.add(fp.static_p[i], fp.static_slot[i])) ++rep.points_static;
+          else ++rep.points_uncovered;  // beyond the cell range (+-52 km)
+        }
+        for (size_t i = 0; i < fp.dyn_p.size(); ++i) {
+          auto it = objects.find(fp.dyn_id[i]);
+          if (it == objects.end()) it = objects.emplace(fp.dyn_id[i], CellCloud(cell_m, S)).first;
+          it->second.add(fp.dyn_p[i], fp.dyn_slot[i]);
+        }
+        rep.points += fp.points;
+        rep.points_dynamic += fp.dyn_p.size();
+        rep.points_out_of_range += fp.out_of_range;
+        rep.points_body += fp.body;
+        rep.points_uncovered += fp.uncovered;
+        rep.points_stray += fp.stray;
+        for (auto& w : fp.warnings) rep.warnings.push_back(std::move(w));
+        lidar_bits[f] = std::move(fp.lidar_bits);
+        if (progress) progress->advance();
+      });
   rep.static_cells = static_map.size();
   rep.objects = objects.size();
   const auto t_mid = Clock::now();

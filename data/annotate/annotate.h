@@ -51,7 +51,7 @@ struct AnnotateOptions {
   /// Accumulation cells (static map, objects) as a fraction of the voxel edge. A cell's points
   /// vote in the voxel of the cell's centroid, so a point can move by up to half a cell diagonal.
   double cell_fraction = 0.5;
-  double box_margin_m = 0.05;   ///< boxes grown by this on every side to catch noisy surface points
+  double box_margin_m = 0.05;  ///< boxes grown by this on every side to catch noisy surface points
   /// One camera ray per stride x stride pixels. 1 (every pixel) is the mask's definition: on the
   /// quick profile stride 4 (rays 0.5 deg apart) lost 14 pp of recall against the truly visible
   /// voxels for a ~1.7x faster annotation (docs/ANNOTATION.md, "Visibility masks").
@@ -59,26 +59,26 @@ struct AnnotateOptions {
   /// Motion alignment of the poses before accumulation (align.h); with poses: odometry.
   Alignment align = Alignment::kNone;
   AlignOptions align_options;
-  int threads = 0;              ///< worker threads, 0 = all cores
-  bool write_labels = true;     ///< write DATASET/<clip>/<frame>/labels.npz
+  int threads = 0;           ///< worker threads, 0 = all cores
+  bool write_labels = true;  ///< write DATASET/<clip>/<frame>/labels.npz
 };
 
 struct ClipReport {
   std::string clip;
   size_t frames = 0;
   size_t frames_written = 0;
-  uint64_t points = 0;              ///< read
-  uint64_t points_static = 0;       ///< accumulated into the static map
-  uint64_t points_dynamic = 0;      ///< accumulated into an object
-  uint64_t points_out_of_range = 0; ///< dropped: outside the LiDAR's range
-  uint64_t points_body = 0;         ///< dropped: returns from the robot's own body (kEgoBodyLabel)
-  uint64_t points_uncovered = 0;    ///< static points that no frame's grid can contain (not kept)
+  uint64_t points = 0;               ///< read
+  uint64_t points_static = 0;        ///< accumulated into the static map
+  uint64_t points_dynamic = 0;       ///< accumulated into an object
+  uint64_t points_out_of_range = 0;  ///< dropped: outside the LiDAR's range
+  uint64_t points_body = 0;          ///< dropped: returns from the robot's own body (kEgoBodyLabel)
+  uint64_t points_uncovered = 0;     ///< static points that no frame's grid can contain (not kept)
   /// Points whose `instance` is a box id of the clip but that lie in none of the frame's boxes
   /// (accumulated as static: a box too tight or missing smears them; a data-quality figure).
   uint64_t points_stray = 0;
   size_t static_cells = 0;
   size_t objects = 0;
-  uint64_t occupied_voxels = 0;     ///< summed over frames
+  uint64_t occupied_voxels = 0;  ///< summed over frames
   double seconds_pass1 = 0, seconds_pass2 = 0;
   std::vector<std::string> warnings;  ///< "clip/frame: what", in frame order
   AlignReport alignment;              ///< filled with align: icp

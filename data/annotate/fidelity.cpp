@@ -55,7 +55,7 @@ void FidelityStats::add(const std::vector<uint8_t>& truth, const OccupancyFrame&
 }
 
 const char* const FidelityStats::kVisNames[FidelityStats::kVis] = {"mask_camera", "mask_lidar",
-                                                                  "mask_camera_procedure_on_true_voxels"};
+                                                                   "mask_camera_procedure_on_true_voxels"};
 
 void FidelityStats::add_visibility(const std::vector<uint8_t>& true_camera, const std::vector<uint8_t>& true_lidar,
                                    const std::vector<uint8_t>& camera_on_true_voxels, const OccupancyFrame& a) {
@@ -191,8 +191,8 @@ std::string fidelity_markdown(const FidelityStats& s, const std::string& title) 
   o << "### " << title << "\n\n";
   o << "Frames: " << s.frames << "; true occupied voxels: " << s.true_occupied
     << "; never observed: " << pct(s.true_occupied ? double(s.never_observed) / s.true_occupied : std::nan(""))
-    << " %; outside mask_camera: "
-    << pct(s.true_occupied ? double(s.outside_camera) / s.true_occupied : std::nan("")) << " %.\n\n";
+    << " %; outside mask_camera: " << pct(s.true_occupied ? double(s.outside_camera) / s.true_occupied : std::nan(""))
+    << " %.\n\n";
   o << "| class | IoU % (all voxels) | IoU % (in mask_camera) |\n|---|---:|---:|\n";
   for (uint8_t c : s.classes().evaluated)
     o << "| " << s.classes().name_of(c) << " | " << pct(s.class_iou(c, false)) << " | " << pct(s.class_iou(c, true))
@@ -203,8 +203,8 @@ std::string fidelity_markdown(const FidelityStats& s, const std::string& title) 
     o << "\nVisibility masks against the voxels the sensors truly see (" << s.vis_frames << " frames):\n\n"
       << "| mask | recall % | precision % |\n|---|---:|---:|\n";
     for (int m = 0; m < FidelityStats::kVis; ++m)
-      o << "| " << FidelityStats::kVisNames[m] << " | " << pct(s.mask_recall(m)) << " | "
-        << pct(s.mask_precision(m)) << " |\n";
+      o << "| " << FidelityStats::kVisNames[m] << " | " << pct(s.mask_recall(m)) << " | " << pct(s.mask_precision(m))
+        << " |\n";
   }
   return o.str();
 }
@@ -214,7 +214,8 @@ bool fidelity_available() { return HOCC_ANNOTATE_WITH_SIM != 0; }
 void check_fidelity_possible(const Dataset& ds, const FidelityOptions& opt, bool allow_provenance_mismatch) {
   if (!fidelity_available())
     throw InputError("--fidelity: this hocc was built without the simulator (data/sim), which rebuilds the scenes");
-  if (opt.frame_stride < 1) throw InputError("--fidelity-stride " + std::to_string(opt.frame_stride) + ": must be >= 1");
+  if (opt.frame_stride < 1)
+    throw InputError("--fidelity-stride " + std::to_string(opt.frame_stride) + ": must be >= 1");
   if (!(opt.spacing_fraction > 0 && opt.spacing_fraction <= 0.5))
     throw InputError("--fidelity: the surface spacing fraction must be in (0, 0.5]");
 #if HOCC_ANNOTATE_WITH_SIM
@@ -253,7 +254,7 @@ FidelityStats measure_fidelity(const Dataset& ds, const std::string& clip_name, 
   // The mask_camera procedure (one ray per pixel) on each frame's true voxels: the definition's
   // ceiling, made here where the true voxels are (the visibility pass below needs the simulator
   // frame by frame).
-  std::vector<std::vector<uint8_t>> ceilings(frames.size());
+  std::vector<std::vector<uint8_t> > ceilings(frames.size());
   std::mutex m;
   parallel_for(frames.size(), threads, 1, [&](size_t i, size_t, int t) {
     const size_t f = frames[i];
@@ -329,8 +330,8 @@ FidelityStats write_fidelity_report(const Dataset& ds, const std::vector<std::st
   progress.finish();
   j["all"] = all.to_json();
   const auto head = md.find("\n\n") + 2;  // settings line first, then the overall table
-  md = "# Annotation fidelity: " + ds.meta().name + "\n\n" + md.substr(0, head) +
-       fidelity_markdown(all, "all clips") + "\n" + md.substr(head);
+  md = "# Annotation fidelity: " + ds.meta().name + "\n\n" + md.substr(0, head) + fidelity_markdown(all, "all clips") +
+       "\n" + md.substr(head);
   std::filesystem::path md_path(json_path);
   md_path.replace_extension(".md");
   write_file_atomically(json_path, j.dump(2) + "\n");

@@ -67,11 +67,11 @@ class CellCloud {
   uint64_t num_points_ = 0;
   // Open-addressing hash (linear probing) from packed cell coordinates to the cell index:
   // std::unordered_map costs a node allocation per cell and was the slowest part of accumulation.
-  std::vector<uint64_t> keys_;     // kEmpty where unused
-  std::vector<uint32_t> slots_;    // cell index per key slot
+  std::vector<uint64_t> keys_;   // kEmpty where unused
+  std::vector<uint32_t> slots_;  // cell index per key slot
   std::vector<Eigen::Vector3d> sum_;
   std::vector<uint32_t> n_;
-  std::vector<uint32_t> counts_;   // size() * num_slots_
+  std::vector<uint32_t> counts_;  // size() * num_slots_
   size_t find_or_insert(uint64_t key);
   void grow();
 };

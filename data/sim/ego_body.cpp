@@ -10,8 +10,8 @@ namespace hocc::sim {
 
 namespace {
 constexpr double kYokeHeight = 0.12, kYokeDepth = 0.16;  // shoulder yoke, metres
-constexpr double kCarryArmDeg = 40;                       // upper arms forward while carrying
-constexpr double kNeckRadius = 0.05, kNeckTop = 0.10;     // neck from the shoulders to 10 cm below the head
+constexpr double kCarryArmDeg = 40;                      // upper arms forward while carrying
+constexpr double kNeckRadius = 0.05, kNeckTop = 0.10;    // neck from the shoulders to 10 cm below the head
 constexpr int kSegments = 10;
 
 /// Rotation about y taking +z to (sin a, 0, -cos a): a limb hanging down, swung forward by a.
@@ -23,7 +23,8 @@ EgoBodyParams EgoBodyParams::from_config(const ConfigNode& n) {
   p.enabled = n.get<bool>("enabled", p.enabled);
   auto len = [&](const char* k, double& v, double lo, double hi) {
     v = n.get<double>(k, v);
-    if (!(v >= lo && v <= hi)) n.fail_key(k, "expected a length in [" + std::to_string(lo) + ", " + std::to_string(hi) + "] m");
+    if (!(v >= lo && v <= hi))
+      n.fail_key(k, "expected a length in [" + std::to_string(lo) + ", " + std::to_string(hi) + "] m");
   };
   len("shoulder_width_m", p.shoulder_width_m, 0.1, 1.2);
   len("shoulder_drop_m", p.shoulder_drop_m, 0.1, 1.0);  // below the sensors (LiDAR 12 cm above the head)
@@ -33,7 +34,8 @@ EgoBodyParams EgoBodyParams::from_config(const ConfigNode& n) {
   len("arm_length_m", p.arm_length_m, 0.05, 1.0);
   len("arm_radius_m", p.arm_radius_m, 0.01, 0.2);
   p.arm_swing_deg = n.get<double>("arm_swing_deg", p.arm_swing_deg);
-  if (!(p.arm_swing_deg >= 0 && p.arm_swing_deg <= 60)) n.fail_key("arm_swing_deg", "expected an amplitude in [0, 60] degrees");
+  if (!(p.arm_swing_deg >= 0 && p.arm_swing_deg <= 60))
+    n.fail_key("arm_swing_deg", "expected an amplitude in [0, 60] degrees");
   p.carry_box = n.get<bool>("carry_box", p.carry_box);
   if (n.has("box_size_m")) {
     const auto v = n.get<std::vector<double>>("box_size_m");
@@ -58,7 +60,8 @@ Mesh ego_body_mesh(const EgoBodyParams& P, double swing) {
   shell.object = -1;
   const double top = -P.shoulder_drop_m;
   add_box(m, {kYokeDepth, P.shoulder_width_m, kYokeHeight}, translation({0, 0, top - 0.5 * kYokeHeight}), shell);
-  add_box(m, {P.torso_depth_m, P.torso_width_m, P.torso_height_m}, translation({0, 0, top - 0.5 * P.torso_height_m}), shell);
+  add_box(m, {P.torso_depth_m, P.torso_width_m, P.torso_height_m}, translation({0, 0, top - 0.5 * P.torso_height_m}),
+          shell);
   if (P.shoulder_drop_m > kNeckTop)
     add_cylinder(m, kNeckRadius, P.shoulder_drop_m - kNeckTop, translation({0, 0, top}), shell, kSegments);
   // Upper arms from the shoulder joints (inside the yoke's outer ends), opposite swings.
@@ -72,7 +75,8 @@ Mesh ego_body_mesh(const EgoBodyParams& P, double swing) {
     // Forearms level from the elbows to the box's centre line, along its sides.
     const Eigen::Vector3d elbow = joint + P.arm_length_m * Eigen::Vector3d(std::sin(a), 0, -std::cos(a));
     const double reach = P.box_forward_m - elbow.x();
-    if (reach > 0.01) add_cylinder(m, 0.8 * P.arm_radius_m, reach, translation(elbow) * hang(0.5 * kPi), shell, kSegments);
+    if (reach > 0.01)
+      add_cylinder(m, 0.8 * P.arm_radius_m, reach, translation(elbow) * hang(0.5 * kPi), shell, kSegments);
   }
   if (P.carry_box) {
     Attr box = shell;

@@ -31,11 +31,11 @@ struct EgoBodyParams {
   double torso_height_m = 0.60;    ///< from the shoulder top down
   double arm_length_m = 0.30;      ///< upper arm, shoulder joint to elbow
   double arm_radius_m = 0.05;
-  double arm_swing_deg = 20;       ///< fore / aft amplitude at full walking speed
-  bool carry_box = false;          ///< a box held in front with both hands (arms then do not swing)
+  double arm_swing_deg = 20;                     ///< fore / aft amplitude at full walking speed
+  bool carry_box = false;                        ///< a box held in front with both hands (arms then do not swing)
   Eigen::Vector3d box_size_m{0.30, 0.40, 0.25};  ///< depth (x), width (y), height (z)
-  double box_forward_m = 0.42;     ///< box centre ahead of the ego origin (x)
-  double box_drop_m = 0.55;        ///< box centre below the ego origin
+  double box_forward_m = 0.42;                   ///< box centre ahead of the ego origin (x)
+  double box_drop_m = 0.55;                      ///< box centre below the ego origin
   static EgoBodyParams from_config(const ConfigNode& node);
 };
 

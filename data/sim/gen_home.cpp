@@ -19,9 +19,14 @@ void gen_home(Gen& g, const SceneParams& p) {
   sc.ambient = 0.45f;
   sc.sky_rgb = Eigen::Vector3f(0.7f, 0.8f, 0.95f);
 
-  struct Room { V2 lo, hi; std::string type; };
-  std::vector<Room> rooms = {{V2(0, 0), V2(xs, yc), ""}, {V2(xs, 0), V2(W, yc), ""},
-                             {V2(0, yc + cw), V2(xn, D), ""}, {V2(xn, yc + cw), V2(W, D), ""}};
+  struct Room {
+    V2 lo, hi;
+    std::string type;
+  };
+  std::vector<Room> rooms = {{V2(0, 0), V2(xs, yc), ""},
+                             {V2(xs, 0), V2(W, yc), ""},
+                             {V2(0, yc + cw), V2(xn, D), ""},
+                             {V2(xn, yc + cw), V2(W, D), ""}};
   // The largest room is the living room; the others kitchen, bedroom, study in a seeded order.
   std::vector<size_t> order = {0, 1, 2, 3};
   std::sort(order.begin(), order.end(), [&](size_t a, size_t b) {
@@ -38,11 +43,13 @@ void gen_home(Gen& g, const SceneParams& p) {
     const int32_t f = g.obj("floor", "floor");
     add_aabb(sc.static_mesh, V3(lo.x(), lo.y(), -0.1), V3(hi.x(), hi.y(), 0), g.at(f, m));
   };
-  for (const auto& r : rooms) floor(r.lo, r.hi, r.type == "kitchen" ? Material::kTiles : g.P(0.5) ? Material::kWood : Material::kTiles);
+  for (const auto& r : rooms)
+    floor(r.lo, r.hi, r.type == "kitchen" ? Material::kTiles : g.P(0.5) ? Material::kWood : Material::kTiles);
   floor(V2(0, yc), V2(W, yc + cw), Material::kTiles);
   {
     const int32_t c = g.obj("wall", "ceiling");
-    add_aabb(sc.static_mesh, V3(-0.2, -0.2, H), V3(W + 0.2, D + 0.2, H + 0.1), Attr{sc.objects[c].class_id, Material::kPaint, c, false});
+    add_aabb(sc.static_mesh, V3(-0.2, -0.2, H), V3(W + 0.2, D + 0.2, H + 0.1),
+             Attr{sc.objects[c].class_id, Material::kPaint, c, false});
     // Outside: a garden ground and hedges seen through the windows ("other").
     const int32_t out = g.obj("other", "garden");
     const double m = 6;
@@ -53,7 +60,8 @@ void gen_home(Gen& g, const SceneParams& p) {
     for (int i = 0; i < 6; ++i) {
       const double ang = 2 * kPi * i / 6 + g.U(0, 0.5);
       const double r = std::max(W, D) * 0.5 + 3.5;
-      add_ellipsoid(sc.static_mesh, V3(1.2, 1.2, 1.6), translation(W / 2 + r * std::cos(ang), D / 2 + r * std::sin(ang), 1.2),
+      add_ellipsoid(sc.static_mesh, V3(1.2, 1.2, 1.6),
+                    translation(W / 2 + r * std::cos(ang), D / 2 + r * std::sin(ang), 1.2),
                     g.at(out, Material::kFoliage));
     }
   }
@@ -130,7 +138,9 @@ void gen_home(Gen& g, const SceneParams& p) {
       const double x = g.U(r.lo.x() + L / 2 + 0.9, std::max(r.lo.x() + L / 2 + 0.9, r.hi.x() - L / 2 - 0.9));
       const double y = g.U(r.lo.y() + Wd / 2 + 0.9, std::max(r.lo.y() + Wd / 2 + 0.9, r.hi.y() - Wd / 2 - 0.9));
       const Footprint f{V2(x - L / 2 - 0.5, y - Wd / 2 - 0.5), V2(x + L / 2 + 0.5, y + Wd / 2 + 0.5)};
-      if (f.lo.x() < r.lo.x() || f.lo.y() < r.lo.y() || f.hi.x() > r.hi.x() || f.hi.y() > r.hi.y() || g.overlaps(f, 0.3)) continue;
+      if (f.lo.x() < r.lo.x() || f.lo.y() < r.lo.y() || f.hi.x() > r.hi.x() || f.hi.y() > r.hi.y() ||
+          g.overlaps(f, 0.3))
+        continue;
       g.taken.push_back(f);
       const int32_t t = g.obj("table", "table");
       table(g, pose2(x, y, 0), t, L, Wd);
@@ -140,14 +150,20 @@ void gen_home(Gen& g, const SceneParams& p) {
         chair(g, pose2(cx, y + sgn * (Wd / 2 + 0.2), sgn > 0 ? -kPi / 2 : kPi / 2), ch);
       }
       const int n = static_cast<int>(std::round(g.U(1, 3) * p.clutter));
-      for (int k = 0; k < n; ++k) small_object(g, translation(x + g.U(-L / 2 + 0.1, L / 2 - 0.1), y + g.U(-Wd / 2 + 0.1, Wd / 2 - 0.1), 0.75) * rot_z(g.U(0, kPi)));
+      for (int k = 0; k < n; ++k)
+        small_object(g, translation(x + g.U(-L / 2 + 0.1, L / 2 - 0.1), y + g.U(-Wd / 2 + 0.1, Wd / 2 - 0.1), 0.75) *
+                            rot_z(g.U(0, kPi)));
       return;
     }
   };
   for (const auto& r : rooms) {
     std::vector<Item> items;
     if (r.type == "living") {
-      items = {{"sofa", 0.9, g.U(1.6, 2.2)}, {"cabinet", 0.45, g.U(1.2, 1.8)}, {"plant", 0.5, 0.5}, {"lamp", 0.4, 0.4}, {"bookshelf", 0.35, 0.9}};
+      items = {{"sofa", 0.9, g.U(1.6, 2.2)},
+               {"cabinet", 0.45, g.U(1.2, 1.8)},
+               {"plant", 0.5, 0.5},
+               {"lamp", 0.4, 0.4},
+               {"bookshelf", 0.35, 0.9}};
       place_table_set(r, 2);
     } else if (r.type == "kitchen") {
       items = {{"counter", 0.6, g.U(1.8, 2.6)}, {"fridge", 0.7, 0.7}, {"plant", 0.5, 0.5}};

@@ -19,7 +19,8 @@ void gen_industrial(Gen& g, const SceneParams& p) {
     const int32_t f = g.obj("floor", "floor");
     add_aabb(sc.static_mesh, V3(0, 0, -0.1), V3(W, D, 0), g.at(f, Material::kConcrete));
     const int32_t c = g.obj("wall", "roof");
-    add_aabb(sc.static_mesh, V3(-0.2, -0.2, H), V3(W + 0.2, D + 0.2, H + 0.2), Attr{sc.objects[c].class_id, Material::kMetal, c, false});
+    add_aabb(sc.static_mesh, V3(-0.2, -0.2, H), V3(W + 0.2, D + 0.2, H + 0.2),
+             Attr{sc.objects[c].class_id, Material::kMetal, c, false});
   }
   wall(g, V2(0, 0), 0, W, 0.25, H, {}, Material::kConcrete);
   wall(g, V2(0, D), 0, W, 0.25, H, {}, Material::kConcrete);
@@ -48,7 +49,8 @@ void gen_industrial(Gen& g, const SceneParams& p) {
     add_box(m, V3(L, 0.05, 0.12), translation(0, w / 2, 0.92), g.at(o, Material::kMetal));
     add_box(m, V3(L, 0.05, 0.12), translation(0, -w / 2, 0.92), g.at(o, Material::kMetal));
     for (double x = -L / 2 + 0.2; x < L / 2; x += 1.5)
-      for (double y : {-w / 2 + 0.05, w / 2 - 0.05}) add_box(m, V3(0.06, 0.06, 0.78), translation(x, y, 0.39), g.at(o, Material::kMetal));
+      for (double y : {-w / 2 + 0.05, w / 2 - 0.05})
+        add_box(m, V3(0.06, 0.06, 0.78), translation(x, y, 0.39), g.at(o, Material::kMetal));
     sc.static_mesh.append(m, translation(c.x(), c.y(), 0));
     // Boxes riding on the belt are static objects.
     for (double x = -L / 2 + 0.5; x < L / 2 - 0.3; x += g.U(0.8, 2.0)) {
@@ -66,12 +68,14 @@ void gen_industrial(Gen& g, const SceneParams& p) {
     const int32_t o = g.obj("static_objects", "rack");
     Mesh m;
     for (double x : {-L / 2, L / 2})
-      for (double y : {-d / 2, d / 2}) add_box(m, V3(0.08, 0.08, h), translation(x, y, h / 2), g.at(o, Material::kMetal));
+      for (double y : {-d / 2, d / 2})
+        add_box(m, V3(0.08, 0.08, h), translation(x, y, h / 2), g.at(o, Material::kMetal));
     for (double z = 0.15; z < h; z += 1.0) {
       add_box(m, V3(L, d, 0.05), translation(0, 0, z), g.at(o, Material::kWood));
       for (double x = -L / 2 + 0.4; x < L / 2 - 0.3; x += g.U(0.6, 1.0)) {
         const V3 s(g.U(0.3, 0.6), g.U(0.4, 0.8), g.U(0.25, 0.6));
-        if (z + s.z() + 0.05 < h) add_box(m, s, translation(x, 0, z + 0.025 + s.z() / 2), g.at(o, Material::kCardboard));
+        if (z + s.z() + 0.05 < h)
+          add_box(m, s, translation(x, 0, z + 0.025 + s.z() / 2), g.at(o, Material::kCardboard));
       }
     }
     sc.static_mesh.append(m, translation(c.x(), c.y(), 0));
@@ -90,7 +94,8 @@ void gen_industrial(Gen& g, const SceneParams& p) {
     V2 c;
     if (!free_spot(0.6, 0.6, 1.0, &c)) continue;
     const int32_t o = g.obj("others", i == 0 ? "pillar" : "barrel");
-    if (i == 0) add_box(sc.static_mesh, V3(0.5, 0.5, H), translation(c.x(), c.y(), H / 2), g.at(o, Material::kConcrete));
+    if (i == 0)
+      add_box(sc.static_mesh, V3(0.5, 0.5, H), translation(c.x(), c.y(), H / 2), g.at(o, Material::kConcrete));
     else add_cylinder(sc.static_mesh, 0.3, 0.9, translation(c.x(), c.y(), 0), g.at(o, Material::kMetal), 12);
   }
   sc.description = "industrial/hall " + std::to_string(W).substr(0, 4) + " x " + std::to_string(D).substr(0, 4) + " m";

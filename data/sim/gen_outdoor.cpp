@@ -24,14 +24,15 @@ void gen_outdoor(Gen& g, const SceneParams& p) {
     add_aabb(sc.static_mesh, V3(-ext, -road, -0.3), V3(L + ext, road, -0.15), g.at(r, Material::kAsphalt));
     for (int s : {-1, 1}) {
       const int32_t c = g.obj("curb", "curb");
-      add_aabb(sc.static_mesh, V3(-ext, s > 0 ? road : -road - curb, -0.3), V3(L + ext, s > 0 ? road + curb : -road, 0.0),
-               g.at(c, Material::kConcrete));
+      add_aabb(sc.static_mesh, V3(-ext, s > 0 ? road : -road - curb, -0.3),
+               V3(L + ext, s > 0 ? road + curb : -road, 0.0), g.at(c, Material::kConcrete));
       const int32_t w = g.obj("road", "sidewalk");
       add_aabb(sc.static_mesh, V3(-ext, s > 0 ? road + curb : -road - curb - walk_w, -0.3),
                V3(L + ext, s > 0 ? road + curb + walk_w : -road - curb, 0.0), g.at(w, Material::kPaving));
       const int32_t gr = g.obj("grass", "grass");
       const double y0 = road + curb + walk_w;
-      add_aabb(sc.static_mesh, V3(-ext, s > 0 ? y0 : -yb, -0.3), V3(L + ext, s > 0 ? yb : -y0, 0.02), g.at(gr, Material::kGrass));
+      add_aabb(sc.static_mesh, V3(-ext, s > 0 ? y0 : -yb, -0.3), V3(L + ext, s > 0 ? yb : -y0, 0.02),
+               g.at(gr, Material::kGrass));
       // Buildings: a row of blocks of varying width and height.
       for (double x = -20; x < L + 20;) {
         const double bw = g.U(6, 14), bh = g.U(5, 15), bd = g.U(8, 12);
@@ -59,13 +60,15 @@ void gen_outdoor(Gen& g, const SceneParams& p) {
     const int32_t o = g.obj("tree", "tree");
     const double h = g.U(2.0, 3.5);
     add_cylinder(sc.static_mesh, g.U(0.12, 0.2), h, translation(x, y, 0), g.at(o, Material::kBark), 8);
-    add_ellipsoid(sc.static_mesh, V3(g.U(1.2, 2), g.U(1.2, 2), g.U(1.2, 2.2)), translation(x, y, h + 1.0), g.at(o, Material::kFoliage), 7, 12);
+    add_ellipsoid(sc.static_mesh, V3(g.U(1.2, 2), g.U(1.2, 2), g.U(1.2, 2.2)), translation(x, y, h + 1.0),
+                  g.at(o, Material::kFoliage), 7, 12);
   }
   const int nshrub = static_cast<int>(std::round(L / 4 * p.clutter));
   for (int i = 0; i < nshrub; ++i) {
     const int32_t o = g.obj("shrub", "shrub");
     const double x = g.U(0.5, L - 0.5), y = side_y(g.P(0.5) ? 1 : -1, road + curb + walk_w + 0.4, yb - 0.4);
-    add_ellipsoid(sc.static_mesh, V3(g.U(0.4, 0.9), g.U(0.4, 0.9), g.U(0.3, 0.7)), translation(x, y, 0.3), g.at(o, Material::kFoliage));
+    add_ellipsoid(sc.static_mesh, V3(g.U(0.4, 0.9), g.U(0.4, 0.9), g.U(0.3, 0.7)), translation(x, y, 0.3),
+                  g.at(o, Material::kFoliage));
   }
   // Obstacles (cones, bollards, barriers) and others (benches, bins) on the sidewalk edge.
   const int nobs = static_cast<int>(std::round(g.U(4, 8) * p.clutter));
@@ -98,7 +101,8 @@ void gen_outdoor(Gen& g, const SceneParams& p) {
       ob.motion.fixed_yaw_rad = s > 0 ? 0 : kPi;
     } else {
       const double y = s * road / 2;
-      ob.motion.points = s > 0 ? std::vector<V2>{V2(-ext, y), V2(L + ext, y)} : std::vector<V2>{V2(L + ext, y), V2(-ext, y)};
+      ob.motion.points =
+          s > 0 ? std::vector<V2>{V2(-ext, y), V2(L + ext, y)} : std::vector<V2>{V2(L + ext, y), V2(-ext, y)};
       ob.motion.speed_mps = g.U(4, 9);
       ob.motion.start_s = g.U(0, L + 2 * ext);
     }
@@ -113,7 +117,8 @@ void gen_outdoor(Gen& g, const SceneParams& p) {
       ob.motion.fixed_yaw_rad = g.U(-0.3, 0.3);
     } else {
       const double y = s * (road - 0.6);
-      ob.motion.points = s > 0 ? std::vector<V2>{V2(-ext, y), V2(L + ext, y)} : std::vector<V2>{V2(L + ext, y), V2(-ext, y)};
+      ob.motion.points =
+          s > 0 ? std::vector<V2>{V2(-ext, y), V2(L + ext, y)} : std::vector<V2>{V2(L + ext, y), V2(-ext, y)};
       ob.motion.speed_mps = g.U(3, 5);
       ob.motion.start_s = g.U(0, L + 2 * ext);
     }

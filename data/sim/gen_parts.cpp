@@ -21,7 +21,8 @@ void chair(Gen& g, const Transform& T, int32_t o) {
   Mesh m;
   const Attr a = g.at(o, g.P(0.5) ? Material::kWood : Material::kPlastic);
   add_box(m, V3(0.45, 0.45, 0.05), translation(0, 0, 0.45), a);
-  for (int i = 0; i < 4; ++i) add_box(m, V3(0.04, 0.04, 0.43), translation((i & 1) ? 0.19 : -0.19, (i & 2) ? 0.19 : -0.19, 0.215), a);
+  for (int i = 0; i < 4; ++i)
+    add_box(m, V3(0.04, 0.04, 0.43), translation((i & 1) ? 0.19 : -0.19, (i & 2) ? 0.19 : -0.19, 0.215), a);
   add_box(m, V3(0.04, 0.43, 0.45), translation(-0.205, 0, 0.7), a);
   g.sc.static_mesh.append(m, T);
 }
@@ -31,7 +32,9 @@ void table(Gen& g, const Transform& T, int32_t o, double L, double W, double H) 
   const Attr a = g.at(o, Material::kWood);
   add_box(m, V3(L, W, 0.04), translation(0, 0, H - 0.02), a);
   for (int i = 0; i < 4; ++i)
-    add_box(m, V3(0.05, 0.05, H - 0.04), translation((i & 1) ? L / 2 - 0.06 : -L / 2 + 0.06, (i & 2) ? W / 2 - 0.06 : -W / 2 + 0.06, (H - 0.04) / 2), a);
+    add_box(m, V3(0.05, 0.05, H - 0.04),
+            translation((i & 1) ? L / 2 - 0.06 : -L / 2 + 0.06, (i & 2) ? W / 2 - 0.06 : -W / 2 + 0.06, (H - 0.04) / 2),
+            a);
   g.sc.static_mesh.append(m, T);
 }
 
@@ -39,10 +42,22 @@ void small_object(Gen& g, const Transform& T) {
   const int32_t o = g.obj(g.pick({"objects", "static_objects", "obstacle"}), "small object");
   Mesh m;
   switch (g.I(0, 3)) {
-    case 0: add_cylinder(m, g.U(0.03, 0.05), g.U(0.08, 0.12), Transform::Identity(), g.at(o, Material::kCeramic), 10); break;
-    case 1: add_cylinder(m, g.U(0.03, 0.045), g.U(0.2, 0.3), Transform::Identity(), g.at(o, Material::kPlastic), 8); break;
-    case 2: { const V3 s(g.U(0.15, 0.3), g.U(0.1, 0.25), g.U(0.03, 0.08)); add_box(m, s, translation(0, 0, s.z() / 2), g.at(o, Material::kCardboard)); break; }
-    default: { const V3 s(g.U(0.2, 0.45), g.U(0.2, 0.4), g.U(0.15, 0.4)); add_box(m, s, translation(0, 0, s.z() / 2), g.at(o, Material::kCardboard)); break; }
+    case 0:
+      add_cylinder(m, g.U(0.03, 0.05), g.U(0.08, 0.12), Transform::Identity(), g.at(o, Material::kCeramic), 10);
+      break;
+    case 1:
+      add_cylinder(m, g.U(0.03, 0.045), g.U(0.2, 0.3), Transform::Identity(), g.at(o, Material::kPlastic), 8);
+      break;
+    case 2: {
+      const V3 s(g.U(0.15, 0.3), g.U(0.1, 0.25), g.U(0.03, 0.08));
+      add_box(m, s, translation(0, 0, s.z() / 2), g.at(o, Material::kCardboard));
+      break;
+    }
+    default: {
+      const V3 s(g.U(0.2, 0.45), g.U(0.2, 0.4), g.U(0.15, 0.4));
+      add_box(m, s, translation(0, 0, s.z() / 2), g.at(o, Material::kCardboard));
+      break;
+    }
   }
   g.sc.static_mesh.append(m, T);
 }
@@ -54,7 +69,8 @@ void plant(Gen& g, const Transform& T) {
   const double h = g.U(0.5, 1.2);
   add_cylinder(m, 0.02, h * 0.6, translation(0, 0, 0.3), g.at(o, Material::kBark), 6);
   for (int i = 0; i < 3; ++i)
-    add_ellipsoid(m, V3(g.U(0.18, 0.3), g.U(0.18, 0.3), g.U(0.15, 0.3)), translation(g.U(-0.08, 0.08), g.U(-0.08, 0.08), 0.3 + h * g.U(0.5, 0.9)),
+    add_ellipsoid(m, V3(g.U(0.18, 0.3), g.U(0.18, 0.3), g.U(0.15, 0.3)),
+                  translation(g.U(-0.08, 0.08), g.U(-0.08, 0.08), 0.3 + h * g.U(0.5, 0.9)),
                   g.at(o, Material::kFoliage));
   g.sc.static_mesh.append(m, T);
 }
@@ -80,12 +96,16 @@ void build_item(Gen& g, const Item& it, const Transform& T) {
     add_box(m, V3(d, 0.18, 0.25), translation(0, -w / 2 + 0.09, 0.545), a);
   } else if (it.kind == "cabinet" || it.kind == "wardrobe" || it.kind == "bookshelf" || it.kind == "counter") {
     const int32_t o = g.obj("furniture", it.kind);
-    const double h = it.kind == "wardrobe" ? 2.0 : it.kind == "bookshelf" ? 1.8 : it.kind == "counter" ? 0.9 : g.U(0.5, 0.9);
+    const double h = it.kind == "wardrobe"    ? 2.0
+                     : it.kind == "bookshelf" ? 1.8
+                     : it.kind == "counter"   ? 0.9
+                                              : g.U(0.5, 0.9);
     add_box(m, V3(d, w, h), translation(0, 0, h / 2), g.at(o, Material::kWood));
     if (it.kind == "bookshelf")
       for (int i = 0; i < 4; ++i) {
         const int32_t b = g.obj("objects", "books");
-        add_box(m, V3(d * 0.25, w * 0.8, 0.25), translation(d / 2 + d * 0.12, 0, 0.2 + 0.42 * i), g.at(b, Material::kCardboard));
+        add_box(m, V3(d * 0.25, w * 0.8, 0.25), translation(d / 2 + d * 0.12, 0, 0.2 + 0.42 * i),
+                g.at(b, Material::kCardboard));
       }
     if (it.kind == "cabinet" && g.P(0.7)) {  // a TV on the low cabinet
       const int32_t tv = g.obj("appliance", "tv");
@@ -126,7 +146,6 @@ void build_item(Gen& g, const Item& it, const Transform& T) {
 
 // ---------------------------------------------------------------- walls
 
-
 /// A straight wall from `a` along +x (axis 0) or +y (axis 1), with openings; builds the wall
 /// pieces (class wall) and the fills (door, window).
 void wall(Gen& g, V2 a, int axis, double len, double thick, double H, std::vector<Opening> ops, Material mat) {
@@ -136,8 +155,13 @@ void wall(Gen& g, V2 a, int axis, double len, double thick, double H, std::vecto
   auto piece = [&](double s0, double s1, double z0, double z1, const Attr& at, double th) {
     if (s1 - s0 < 1e-4 || z1 - z0 < 1e-4) return;
     V3 lo, hi;
-    if (axis == 0) { lo = V3(a.x() + s0, a.y() - th / 2, z0); hi = V3(a.x() + s1, a.y() + th / 2, z1); }
-    else { lo = V3(a.x() - th / 2, a.y() + s0, z0); hi = V3(a.x() + th / 2, a.y() + s1, z1); }
+    if (axis == 0) {
+      lo = V3(a.x() + s0, a.y() - th / 2, z0);
+      hi = V3(a.x() + s1, a.y() + th / 2, z1);
+    } else {
+      lo = V3(a.x() - th / 2, a.y() + s0, z0);
+      hi = V3(a.x() + th / 2, a.y() + s1, z1);
+    }
     add_aabb(g.sc.static_mesh, lo, hi, at);
   };
   double s = 0;
@@ -147,7 +171,8 @@ void wall(Gen& g, V2 a, int axis, double len, double thick, double H, std::vecto
     piece(o.s0, o.s1, o.z1, H, wa, thick);
     if (o.type == 2) {
       const int32_t win = g.obj("window", "window");
-      piece(o.s0, o.s1, o.z0 + 0.04, o.z1 - 0.04, Attr{g.sc.objects[win].class_id, Material::kGlass, win, false}, 0.012);
+      piece(o.s0, o.s1, o.z0 + 0.04, o.z1 - 0.04, Attr{g.sc.objects[win].class_id, Material::kGlass, win, false},
+            0.012);
       const Attr fr = g.at(win, Material::kPaint);
       piece(o.s0, o.s1, o.z0, o.z0 + 0.04, fr, thick * 0.6);
       piece(o.s0, o.s1, o.z1 - 0.04, o.z1, fr, thick * 0.6);
@@ -164,8 +189,13 @@ void wall(Gen& g, V2 a, int axis, double len, double thick, double H, std::vecto
         const double wdt = o.s1 - o.s0 - 0.02;
         V3 lo, hi;
         const double n0 = o.side > 0 ? thick / 2 : -thick / 2 - wdt, n1 = n0 + wdt;
-        if (axis == 0) { lo = V3(a.x() + o.s0, a.y() + n0, 0.01); hi = V3(a.x() + o.s0 + 0.04, a.y() + n1, o.z1 - 0.01); }
-        else { lo = V3(a.x() + n0, a.y() + o.s0, 0.01); hi = V3(a.x() + n1, a.y() + o.s0 + 0.04, o.z1 - 0.01); }
+        if (axis == 0) {
+          lo = V3(a.x() + o.s0, a.y() + n0, 0.01);
+          hi = V3(a.x() + o.s0 + 0.04, a.y() + n1, o.z1 - 0.01);
+        } else {
+          lo = V3(a.x() + n0, a.y() + o.s0, 0.01);
+          hi = V3(a.x() + n1, a.y() + o.s0 + 0.04, o.z1 - 0.01);
+        }
         add_aabb(g.sc.static_mesh, lo, hi, da);
         g.taken.push_back({lo.head<2>(), hi.head<2>()});
       }
@@ -240,7 +270,11 @@ void add_special(Gen& g, const SceneParams& p, const FreeMap& fm) {
     const int kind = i % 3;
     const auto at = fm.random_free(g.rng, &region);
     if (!at) return;
-    const int32_t o = g.obj("pedestrian", kind == 0 ? "sitting pedestrian" : kind == 1 ? "bending pedestrian" : "carrying pedestrian", true);
+    const int32_t o = g.obj("pedestrian",
+                            kind == 0   ? "sitting pedestrian"
+                            : kind == 1 ? "bending pedestrian"
+                                        : "carrying pedestrian",
+                            true);
     SceneObject& ob = g.sc.objects[o];
     ob.dyn_kind = DynamicKind::kPedestrian;
     ob.scale = g.U(0.95, 1.05);
@@ -261,8 +295,10 @@ void add_special(Gen& g, const SceneParams& p, const FreeMap& fm) {
         g.sc.objects[o].support_object = static_cast<int32_t>(nobj);
       }
       Eigen::AlignedBox3d bb;
-      for (size_t v = before; v < g.sc.static_mesh.vertices.size(); ++v) bb.extend(g.sc.static_mesh.vertices[v].cast<double>());
-      for (int c = 0; c < 8; ++c) g.sc.objects[o].support_points_scene.push_back(bb.corner(static_cast<Eigen::AlignedBox3d::CornerType>(c)));
+      for (size_t v = before; v < g.sc.static_mesh.vertices.size(); ++v)
+        bb.extend(g.sc.static_mesh.vertices[v].cast<double>());
+      for (int c = 0; c < 8; ++c)
+        g.sc.objects[o].support_points_scene.push_back(bb.corner(static_cast<Eigen::AlignedBox3d::CornerType>(c)));
     } else {
       ob.posture = Posture::kCarrying;
       ob.extra_size = V3(g.U(0.25, 0.4), g.U(0.3, 0.45), g.U(0.2, 0.35));

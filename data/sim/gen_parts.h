@@ -36,9 +36,7 @@ struct Gen {
   int32_t obj(const std::string& cls, const std::string& kind, bool dyn = false) {
     return sc.add_object(sc.cls(cls), kind, dyn, seed32());
   }
-  Attr at(int32_t o, Material m, bool shadow = true) {
-    return Attr{sc.objects[o].class_id, m, o, shadow};
-  }
+  Attr at(int32_t o, Material m, bool shadow = true) { return Attr{sc.objects[o].class_id, m, o, shadow}; }
   Attr at_cls(int32_t o, const std::string& cls, Material m) { return Attr{sc.cls(cls), m, o, true}; }
   /// First class of `names` that the class set has (so that generators work across class sets).
   std::string pick(std::initializer_list<const char*> names) const {
@@ -49,7 +47,8 @@ struct Gen {
   }
   bool overlaps(const Footprint& f, double gap) const {
     for (const auto& t : taken)
-      if (f.lo.x() < t.hi.x() + gap && t.lo.x() < f.hi.x() + gap && f.lo.y() < t.hi.y() + gap && t.lo.y() < f.hi.y() + gap)
+      if (f.lo.x() < t.hi.x() + gap && t.lo.x() < f.hi.x() + gap && f.lo.y() < t.hi.y() + gap &&
+          t.lo.y() < f.hi.y() + gap)
         return true;
     return false;
   }
@@ -76,10 +75,10 @@ struct Item {
 void build_item(Gen& g, const Item& it, const Transform& T);
 
 struct Opening {
-  double s0, s1;      // along the wall, metres from its start
+  double s0, s1;  // along the wall, metres from its start
   double z0, z1;
-  int type;           // 0 = open doorway with a door leaf swung open, 1 = closed door, 2 = window
-  int side;           // +1 / -1: which side an open door leaf swings to (normal direction)
+  int type;  // 0 = open doorway with a door leaf swung open, 1 = closed door, 2 = window
+  int side;  // +1 / -1: which side an open door leaf swings to (normal direction)
 };
 
 /// A straight wall from `a` along +x (axis 0) or +y (axis 1), with openings; builds the wall

@@ -33,7 +33,8 @@ SceneParams SceneParams::from_config(const ConfigNode& n, const std::string& sce
   auto v2 = [&](const char* k, V2& v) {
     if (!n.has(k)) return;
     const auto x = n.get<std::vector<double>>(k);
-    if (x.size() != 2 || !(x[0] > 0 && x[1] >= 0 && x[0] < 500 && x[1] < 500)) n.fail_key(k, "expected [x, y] in metres, positive");
+    if (x.size() != 2 || !(x[0] > 0 && x[1] >= 0 && x[0] < 500 && x[1] < 500))
+      n.fail_key(k, "expected [x, y] in metres, positive");
     v = V2(x[0], x[1]);
   };
   v2("size_min_m", p.size_min_m);
@@ -51,7 +52,8 @@ SceneParams SceneParams::from_config(const ConfigNode& n, const std::string& sce
   p.clutter = n.get<double>("clutter", p.clutter);
   if (!(p.clutter >= 0 && p.clutter <= 5)) n.fail_key("clutter", "expected a factor in [0, 5]");
   n.finish();
-  if ((p.size_max_m.array() < p.size_min_m.array()).any()) n.fail_key("size_max_m", "must not be smaller than size_min_m");
+  if ((p.size_max_m.array() < p.size_min_m.array()).any())
+    n.fail_key("size_max_m", "must not be smaller than size_min_m");
   if (scene_type == "home" && (p.size_min_m.x() < 7 || p.size_min_m.y() < 6))
     n.fail_key("size_min_m", "a home needs at least 7 x 6 m for four rooms and a corridor");
   if (scene_type == "industrial" && (p.size_min_m.x() < 12 || p.size_min_m.y() < 10))

@@ -18,7 +18,8 @@ constexpr unsigned kMaskPrimary = 1, kMaskShadow = 2;
 
 void check(RTCDevice dev, const char* what) {
   const RTCError e = rtcGetDeviceError(dev);
-  if (e != RTC_ERROR_NONE) throw std::runtime_error(std::string("embree: ") + what + " failed (" + std::to_string(int(e)) + ")");
+  if (e != RTC_ERROR_NONE)
+    throw std::runtime_error(std::string("embree: ") + what + " failed (" + std::to_string(int(e)) + ")");
 }
 }  // namespace
 
@@ -43,13 +44,13 @@ struct RayCaster::Impl {
       if (keep(i)) map.push_back(static_cast<int32_t>(i));
     if (map.empty()) return map;  // an empty geometry is not attached; its id stays unused
     RTCGeometry g = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_TRIANGLE);
-    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float),
-                                                          std::max<size_t>(1, m.vertices.size())));
+    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                          3 * sizeof(float), std::max<size_t>(1, m.vertices.size())));
     for (size_t i = 0; i < m.vertices.size(); ++i)
       for (int k = 0; k < 3; ++k) v[3 * i + k] = m.vertices[i][k];
     if (m.vertices.empty()) v[0] = v[1] = v[2] = 0;
-    auto* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                                               3 * sizeof(unsigned), map.size()));
+    auto* idx = static_cast<unsigned*>(
+        rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), map.size()));
     for (size_t i = 0; i < map.size(); ++i)
       for (int k = 0; k < 3; ++k) idx[3 * i + k] = static_cast<unsigned>(m.triangles[map[i]][k]);
     rtcSetGeometryMask(g, mask);
@@ -86,7 +87,8 @@ void RayCaster::set_dynamic(const Mesh& mesh) {
   dynamic_ = mesh;
   if (impl_->dyn) rtcReleaseScene(impl_->dyn);
   impl_->dyn = rtcNewScene(impl_->dev);
-  impl_->dyn_map = Impl::add(impl_->dev, impl_->dyn, 0, dynamic_, kMaskPrimary | kMaskShadow, [](size_t) { return true; });
+  impl_->dyn_map =
+      Impl::add(impl_->dev, impl_->dyn, 0, dynamic_, kMaskPrimary | kMaskShadow, [](size_t) { return true; });
   rtcCommitScene(impl_->dyn);
   check(impl_->dev, "building the dynamic scene");
   if (!impl_->stat) set_static(Mesh());
@@ -104,13 +106,13 @@ RTCScene body_scene(RTCDevice dev, const std::vector<const std::vector<Eigen::Ve
   rtcSetGeometryTimeStepCount(g, static_cast<unsigned>(steps.size()));
   for (size_t k = 0; k < steps.size(); ++k) {
     const auto& vs = *steps[k];
-    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, static_cast<unsigned>(k), RTC_FORMAT_FLOAT3,
-                                                          3 * sizeof(float), vs.size()));
+    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, static_cast<unsigned>(k),
+                                                          RTC_FORMAT_FLOAT3, 3 * sizeof(float), vs.size()));
     for (size_t i = 0; i < vs.size(); ++i)
       for (int c = 0; c < 3; ++c) v[3 * i + c] = vs[i][c];
   }
-  auto* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned),
-                                                             triangles.size()));
+  auto* idx = static_cast<unsigned*>(
+      rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), triangles.size()));
   for (size_t i = 0; i < triangles.size(); ++i)
     for (int c = 0; c < 3; ++c) idx[3 * i + c] = static_cast<unsigned>(triangles[i][c]);
   rtcSetGeometryMask(g, kMaskPrimary | kMaskShadow);
@@ -191,8 +193,8 @@ float RayCaster::body_time(float t) const {
   return std::clamp(float((t - body_t0_) / (body_t1_ - body_t0_)), 0.0f, 1.0f);
 }
 
-void RayCaster::fill(Hit* h, unsigned geom, unsigned prim, float t, const Eigen::Vector3f& ng, const Eigen::Vector3f& dir,
-                     Source src) const {
+void RayCaster::fill(Hit* h, unsigned geom, unsigned prim, float t, const Eigen::Vector3f& ng,
+                     const Eigen::Vector3f& dir, Source src) const {
   const bool dyn = src == Source::kDynamic;
   const int32_t tri = src == Source::kBody ? int32_t(prim) : dyn ? impl_->dyn_map[prim] : impl_->stat_map[geom][prim];
   const Mesh& m = src == Source::kBody ? body_ : dyn ? dynamic_ : static_;
@@ -208,8 +210,8 @@ void RayCaster::fill(Hit* h, unsigned geom, unsigned prim, float t, const Eigen:
   h->body = src == Source::kBody;
 }
 
-void RayCaster::intersect(size_t n, const Eigen::Vector3f* o, const Eigen::Vector3f* d, float tnear, float tfar, Hit* hits,
-                          bool coherent, const float* times) const {
+void RayCaster::intersect(size_t n, const Eigen::Vector3f* o, const Eigen::Vector3f* d, float tnear, float tfar,
+                          Hit* hits, bool coherent, const float* times) const {
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
   ctx.flags = coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
@@ -275,15 +277,18 @@ void RayCaster::intersect(size_t n, const Eigen::Vector3f* o, const Eigen::Vecto
       const Eigen::Vector3f dir(rh.ray.dir_x[k], rh.ray.dir_y[k], rh.ray.dir_z[k]);
       const unsigned dg = any_body ? dyn_geom[k] : rh.hit.geomID[k];
       if (any_body && rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID)
-        fill(&h, 0, rh.hit.primID[k], rh.ray.tfar[k], Eigen::Vector3f(rh.hit.Ng_x[k], rh.hit.Ng_y[k], rh.hit.Ng_z[k]), dir, Source::kBody);
+        fill(&h, 0, rh.hit.primID[k], rh.ray.tfar[k], Eigen::Vector3f(rh.hit.Ng_x[k], rh.hit.Ng_y[k], rh.hit.Ng_z[k]),
+             dir, Source::kBody);
       else if (dg != RTC_INVALID_GEOMETRY_ID && any_body)
-        fill(&h, dg, dyn_prim[k], rh.ray.tfar[k], Eigen::Vector3f(dyn_ng[k][0], dyn_ng[k][1], dyn_ng[k][2]), dir, Source::kDynamic);
+        fill(&h, dg, dyn_prim[k], rh.ray.tfar[k], Eigen::Vector3f(dyn_ng[k][0], dyn_ng[k][1], dyn_ng[k][2]), dir,
+             Source::kDynamic);
       else if (dg != RTC_INVALID_GEOMETRY_ID)
-        fill(&h, dg, rh.hit.primID[k], rh.ray.tfar[k], Eigen::Vector3f(rh.hit.Ng_x[k], rh.hit.Ng_y[k], rh.hit.Ng_z[k]), dir, Source::kDynamic);
+        fill(&h, dg, rh.hit.primID[k], rh.ray.tfar[k], Eigen::Vector3f(rh.hit.Ng_x[k], rh.hit.Ng_y[k], rh.hit.Ng_z[k]),
+             dir, Source::kDynamic);
       else if (stat_geom[k] != RTC_INVALID_GEOMETRY_ID)
-        fill(&h, stat_geom[k], stat_prim[k], rh.ray.tfar[k], Eigen::Vector3f(stat_ng[k][0], stat_ng[k][1], stat_ng[k][2]), dir, Source::kStatic);
-      else
-        h = Hit{-1.0f};
+        fill(&h, stat_geom[k], stat_prim[k], rh.ray.tfar[k],
+             Eigen::Vector3f(stat_ng[k][0], stat_ng[k][1], stat_ng[k][2]), dir, Source::kStatic);
+      else h = Hit{-1.0f};
     }
   }
 }
@@ -320,12 +325,9 @@ void RayCaster::intersect1(const Eigen::Vector3f& o, const Eigen::Vector3f& d, f
     rtcIntersect1(frame ? impl_->body_frame : impl_->body, &ctx, &rh);
   if (rh.hit.geomID != RTC_INVALID_GEOMETRY_ID)
     fill(hit, 0, rh.hit.primID, rh.ray.tfar, Eigen::Vector3f(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z), d, Source::kBody);
-  else if (dg != RTC_INVALID_GEOMETRY_ID)
-    fill(hit, dg, dp, rh.ray.tfar, dn, d, Source::kDynamic);
-  else if (sg != RTC_INVALID_GEOMETRY_ID)
-    fill(hit, sg, sp, rh.ray.tfar, sn, d, Source::kStatic);
-  else
-    *hit = Hit{-1.0f};
+  else if (dg != RTC_INVALID_GEOMETRY_ID) fill(hit, dg, dp, rh.ray.tfar, dn, d, Source::kDynamic);
+  else if (sg != RTC_INVALID_GEOMETRY_ID) fill(hit, sg, sp, rh.ray.tfar, sn, d, Source::kStatic);
+  else *hit = Hit{-1.0f};
 }
 
 void RayCaster::occluded(size_t n, const Eigen::Vector3f* o, const Eigen::Vector3f* d, float tnear, float tfar,

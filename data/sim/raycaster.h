@@ -29,8 +29,8 @@ struct Hit {
   bool dynamic = false;
   uint8_t class_id = 0;
   uint8_t material = 0;
-  int32_t object = -1;              ///< index into Scene::objects
-  bool body = false;                ///< the robot's own body (class_id kEgoBodyLabel, object -1)
+  int32_t object = -1;  ///< index into Scene::objects
+  bool body = false;    ///< the robot's own body (class_id kEgoBodyLabel, object -1)
   bool hit() const { return t >= 0; }
 };
 
@@ -71,7 +71,7 @@ class RayCaster {
   std::unique_ptr<Impl> impl_;
   Mesh static_, dynamic_, body_;  ///< body_: the first key frame (attributes)
   double body_t0_ = 0, body_t1_ = 0;
-  Eigen::Vector3f body_lo_{0, 0, 0}, body_hi_{0, 0, 0};  ///< bounds of every key frame (scene frame)
+  Eigen::Vector3f body_lo_{0, 0, 0}, body_hi_{0, 0, 0};              ///< bounds of every key frame (scene frame)
   Eigen::Vector3f body_frame_lo_{0, 0, 0}, body_frame_hi_{0, 0, 0};  ///< bounds at time 0
   /// Whether the ray can meet the body's bounds (`frame`: at time 0) within [tnear, tfar] (slab
   /// test): most rays point away from the body, and this is far cheaper than a traversal.

@@ -11,7 +11,6 @@ namespace hocc::sim {
 
 namespace {
 
-
 void push_tri(Mesh& m, int a, int b, int c, const Attr& at) {
   m.triangles.emplace_back(a, b, c);
   m.class_id.push_back(at.class_id);
@@ -46,9 +45,9 @@ float material_reflectivity(Material m) {
 }
 
 const char* material_name(Material m) {
-  static const char* names[] = {"paint", "wood", "tiles", "glass", "fabric", "foliage", "metal", "plastic", "skin",
-                                "asphalt", "concrete", "grass", "bark", "screen", "ceramic", "cardboard", "rubber",
-                                "paving"};
+  static const char* names[] = {"paint", "wood",    "tiles",   "glass",     "fabric",   "foliage",
+                                "metal", "plastic", "skin",    "asphalt",   "concrete", "grass",
+                                "bark",  "screen",  "ceramic", "cardboard", "rubber",   "paving"};
   const int i = static_cast<int>(m);
   return i < static_cast<int>(Material::kCount) ? names[i] : "?";
 }
@@ -198,8 +197,8 @@ void pedestrian_mesh(const SceneObject& o, double t, double walked_m, Mesh* m, u
   const double hip_z = 0.92 * s;
   double torso_pitch = 0, hip_extra = 0, knee_extra = 0, base_z = 0;
   if (o.posture == Posture::kSitting) {
-    hip_extra = -kPi / 2;   // thighs forward, horizontal
-    knee_extra = kPi / 2;   // shins down
+    hip_extra = -kPi / 2;  // thighs forward, horizontal
+    knee_extra = kPi / 2;  // shins down
     swing = 0.03;
     base_z = 0.47 - hip_z;  // hips on the seat (seat top at 0.47 m)
   } else if (o.posture == Posture::kBending) {
@@ -219,20 +218,31 @@ void pedestrian_mesh(const SceneObject& o, double t, double walked_m, Mesh* m, u
     const Transform knee = hj * rot_y(-a + hip_extra) * translation(0, 0, -thigh);
     add_box(*m, Eigen::Vector3d(0.12 * s, 0.12 * s, shin), limb(knee, k, shin), legs);
     const Transform ankle = knee * rot_y(k) * translation(0, 0, -shin);
-    add_box(*m, Eigen::Vector3d(0.25, 0.1, 0.07) * s, ankle * rot_y(-(k - a + hip_extra)) * translation(0.06 * s, 0, 0), cloth);
+    add_box(*m, Eigen::Vector3d(0.25, 0.1, 0.07) * s, ankle * rot_y(-(k - a + hip_extra)) * translation(0.06 * s, 0, 0),
+            cloth);
   }
   // Torso, pitched forward about the hips when bending.
   const Transform torso_base = hip * rot_y(torso_pitch);
   const double torso_h = 0.55 * s;
   add_box(*m, Eigen::Vector3d(0.22 * s, 0.36 * s, torso_h), torso_base * translation(0, 0, torso_h / 2), cloth);
-  add_ellipsoid(*m, Eigen::Vector3d(0.1, 0.085, 0.12) * s, torso_base * translation(0.01 * s, 0, torso_h + 0.15 * s), skin);
+  add_ellipsoid(*m, Eigen::Vector3d(0.1, 0.085, 0.12) * s, torso_base * translation(0.01 * s, 0, torso_h + 0.15 * s),
+                skin);
   for (int side = 0; side < 2; ++side) {
     const double sy = side ? -1 : 1;
     const Transform sh = torso_base * translation(0, sy * 0.23 * s, torso_h - 0.05 * s);
     double up = 0.35 * std::sin(phase + (1 - side) * kPi), fore = -0.25 + 0.15 * std::sin(phase + (1 - side) * kPi);
-    if (o.posture == Posture::kCarrying) { up = -0.45; fore = -1.0; }
-    if (o.posture == Posture::kSitting) { up = -0.3; fore = -0.9; }
-    if (o.posture == Posture::kBending) { up = -0.6 - torso_pitch * 0.5; fore = -0.3; }
+    if (o.posture == Posture::kCarrying) {
+      up = -0.45;
+      fore = -1.0;
+    }
+    if (o.posture == Posture::kSitting) {
+      up = -0.3;
+      fore = -0.9;
+    }
+    if (o.posture == Posture::kBending) {
+      up = -0.6 - torso_pitch * 0.5;
+      fore = -0.3;
+    }
     const double ua = 0.3 * s, fa = 0.27 * s;
     add_box(*m, Eigen::Vector3d(0.1 * s, 0.1 * s, ua), limb(sh, up, ua), cloth);
     const Transform el = sh * rot_y(up) * translation(0, 0, -ua);
@@ -270,7 +280,8 @@ void cart_mesh(const SceneObject& o, Mesh* m) {
   Attr a{o.class_id, Material::kMetal, 0, true}, r{o.class_id, Material::kRubber, 0, true},
       load{o.class_id, Material::kCardboard, 0, true};
   add_box(*m, Eigen::Vector3d(1.2, 0.7, 0.05), translation(0, 0, 0.3), a);
-  for (int i = 0; i < 4; ++i) wheel(m, 0.1, 0.05, Eigen::Vector3d((i & 1) ? 0.45 : -0.45, (i & 2) ? 0.3 : -0.3, 0.1), r);
+  for (int i = 0; i < 4; ++i)
+    wheel(m, 0.1, 0.05, Eigen::Vector3d((i & 1) ? 0.45 : -0.45, (i & 2) ? 0.3 : -0.3, 0.1), r);
   add_box(*m, Eigen::Vector3d(0.04, 0.6, 0.7), translation(-0.58, 0, 0.65), a);
   if (o.extra_size.z() > 0) add_box(*m, o.extra_size, translation(0, 0, 0.325 + o.extra_size.z() / 2), load);
 }
@@ -301,7 +312,8 @@ void bicycle_mesh(const SceneObject& o, double walked_m, Mesh* m) {
     add_ellipsoid(*m, Eigen::Vector3d(0.1, 0.085, 0.12), translation(0.12, 0, 1.65), skin);
     for (int side = 0; side < 2; ++side) {
       const double a = 0.5 * std::sin(ph + side * kPi);
-      add_box(*m, Eigen::Vector3d(0.12, 0.12, 0.75), limb(translation(-0.2, side ? -0.1 : 0.1, 0.98), -0.6 + a, 0.75), rider);
+      add_box(*m, Eigen::Vector3d(0.12, 0.12, 0.75), limb(translation(-0.2, side ? -0.1 : 0.1, 0.98), -0.6 + a, 0.75),
+              rider);
       add_box(*m, Eigen::Vector3d(0.5, 0.07, 0.07), translation(0.15, side ? -0.2 : 0.2, 1.25) * rot_y(0.6), rider);
     }
   }
@@ -335,7 +347,10 @@ Mesh Scene::object_local_mesh(int32_t idx, double t, Transform* T_scene_from_loc
         bool found = false;
         for (const char* n : {"objects", "static_objects", "obstacle"})
           for (const auto& c : classes.classes)
-            if (!found && c.name == n) { extra = c.id; found = true; }
+            if (!found && c.name == n) {
+              extra = c.id;
+              found = true;
+            }
       }
       pedestrian_mesh(o, t, walked, &m, extra);
       break;
@@ -388,8 +403,8 @@ std::vector<Box> Scene::boxes(double t, const Transform& T_frame_from_scene, dou
 
 // ---------------------------------------------------------------- sampling
 
-void sample_surfaces(const Mesh& mesh, const std::vector<SceneObject>& objects, double spacing,
-                     const Transform& T, SurfaceSamples* out, const std::optional<Eigen::AlignedBox3d>& crop) {
+void sample_surfaces(const Mesh& mesh, const std::vector<SceneObject>& objects, double spacing, const Transform& T,
+                     SurfaceSamples* out, const std::optional<Eigen::AlignedBox3d>& crop) {
   if (!(spacing > 0)) throw std::invalid_argument("sample_surfaces: spacing must be positive");
   const Eigen::Matrix3d R = T.linear();
   const Eigen::Vector3d tt = T.translation();
@@ -407,7 +422,8 @@ void sample_surfaces(const Mesh& mesh, const std::vector<SceneObject>& objects, 
     const double e = std::max({(b - a).norm(), (c - a).norm(), (c - b).norm()});
     const int n = std::max(1, static_cast<int>(std::ceil(e / spacing)));
     const int32_t obj = mesh.object[k];
-    const int32_t inst = (obj >= 0 && size_t(obj) < objects.size() && objects[obj].dynamic) ? objects[obj].instance_id : 0;
+    const int32_t inst =
+        (obj >= 0 && size_t(obj) < objects.size() && objects[obj].dynamic) ? objects[obj].instance_id : 0;
     for (int i = 0; i <= n; ++i)
       for (int j = 0; i + j <= n; ++j) {
         const Eigen::Vector3d p = a + (b - a) * (double(i) / n) + (c - a) * (double(j) / n);

@@ -26,14 +26,31 @@
 namespace hocc {
 class ConfigNode;
 struct Box;
-}
+}  // namespace hocc
 
 namespace hocc::sim {
 
 /// Surface materials: appearance in images and reflectivity for the LiDAR.
 enum class Material : uint8_t {
-  kPaint, kWood, kTiles, kGlass, kFabric, kFoliage, kMetal, kPlastic, kSkin, kAsphalt, kConcrete,
-  kGrass, kBark, kScreen, kCeramic, kCardboard, kRubber, kPaving, kCount
+  kPaint,
+  kWood,
+  kTiles,
+  kGlass,
+  kFabric,
+  kFoliage,
+  kMetal,
+  kPlastic,
+  kSkin,
+  kAsphalt,
+  kConcrete,
+  kGrass,
+  kBark,
+  kScreen,
+  kCeramic,
+  kCardboard,
+  kRubber,
+  kPaving,
+  kCount
 };
 /// LiDAR reflectivity (0..1) of a material at normal incidence.
 float material_reflectivity(Material m);
@@ -41,12 +58,12 @@ const char* material_name(Material m);
 
 /// A triangle soup with per-triangle attributes.
 struct Mesh {
-  std::vector<Eigen::Vector3f> vertices;      ///< metres, in the frame the mesh is expressed in
-  std::vector<Eigen::Vector3i> triangles;     ///< vertex indices, counter-clockwise seen from outside
-  std::vector<uint8_t> class_id;              ///< per triangle
-  std::vector<uint8_t> material;              ///< per triangle (Material)
-  std::vector<int32_t> object;                ///< per triangle: index into Scene::objects
-  std::vector<uint8_t> casts_shadow;          ///< per triangle: 0 for ceilings and glass
+  std::vector<Eigen::Vector3f> vertices;   ///< metres, in the frame the mesh is expressed in
+  std::vector<Eigen::Vector3i> triangles;  ///< vertex indices, counter-clockwise seen from outside
+  std::vector<uint8_t> class_id;           ///< per triangle
+  std::vector<uint8_t> material;           ///< per triangle (Material)
+  std::vector<int32_t> object;             ///< per triangle: index into Scene::objects
+  std::vector<uint8_t> casts_shadow;       ///< per triangle: 0 for ceilings and glass
 
   size_t num_triangles() const { return triangles.size(); }
   void clear();
@@ -81,29 +98,29 @@ enum class Posture : uint8_t { kWalking, kStanding, kSitting, kBending, kCarryin
 
 /// A path in the scene's xy plane (z = floor) followed back and forth at constant speed.
 struct PathMotion {
-  std::vector<Eigen::Vector2d> points;   ///< polyline, scene frame, metres (one point = stationary)
-  double speed_mps = 0;                  ///< along the path
-  double start_s = 0;                    ///< arc length at t = 0 (ping-pong parameter)
-  double fixed_yaw_rad = 0;              ///< heading when stationary
+  std::vector<Eigen::Vector2d> points;  ///< polyline, scene frame, metres (one point = stationary)
+  double speed_mps = 0;                 ///< along the path
+  double start_s = 0;                   ///< arc length at t = 0 (ping-pong parameter)
+  double fixed_yaw_rad = 0;             ///< heading when stationary
   /// Position (scene xy) and heading (rad about z) at time t; heading smoothed over 0.3 m.
   void pose_at(double t, Eigen::Vector2d* xy, double* yaw_rad) const;
   double length() const;
 };
 
 struct SceneObject {
-  int32_t instance_id = 0;               ///< > 0, unique in the scene
-  uint8_t class_id = 0;                  ///< main class (pedestrian for a person with a carried box)
+  int32_t instance_id = 0;  ///< > 0, unique in the scene
+  uint8_t class_id = 0;     ///< main class (pedestrian for a person with a carried box)
   bool dynamic = false;
-  std::string kind;                      ///< free text ("chair", "pedestrian", ...)
-  uint32_t appearance_seed = 0;          ///< per-instance colour variation
+  std::string kind;              ///< free text ("chair", "pedestrian", ...)
+  uint32_t appearance_seed = 0;  ///< per-instance colour variation
   // Dynamic objects only:
   DynamicKind dyn_kind = DynamicKind::kPedestrian;
   Posture posture = Posture::kWalking;
   PathMotion motion;
-  double scale = 1.0;                    ///< body size factor (pedestrians), object size factor
-  int32_t support_object = -1;           ///< a static object inside this one's box (the chair of a sitter)
+  double scale = 1.0;                                 ///< body size factor (pedestrians), object size factor
+  int32_t support_object = -1;                        ///< a static object inside this one's box (the chair of a sitter)
   std::vector<Eigen::Vector3d> support_points_scene;  ///< its bounding corners, scene frame
-  Eigen::Vector3d extra_size{0, 0, 0};   ///< carried box / cart load size, metres
+  Eigen::Vector3d extra_size{0, 0, 0};                ///< carried box / cart load size, metres
 };
 
 /// A static object's footprint for free-space maps and placement (scene frame, metres).
@@ -113,11 +130,11 @@ struct Footprint {
 
 class Scene {
  public:
-  std::string type;                      ///< home | industrial | outdoor | custom
-  std::string description;               ///< e.g. "home/apartment 12.3 x 9.1 m, 4 rooms"
+  std::string type;         ///< home | industrial | outdoor | custom
+  std::string description;  ///< e.g. "home/apartment 12.3 x 9.1 m, 4 rooms"
   ClassSet classes;
-  Mesh static_mesh;                      ///< scene frame
-  std::vector<SceneObject> objects;      ///< index = Mesh::object
+  Mesh static_mesh;                  ///< scene frame
+  std::vector<SceneObject> objects;  ///< index = Mesh::object
   /// Region the walker may use (scene xy, metres) and the static obstacles' bounding boxes in it.
   Eigen::Vector2d bounds_lo{0, 0}, bounds_hi{0, 0};
   /// Cells that no walker may enter even though nothing stands there (roads): scene xy boxes.
@@ -147,8 +164,8 @@ class Scene {
 /// Points sampled on mesh surfaces with their labels.
 struct SurfaceSamples {
   std::vector<Eigen::Vector3f> xyz_m;
-  std::vector<uint8_t> label;            ///< class id
-  std::vector<int32_t> instance;         ///< Box::id of a dynamic object, 0 for static surfaces
+  std::vector<uint8_t> label;     ///< class id
+  std::vector<int32_t> instance;  ///< Box::id of a dynamic object, 0 for static surfaces
   size_t size() const { return xyz_m.size(); }
 };
 
@@ -162,16 +179,16 @@ void sample_surfaces(const Mesh& mesh, const std::vector<SceneObject>& objects, 
 
 /// Scene generator parameters; the `scene:` map of a data config (documented in docs/SIMULATOR.md).
 struct SceneParams {
-  std::string type = "home";             ///< home | industrial | outdoor
+  std::string type = "home";  ///< home | industrial | outdoor
   // Sizes (home: apartment footprint, industrial: hall, outdoor: street block), metres.
   Eigen::Vector2d size_min_m{10, 8}, size_max_m{14, 11};
-  int pedestrians = 3;                   ///< walking pedestrians (some carry boxes)
-  int special_postures = 1;              ///< sitting / bending / carrying pedestrians on top
-  int robots = 1;                        ///< other robots (AGVs in industrial)
-  int carts = 2;                         ///< industrial carts
-  int vehicles = 4;                      ///< outdoor: parked + driving
-  int bicycles = 2;                      ///< outdoor
-  double clutter = 1.0;                  ///< scales small objects / boxes / shrubs
+  int pedestrians = 3;       ///< walking pedestrians (some carry boxes)
+  int special_postures = 1;  ///< sitting / bending / carrying pedestrians on top
+  int robots = 1;            ///< other robots (AGVs in industrial)
+  int carts = 2;             ///< industrial carts
+  int vehicles = 4;          ///< outdoor: parked + driving
+  int bicycles = 2;          ///< outdoor
+  double clutter = 1.0;      ///< scales small objects / boxes / shrubs
   static SceneParams from_config(const ConfigNode& node, const std::string& scene_type);
 };
 

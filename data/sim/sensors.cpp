@@ -39,7 +39,8 @@ float vnoise(float x, float y, uint32_t seed) {
   float sx = x - fx, sy = y - fy;
   sx = sx * sx * (3 - 2 * sx);
   sy = sy * sy * (3 - 2 * sy);
-  const float a = lattice(ix, iy, seed), b = lattice(ix + 1, iy, seed), c = lattice(ix, iy + 1, seed), d = lattice(ix + 1, iy + 1, seed);
+  const float a = lattice(ix, iy, seed), b = lattice(ix + 1, iy, seed), c = lattice(ix, iy + 1, seed),
+              d = lattice(ix + 1, iy + 1, seed);
   return (a + (b - a) * sx) + ((c + (d - c) * sx) - (a + (b - a) * sx)) * sy;
 }
 
@@ -70,15 +71,24 @@ uint8_t to_srgb8(float lin) {
 }
 }  // namespace
 
-double hash_uniform(uint64_t seed, uint64_t index) { return double(mix(mix(seed) ^ index) >> 11) * (1.0 / 9007199254740992.0); }
+double hash_uniform(uint64_t seed, uint64_t index) {
+  return double(mix(mix(seed) ^ index) >> 11) * (1.0 / 9007199254740992.0);
+}
 
 Eigen::Vector3f albedo(Material m, uint32_t sd, const Eigen::Vector3f& p, const Eigen::Vector3f& n) {
   // Planar texture coordinates from the dominant normal axis (walls: along-wall and height).
   const Eigen::Vector3f an = n.cwiseAbs();
   float u, v;
-  if (an.z() >= an.x() && an.z() >= an.y()) { u = p.x(); v = p.y(); }
-  else if (an.x() >= an.y()) { u = p.y(); v = p.z(); }
-  else { u = p.x(); v = p.z(); }
+  if (an.z() >= an.x() && an.z() >= an.y()) {
+    u = p.x();
+    v = p.y();
+  } else if (an.x() >= an.y()) {
+    u = p.y();
+    v = p.z();
+  } else {
+    u = p.x();
+    v = p.z();
+  }
   const float r0 = u01(mix(sd)), r1 = u01(mix(sd ^ 0x55)), r2 = u01(mix(sd ^ 0xAA));
   switch (m) {
     case Material::kPaint: {  // pastel wall paint, faint roller texture
@@ -108,7 +118,8 @@ Eigen::Vector3f albedo(Material m, uint32_t sd, const Eigen::Vector3f& p, const 
       const float nz = vnoise(u * 12, v * 12, sd) * 0.6f + vnoise(u * 40, v * 40, sd ^ 7) * 0.4f;
       return hsv(0.25f + 0.08f * r0, 0.6f + 0.2f * r1, 0.2f + 0.3f * nz);
     }
-    case Material::kMetal: return Eigen::Vector3f::Constant(0.45f + 0.3f * r0) * (0.95f + 0.05f * vnoise(u * 50, v * 2, sd));
+    case Material::kMetal:
+      return Eigen::Vector3f::Constant(0.45f + 0.3f * r0) * (0.95f + 0.05f * vnoise(u * 50, v * 2, sd));
     case Material::kPlastic: return hsv(r0, 0.6f + 0.3f * r1, 0.5f + 0.4f * r2);
     case Material::kSkin: return hsv(0.06f + 0.02f * r0, 0.3f + 0.3f * r1, 0.35f + 0.5f * r2);
     case Material::kAsphalt: return Eigen::Vector3f::Constant(0.12f + 0.06f * vnoise(u * 20, v * 20, sd));
@@ -160,7 +171,8 @@ cv::Mat render_camera(const RayCaster& caster, const Scene& scene, const CameraM
                       const Transform& T, const CameraSimParams& P, uint64_t seed, RenderStats* stats,
                       std::vector<PixelHit>* hits_out, cv::Mat* self_mask) {
   const int W = cam.width, H = cam.height;
-  if (table.width != W || table.height != H) throw std::logic_error("render_camera: ray table does not match the camera");
+  if (table.width != W || table.height != H)
+    throw std::logic_error("render_camera: ray table does not match the camera");
   cv::Mat img(H, W, CV_8UC3);
   const Eigen::Matrix3f R = T.linear().cast<float>();
   const Eigen::Vector3f org = T.translation().cast<float>();
@@ -224,13 +236,15 @@ cv::Mat render_camera(const RayCaster& caster, const Scene& scene, const CameraM
       cast_t[row] = std::chrono::duration<double>(t1 - t0).count();
       std::vector<uint8_t> shadow(n, 0);
       for (size_t s = 0; s < ns; ++s) shadow[sidx[s]] = occ[s];
-      auto shade = [&](const Hit& hh, const Eigen::Vector3f& oo, const Eigen::Vector3f& dd, bool in_shadow) -> Eigen::Vector3f {
+      auto shade = [&](const Hit& hh, const Eigen::Vector3f& oo, const Eigen::Vector3f& dd,
+                       bool in_shadow) -> Eigen::Vector3f {
         if (!hh.hit()) {
           const float up = std::clamp(dd.z(), -1.0f, 1.0f);
           return scene.sky_rgb * (0.8f + 0.3f * up);
         }
         const Eigen::Vector3f p = oo + dd * hh.t;
-        const uint32_t sd = hh.object >= 0 && size_t(hh.object) < scene.objects.size() ? scene.objects[hh.object].appearance_seed : 0;
+        const uint32_t sd =
+            hh.object >= 0 && size_t(hh.object) < scene.objects.size() ? scene.objects[hh.object].appearance_seed : 0;
         const Eigen::Vector3f a = albedo(static_cast<Material>(hh.material), sd, p, hh.normal);
         const float ndl = std::max(0.0f, hh.normal.dot(L));
         // Ambient falls off a little for surfaces facing down (cheap sky-light term).
@@ -316,12 +330,16 @@ LidarBeams cast_lidar_beams(const RayCaster& caster, const LidarSensor& lidar,
   auto t0 = Clock::now();
   std::vector<Hit>& hits = lb.hit;
   hits.resize(N);
-  parallel_for(N, 0, 4096, [&](size_t b, size_t e) { caster.intersect(e - b, o.data() + b, d.data() + b, 0.0f, float(lidar.max_range_m) + 1.0f, hits.data() + b, false, ray_time.data() + b); });
+  parallel_for(N, 0, 4096, [&](size_t b, size_t e) {
+    caster.intersect(e - b, o.data() + b, d.data() + b, 0.0f, float(lidar.max_range_m) + 1.0f, hits.data() + b, false,
+                     ray_time.data() + b);
+  });
   // Glass mostly transmits: at the front face of a pane the ray returns with glass_return_prob,
   // else it continues (through the pane's back face without a second draw); up to 3 panes.
   for (size_t i = 0; i < N; ++i) {
     int32_t passed = -1;
-    for (int layer = 0; layer < 8 && hits[i].hit() && hits[i].material == static_cast<uint8_t>(Material::kGlass); ++layer) {
+    for (int layer = 0; layer < 8 && hits[i].hit() && hits[i].material == static_cast<uint8_t>(Material::kGlass);
+         ++layer) {
       const bool same_pane = hits[i].object == passed;
       if (!same_pane && (layer >= 6 || hash_uniform(seed ^ 0x61A55ull, i * 8 + layer) < P.glass_return_prob)) break;
       passed = hits[i].object;
@@ -364,7 +382,8 @@ LidarSweep simulate_lidar(const RayCaster& caster, const Scene& scene, const Lid
     float inten = refl * (0.3f + 0.7f * cosi) + float(P.intensity_noise) * gauss(mix(hs ^ 0x1E));
     inten = std::clamp(inten, 0.0f, 1.0f);
     const int j = static_cast<int>(i / B), r = static_cast<int>(i % B);
-    const SceneObject* ob = h.object >= 0 && size_t(h.object) < scene.objects.size() ? &scene.objects[h.object] : nullptr;
+    const SceneObject* ob =
+        h.object >= 0 && size_t(h.object) < scene.objects.size() ? &scene.objects[h.object] : nullptr;
     const int32_t inst = ob && ob->dynamic ? ob->instance_id : 0;
     s.push_back(dl[i] * float(range), inten, static_cast<uint16_t>(r), float(times[j]), h.class_id, inst);
   }

@@ -24,19 +24,19 @@ namespace hocc::sim {
 
 /// Camera options (the `camera:` map of a data config).
 struct CameraSimParams {
-  double noise_sigma = 2.0;      ///< 1-sigma per-channel sensor noise, 8-bit levels
-  bool shadows = true;           ///< hard shadows of the key light (one shadow ray per pixel)
-  double exposure = 1.0;         ///< gain on the linear radiance
-  double vignetting = 0.25;      ///< brightness loss at the image corner (cos^4-like falloff)
+  double noise_sigma = 2.0;  ///< 1-sigma per-channel sensor noise, 8-bit levels
+  bool shadows = true;       ///< hard shadows of the key light (one shadow ray per pixel)
+  double exposure = 1.0;     ///< gain on the linear radiance
+  double vignetting = 0.25;  ///< brightness loss at the image corner (cos^4-like falloff)
   static CameraSimParams from_config(const ConfigNode& node);
 };
 
 /// LiDAR options (the `lidar:` map); range noise, blind zone and max range come from the rig.
 struct LidarSimParams {
-  double dropout_prob = 0.01;        ///< random loss of a return
-  double glass_return_prob = 0.12;   ///< chance that glass returns a point (else the ray passes)
-  double intensity_noise = 0.03;     ///< 1-sigma additive intensity noise
-  double dark_dropout = 0.25;        ///< extra loss for very dark surfaces (reflectivity < 0.1) at max range
+  double dropout_prob = 0.01;       ///< random loss of a return
+  double glass_return_prob = 0.12;  ///< chance that glass returns a point (else the ray passes)
+  double intensity_noise = 0.03;    ///< 1-sigma additive intensity noise
+  double dark_dropout = 0.25;       ///< extra loss for very dark surfaces (reflectivity < 0.1) at max range
   static LidarSimParams from_config(const ConfigNode& node);
 };
 
@@ -48,7 +48,7 @@ struct RenderStats {
 
 /// Per-pixel result of a render, for tests and inspection.
 struct PixelHit {
-  float t = -1;           ///< primary-ray distance, metres (< 0: nothing hit)
+  float t = -1;  ///< primary-ray distance, metres (< 0: nothing hit)
   uint8_t class_id = 0;
   int32_t object = -1;
 };
@@ -64,18 +64,19 @@ Eigen::Vector3f albedo(Material m, uint32_t appearance_seed, const Eigen::Vector
 /// `self_mask` (optional) a CV_8UC1 image, 1 where the primary ray hits the robot's own body.
 cv::Mat render_camera(const RayCaster& caster, const Scene& scene, const CameraModel& cam, const RayTable& rays,
                       const Transform& T_scene_from_cam, const CameraSimParams& params, uint64_t noise_seed,
-                      RenderStats* stats = nullptr, std::vector<PixelHit>* hits = nullptr, cv::Mat* self_mask = nullptr);
+                      RenderStats* stats = nullptr, std::vector<PixelHit>* hits = nullptr,
+                      cv::Mat* self_mask = nullptr);
 
 /// The geometry stage of a sweep (simulate_lidar): every emitted beam, column-major (beam i is
 /// column i / rings, ring i % rings), and the surface that returns it after glass transmission;
 /// no range noise, no dropout. Each beam meets the caster's body (if any) at its column's time.
 struct LidarBeams {
   int rings = 0;
-  std::vector<double> column_time_s;     ///< capture time of each column relative to the frame
-  std::vector<Eigen::Vector3f> origin;   ///< scene frame, metres, the sensor at its column's time
-  std::vector<Eigen::Vector3f> dir;      ///< unit, scene frame
-  std::vector<Eigen::Vector3f> dir_lidar;///< unit, LiDAR frame
-  std::vector<Hit> hit;                  ///< t < 0: nothing within max_range + 1 m
+  std::vector<double> column_time_s;       ///< capture time of each column relative to the frame
+  std::vector<Eigen::Vector3f> origin;     ///< scene frame, metres, the sensor at its column's time
+  std::vector<Eigen::Vector3f> dir;        ///< unit, scene frame
+  std::vector<Eigen::Vector3f> dir_lidar;  ///< unit, LiDAR frame
+  std::vector<Hit> hit;                    ///< t < 0: nothing within max_range + 1 m
 };
 LidarBeams cast_lidar_beams(const RayCaster& caster, const LidarSensor& lidar,
                             const std::function<Transform(double time_s)>& T_scene_from_lidar_at,

@@ -38,7 +38,8 @@ uint64_t sub_seed(uint64_t seed, const DataConfig& cfg, int clip, int k) {
 fs::path resolve(const ConfigNode& n, const std::string& key) {
   const fs::path p = n.get<std::string>(key);
   const fs::path full = p.is_absolute() ? p : config_dir() / p;
-  if (!fs::exists(full)) n.fail_key(key, "file not found: " + full.string() + " (paths are relative to " + config_dir().string() + ")");
+  if (!fs::exists(full))
+    n.fail_key(key, "file not found: " + full.string() + " (paths are relative to " + config_dir().string() + ")");
   return full;
 }
 }  // namespace
@@ -50,9 +51,7 @@ std::string DataConfig::clip_name(int i) const {
   return buf;
 }
 
-DataConfig DataConfig::load(const fs::path& path) {
-  return parse(read_file(path), path.string());
-}
+DataConfig DataConfig::load(const fs::path& path) { return parse(read_file(path), path.string()); }
 
 DataConfig DataConfig::parse(const std::string& text, const std::string& source) {
   const ConfigNode n = ConfigNode::parse(text, source);
@@ -91,7 +90,8 @@ DataConfig DataConfig::parse(const std::string& text, const std::string& source)
     if (c.train_clips < 0 || c.train_clips > 10000) cl.fail_key("train", "expected a count in [0, 10000]");
     if (c.val_clips < 0 || c.val_clips > 10000) cl.fail_key("val", "expected a count in [0, 10000]");
     if (c.train_clips + c.val_clips < 1) cl.fail_key("train", "need at least one clip");
-    if (c.frames_per_clip < 1 || c.frames_per_clip > 100000) cl.fail_key("frames", "expected a frame count in [1, 100000]");
+    if (c.frames_per_clip < 1 || c.frames_per_clip > 100000)
+      cl.fail_key("frames", "expected a frame count in [1, 100000]");
   }
   const YAML::Node empty(YAML::NodeType::Map);
   auto sub = [&](const char* k) { return n.has(k) ? n.child(k) : ConfigNode(empty, source, k); };
@@ -106,7 +106,8 @@ DataConfig DataConfig::parse(const std::string& text, const std::string& source)
   // The walker's head sits at the ego origin: the floor must fall inside the grid.
   if (c.grid.min_m.z() > -c.walk.head_height_m + 0.05)
     n.fail_key("grid", "the grid's lowest layer (z = " + std::to_string(c.grid.min_m.z()) +
-                           " m) does not reach the floor at -head_height_m (" + std::to_string(-c.walk.head_height_m) + " m)");
+                           " m) does not reach the floor at -head_height_m (" + std::to_string(-c.walk.head_height_m) +
+                           " m)");
   return c;
 }
 
@@ -114,12 +115,14 @@ DataConfig DataConfig::parse(const std::string& text, const std::string& source)
 
 SimClip::SimClip(const DataConfig& cfg, const ClassSet& classes, int index) : index_(index) {
   if (index < 0 || index >= cfg.num_clips())
-    throw InputError(cfg.source + ": clip index " + std::to_string(index) + " out of range (" + std::to_string(cfg.num_clips()) + " clips)");
+    throw InputError(cfg.source + ": clip index " + std::to_string(index) + " out of range (" +
+                     std::to_string(cfg.num_clips()) + " clips)");
   scene_ = generate_scene(cfg.scene, classes, sub_seed(cfg.seed, cfg, index, 0));
   FreeMap fm = FreeMap::build(scene_);
   // Standing, sitting and parked objects are obstacles of the walk: grown so that the walk's own
   // margin to blocked cells (clearance_m - 0.1, one cell of slack) leaves ego_clearance_m.
-  block_stationary_objects(scene_, std::max(0.0, cfg.traffic.ego_clearance_m - (cfg.walk.clearance_m - 0.1) + 0.1), &fm);
+  block_stationary_objects(scene_, std::max(0.0, cfg.traffic.ego_clearance_m - (cfg.walk.clearance_m - 0.1) + 0.1),
+                           &fm);
   const double rate = 10.0;  // frames follow the LiDAR at 10 Hz (the rig's rate is checked by the writer)
   const double duration = cfg.frames_per_clip / rate;
   walk_ = Walk::simulate(fm, cfg.walk, duration, sub_seed(cfg.seed, cfg, index, 1));
@@ -149,9 +152,11 @@ std::vector<Box> SimClip::boxes(int f) const {
   return scene_.boxes(t, walk_.T_scene_from_ego(t).inverse());
 }
 
-SurfaceSamples SimClip::sample_frame(int f, double spacing, OutFrame out, const std::optional<Eigen::AlignedBox3d>& crop) const {
+SurfaceSamples SimClip::sample_frame(int f, double spacing, OutFrame out,
+                                     const std::optional<Eigen::AlignedBox3d>& crop) const {
   const double t = frame_time(f);
-  const Transform T_out_from_scene = out == OutFrame::kWorld ? T_world_from_scene_ : walk_.T_scene_from_ego(t).inverse();
+  const Transform T_out_from_scene =
+      out == OutFrame::kWorld ? T_world_from_scene_ : walk_.T_scene_from_ego(t).inverse();
   SurfaceSamples s;
   sample_surfaces(scene_.static_mesh, scene_.objects, spacing, T_out_from_scene, &s, crop);
   sample_surfaces(scene_.dynamic_mesh(t), scene_.objects, spacing, T_out_from_scene, &s, crop);
@@ -171,7 +176,9 @@ YAML::Node provenance_node(const fs::path& root) {
   }
   const YAML::Node pr = y["provenance"];
   if (!pr || !pr["config_text"] || !pr["clip_index"])
-    throw InputError(p.string() + ": provenance: no simulator record (config_text, clip_index); was this dataset made by hocc simulate?");
+    throw InputError(
+        p.string() +
+        ": provenance: no simulator record (config_text, clip_index); was this dataset made by hocc simulate?");
   return pr;
 }
 }  // namespace
@@ -188,7 +195,8 @@ void check_simulator_version(const fs::path& root, bool allow_mismatch) {
 
 DataConfig config_from_provenance(const fs::path& root) {
   const YAML::Node pr = provenance_node(root);
-  return DataConfig::parse(pr["config_text"].as<std::string>(), (root / "dataset.yaml").string() + ": provenance.config_text");
+  return DataConfig::parse(pr["config_text"].as<std::string>(),
+                           (root / "dataset.yaml").string() + ": provenance.config_text");
 }
 
 int clip_index_from_provenance(const fs::path& root, const std::string& clip) {
@@ -234,14 +242,14 @@ FrameSimulator::Output FrameSimulator::frame(int f, SimStats* st) {
   if (body) out.self_masks.resize(rig_.cameras.size());
   for (size_t i = 0; i < rig_.cameras.size(); ++i) {
     const auto& c = rig_.cameras[i];
-    out.images.push_back(render_camera(caster_, clip_.scene(), c.model, tables_[i], T_rig * c.T_ego_from_cam, config_.camera,
-                                       clip_.noise_seed() ^ (uint64_t(f) << 20) ^ (uint64_t(i) << 8), &cam, nullptr,
-                                       body ? &out.self_masks[i] : nullptr));
+    out.images.push_back(render_camera(caster_, clip_.scene(), c.model, tables_[i], T_rig * c.T_ego_from_cam,
+                                       config_.camera, clip_.noise_seed() ^ (uint64_t(f) << 20) ^ (uint64_t(i) << 8),
+                                       &cam, nullptr, body ? &out.self_masks[i] : nullptr));
   }
   const auto& L = rig_.lidar;
   out.sweep = simulate_lidar(
-      caster_, clip_.scene(), L, [&](double dt) { return clip_.T_scene_from_rig(t + dt) * L.T_ego_from_lidar; }, config_.lidar,
-      lidar_seed(f), &lid);
+      caster_, clip_.scene(), L, [&](double dt) { return clip_.T_scene_from_rig(t + dt) * L.T_ego_from_lidar; },
+      config_.lidar, lidar_seed(f), &lid);
   out.boxes = clip_.boxes(f);
   if (st) {
     st->camera_cast_s += cam.cast_s;
@@ -333,7 +341,8 @@ SimStats simulate_dataset(const DataConfig& cfg, const fs::path& out) {
     throw InputError(out.string() + ": output folder exists and is not empty");
   const Rig rig0 = Rig::load(cfg.rig_path);
   if (std::abs(rig0.lidar.rate_hz - 10.0) > 1e-9)
-    throw InputError(cfg.rig_path.string() + ": lidar.rate_hz: the simulator writes 10 Hz frames, got " + std::to_string(rig0.lidar.rate_hz));
+    throw InputError(cfg.rig_path.string() + ": lidar.rate_hz: the simulator writes 10 Hz frames, got " +
+                     std::to_string(rig0.lidar.rate_hz));
   const Rig rig = scaled_rig(rig0, cfg.image_scale);
   const ClassSet classes = ClassSet::load(cfg.classes_path);
 

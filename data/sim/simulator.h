@@ -36,12 +36,12 @@ namespace hocc::sim {
 struct DataConfig {
   std::string name;
   std::string scene_type;
-  std::string source;                 ///< file the config came from (for errors and provenance)
-  std::string text;                   ///< the config's full text
-  std::filesystem::path rig_path;     ///< resolved
-  std::filesystem::path classes_path; ///< resolved
+  std::string source;                  ///< file the config came from (for errors and provenance)
+  std::string text;                    ///< the config's full text
+  std::filesystem::path rig_path;      ///< resolved
+  std::filesystem::path classes_path;  ///< resolved
   GridSpec grid;
-  double image_scale = 1.0;           ///< applied to every rig camera (CameraModel::scaled)
+  double image_scale = 1.0;  ///< applied to every rig camera (CameraModel::scaled)
   std::string image_format = "png";
   uint64_t seed = 1;
   int train_clips = 1, val_clips = 0, frames_per_clip = 20;
@@ -113,10 +113,10 @@ SimClip rebuild_clip(const std::filesystem::path& dataset_root, const std::strin
 /// Timing of a simulation run, seconds summed over frames.
 struct SimStats {
   size_t frames = 0;
-  double scene_s = 0;        ///< scene generation, walk planning, BVH builds
+  double scene_s = 0;  ///< scene generation, walk planning, BVH builds
   double camera_cast_s = 0, camera_shade_s = 0, lidar_cast_s = 0, lidar_post_s = 0;
-  double dynamic_s = 0;      ///< per-frame dynamic meshes and their BVH
-  double encode_write_s = 0; ///< image encoding, PCD / JSON writing
+  double dynamic_s = 0;       ///< per-frame dynamic meshes and their BVH
+  double encode_write_s = 0;  ///< image encoding, PCD / JSON writing
   double total_s = 0;
 };
 
@@ -126,7 +126,7 @@ class FrameSimulator {
   /// `rig` with cameras already scaled to the output size.
   FrameSimulator(const SimClip& clip, const Rig& rig, const DataConfig& config);
   struct Output {
-    std::vector<cv::Mat> images;   ///< one BGR image per rig camera, rig order
+    std::vector<cv::Mat> images;      ///< one BGR image per rig camera, rig order
     std::vector<cv::Mat> self_masks;  ///< with ego_body on: per camera CV_8UC1, 1 = body pixel; else empty
     LidarSweep sweep;
     std::vector<Box> boxes;

@@ -9,7 +9,7 @@ namespace hocc::sim {
 
 namespace {
 
-constexpr double kDt = 0.05;        // s between checked instants (a walker moves <= 6 cm)
+constexpr double kDt = 0.05;          // s between checked instants (a walker moves <= 6 cm)
 constexpr double kLimbMargin = 0.05;  // m: the boxes' own 2 cm margin and what 16 instants miss
 
 struct LocalBounds {
@@ -27,7 +27,8 @@ LocalBounds local_bounds(const Scene& scene, int index) {
     for (const auto& v : m.vertices) bb.extend(v.head<2>().cast<double>());
     if (k == 0) {
       const Transform T_local_from_scene = T.inverse();
-      for (const auto& p : scene.objects[size_t(index)].support_points_scene) bb.extend((T_local_from_scene * p).head<2>());
+      for (const auto& p : scene.objects[size_t(index)].support_points_scene)
+        bb.extend((T_local_from_scene * p).head<2>());
     }
   }
   if (bb.isEmpty()) return {};
@@ -80,7 +81,8 @@ TrafficReport keep_clear(Scene* scene, const Walk& walk, double duration_s, cons
   TrafficReport rep;
   const int steps = int(std::ceil(duration_s / kDt)) + 1;
   std::vector<Eigen::Vector2d> ego(static_cast<size_t>(steps));
-  for (int s = 0; s < steps; ++s) ego[size_t(s)] = walk.T_scene_from_ego(std::min(duration_s, s * kDt)).translation().head<2>();
+  for (int s = 0; s < steps; ++s)
+    ego[size_t(s)] = walk.T_scene_from_ego(std::min(duration_s, s * kDt)).translation().head<2>();
   // Footprints of the objects accepted so far, per instant.
   std::vector<std::vector<FootprintCircle>> placed;
   auto track = [&](const SceneObject& o, const LocalBounds& lb) {
@@ -93,7 +95,8 @@ TrafficReport keep_clear(Scene* scene, const Walk& walk, double duration_s, cons
       const FootprintCircle& c = v[size_t(s)];
       if ((c.centre_m - ego[size_t(s)]).norm() < c.radius_m + p.ego_clearance_m) return false;
       for (const auto& q : placed)
-        if ((c.centre_m - q[size_t(s)].centre_m).norm() < c.radius_m + q[size_t(s)].radius_m + p.object_gap_m) return false;
+        if ((c.centre_m - q[size_t(s)].centre_m).norm() < c.radius_m + q[size_t(s)].radius_m + p.object_gap_m)
+          return false;
     }
     return true;
   };

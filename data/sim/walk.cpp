@@ -54,7 +54,8 @@ FreeMap FreeMap::inflated(double radius) const {
   std::vector<Eigen::Vector2i> st;
   for (int dy = -r; dy <= r; ++dy)
     for (int dx = -r; dx <= r; ++dx)
-      if ((dx * dx + dy * dy) * cell_m * cell_m <= (radius + 0.5 * cell_m) * (radius + 0.5 * cell_m)) st.emplace_back(dx, dy);
+      if ((dx * dx + dy * dy) * cell_m * cell_m <= (radius + 0.5 * cell_m) * (radius + 0.5 * cell_m))
+        st.emplace_back(dx, dy);
   for (int y = 0; y < ny; ++y)
     for (int x = 0; x < nx; ++x) {
       if (!blocked[size_t(y) * nx + x]) continue;
@@ -91,7 +92,8 @@ bool FreeMap::segment_free(const Eigen::Vector2d& a, const Eigen::Vector2d& b) c
   return true;
 }
 
-std::optional<std::vector<Eigen::Vector2d>> FreeMap::plan(const Eigen::Vector2d& from, const Eigen::Vector2d& to) const {
+std::optional<std::vector<Eigen::Vector2d>> FreeMap::plan(const Eigen::Vector2d& from,
+                                                          const Eigen::Vector2d& to) const {
   const auto s = cell_of(from), g = cell_of(to);
   if (!cell_free(s.x(), s.y()) || !cell_free(g.x(), g.y())) return std::nullopt;
   const size_t N = size_t(nx) * ny;
@@ -475,7 +477,8 @@ std::vector<Transform> odometry(const Walk& walk, const std::vector<double>& tim
     }
     // The estimate is gravity-aligned up to a small white tilt error.
     Transform o = est;
-    o.linear() = est.linear() * make_transform_rpy({0, 0, 0}, P.tilt_noise_rad * N(rng), P.tilt_noise_rad * N(rng), 0).linear();
+    o.linear() =
+        est.linear() * make_transform_rpy({0, 0, 0}, P.tilt_noise_rad * N(rng), P.tilt_noise_rad * N(rng), 0).linear();
     out.push_back(o);
   }
   return out;

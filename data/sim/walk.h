@@ -43,8 +43,8 @@ class FreeMap {
 
   int nx = 0, ny = 0;
   double cell_m = 0.1;
-  Eigen::Vector2d origin_m{0, 0};           ///< lower corner of cell (0, 0)
-  std::vector<uint8_t> blocked;             ///< nx * ny, index = iy * nx + ix
+  Eigen::Vector2d origin_m{0, 0};  ///< lower corner of cell (0, 0)
+  std::vector<uint8_t> blocked;    ///< nx * ny, index = iy * nx + ix
 
  private:
   bool cell_free(int ix, int iy) const {
@@ -58,25 +58,25 @@ class FreeMap {
 struct WalkParams {
   double max_speed_mps = 1.2;
   double max_turn_rate_radps = 0.4;
-  double head_height_m = 1.45;        ///< ego origin above the floor at the top of the bob: with
-                                      ///< the bob the floor stays inside the grid's lowest layer
-  double bob_m = 0.025;               ///< vertical gait bob amplitude at full speed
-  double pitch_sway_deg = 1.5;        ///< head pitch sway amplitude (the neck stabiliser's residual)
+  double head_height_m = 1.45;  ///< ego origin above the floor at the top of the bob: with
+                                ///< the bob the floor stays inside the grid's lowest layer
+  double bob_m = 0.025;         ///< vertical gait bob amplitude at full speed
+  double pitch_sway_deg = 1.5;  ///< head pitch sway amplitude (the neck stabiliser's residual)
   double roll_sway_deg = 1.0;
-  double clearance_m = 0.3;           ///< distance kept to static geometry
-  double step_hz = 1.8;               ///< steps per second at full speed
-  double pause_prob = 0.15;           ///< chance of pausing (looking around) at a goal
+  double clearance_m = 0.3;  ///< distance kept to static geometry
+  double step_hz = 1.8;      ///< steps per second at full speed
+  double pause_prob = 0.15;  ///< chance of pausing (looking around) at a goal
   static WalkParams from_config(const ConfigNode& node);
 };
 
 /// Odometry error model (the `odometry:` map): errors grow with distance walked and turned.
 struct OdometryParams {
-  double scale_sigma = 0.01;               ///< 1-sigma scale error of travelled distance (per clip)
-  double yaw_bias_sigma_radpm = 0.003;     ///< 1-sigma yaw drift per metre (per clip constant)
-  double trans_noise_m_per_sqrt_m = 0.01;  ///< random-walk translation noise
-  double yaw_noise_rad_per_sqrt_m = 0.002; ///< random-walk yaw noise
-  double z_noise_m_per_sqrt_m = 0.003;     ///< random-walk height noise
-  double tilt_noise_rad = 0.002;           ///< white roll / pitch error of the gravity estimate
+  double scale_sigma = 0.01;                ///< 1-sigma scale error of travelled distance (per clip)
+  double yaw_bias_sigma_radpm = 0.003;      ///< 1-sigma yaw drift per metre (per clip constant)
+  double trans_noise_m_per_sqrt_m = 0.01;   ///< random-walk translation noise
+  double yaw_noise_rad_per_sqrt_m = 0.002;  ///< random-walk yaw noise
+  double z_noise_m_per_sqrt_m = 0.003;      ///< random-walk height noise
+  double tilt_noise_rad = 0.002;            ///< white roll / pitch error of the gravity estimate
   static OdometryParams from_config(const ConfigNode& node);
 };
 
@@ -102,8 +102,8 @@ class Walk {
 
   struct Sample {
     double x, y, yaw, z, pitch, roll, v, w;
-    double step_phase = 0;  ///< steps taken since the warm-up start (one stride = 2 steps)
-    double speed_ratio = 0; ///< min(1, v / max_speed_mps), what scales bob and sway
+    double step_phase = 0;   ///< steps taken since the warm-up start (one stride = 2 steps)
+    double speed_ratio = 0;  ///< min(1, v / max_speed_mps), what scales bob and sway
   };
   const std::vector<Sample>& samples() const { return samples_; }
 
@@ -117,7 +117,7 @@ class Walk {
 
 /// Odometry poses at the given times: the ground-truth motion between consecutive times
 /// integrated with the error model, starting at T_world_from_scene * T_scene_from_ego(times[0]).
-std::vector<Transform> odometry(const Walk& walk, const std::vector<double>& times_s, const Transform& T_world_from_scene,
-                                const OdometryParams& params, uint64_t seed);
+std::vector<Transform> odometry(const Walk& walk, const std::vector<double>& times_s,
+                                const Transform& T_world_from_scene, const OdometryParams& params, uint64_t seed);
 
 }  // namespace hocc::sim

@@ -70,7 +70,8 @@ std::vector<FrameRef> tree_frames(const fs::path& gt_root) {
   std::vector<FrameRef> frames;
   for (const auto& clip : sorted_dirs(gt_root))
     for (const auto& frame : sorted_dirs(gt_root / clip))
-      if (fs::exists(gt_root / clip / frame / "labels.npz")) frames.push_back({clip, frame, gt_root / clip / frame / "labels.npz"});
+      if (fs::exists(gt_root / clip / frame / "labels.npz"))
+        frames.push_back({clip, frame, gt_root / clip / frame / "labels.npz"});
   return frames;
 }
 
@@ -92,9 +93,11 @@ GroundTruthFrame load_ground_truth(const FrameRef& fr, const Dataset* ds, const 
   GroundTruthFrame g;
   g.occ = read_occupancy(fr.labels, cfg.grid.dims, false);
   if (need_cam && g.occ.mask_camera.empty())
-    throw InputError(where + ": " + fr.labels.string() + " has no mask_camera (mask policy " + to_string(cfg.mask) + ")");
+    throw InputError(where + ": " + fr.labels.string() + " has no mask_camera (mask policy " + to_string(cfg.mask) +
+                     ")");
   if (need_lidar && g.occ.mask_lidar.empty())
-    throw InputError(where + ": " + fr.labels.string() + " has no mask_lidar (mask policy " + to_string(cfg.mask) + ")");
+    throw InputError(where + ": " + fr.labels.string() + " has no mask_lidar (mask policy " + to_string(cfg.mask) +
+                     ")");
   check_labels(g.occ.semantics, cfg.num_ids(), where + ": " + fr.labels.string(), "ground-truth");
   if (cfg.rays) {
     if (!g.occ.ray_origins.empty()) {
@@ -105,24 +108,28 @@ GroundTruthFrame load_ground_truth(const FrameRef& fr, const Dataset* ds, const 
       g.origins = cfg.fixed_origins;
     } else {
       throw InputError(where + ": " + fr.labels.string() +
-                       " has no ray_origins, GT_ROOT is not a hocc dataset (no poses) and the metric config has no rays.fixed_origins");
+                       " has no ray_origins, GT_ROOT is not a hocc dataset (no poses) and the metric config has no "
+                       "rays.fixed_origins");
     }
   }
   return g;
 }
 
 nlohmann::json evaluate_predictions(const EvaluateOptions& a) {
-  if (!a.preset.empty() && !a.metric_config.empty()) throw InputError("give either --preset or --metric-config, not both");
+  if (!a.preset.empty() && !a.metric_config.empty())
+    throw InputError("give either --preset or --metric-config, not both");
   if (!fs::is_directory(a.gt)) throw InputError(a.gt.string() + ": ground-truth root is not a folder");
   if (!fs::is_directory(a.pred)) throw InputError(a.pred.string() + ": prediction root is not a folder");
   const bool is_ds = Dataset::is_dataset(a.gt);
   std::unique_ptr<Dataset> ds;
   if (is_ds) ds = std::make_unique<Dataset>(Dataset::open(a.gt));
-  metrics::MetricConfig cfg = !a.metric_config.empty()
-                                  ? metrics::MetricConfig::load(a.metric_config)
-                                  : metrics::MetricConfig::preset_named(a.preset.empty() ? (is_ds ? "humanoid" : "occ3d") : a.preset);
+  metrics::MetricConfig cfg =
+      !a.metric_config.empty()
+          ? metrics::MetricConfig::load(a.metric_config)
+          : metrics::MetricConfig::preset_named(a.preset.empty() ? (is_ds ? "humanoid" : "occ3d") : a.preset);
   if (ds && ds->grid() != cfg.grid)
-    throw InputError(a.gt.string() + ": dataset grid " + ds->grid().describe() + " differs from the metric grid " + cfg.grid.describe());
+    throw InputError(a.gt.string() + ": dataset grid " + ds->grid().describe() + " differs from the metric grid " +
+                     cfg.grid.describe());
   if (!a.split.empty() && !ds) throw InputError("--split " + a.split + ": splits need a hocc dataset as --gt");
   const std::vector<FrameRef> frames = ds ? dataset_frames(*ds, a.split) : tree_frames(a.gt);
   if (frames.empty()) throw InputError(a.gt.string() + ": no <clip>/<frame>/labels.npz found");
@@ -142,8 +149,9 @@ nlohmann::json evaluate_predictions(const EvaluateOptions& a) {
       if (!fs::exists(fr.labels)) throw InputError(where + ": ground truth " + fr.labels.string() + " is missing");
       const fs::path pp = find_pred(a.pred, fr.clip, fr.frame);
       if (pp.empty())
-        throw InputError(where + ": prediction missing (looked for " + (a.pred / fr.clip / fr.frame / "labels.npz").string() +
-                         " and " + (a.pred / fr.clip / (fr.frame + ".npz")).string() + ")");
+        throw InputError(where + ": prediction missing (looked for " +
+                         (a.pred / fr.clip / fr.frame / "labels.npz").string() + " and " +
+                         (a.pred / fr.clip / (fr.frame + ".npz")).string() + ")");
       const GroundTruthFrame g = load_ground_truth(fr, ds.get(), cfg);
       const OccupancyFrame p = read_occupancy(pp, cfg.grid.dims, false);
       check_labels(p.semantics, cfg.num_ids(), where + ": " + pp.string(), "predicted");

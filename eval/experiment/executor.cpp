@@ -78,7 +78,6 @@ int run_child(const std::vector<std::string>& args, const fs::path& cwd) {
   return 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
 }
 
-
 LocalExecutor::LocalExecutor(LocalOptions opt) : opt_(std::move(opt)) {}
 
 const std::string& LocalExecutor::build() {
@@ -104,13 +103,15 @@ RunResult LocalExecutor::run(const Plan& plan) {
     const json done = marked ? read_json_or_null(g.done) : json();
     const bool same_build = done.is_object() && done.value("build", "") == build();
     if (!opt_.force && marked && !same_build && !opt_.reuse_stale)
-      std::fprintf(stderr, "hocc run: %-8s made by another hocc build: running it again (--reuse-stale-cache keeps it)\n",
+      std::fprintf(stderr,
+                   "hocc run: %-8s made by another hocc build: running it again (--reuse-stale-cache keeps it)\n",
                    g.name.c_str());
     if (!opt_.force && marked && (same_build || opt_.reuse_stale)) {
       std::fprintf(stderr, "hocc run: %-8s cached (%s)\n", g.name.c_str(), g.out.c_str());
       // The time it took when it ran (the marker keeps it), so the report's timings stay whole.
       if (done.is_object() && done.contains("seconds") && done["seconds"].is_number())
-        timings[g.name] = {{"seconds", done["seconds"]}, {"output", g.out.string()}, {"hash", g.hash}, {"cached", true}};
+        timings[g.name] = {
+            {"seconds", done["seconds"]}, {"output", g.out.string()}, {"hash", g.hash}, {"cached", true}};
       last_output = g.out;
       continue;
     }

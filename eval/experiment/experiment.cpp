@@ -31,7 +31,8 @@ YAML::Node overlay(const YAML::Node& base, const YAML::Node& over) {
 void flatten(const YAML::Node& n, const std::string& prefix, nlohmann::json* out) {
   if (n.IsMap()) {
     for (auto it = n.begin(); it != n.end(); ++it)
-      flatten(it->second, prefix.empty() ? it->first.as<std::string>() : prefix + "." + it->first.as<std::string>(), out);
+      flatten(it->second, prefix.empty() ? it->first.as<std::string>() : prefix + "." + it->first.as<std::string>(),
+              out);
   } else if (n.IsScalar()) {
     const std::string v = n.as<std::string>();
     char* end = nullptr;
@@ -174,7 +175,8 @@ ExperimentConfig parse_experiment(const std::string& path) {
   exp.out_dir = cfg.get<std::string>("out_dir", "out/" + exp.name);
   const ConfigNode stages = cfg.child("stages");
 
-  const std::vector<std::string> known = {"simulate", "annotate", "train", "models", "predict", "eval", "gate", "report"};
+  const std::vector<std::string> known = {"simulate", "annotate", "train", "models",
+                                          "predict",  "eval",     "gate",  "report"};
   for (const auto& k : stages.keys())
     if (std::find(known.begin(), known.end(), k) == known.end())
       stages.fail_key(k, "unknown stage (stages: simulate, annotate, train or models, predict, eval, gate, report)");
@@ -212,7 +214,8 @@ ExperimentConfig parse_experiment(const std::string& path) {
     s.finish();
   }
   if (!exp.models.empty() && !exp.simulate) stages.fail("training needs a simulate stage (the dataset)");
-  if (exp.predict_split && exp.models.empty()) stages.fail_key("predict", "the predict stage needs a train stage or models");
+  if (exp.predict_split && exp.models.empty())
+    stages.fail_key("predict", "the predict stage needs a train stage or models");
   if (exp.eval_preset && !exp.predict_split) stages.fail_key("eval", "the eval stage needs a predict stage");
   if (stages.has("gate")) read_gate(stages, &exp);
   if (cfg.has("ablations")) read_ablations(cfg, &exp);

@@ -54,7 +54,7 @@ struct GateSpec {
 
 /// An experiment file, read and checked.
 struct ExperimentConfig {
-  std::string path;     ///< the experiment file as given to parse_experiment (printed, not resolved)
+  std::string path;  ///< the experiment file as given to parse_experiment (printed, not resolved)
   std::string name;
   std::string out_dir;  ///< `out_dir`; default out/<name>
   std::optional<SimulateSpec> simulate;
@@ -63,7 +63,7 @@ struct ExperimentConfig {
   std::optional<std::string> predict_split;  ///< set when there is a predict stage
   std::optional<std::string> eval_preset;    ///< set when there is an eval stage
   std::optional<GateSpec> gate;
-  bool has_ablations = false;                ///< an `ablations:` list is present (even empty)
+  bool has_ablations = false;                          ///< an `ablations:` list is present (even empty)
   nlohmann::json ablations = nlohmann::json::array();  ///< [{name, title, variable, runs}] (docs/REPORT.md)
   bool report = false;
 };
@@ -81,19 +81,19 @@ struct PlanOptions {
 
 /// One stage: a hocc subcommand with everything an executor needs to run it on its own.
 struct Stage {
-  std::string name;               ///< "train", or "train[lidar_only]" when there are several models
-  std::string kind;               ///< the subcommand: simulate, annotate, train, predict, eval, gate, report
-  std::vector<std::string> args;  ///< its arguments, subcommand first, without the program
-  std::filesystem::path cwd;      ///< working folder (relative paths in args are relative to it)
+  std::string name;                 ///< "train", or "train[lidar_only]" when there are several models
+  std::string kind;                 ///< the subcommand: simulate, annotate, train, predict, eval, gate, report
+  std::vector<std::string> args;    ///< its arguments, subcommand first, without the program
+  std::filesystem::path cwd;        ///< working folder (relative paths in args are relative to it)
   std::vector<std::string> inputs;  ///< files and folders it reads (configs, upstream outputs), as in args
-  std::filesystem::path out;      ///< folder or file it produces; for annotate the marker in the dataset
-  std::filesystem::path done;     ///< marker written when it succeeds: JSON {stage, seconds, build}
-  std::filesystem::path log;      ///< for executors that capture output (the local one leaves it on the terminal)
-  std::string hash;               ///< cache key: 12 hex digits of FNV-1a over options, texts, upstream keys
-  std::vector<size_t> deps;       ///< indices into Plan::stages of the stages whose keys this key covers
-  bool keep_output = false;       ///< not removed before a re-run (annotate writes into the dataset)
-  bool exit1_is_verdict = false;  ///< gate: exit status 1 is a regression found, not a failure
-  bool needs_manifest = false;    ///< report: Plan::manifest is written (manifest.h) just before it runs
+  std::filesystem::path out;        ///< folder or file it produces; for annotate the marker in the dataset
+  std::filesystem::path done;       ///< marker written when it succeeds: JSON {stage, seconds, build}
+  std::filesystem::path log;        ///< for executors that capture output (the local one leaves it on the terminal)
+  std::string hash;                 ///< cache key: 12 hex digits of FNV-1a over options, texts, upstream keys
+  std::vector<size_t> deps;         ///< indices into Plan::stages of the stages whose keys this key covers
+  bool keep_output = false;         ///< not removed before a re-run (annotate writes into the dataset)
+  bool exit1_is_verdict = false;    ///< gate: exit status 1 is a regression found, not a failure
+  bool needs_manifest = false;      ///< report: Plan::manifest is written (manifest.h) just before it runs
 };
 
 /// A file the plan needs before its first stage runs (a model config with an override).

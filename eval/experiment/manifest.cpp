@@ -42,8 +42,8 @@ json run_entry(const PlannedModel& mr, bool multi, const json& timings) {
   // config's own names until the model is trained.
   const json tj = read_json_or_null(mr.run_dir / "train.json");
   const ConfigNode mc = ConfigNode::load_file(mr.config);
-  r["method"] = tj.is_object() && tj.contains("method") ? tj["method"].get<std::string>()
-                                                        : mc.get<std::string>("model", "model");
+  r["method"] =
+      tj.is_object() && tj.contains("method") ? tj["method"].get<std::string>() : mc.get<std::string>("model", "model");
   if (mc.has("seed")) r["seed"] = mc.get<int>("seed");
   if (tj.is_object() && tj.contains("modality")) r["modality"] = tj["modality"];
   if (mc.has("network")) {
@@ -112,9 +112,11 @@ json make_manifest(const Plan& plan, const json& timings) {
   json m;
   m["format"] = "hocc-report-manifest/1";
   m["title"] = "hocc experiment '" + plan.name + "'";
-  m["description"] = "Simulated humanoid-rig data, occupancy ground truth from the annotation pipeline, the "
-                     "model" + std::string(plan.models.size() > 1 ? "s" : "") +
-                     " trained and evaluated by `hocc run --config " + plan.experiment + "`.";
+  m["description"] =
+      "Simulated humanoid-rig data, occupancy ground truth from the annotation pipeline, the "
+      "model" +
+      std::string(plan.models.size() > 1 ? "s" : "") + " trained and evaluated by `hocc run --config " +
+      plan.experiment + "`.";
   json runs = json::array();
   std::string first_with_predictions;
   for (const PlannedModel& mr : plan.models) {

@@ -77,7 +77,8 @@ Plan plan_experiment(const ExperimentConfig& exp, const PlanOptions& opt) {
     g.args = {"annotate", "--data", p.dataset.string(), "--poses", a.poses};
     if (a.fidelity) {
       p.fidelity = out_dir / ("fidelity-" + g.hash + ".json");
-      g.args.insert(g.args.end(), {"--fidelity", p.fidelity.string(), "--fidelity-stride", std::to_string(a.fidelity_stride)});
+      g.args.insert(g.args.end(),
+                    {"--fidelity", p.fidelity.string(), "--fidelity-stride", std::to_string(a.fidelity_stride)});
     }
     g.inputs = {p.dataset.string()};
     g.deps = data_deps;
@@ -125,8 +126,8 @@ Plan plan_experiment(const ExperimentConfig& exp, const PlanOptions& opt) {
         Stage e = named(stage_name("eval", m), "eval");
         e.hash = eval_hash = fnv1a_hex(p.stages[pi].hash + "|eval" + *exp.eval_preset);
         e.out = pm.result = out_dir / ("result-" + e.hash + ".json");
-        e.args = {"eval", "--gt", dataset, "--pred", pm.pred_dir.string(), "--split", split, "--preset", *exp.eval_preset,
-                  "--out", e.out.string()};
+        e.args = {"eval", "--gt",     dataset,          "--pred", pm.pred_dir.string(), "--split",
+                  split,  "--preset", *exp.eval_preset, "--out",  e.out.string()};
         e.inputs = {dataset, pm.pred_dir.string()};
         e.deps = {pi};
         report_deps.push_back(add(&p, cwd, e));
@@ -139,15 +140,16 @@ Plan plan_experiment(const ExperimentConfig& exp, const PlanOptions& opt) {
 
   std::string report_key = data_hash;
   for (size_t i = 0; i < exp.models.size(); ++i)
-    report_key += "|" + p.models[i].name + ":" + (eval_hashes[i].empty() ? p.models[i].config.string() : eval_hashes[i]);
+    report_key +=
+        "|" + p.models[i].name + ":" + (eval_hashes[i].empty() ? p.models[i].config.string() : eval_hashes[i]);
   if (exp.gate) {
     const GateSpec& gs = *exp.gate;
     const PlannedModel& gated = p.models[gs.model];
     Stage g = named("gate", "gate");
     g.hash = fnv1a_hex(eval_hashes[gs.model] + "|gate" + gs.config_text + "|" + gs.baseline_text);
     g.out = p.gate = out_dir / ("gate-" + g.hash + ".json");
-    g.args = {"gate", "--result", gated.result.string(), "--baseline", gs.baseline, "--config", gs.config, "--out",
-              g.out.string()};
+    g.args = {"gate",    "--result", gated.result.string(), "--baseline", gs.baseline, "--config",
+              gs.config, "--out",    g.out.string()};
     g.inputs = {gated.result.string(), gs.baseline, gs.config};
     g.deps = {model_last[gs.model]};
     g.exit1_is_verdict = true;

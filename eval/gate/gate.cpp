@@ -26,8 +26,7 @@ GateConfig from_node(const ConfigNode& root) {
     if (!k.max_drop_pp && !k.min_pct) c.fail("a check needs max_drop_pp and/or min_pct");
     if (k.max_drop_pp && !(*k.max_drop_pp >= 0 && std::isfinite(*k.max_drop_pp)))
       c.fail_key("max_drop_pp", "expected a finite number of percentage points >= 0");
-    if (k.min_pct && !(*k.min_pct >= 0 && *k.min_pct <= 100))
-      c.fail_key("min_pct", "expected a percentage in 0..100");
+    if (k.min_pct && !(*k.min_pct >= 0 && *k.min_pct <= 100)) c.fail_key("min_pct", "expected a percentage in 0..100");
     c.finish();
     g.checks.push_back(k);
   }
@@ -158,8 +157,8 @@ GateOutcome run_gate(const GateConfig& config, const json& baseline, const std::
       const json* bv = find(baseline, at);
       const json* rv = find(result, at);
       throw InputError(result_file + " and baseline " + baseline_file + " are not comparable: '" + at + "' differs (" +
-                       (rv ? rv->dump().substr(0, 80) : "absent") + " vs " + (bv ? bv->dump().substr(0, 80) : "absent") +
-                       ")");
+                       (rv ? rv->dump().substr(0, 80) : "absent") + " vs " +
+                       (bv ? bv->dump().substr(0, 80) : "absent") + ")");
     }
   }
 
@@ -176,8 +175,8 @@ GateOutcome run_gate(const GateConfig& config, const json& baseline, const std::
         std::string key = it.key();
         std::string esc;
         for (char ch : key) esc += ch == '~' ? std::string("~0") : ch == '/' ? std::string("~1") : std::string(1, ch);
-        g.checks.push_back(evaluate(c, parent.empty() ? esc : parent + "/" + esc, baseline, baseline_file, result,
-                                    result_file));
+        g.checks.push_back(
+            evaluate(c, parent.empty() ? esc : parent + "/" + esc, baseline, baseline_file, result, result_file));
       }
     } else {
       g.checks.push_back(evaluate(c, c.metric, baseline, baseline_file, result, result_file));
@@ -200,9 +199,8 @@ nlohmann::json GateOutcome::to_json() const {
     if (!c.reason.empty()) j["reason"] = c.reason;
     checks_j.push_back(j);
   }
-  return {{"format", "hocc-gate/1"}, {"pass", pass},        {"failed", failed()},
-          {"config", config_file},   {"baseline", baseline_file}, {"result", result_file},
-          {"checks", checks_j}};
+  return {{"format", "hocc-gate/1"},   {"pass", pass},          {"failed", failed()}, {"config", config_file},
+          {"baseline", baseline_file}, {"result", result_file}, {"checks", checks_j}};
 }
 
 std::string GateOutcome::format_table() const {
@@ -228,8 +226,7 @@ std::string GateOutcome::format_table() const {
     if (!c.reason.empty()) o << "  (" << c.reason << ")";
     o << "\n";
   }
-  if (pass)
-    o << "gate: PASS (" << checks.size() << " checks; values in %, delta in percentage points)\n";
+  if (pass) o << "gate: PASS (" << checks.size() << " checks; values in %, delta in percentage points)\n";
   else
     o << "gate: FAIL (" << failed() << " of " << checks.size() << " checks; " << result_file << " vs baseline "
       << baseline_file << ")\n";

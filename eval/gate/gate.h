@@ -18,13 +18,13 @@ namespace hocc::gate {
 
 /// One rule of a gate config. At least one of the thresholds is set.
 struct Check {
-  std::string metric;                  ///< JSON pointer without the leading '/', may end in "/*"
-  std::optional<double> max_drop_pp;   ///< fail when (baseline - result) * 100 > this (percentage points)
-  std::optional<double> min_pct;       ///< fail when result * 100 < this (percent)
+  std::string metric;                 ///< JSON pointer without the leading '/', may end in "/*"
+  std::optional<double> max_drop_pp;  ///< fail when (baseline - result) * 100 > this (percentage points)
+  std::optional<double> min_pct;      ///< fail when result * 100 < this (percent)
 };
 
 struct GateConfig {
-  std::string file;                    ///< where it was read from (messages)
+  std::string file;  ///< where it was read from (messages)
   std::vector<Check> checks;
   /// JSON pointers (without '/') that must be equal in result and baseline for the comparison to
   /// mean anything: by default the metric configuration (grid, classes, mask, rays, NaN rule) and
@@ -41,12 +41,12 @@ GateConfig parse_gate_config(const std::string& yaml_text, const std::string& so
 
 /// The outcome of one check on one metric (a "*" check gives one outcome per key).
 struct CheckOutcome {
-  std::string metric;                  ///< expanded pointer, without '/'
-  std::optional<double> baseline;      ///< fraction; empty when the metric is null (undefined) there
+  std::string metric;              ///< expanded pointer, without '/'
+  std::optional<double> baseline;  ///< fraction; empty when the metric is null (undefined) there
   std::optional<double> result;
-  std::string rule;                    ///< "drop <= 0.50 pp", "drop <= 0.50 pp, >= 3.00 %"
+  std::string rule;  ///< "drop <= 0.50 pp", "drop <= 0.50 pp, >= 3.00 %"
   bool pass = true;
-  std::string reason;                  ///< why it failed, or a note ("undefined in both")
+  std::string reason;  ///< why it failed, or a note ("undefined in both")
 };
 
 struct GateOutcome {

@@ -35,8 +35,8 @@ std::pair<Transform, Transform> odometry_at(const ClipInfo& clip, double t_s) {
   if (f.empty()) return {Transform::Identity(), Transform::Identity()};
   if (t_s <= f.front().timestamp_s) return {f.front().T_world_from_ego_odom, f.front().T_ego_from_rig};
   if (t_s >= f.back().timestamp_s) return {f.back().T_world_from_ego_odom, f.back().T_ego_from_rig};
-  const auto it = std::upper_bound(f.begin(), f.end(), t_s,
-                                   [](double t, const FrameInfo& fi) { return t < fi.timestamp_s; });
+  const auto it =
+      std::upper_bound(f.begin(), f.end(), t_s, [](double t, const FrameInfo& fi) { return t < fi.timestamp_s; });
   const FrameInfo& b = *it;
   const FrameInfo& a = *(it - 1);
   const double s = (t_s - a.timestamp_s) / std::max(1e-9, b.timestamp_s - a.timestamp_s);
@@ -49,7 +49,7 @@ FrameLoader::FrameLoader(const Dataset& dataset, std::vector<std::string> clips,
   for (const auto& c : dataset_.rig().cameras) cameras_.push_back(c.model);
   if (opt_.undistort_images)
     for (const auto& c : cameras_) undistorters_.emplace_back(c);  // the remap tables, built once
-  for (const auto& c : clips_) dataset_.clip(c);  // throws for an unknown clip
+  for (const auto& c : clips_) dataset_.clip(c);                   // throws for an unknown clip
   // Cache when the decoded set fits: images + LiDAR (a full sweep) + targets per frame.
   const auto& lidar = dataset_.rig().lidar;
   const double img = double(cameras_.size()) * 3 * double(opt_.image_size.first * opt_.image_size.second) * 4;

@@ -34,12 +34,12 @@ struct LoaderOptions {
 
 /// One decoded frame.
 struct FrameSample {
-  torch::Tensor images;          ///< [N, 3, H, W] float, or undefined (no images)
-  torch::Tensor points;          ///< [P, 4] float: x, y, z (ego frame of the frame), intensity
-  torch::Tensor point_labels;    ///< [P] uint8 point annotation aligned with points, or undefined
-  torch::Tensor T_ego_from_cam;  ///< [N, 4, 4] float64, with the frame's head tilt
+  torch::Tensor images;            ///< [N, 3, H, W] float, or undefined (no images)
+  torch::Tensor points;            ///< [P, 4] float: x, y, z (ego frame of the frame), intensity
+  torch::Tensor point_labels;      ///< [P] uint8 point annotation aligned with points, or undefined
+  torch::Tensor T_ego_from_cam;    ///< [N, 4, 4] float64, with the frame's head tilt
   torch::Tensor T_world_from_ego;  ///< [4, 4] float64, odometry
-  torch::Tensor target;          ///< [X', Y', Z'] uint8 (output grid), or undefined
+  torch::Tensor target;            ///< [X', Y', Z'] uint8 (output grid), or undefined
   size_t bytes() const;
 };
 

@@ -72,8 +72,8 @@ PredictResult predict(const PredictOptions& opt) {
     try {
       script = torch::jit::load(opt.torchscript.string());
     } catch (const c10::Error& e) {
-      throw InputError(where_what(opt.torchscript.string(), std::string("not a TorchScript module: ") +
-                                                                e.what_without_backtrace()));
+      throw InputError(
+          where_what(opt.torchscript.string(), std::string("not a TorchScript module: ") + e.what_without_backtrace()));
     }
     script.eval();
     source = "torchscript:" + fs::absolute(opt.torchscript).string();
@@ -82,8 +82,9 @@ PredictResult predict(const PredictOptions& opt) {
     if (!fs::exists(w)) {
       w = opt.run / "checkpoint.pt";
       if (!fs::exists(w))
-        throw InputError(where_what(opt.run.string(), "has neither model.pt nor checkpoint.pt (training did not "
-                                                      "get to its first checkpoint)"));
+        throw InputError(where_what(opt.run.string(),
+                                    "has neither model.pt nor checkpoint.pt (training did not "
+                                    "get to its first checkpoint)"));
       std::fprintf(stderr, "hocc predict: %s has no model.pt (training unfinished); using checkpoint.pt\n",
                    opt.run.c_str());
       torch::serialize::InputArchive a, am;
@@ -95,8 +96,8 @@ PredictResult predict(const PredictOptions& opt) {
       try {
         torch::load(m, w.string());
       } catch (const c10::Error& e) {
-        throw InputError(where_what(w.string(), std::string("cannot load the weights into the config's model: ") +
-                                                    e.what_without_backtrace()));
+        throw InputError(where_what(
+            w.string(), std::string("cannot load the weights into the config's model: ") + e.what_without_backtrace()));
       }
     }
     source = fs::absolute(w).string();
@@ -136,9 +137,9 @@ PredictResult predict(const PredictOptions& opt) {
         try {
           logits = run_torchscript(script, b, N, lo.image_size.second, lo.image_size.first);
         } catch (const std::exception& e) {
-          throw InputError(where_what(opt.torchscript.string(), "failed on " + ci.name + "/" + ci.frames[size_t(f)].id +
-                                                                    " (see the input contract in docs/TRAINING.md): " +
-                                                                    e.what()));
+          throw InputError(
+              where_what(opt.torchscript.string(), "failed on " + ci.name + "/" + ci.frames[size_t(f)].id +
+                                                       " (see the input contract in docs/TRAINING.md): " + e.what()));
         }
       } else {
         logits = model->forward(b).logits;
@@ -151,8 +152,9 @@ PredictResult predict(const PredictOptions& opt) {
       const int64_t st = dims.x() / logits.size(2);
       if (logits.size(3) * st != dims.y() || logits.size(4) * st != dims.z())
         throw InputError(where_what(use_script ? opt.torchscript.string() : cfg_path.string(),
-                                    "logits " + c10::str(logits.sizes()) + " are not the dataset grid coarsened by one "
-                                                                           "stride on every axis"));
+                                    "logits " + c10::str(logits.sizes()) +
+                                        " are not the dataset grid coarsened by one "
+                                        "stride on every axis"));
       const torch::Tensor labels = labels_from_logits(logits, st)[0];
       const auto t2 = std::chrono::steady_clock::now();
       OccupancyFrame occ;
@@ -171,17 +173,21 @@ PredictResult predict(const PredictOptions& opt) {
   r.median_ms = quantile_or_0(lat_ms, 0.5);
   r.p90_ms = quantile_or_0(lat_ms, 0.9);
   for (double v : lat_ms) r.mean_ms += v / double(std::max<size_t>(1, lat_ms.size()));
-  const nlohmann::json j = {{"run", fs::absolute(opt.run).string()},
-                            {"model", model->name()},
-                            {"weights", source},
-                            {"dataset", fs::absolute(ds.root()).string()},
-                            {"split", opt.split},
-                            {"clips", per_clip},
-                            {"frames", r.frames},
-                            {"latency_ms", {{"median", r.median_ms}, {"p90", r.p90_ms}, {"mean", r.mean_ms},
-                                            {"what", "forward + argmax + nearest upsampling to the dataset grid, batch 1, history on"}}},
-                            {"load_ms", {{"median", quantile_or_0(load_ms, 0.5)}}},
-                            {"threads", torch::get_num_threads()}};
+  const nlohmann::json j = {
+      {"run", fs::absolute(opt.run).string()},
+      {"model", model->name()},
+      {"weights", source},
+      {"dataset", fs::absolute(ds.root()).string()},
+      {"split", opt.split},
+      {"clips", per_clip},
+      {"frames", r.frames},
+      {"latency_ms",
+       {{"median", r.median_ms},
+        {"p90", r.p90_ms},
+        {"mean", r.mean_ms},
+        {"what", "forward + argmax + nearest upsampling to the dataset grid, batch 1, history on"}}},
+      {"load_ms", {{"median", quantile_or_0(load_ms, 0.5)}}},
+      {"threads", torch::get_num_threads()}};
   write_file_atomically(stage.path() / "predict.json", j.dump(1) + "\n");
   stage.commit();
   if (!opt.quiet)

@@ -60,8 +60,8 @@ TrainSettings TrainSettings::from_config(const ConfigNode& n) {
   return s;
 }
 
-std::vector<std::vector<StepItem>> epoch_schedule(const std::vector<int>& frames_per_clip, int64_t batch,
-                                                  uint64_t seed, int64_t epoch, bool shuffle) {
+std::vector<std::vector<StepItem>> epoch_schedule(const std::vector<int>& frames_per_clip, int64_t batch, uint64_t seed,
+                                                  int64_t epoch, bool shuffle) {
   std::vector<int> order(frames_per_clip.size());
   std::iota(order.begin(), order.end(), 0);
   if (shuffle) {

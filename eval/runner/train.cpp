@@ -52,7 +52,8 @@ class SignalGuard {
   }
 
  private:
-  struct sigaction old_int_ {}, old_term_ {};
+  struct sigaction old_int_ {
+  }, old_term_{};
 };
 
 torch::Tensor rng_state() {
@@ -96,7 +97,10 @@ nlohmann::json eval_points(const fs::path& path) {
       const double v = std::strtod(s.c_str(), nullptr);
       return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
     };
-    out.push_back({{"step", std::stoll(f.at(0))}, {"mIoU", val(f.at(1))}, {"geometric_IoU", val(f.at(2))}, {"RayIoU", val(f.at(3))}});
+    out.push_back({{"step", std::stoll(f.at(0))},
+                   {"mIoU", val(f.at(1))},
+                   {"geometric_IoU", val(f.at(2))},
+                   {"RayIoU", val(f.at(3))}});
   }
   return out;
 }
@@ -136,20 +140,25 @@ TrainResult fit_reference(const TrainOptions& opt, const std::string& cfg_text, 
       model.observe(loader.collate(s, {f == 0}), FrameLoader::targets(s));
     }
   model.finish_fit();
-  write_atomically(run / "model.pt", [&](const fs::path& tmp) {
-    torch::save(model.shared_from_this(), tmp.string());
-  });
+  write_atomically(run / "model.pt", [&](const fs::path& tmp) { torch::save(model.shared_from_this(), tmp.string()); });
   TrainResult res;
   res.finished = true;
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  nlohmann::json summary = {{"model", model.name()},       {"config_file", opt.config.string()},
-                                  {"config_text", cfg_text},     {"dataset", fs::absolute(ds.root()).string()},
-                                  {"split", opt.split},          {"clips", clips},
-                                  {"frames", frames},            {"steps", 0},
-                                  {"learned", false},            {"wall_seconds", res.seconds},
-                                  {"params", 0},                 {"threads", torch::get_num_threads()},
-                                  {"resumed", opt.resume},       {"loss_csv", "loss.csv"},
-                                  {"weights", "model.pt"}};
+  nlohmann::json summary = {{"model", model.name()},
+                            {"config_file", opt.config.string()},
+                            {"config_text", cfg_text},
+                            {"dataset", fs::absolute(ds.root()).string()},
+                            {"split", opt.split},
+                            {"clips", clips},
+                            {"frames", frames},
+                            {"steps", 0},
+                            {"learned", false},
+                            {"wall_seconds", res.seconds},
+                            {"params", 0},
+                            {"threads", torch::get_num_threads()},
+                            {"resumed", opt.resume},
+                            {"loss_csv", "loss.csv"},
+                            {"weights", "model.pt"}};
   summary["method"] = models::model_entry(model.name()).display_name;
   summary["modality"] = model.modality();
   write_file_atomically(run / "train.json", summary.dump(1) + "\n");
@@ -182,9 +191,9 @@ TrainResult train(const TrainOptions& opt) {
   for (const auto& c : clips)
     for (const auto& f : ds.clip(c).frames) {
       if (!ds.has_labels(c, f.id))
-        throw InputError(where_what(ds.labels_path(c, f.id).string(),
-                                    "missing (training needs labels; run `hocc annotate --data " +
-                                        ds.root().string() + "` first)"));
+        throw InputError(
+            where_what(ds.labels_path(c, f.id).string(),
+                       "missing (training needs labels; run `hocc annotate --data " + ds.root().string() + "` first)"));
       ++frames;
     }
   LoaderOptions lo;
@@ -229,29 +238,30 @@ TrainResult train(const TrainOptions& opt) {
   const fs::path ckpt_path = run / "checkpoint.pt", model_path = run / "model.pt", csv_path = run / "loss.csv";
   const fs::path eval_path = run / "metrics.csv";
   std::unique_ptr<ValEvaluator> val;
-  if (ts.eval_every > 0) val = std::make_unique<ValEvaluator>(ds, ts.eval_split, int(ts.eval_frames_per_clip), ts.eval_preset, lo);
+  if (ts.eval_every > 0)
+    val = std::make_unique<ValEvaluator>(ds, ts.eval_split, int(ts.eval_frames_per_clip), ts.eval_preset, lo);
   if (!opt.resume) {
     if (fs::exists(ckpt_path) || fs::exists(model_path))
-      throw InputError(where_what(run.string(), "already holds a training run (pass --resume to continue it, "
-                                                "or choose a new --out)"));
+      throw InputError(where_what(run.string(),
+                                  "already holds a training run (pass --resume to continue it, "
+                                  "or choose a new --out)"));
     fs::create_directories(run);
     write_file_atomically(run / "config.yaml", cfg_text);
   } else {
     if (!fs::exists(ckpt_path)) throw InputError(where_what(ckpt_path.string(), "no checkpoint to resume from"));
     if (fs::exists(run / "config.yaml") && read_file(run / "config.yaml") != cfg_text)
-      throw InputError(where_what(opt.config.string(), "differs from " + (run / "config.yaml").string() +
-                                                           " of the run being resumed"));
+      throw InputError(where_what(opt.config.string(),
+                                  "differs from " + (run / "config.yaml").string() + " of the run being resumed"));
   }
 
-  torch::optim::AdamW optim(model->parameters(), torch::optim::AdamWOptions(ts.lr)
-                                                     .betas({ts.beta1, ts.beta2})
-                                                     .weight_decay(ts.weight_decay));
+  torch::optim::AdamW optim(
+      model->parameters(), torch::optim::AdamWOptions(ts.lr).betas({ts.beta1, ts.beta2}).weight_decay(ts.weight_decay));
   torch::manual_seed(seed);  // dropout draws
   std::unique_ptr<WeightAverage> ema;
   if (ts.ema_decay > 0) ema = std::make_unique<WeightAverage>(*model, ts.ema_decay);
 
-  nlohmann::json sig = {{"clips", clips}, {"frames_per_clip", loader.frames_per_clip()}, {"total_steps", total},
-                        {"seed", seed}};
+  nlohmann::json sig = {
+      {"clips", clips}, {"frames_per_clip", loader.frames_per_clip()}, {"total_steps", total}, {"seed", seed}};
   int64_t step = 0;
   double seconds_before = 0;
   bool resumed_inexact = false;
@@ -273,7 +283,8 @@ TrainResult train(const TrainOptions& opt) {
     if (ema) {
       torch::serialize::InputArchive ae;
       if (!a.try_read("ema", ae))
-        throw InputError(where_what(ckpt_path.string(), "has no weight average (train.ema_decay was off when it was written)"));
+        throw InputError(
+            where_what(ckpt_path.string(), "has no weight average (train.ema_decay was off when it was written)"));
       ema->load(ae);
     }
     torch::Tensor rng;
@@ -301,8 +312,9 @@ TrainResult train(const TrainOptions& opt) {
     write_file_atomically(csv_path, kept);
     if (val) write_file_atomically(eval_path, csv_up_to(eval_path, kEvalHeader, step));
     if (resumed_inexact && !opt.quiet)
-      std::fprintf(stderr, "hocc train: the checkpoint was taken mid-sequence with temporal fusion on; the "
-                           "history restarts at step %lld (not bit-identical to an uninterrupted run)\n",
+      std::fprintf(stderr,
+                   "hocc train: the checkpoint was taken mid-sequence with temporal fusion on; the "
+                   "history restarts at step %lld (not bit-identical to an uninterrupted run)\n",
                    (long long)step);
   } else {
     write_file_atomically(csv_path, std::string(kCsvHeader) + "\n");
@@ -478,8 +490,12 @@ TrainResult train(const TrainOptions& opt) {
         {"resumed", opt.resume},
         {"frames_cached", loader.caching()},
         {"loss_csv", "loss.csv"},
-        {"eval", val ? nlohmann::json{{"every", ts.eval_every}, {"split", ts.eval_split}, {"frames", val->frames()},
-                                      {"preset", ts.eval_preset}, {"csv", "metrics.csv"}, {"points", eval_points(eval_path)}}
+        {"eval", val ? nlohmann::json{{"every", ts.eval_every},
+                                      {"split", ts.eval_split},
+                                      {"frames", val->frames()},
+                                      {"preset", ts.eval_preset},
+                                      {"csv", "metrics.csv"},
+                                      {"points", eval_points(eval_path)}}
                      : nlohmann::json()},
         {"weights", "model.pt"}};
     write_file_atomically(run / "train.json", summary.dump(1) + "\n");
@@ -491,8 +507,8 @@ TrainResult train(const TrainOptions& opt) {
                    res.interrupted_by, (long long)step, (long long)total, ckpt_path.c_str());
     else
       std::fprintf(stderr, "train: %lld/%lld steps in %.1f s (%.1f s with loading), loss %.4f -> %.4f, %s\n",
-                   (long long)(step - start_step), (long long)total, run_seconds, wall, res.first_loss,
-                   res.final_loss, res.finished ? model_path.c_str() : ckpt_path.c_str());
+                   (long long)(step - start_step), (long long)total, run_seconds, wall, res.first_loss, res.final_loss,
+                   res.finished ? model_path.c_str() : ckpt_path.c_str());
   }
   return res;
 }

@@ -17,11 +17,15 @@ LoaderOptions unlabelled(LoaderOptions o) {
 
 std::vector<std::string> split_clips(const Dataset& ds, const std::string& split) {
   const std::vector<std::string> c = ds.split(split);
-  if (c.empty()) throw InputError(where_what((ds.root() / "dataset.yaml").string(), "train.eval_every: split '" + split + "' has no clips"));
+  if (c.empty())
+    throw InputError(
+        where_what((ds.root() / "dataset.yaml").string(), "train.eval_every: split '" + split + "' has no clips"));
   return c;
 }
 
-double num(const nlohmann::json& j) { return j.is_number() ? j.get<double>() : std::numeric_limits<double>::quiet_NaN(); }
+double num(const nlohmann::json& j) {
+  return j.is_number() ? j.get<double>() : std::numeric_limits<double>::quiet_NaN();
+}
 
 }  // namespace
 
@@ -34,9 +38,9 @@ ValEvaluator::ValEvaluator(const Dataset& ds, const std::string& split, int fram
       clips_(split_clips(ds, split)),
       loader_(ds, clips_, unlabelled(model_inputs)) {
   if (ds.grid() != cfg_.grid)
-    throw InputError(where_what((ds.root() / "dataset.yaml").string(), "train.eval_preset '" + preset + "': grid " +
-                                                                          cfg_.grid.describe() + " is not the dataset's " +
-                                                                          ds.grid().describe()));
+    throw InputError(where_what((ds.root() / "dataset.yaml").string(),
+                                "train.eval_preset '" + preset + "': grid " + cfg_.grid.describe() +
+                                    " is not the dataset's " + ds.grid().describe()));
   const std::vector<evaluate::FrameRef> all = evaluate::dataset_frames(ds, split);
   frames_by_clip_.resize(clips_.size());
   for (size_t c = 0; c < clips_.size(); ++c)

@@ -24,7 +24,8 @@ struct ValPoint {
 class ValEvaluator {
  public:
   /// `split` of `ds` (e.g. "val"), the first `frames_per_clip` frames of each of its clips, scored
-  /// with metric preset `preset` (a preset name, or a metric-config file ending in .yaml). The loader follows the model's input options.
+  /// with metric preset `preset` (a preset name, or a metric-config file ending in .yaml). The loader follows the
+  /// model's input options.
   ValEvaluator(const Dataset& ds, const std::string& split, int frames_per_clip, const std::string& preset,
                const LoaderOptions& model_inputs);
   /// Runs the model on the subset (eval mode, history on, no gradients) and scores it; restores

@@ -64,7 +64,7 @@ struct SimObject {
   Eigen::Vector3d velocity;  ///< m/s, world
   Eigen::Vector3d size;
   int class_id = 0;
-  int instance = 0;          ///< > 0: a dynamic object written to boxes.json
+  int instance = 0;  ///< > 0: a dynamic object written to boxes.json
   bool special_posture = false;
   Eigen::Vector3d center(double tau) const { return center0 + velocity * tau; }
 };
@@ -81,11 +81,11 @@ struct SimScene {
   Eigen::Vector3d ego0{0, 0, 0}, ego_velocity{0, 0, 0};
   int frames = 10;
   double dt = 0.1;
-  double sweep_s = 0.1;        ///< points spread over [-sweep/2, sweep/2) around the frame time
+  double sweep_s = 0.1;  ///< points spread over [-sweep/2, sweep/2) around the frame time
   /// Motion is clamped to the clip's time span (the pipeline holds poses beyond its ends).
   double clamp_tau(double tau) const { return std::clamp(tau, 0.0, dt * (frames - 1)); }
   Eigen::Vector3d ego(double tau) const { return ego0 + ego_velocity * clamp_tau(tau); }
-  std::vector<SimHit> hits;    ///< filled by write()
+  std::vector<SimHit> hits;  ///< filled by write()
 
   /// Writes the dataset (one clip "c0") and fills `hits`. `odom_offset` is applied to the odometry
   /// poses (world offset), `tweak` may edit each frame's sweep before it is written.

@@ -34,9 +34,9 @@ std::vector<Eigen::Vector3d> room() {
         pts.emplace_back(hi.x(), y, z);
       }
   };
-  box({-4, -3, -1.5}, {4, 3, 1.1});           // the room (ego z = 0 at head height)
-  box({0.5, 1.0, -1.5}, {1.7, 1.8, -0.75});   // a table block
-  box({-3.9, -2.9, -1.5}, {-3.3, -1.2, 0.6}); // a cupboard
+  box({-4, -3, -1.5}, {4, 3, 1.1});            // the room (ego z = 0 at head height)
+  box({0.5, 1.0, -1.5}, {1.7, 1.8, -0.75});    // a table block
+  box({-3.9, -2.9, -1.5}, {-3.3, -1.2, 0.6});  // a cupboard
   return pts;
 }
 

@@ -31,8 +31,8 @@ TEST(Fidelity, CountsAndIoUs) {
   s.add(truth, a);
   EXPECT_EQ(s.frames, 1u);
   EXPECT_EQ(s.true_occupied, 6u);
-  EXPECT_EQ(s.never_observed, 1u);   // v1
-  EXPECT_EQ(s.outside_camera, 2u);   // v4, v7
+  EXPECT_EQ(s.never_observed, 1u);  // v1
+  EXPECT_EQ(s.outside_camera, 2u);  // v4, v7
   // wall: tp v0; fp v2, v3; fn v1 -> 1/4. chair: tp v4, fn v3 -> 1/2. floor: tp v6, fn v7 -> 1/2.
   EXPECT_DOUBLE_EQ(s.class_iou(6, false), 0.25);
   EXPECT_DOUBLE_EQ(s.class_iou(3, false), 0.5);

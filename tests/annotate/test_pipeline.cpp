@@ -126,7 +126,6 @@ TEST(Pipeline, MasksOnTheWallScene) {
       ++hit_voxels;
       const bool um = !o.mask_lidar[g.flat(v->x(), v->y(), v->z())];
       unmarked += um;
-
     }
     EXPECT_GT(hit_voxels, 1000u);
     EXPECT_EQ(unmarked, 0u) << "frame " << f;
@@ -198,8 +197,8 @@ TEST(Pipeline, LabelsNpzRoundTripThroughNumpy) {
                         << "assert int(s[" << i->x() << ", " << i->y() << ", " << i->z()
                         << "]) == " << int(o.semantics[probe]) << "\n"
                         << "print('ok')\n";
-  const std::string cmd = "/usr/bin/python3 " + script.string() + " " + path.string() + " > " +
-                          (root / "py.out").string() + " 2>&1";
+  const std::string cmd =
+      "/usr/bin/python3 " + script.string() + " " + path.string() + " > " + (root / "py.out").string() + " 2>&1";
   EXPECT_EQ(std::system(cmd.c_str()), 0) << read_file(root / "py.out");
 }
 
@@ -260,8 +259,8 @@ TEST(Pipeline, BadBoxSizeIsRejectedWithItsFile) {
   SimScene s = wall_and_walker();
   s.frames = 2;
   s.write(root, test::test_rig(), g);
-  std::ofstream(root / "c0" / "000001" / "boxes.json")
-      << "{\"boxes\": [{\"id\": 7, \"class_id\": 1, \"center_m\": [1, 0, 0], \"size_m\": [0.5, 0, 1.6], \"yaw_rad\": 0}]}";
+  std::ofstream(root / "c0" / "000001" / "boxes.json") << "{\"boxes\": [{\"id\": 7, \"class_id\": 1, \"center_m\": [1, "
+                                                          "0, 0], \"size_m\": [0.5, 0, 1.6], \"yaw_rad\": 0}]}";
   const Dataset ds = Dataset::open(root);
   try {
     annotate_clip(ds, "c0", {});
@@ -279,15 +278,16 @@ TEST(Pipeline, SpecialPostureKeepsOtherObjectsInTheBoxStatic) {
   const GridSpec g = test::small_grid();
   SimScene s;
   s.frames = 6;
-  s.objects.push_back({{2.04, 0.04, -1.06}, {0, 0, 0}, {0.46, 0.46, 0.76}, kChair, 0});        // the chair
-  s.objects.push_back({{2.04, 0.04, -0.36}, {0, 0, 0}, {0.26, 0.36, 0.56}, kPed, 3, true});     // sitting person
+  s.objects.push_back({{2.04, 0.04, -1.06}, {0, 0, 0}, {0.46, 0.46, 0.76}, kChair, 0});      // the chair
+  s.objects.push_back({{2.04, 0.04, -0.36}, {0, 0, 0}, {0.26, 0.36, 0.56}, kPed, 3, true});  // sitting person
   s.write(root, test::test_rig(), g);
   // The box reaches down over the chair.
   for (int f = 0; f < s.frames; ++f) {
     char id[16];
     std::snprintf(id, sizeof id, "%06d", f);
     std::ofstream(root / "c0" / id / "boxes.json")
-         << "{\"boxes\": [{\"id\": 3, \"class_id\": 1, \"center_m\": [2.04, 0.04, -0.75], \"size_m\": [0.6, 0.6, 1.5], \"yaw_rad\": 0, \"special_posture\": true}]}";
+        << "{\"boxes\": [{\"id\": 3, \"class_id\": 1, \"center_m\": [2.04, 0.04, -0.75], \"size_m\": [0.6, 0.6, 1.5], "
+           "\"yaw_rad\": 0, \"special_posture\": true}]}";
   }
   const Annotated a = run(root);
   uint64_t chair_points = 0, ped_points = 0;

@@ -24,24 +24,24 @@ TEST(Voxelize, MajorityLabelAndTieRule) {
   const int S = cs.num_ids() + 1;
   std::vector<uint32_t> c(S, 0);
   EXPECT_EQ(majority_label(cs, c.data()), cs.free_id);  // no points: free
-  c[6] = 2;                                              // wall x2
-  c[3] = 3;                                              // chair x3
-  EXPECT_EQ(majority_label(cs, c.data()), 3);            // plain majority
-  c[4] = 3;                                              // table x3 ties chair x3
-  EXPECT_EQ(majority_label(cs, c.data()), 3);            // lower id wins
+  c[6] = 2;                                             // wall x2
+  c[3] = 3;                                             // chair x3
+  EXPECT_EQ(majority_label(cs, c.data()), 3);           // plain majority
+  c[4] = 3;                                             // table x3 ties chair x3
+  EXPECT_EQ(majority_label(cs, c.data()), 3);           // lower id wins
   c[1] = 3;
   EXPECT_EQ(majority_label(cs, c.data()), 1);
   std::fill(c.begin(), c.end(), 0);
-  c[S - 1] = 9;                                          // only unlabelled points
+  c[S - 1] = 9;  // only unlabelled points
   EXPECT_EQ(majority_label(cs, c.data()), cs.ignore_id);
-  c[12] = 1;                                             // one labelled point beats 9 unlabelled
+  c[12] = 1;  // one labelled point beats 9 unlabelled
   EXPECT_EQ(majority_label(cs, c.data()), 12);
 }
 
 TEST(Voxelize, LabelSlots) {
   const ClassSet cs = home();
   EXPECT_EQ(label_slot(cs, 6), 6);
-  EXPECT_EQ(label_slot(cs, cs.free_id), cs.num_ids());   // a free-labelled point: unknown class
+  EXPECT_EQ(label_slot(cs, cs.free_id), cs.num_ids());  // a free-labelled point: unknown class
   EXPECT_EQ(label_slot(cs, cs.ignore_id), cs.num_ids());
   EXPECT_EQ(label_slot(cs, 200), cs.num_ids());
 }
@@ -76,8 +76,8 @@ TEST(Voxelize, CellCloudKeepsCountsAndCentroids) {
   EXPECT_TRUE(cc.add({0.01, 0.01, 0.01}, 1));
   EXPECT_TRUE(cc.add({0.03, 0.02, 0.04}, 1));
   EXPECT_TRUE(cc.add({0.04, 0.04, 0.04}, 2));
-  EXPECT_TRUE(cc.add({-0.01, 0.01, 0.01}, 3));           // another cell (negative side)
-  EXPECT_FALSE(cc.add({1e6, 0, 0}, 1));                   // beyond the cell range
+  EXPECT_TRUE(cc.add({-0.01, 0.01, 0.01}, 3));  // another cell (negative side)
+  EXPECT_FALSE(cc.add({1e6, 0, 0}, 1));         // beyond the cell range
   EXPECT_FALSE(cc.add({std::nan(""), 0, 0}, 1));
   ASSERT_EQ(cc.size(), 2u);
   EXPECT_EQ(cc.num_points(), 4u);
@@ -128,7 +128,8 @@ TEST(Visibility, TraversalMatchesDenseSampling) {
     for (size_t v : ws) {
       if (sampled.count(v)) continue;
       const int i = int(v / (g.dims.y() * g.dims.z())), j = int(v / g.dims.z() % g.dims.y()), k = int(v % g.dims.z());
-      const Eigen::Vector3d lo = g.min_m + Eigen::Vector3d(i, j, k) * g.voxel_m, hi = lo + Eigen::Vector3d::Constant(g.voxel_m);
+      const Eigen::Vector3d lo = g.min_m + Eigen::Vector3d(i, j, k) * g.voxel_m,
+                            hi = lo + Eigen::Vector3d::Constant(g.voxel_m);
       double dmin = INFINITY;
       for (int s = 0; s <= steps; ++s) {
         const Eigen::Vector3d p = o + (e - o) * (double(s) / steps);

@@ -19,16 +19,19 @@ using models::ModelContext;
 std::string tiny_yaml(const std::string& extra = "", int past = 1) {
   return "model: bevdet\nseed: 3\nnetwork:\n  past_frames: " + std::to_string(past) +
          "\n  image_size: [64, 48]\n  output_stride: 2\n"
-         "  image_backbone: {block: basic, layers: [1, 1, 1, 1], widths: [8, 8, 16, 16], stem_channels: 8, stem_kernel: 3, out_stages: [2, 3]}\n"
+         "  image_backbone: {block: basic, layers: [1, 1, 1, 1], widths: [8, 8, 16, 16], stem_channels: 8, "
+         "stem_kernel: 3, out_stages: [2, 3]}\n"
          "  fpn: {out_channels: 16, num_outs: 1}\n"
          "  depth: {min_m: 0.1, max_m: 2.5, bins: 12}\n  context_channels: 8\n"
          "  bev_encoder: {channels: [8, 16, 16], blocks: [1, 1, 1], neck_mid: 16, out_channels: 16}\n"
-         "  head: {height_channels: 4, blocks3d: 1}\n" + extra;
+         "  head: {height_channels: 4, blocks3d: 1}\n" +
+         extra;
 }
 
 std::shared_ptr<models::OccupancyModel> tiny_model(const std::string& extra = "", int past = 1) {
   register_baselines();
-  return models::create_model(ConfigNode::parse(tiny_yaml(extra, past), "bevdet.yaml"), models::testing::tiny_context());
+  return models::create_model(ConfigNode::parse(tiny_yaml(extra, past), "bevdet.yaml"),
+                              models::testing::tiny_context());
 }
 
 // B frames of a ring of 3 cameras with `points` LiDAR points each (synthetic_batch on tiny_context()).
@@ -78,18 +81,18 @@ TEST(BevDetFrustum, RaysProjectBackToTheirFullResolutionPixel) {
 TEST(BevDetPool, SumsDepthTimesContextPerCellAndDropsOutsiders) {
   // B = 1, N = 1, D = 2, one row of P = 2 pixels, C = 2; a 2 x 2 BEV of 1 m cells from (0, 0).
   models::BevGrid bev{0.0, 0.0, 1.0, 2, 2};
-  torch::Tensor depth = torch::tensor({0.25f, 0.5f, 0.75f, 0.5f}).view({1, 2, 1, 2});   // [BN, D, fH, fW]
-  torch::Tensor ctx = torch::tensor({1.f, 2.f, 10.f, 20.f}).view({1, 2, 1, 2});         // [BN, C, fH, fW]
-  torch::Tensor pts = torch::zeros({1, 1, 2, 2, 3}, torch::kDouble);                    // [B, N, D, P, 3]
+  torch::Tensor depth = torch::tensor({0.25f, 0.5f, 0.75f, 0.5f}).view({1, 2, 1, 2});  // [BN, D, fH, fW]
+  torch::Tensor ctx = torch::tensor({1.f, 2.f, 10.f, 20.f}).view({1, 2, 1, 2});        // [BN, C, fH, fW]
+  torch::Tensor pts = torch::zeros({1, 1, 2, 2, 3}, torch::kDouble);                   // [B, N, D, P, 3]
   auto set = [&](int d, int p, double x, double y, double z) {
     pts[0][0][d][p][0] = x;
     pts[0][0][d][p][1] = y;
     pts[0][0][d][p][2] = z;
   };
-  set(0, 0, 0.5, 0.5, 0.0);   // cell (0, 0): depth 0.25 x ctx (1, 10)
-  set(1, 0, 1.5, 0.5, 0.0);   // cell (1, 0): depth 0.75 x ctx (1, 10)
-  set(0, 1, 0.2, 0.9, 0.0);   // cell (0, 0): depth 0.5 x ctx (2, 20)
-  set(1, 1, 1.5, 1.5, 5.0);   // above the z range: dropped
+  set(0, 0, 0.5, 0.5, 0.0);  // cell (0, 0): depth 0.25 x ctx (1, 10)
+  set(1, 0, 1.5, 0.5, 0.0);  // cell (1, 0): depth 0.75 x ctx (1, 10)
+  set(0, 1, 0.2, 0.9, 0.0);  // cell (0, 0): depth 0.5 x ctx (2, 20)
+  set(1, 1, 1.5, 1.5, 5.0);  // above the z range: dropped
   torch::Tensor valid = torch::ones({1, 1, 2}, torch::kBool);
   torch::Tensor out = lss_pool(depth, ctx, pts, valid, bev, -1.0, 1.0);
   ASSERT_EQ(out.sizes(), (std::vector<int64_t>{1, 2, 2, 2}));
@@ -179,7 +182,8 @@ TEST(BevDet, ConfigErrorsNameTheKey) {
   expect_error(y.replace(y.find("bins: 12"), 8, "bins: 12, loss_weight: -1"), "network.depth.loss_weight");
   expect_error(tiny_yaml("  depth_net: {type: dcn}\n"), "network.depth_net.type");
   expect_error(tiny_yaml("  depth_net: {mid_channels: 8}\n"), "mid_channels");  // type conv has no other key
-  expect_error(tiny_yaml("  depth_net: {type: cm}\n  depth_encoder: {channels: 8, convs: 1}\n"), "network.depth_encoder");
+  expect_error(tiny_yaml("  depth_net: {type: cm}\n  depth_encoder: {channels: 8, convs: 1}\n"),
+               "network.depth_encoder");
   expect_error(tiny_yaml("  depth_net: {type: cm, aspp: false, aspp_mid_channels: 8}\n"),
                "network.depth_net.aspp_mid_channels");
 }
@@ -234,8 +238,8 @@ TEST(BevDet, DepthLossFromLidarPointsInTrainingOnly) {
   m->eval();
   EXPECT_FALSE(m->forward(b).aux_loss.defined());
   std::string y = tiny_yaml();
-  auto off = models::create_model(ConfigNode::parse(y.replace(y.find("bins: 12"), 8, "bins: 12, loss_weight: 0"), "m.yaml"),
-                                  ctx);
+  auto off = models::create_model(
+      ConfigNode::parse(y.replace(y.find("bins: 12"), 8, "bins: 12, loss_weight: 0"), "m.yaml"), ctx);
   off->train();
   EXPECT_FALSE(off->forward(b).aux_loss.defined());
 }

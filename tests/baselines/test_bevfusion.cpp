@@ -18,17 +18,20 @@ using models::ModelContext;
 std::string tiny_yaml(const std::string& extra = "", int past = 0) {
   return "model: bevfusion\nseed: 5\nnetwork:\n  past_frames: " + std::to_string(past) +
          "\n  image_size: [64, 48]\n  output_stride: 1\n  bev_stride: 2\n"
-         "  image_backbone: {block: basic, layers: [1, 1, 1, 1], widths: [8, 8, 16, 16], stem_channels: 8, stem_kernel: 3, out_stages: [1, 2, 3]}\n"
+         "  image_backbone: {block: basic, layers: [1, 1, 1, 1], widths: [8, 8, 16, 16], stem_channels: 8, "
+         "stem_kernel: 3, out_stages: [1, 2, 3]}\n"
          "  fpn: {out_channels: 16, num_outs: 1}\n"
          "  depth: {min_m: 0.1, max_m: 2.5, bins: 12}\n  context_channels: 8\n"
          "  pillars: {max_points: 8, max_pillars: 400}\n  pfn_channels: 8\n  fused_channels: 16\n"
          "  decoder: {channels: [16, 32], layers: [1, 1], strides: [1, 2], up_strides: [1, 2], up_channels: 16}\n"
-         "  head: {height_channels: 4, blocks3d: 1}\n" + extra;
+         "  head: {height_channels: 4, blocks3d: 1}\n" +
+         extra;
 }
 
 std::shared_ptr<models::OccupancyModel> tiny_model(const std::string& extra = "", int past = 0) {
   register_baselines();
-  return models::create_model(ConfigNode::parse(tiny_yaml(extra, past), "bevfusion.yaml"), models::testing::tiny_context());
+  return models::create_model(ConfigNode::parse(tiny_yaml(extra, past), "bevfusion.yaml"),
+                              models::testing::tiny_context());
 }
 
 FrameBatch tiny_batch(const models::OccupancyModel& m, int64_t B, int64_t points, uint64_t seed, int cams_n = 3) {
@@ -40,7 +43,8 @@ FrameBatch tiny_batch(const models::OccupancyModel& m, int64_t B, int64_t points
 
 bool has_grad(const torch::nn::Module& m, const std::string& prefix) {
   for (const auto& kv : m.named_parameters())
-    if (kv.key().rfind(prefix, 0) == 0 && kv.value().grad().defined() && kv.value().grad().abs().sum().item<double>() > 0)
+    if (kv.key().rfind(prefix, 0) == 0 && kv.value().grad().defined() &&
+        kv.value().grad().abs().sum().item<double>() > 0)
       return true;
   return false;
 }
@@ -60,7 +64,8 @@ TEST(BevFusion, GridsShapesAndGradientsIntoBothBranches) {
   EXPECT_EQ(out.logits.sizes(), (std::vector<int64_t>{2, 4, 32, 32, 8}));
   EXPECT_FALSE(out.aux_loss.defined()) << "BEVFusion's LSS has no depth loss unless configured";
   out.logits.sum().backward();
-  for (const char* p : {"image_backbone.stem", "depth_net", "camera_downsample", "pillar_net", "fuser", "decoder", "head"})
+  for (const char* p :
+       {"image_backbone.stem", "depth_net", "camera_downsample", "pillar_net", "fuser", "decoder", "head"})
     EXPECT_TRUE(has_grad(*m, p)) << p;
   EXPECT_EQ(m->blocks(), (std::vector<std::string>{"image_backbone", "image_neck", "depth_net", "camera_downsample",
                                                    "pillar_net", "fuser", "decoder", "head"}));
@@ -92,9 +97,10 @@ TEST(BevFusion, BothModalitiesChangeTheOutput) {
 }
 
 TEST(BevFusion, LidarBackboneDepthEncoderAndTemporalQueueWidenTheirInputs) {
-  auto m = tiny_model("  lidar_backbone: {channels: [8, 16], layers: [1, 1], strides: [1, 2], up_strides: [1, 2], up_channels: 8}\n"
-                      "  depth_encoder: {channels: 12, convs: 2}\n",
-                      1);
+  auto m = tiny_model(
+      "  lidar_backbone: {channels: [8, 16], layers: [1, 1], strides: [1, 2], up_strides: [1, 2], up_channels: 8}\n"
+      "  depth_encoder: {channels: 12, convs: 2}\n",
+      1);
   EXPECT_NE(std::find(m->blocks().begin(), m->blocks().end(), "depth_encoder"), m->blocks().end());
   auto* bf = dynamic_cast<BevFusionImpl*>(m.get());
   ASSERT_NE(bf, nullptr);
@@ -144,7 +150,8 @@ TEST(BevFusion, ConfigErrorsNameTheKey) {
   expect_error(tiny_yaml("", 4), "network.past_frames");
   expect_error(tiny_yaml("  camera_downsample: 3\n"), "network.camera_downsample");
   std::string y = tiny_yaml();
-  expect_error(y.replace(y.find("up_strides: [1, 2], up_channels: 16"), 18, "up_strides: [1, 1]"), "network.decoder.up_strides");
+  expect_error(y.replace(y.find("up_strides: [1, 2], up_channels: 16"), 18, "up_strides: [1, 1]"),
+               "network.decoder.up_strides");
   expect_error(tiny_yaml("  lidar_backbone: {channels: [8], layers: [1, 1], strides: [1], up_strides: [1]}\n"),
                "network.lidar_backbone");
   expect_error(tiny_yaml("  fuser_channels: 3\n"), "fuser_channels");

@@ -21,18 +21,22 @@ using models::ModelContext;
 // 32 x 32 x 8 grid; voxel_stride 4: an 8 x 8 x 2 volume, the head's deblock at 16 x 16 x 4.
 std::string tiny_yaml(const std::string& extra = "", int past = 2, int output_stride = 2) {
   return "model: fbocc\nseed: 3\nnetwork:\n  past_frames: " + std::to_string(past) +
-         "\n  image_size: [64, 48]\n  output_stride: " + std::to_string(output_stride) + "\n  voxel_stride: 4\n"
-         "  image_backbone: {block: basic, layers: [1, 1, 1, 1], widths: [8, 8, 16, 16], stem_channels: 8, stem_kernel: 3, out_stages: [2, 3]}\n"
+         "\n  image_size: [64, 48]\n  output_stride: " + std::to_string(output_stride) +
+         "\n  voxel_stride: 4\n"
+         "  image_backbone: {block: basic, layers: [1, 1, 1, 1], widths: [8, 8, 16, 16], stem_channels: 8, "
+         "stem_kernel: 3, out_stages: [2, 3]}\n"
          "  fpn: {out_channels: 16, num_outs: 1}\n"
          "  depth: {min_m: 0.1, max_m: 2.5, bins: 12}\n  context_channels: 8\n"
          "  backward_projection: {heads: 2, dropout: 0.0}\n"
          "  voxel_encoder: {channels: [8, 16, 16], strides: [1, 2, 2], blocks: 1, fpn_channels: 8}\n"
-         "  head: {channels: 8}\n" + extra;
+         "  head: {channels: 8}\n" +
+         extra;
 }
 
 std::shared_ptr<models::OccupancyModel> tiny_model(const std::string& extra = "", int past = 2, int output_stride = 2) {
   register_baselines();
-  return models::create_model(ConfigNode::parse(tiny_yaml(extra, past, output_stride), "fbocc.yaml"), models::testing::tiny_context());
+  return models::create_model(ConfigNode::parse(tiny_yaml(extra, past, output_stride), "fbocc.yaml"),
+                              models::testing::tiny_context());
 }
 
 FrameBatch tiny_batch(const models::OccupancyModel& m, int64_t B, uint64_t seed) {
@@ -99,7 +103,8 @@ TEST(FbOccDepth, AnchorsReadTheProbabilityOfTheirDistancesBin) {
   depth[0][2][1][1] = 0.5f;
   torch::Tensor bins = torch::tensor({1.0, 2.0, 3.0, 4.0}, torch::kDouble);
   const double nan = std::nan("");
-  torch::Tensor uv = torch::tensor({4.0, 2.0, 4.0, 2.0, 3.0, 2.0, -5.0, 2.0, nan, nan, 4.0, 2.0}, torch::kDouble).view({1, 1, 6, 2});
+  torch::Tensor uv =
+      torch::tensor({4.0, 2.0, 4.0, 2.0, 3.0, 2.0, -5.0, 2.0, nan, nan, 4.0, 2.0}, torch::kDouble).view({1, 1, 6, 2});
   torch::Tensor dist = torch::tensor({3.1, 1.2, 2.9, 3.0, 3.0, 40.0}, torch::kDouble).view({1, 1, 6});
   torch::Tensor p = depth_at_anchors(depth, uv, dist, bins, 9, 5);
   ASSERT_EQ(p.sizes(), (std::vector<int64_t>{1, 1, 6}));
@@ -160,17 +165,19 @@ TEST(FbOcc, OutputShapeAndGradientsReachEveryBlock) {
   for (const std::string& block : m->blocks()) {
     double g = 0;
     for (const auto& kv : m->named_parameters())
-      if (kv.key().rfind(block + ".", 0) == 0 && kv.value().grad().defined()) g += kv.value().grad().abs().sum().item<double>();
+      if (kv.key().rfind(block + ".", 0) == 0 && kv.value().grad().defined())
+        g += kv.value().grad().abs().sum().item<double>();
     EXPECT_GT(g, 0) << block;
   }
-  for (const char* p : {"backward_projection.cross_attn.value_conv.weight", "backward_projection.self_attn.offsets.weight",
-                        "backward_projection.embedding", "image_backbone.stem.conv.weight"}) {
+  for (const char* p :
+       {"backward_projection.cross_attn.value_conv.weight", "backward_projection.self_attn.offsets.weight",
+        "backward_projection.embedding", "image_backbone.stem.conv.weight"}) {
     const torch::Tensor* t = m->named_parameters().find(p);
     ASSERT_NE(t, nullptr) << p;
     EXPECT_GT(t->grad().abs().sum().item<double>(), 0) << p;
   }
-  const std::vector<std::string> want{"image_backbone", "image_neck", "depth_net", "backward_projection",
-                                      "history", "voxel_encoder", "voxel_neck", "head"};
+  const std::vector<std::string> want{"image_backbone", "image_neck",    "depth_net",  "backward_projection",
+                                      "history",        "voxel_encoder", "voxel_neck", "head"};
   EXPECT_EQ(m->blocks(), want);
   EXPECT_EQ(m->name(), "fbocc");
   EXPECT_EQ(models::model_entry("fbocc").display_name, "FB-OCC");

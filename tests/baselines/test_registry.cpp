@@ -38,12 +38,13 @@ TEST(ModelRegistry, ABuiltModelReportsItsConfiguredSensors) {
   ctx.grid = GridSpec::from_range(Eigen::Vector3d(-1.6, -1.6, -0.4), Eigen::Vector3d(1.6, 1.6, 0.4), 0.1);
   ctx.num_classes = 4;
   auto m = models::create_model(
-      ConfigNode::parse("model: humanoidocc\nnetwork:\n  modality: lidar\n  past_frames: 0\n  output_stride: 2\n"
-                        "  second: {channels: [8], layers: [1], strides: [1], up_strides: [1], up_channels: 8}\n"
-                        "  query_channels: 8\n  cross_attention: {channels: 8, heads: 2}\n  pfn_channels: 8\n"
-                        "  fused_channels: 8\n  bev_encoder: {channels: [8, 8, 8], blocks: [1, 1, 1], neck_mid: 8, out_channels: 8}\n"
-                        "  head: {height_channels: 2}\n",
-                        "m.yaml"),
+      ConfigNode::parse(
+          "model: humanoidocc\nnetwork:\n  modality: lidar\n  past_frames: 0\n  output_stride: 2\n"
+          "  second: {channels: [8], layers: [1], strides: [1], up_strides: [1], up_channels: 8}\n"
+          "  query_channels: 8\n  cross_attention: {channels: 8, heads: 2}\n  pfn_channels: 8\n"
+          "  fused_channels: 8\n  bev_encoder: {channels: [8, 8, 8], blocks: [1, 1, 1], neck_mid: 8, out_channels: 8}\n"
+          "  head: {height_channels: 2}\n",
+          "m.yaml"),
       ctx);
   EXPECT_EQ(m->modality(), "lidar");
   auto prior = models::create_model(ConfigNode::parse("model: prior\nnetwork: {}\n", "p.yaml"), ctx);
@@ -67,9 +68,13 @@ TEST(ModelRegistry, UnknownNameListsTheKnownOnes) {
 TEST(ModelRegistry, ShippedBaselineConfigsBuildThePaperOnesAtTheReportsSize) {
   register_baselines();
   const models::ModelContext ctx = models::testing::home_context();
-  EXPECT_EQ(models::count_parameters(*models::load_model(models::testing::model_config_path("bevdet_small.yaml"), ctx)), 1301690);
-  EXPECT_EQ(models::count_parameters(*models::load_model(models::testing::model_config_path("bevfusion_small.yaml"), ctx)), 1020986);
-  EXPECT_EQ(models::count_parameters(*models::load_model(models::testing::model_config_path("fbocc_small.yaml"), ctx)), 1893326);
+  EXPECT_EQ(models::count_parameters(*models::load_model(models::testing::model_config_path("bevdet_small.yaml"), ctx)),
+            1301690);
+  EXPECT_EQ(
+      models::count_parameters(*models::load_model(models::testing::model_config_path("bevfusion_small.yaml"), ctx)),
+      1020986);
+  EXPECT_EQ(models::count_parameters(*models::load_model(models::testing::model_config_path("fbocc_small.yaml"), ctx)),
+            1893326);
   // The paper configurations: exact counts at 14 classes, and within `tol` of the report's totals.
   auto expect_paper = [&](const char* config, int64_t exact, double report, double tol) {
     const int64_t n = models::count_parameters(*models::load_model(models::testing::model_config_path(config), ctx));

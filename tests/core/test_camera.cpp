@@ -12,7 +12,8 @@ using namespace hocc;
 namespace {
 
 CameraModel wide_camera(const std::string& model, const std::string& distortion) {
-  const std::string y = "model: " + model + "\nwidth: 960\nheight: 768\nfov_deg: [118, 92]\ndistortion: " + distortion + "\n";
+  const std::string y =
+      "model: " + model + "\nwidth: 960\nheight: 768\nfov_deg: [118, 92]\ndistortion: " + distortion + "\n";
   return CameraModel::from_config(ConfigNode::parse(y, "test"));
 }
 CameraModel kb() { return wide_camera("kannala_brandt", "[-0.012, 0.0021, -0.0004, 0.0]"); }
@@ -94,9 +95,15 @@ TEST_P(RoundTrip, EveryPixel) {
   for (int v = 0; v < c.height; ++v)
     for (int u = 0; u < c.width; ++u) {
       Eigen::Vector3d ray;
-      if (!c.unproject({double(u), double(v)}, &ray)) { ++failures; continue; }
+      if (!c.unproject({double(u), double(v)}, &ray)) {
+        ++failures;
+        continue;
+      }
       Eigen::Vector2d uv;
-      if (!c.project(ray, &uv)) { ++failures; continue; }
+      if (!c.project(ray, &uv)) {
+        ++failures;
+        continue;
+      }
       worst = std::max(worst, (uv - Eigen::Vector2d(u, v)).norm());
     }
   EXPECT_EQ(failures, 0);
@@ -108,8 +115,8 @@ TEST(Camera, RejectsBehindAndBeyondTheImage) {
   const CameraModel c = kb();
   Eigen::Vector2d uv;
   EXPECT_FALSE(c.project({0, 0, -1}, &uv));
-  EXPECT_FALSE(c.project({1, 0, 0}, &uv));          // 90 deg off axis
-  EXPECT_FALSE(c.project({10, 0, 1}, &uv));         // 84 deg: outside the 59 deg half-FOV
+  EXPECT_FALSE(c.project({1, 0, 0}, &uv));   // 90 deg off axis
+  EXPECT_FALSE(c.project({10, 0, 1}, &uv));  // 84 deg: outside the 59 deg half-FOV
   EXPECT_TRUE(c.project({0, 0, 1}, &uv));
   EXPECT_NEAR(uv.x(), c.cx, 1e-12);
   EXPECT_NEAR(uv.y(), c.cy, 1e-12);
@@ -117,8 +124,9 @@ TEST(Camera, RejectsBehindAndBeyondTheImage) {
 
 TEST(Camera, ValidationRejectsFoldingDistortion) {
   // k1 strongly negative: r_d = r (1 + k1 r^2 ...) turns back well inside a wide image.
-  const std::string y = "model: rational\nwidth: 960\nheight: 768\nfx: 300\nfy: 300\n"
-                        "distortion: [-0.6, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]\n";
+  const std::string y =
+      "model: rational\nwidth: 960\nheight: 768\nfx: 300\nfy: 300\n"
+      "distortion: [-0.6, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]\n";
   try {
     CameraModel::from_config(ConfigNode::parse(y, "bad.yaml"));
     FAIL() << "folding calibration accepted";
@@ -128,13 +136,14 @@ TEST(Camera, ValidationRejectsFoldingDistortion) {
   }
   // Denominator root 1 + k4 r^2 = 0 at r = 1 (45 deg): the image border is reached before it,
   // so the calibration is usable, and project() refuses the angles at and beyond the root.
-  const std::string y2 = "model: rational\nwidth: 960\nheight: 768\nfx: 300\nfy: 300\n"
-                         "distortion: [0.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0]\n";
+  const std::string y2 =
+      "model: rational\nwidth: 960\nheight: 768\nfx: 300\nfy: 300\n"
+      "distortion: [0.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0]\n";
   const CameraModel c = CameraModel::from_config(ConfigNode::parse(y2, "root.yaml"));
   EXPECT_LT(c.max_theta_rad, M_PI / 4);
   Eigen::Vector2d uv;
-  EXPECT_FALSE(c.project({1.0, 0.0, 1.0}, &uv, false));   // exactly at the root
-  EXPECT_FALSE(c.project({1.2, 0.0, 1.0}, &uv, false));   // beyond it the model wraps around
+  EXPECT_FALSE(c.project({1.0, 0.0, 1.0}, &uv, false));  // exactly at the root
+  EXPECT_FALSE(c.project({1.2, 0.0, 1.0}, &uv, false));  // beyond it the model wraps around
 }
 
 TEST(Camera, ConfigErrorsNameTheKey) {

@@ -113,8 +113,9 @@ TEST(Npz, NumpyReadsWhatWeWrite) {
                           " assert int(z['mask_camera'].sum())==3\"";
   EXPECT_EQ(std::system(cmd.c_str()), 0);
   // and numpy's own compressed output reads back here
-  const std::string w = "/usr/bin/python3 -c \"import numpy as np; np.savez_compressed('" + (d / "np.npz").string() +
-                        "', a=np.arange(12, dtype=np.int64).reshape(3,4), b=np.asfortranarray(np.arange(6.).reshape(2,3)))\"";
+  const std::string w =
+      "/usr/bin/python3 -c \"import numpy as np; np.savez_compressed('" + (d / "np.npz").string() +
+      "', a=np.arange(12, dtype=np.int64).reshape(3,4), b=np.asfortranarray(np.arange(6.).reshape(2,3)))\"";
   ASSERT_EQ(std::system(w.c_str()), 0);
   const Npz r = read_npz(d / "np.npz");
   EXPECT_EQ(r.at("a").to_vector<int64_t>()[11], 11);

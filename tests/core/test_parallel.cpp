@@ -23,7 +23,8 @@ TEST(ParallelFor, VisitsEveryIndexOnceInChunksOfAtMostTheGrain) {
           if (w < 0 || w >= nt) bad_worker = true;
           for (size_t i = b; i < e; ++i) ++seen[i];
         });
-        for (size_t i = 0; i < n; ++i) ASSERT_EQ(seen[i].load(), 1) << "threads " << threads << " n " << n << " i " << i;
+        for (size_t i = 0; i < n; ++i)
+          ASSERT_EQ(seen[i].load(), 1) << "threads " << threads << " n " << n << " i " << i;
         EXPECT_FALSE(bad_chunk) << "threads " << threads << " n " << n << " grain " << grain;
         EXPECT_FALSE(bad_worker);
       }

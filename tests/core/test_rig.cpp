@@ -97,7 +97,8 @@ lidar:
   EXPECT_NE(e.find("cameras[0].width"), std::string::npos) << e;
   e = expect_error([&] { Rig::from_config(ConfigNode::parse(with("count: 4", "count: 0"), "rig.yaml")); });
   EXPECT_NE(e.find("lidar.beams_deg"), std::string::npos) << e;
-  e = expect_error([&] { Rig::from_config(ConfigNode::parse(with("rpy_deg: [0, 0, 0]", "rpy_deg: [0, 0]"), "rig.yaml")); });
+  e = expect_error(
+      [&] { Rig::from_config(ConfigNode::parse(with("rpy_deg: [0, 0, 0]", "rpy_deg: [0, 0]"), "rig.yaml")); });
   EXPECT_NE(e.find("T_ego_from_cam.rpy_deg"), std::string::npos) << e;
   e = expect_error([&] { Rig::from_config(ConfigNode::parse("name: [unclosed", "rig.yaml")); });
   EXPECT_NE(e.find("rig.yaml: invalid YAML"), std::string::npos) << e;
@@ -138,7 +139,7 @@ TEST(Grid, IndexAndMetricConversions) {
   const auto v = g.voxel_of({-9.95, 0.04, -1.5});
   ASSERT_TRUE(v);
   EXPECT_EQ(*v, Eigen::Vector3i(0, 100, 0));
-  EXPECT_FALSE(g.voxel_of({10.0, 0, 0}));   // the upper bound is excluded
+  EXPECT_FALSE(g.voxel_of({10.0, 0, 0}));  // the upper bound is excluded
   EXPECT_FALSE(g.voxel_of({0, 0, 0.95}));
   EXPECT_LT((g.center(0, 100, 0) - Eigen::Vector3d(-9.95, 0.05, -1.45)).norm(), 1e-12);
   const GridSpec o = GridSpec::occ3d();

@@ -43,7 +43,8 @@ struct TinyDataset {
         fi.T_ego_from_rig = make_transform_rpy({0, 0, 0}, 0.01, -0.02, 0);
         c.frames.push_back(fi);
         for (const auto& cam : rig.cameras)
-          w.write_image(clip, fi.id, cam.name, cv::Mat(cam.model.height, cam.model.width, CV_8UC3, cv::Scalar(10, 20, 30 + f)));
+          w.write_image(clip, fi.id, cam.name,
+                        cv::Mat(cam.model.height, cam.model.width, CV_8UC3, cv::Scalar(10, 20, 30 + f)));
         LidarSweep s;
         s.push_back({1, 2, -1}, 0.5f, 3, 0.01f, 5, 0);
         s.push_back({2, 0, 0}, 0.7f, 10, 0.02f, 1, 7);
@@ -200,8 +201,9 @@ TEST(Dataset, WriterRefusesANonEmptyFolder) {
 
 TEST(Pcd, ReadsAsciiWithFewerFields) {
   const fs::path p = fs::temp_directory_path() / ("hocc_ascii_" + std::to_string(::getpid()) + ".pcd");
-  write_file_atomically(p, "VERSION 0.7\nFIELDS x y z intensity\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 1\n"
-                           "WIDTH 2\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA ascii\n1 2 3 0.5\n4 5 6 0.25\n");
+  write_file_atomically(p,
+                        "VERSION 0.7\nFIELDS x y z intensity\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 1\n"
+                        "WIDTH 2\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA ascii\n1 2 3 0.5\n4 5 6 0.25\n");
   const LidarSweep s = read_pcd(p);
   ASSERT_EQ(s.size(), 2u);
   EXPECT_FLOAT_EQ(s.xyz_m[1].y(), 5.0f);

@@ -118,7 +118,8 @@ TEST(Cli, InfoOnBrokenDatasetNamesTheFileInOneLine) {
 TEST(Cli, RunRejectsBadExperimentConfigs) {
   const fs::path dir = temp("runcfg");
   fs::create_directories(dir);
-  write_file_atomically(dir / "typo.yaml", "name: x\nout_dir: " + (dir / "out").string() + "\nstages:\n  simulat: {}\n");
+  write_file_atomically(dir / "typo.yaml",
+                        "name: x\nout_dir: " + (dir / "out").string() + "\nstages:\n  simulat: {}\n");
   Result r = run("run --config " + (dir / "typo.yaml").string());
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("stages.simulat: unknown stage"), std::string::npos) << r.output;
@@ -126,8 +127,8 @@ TEST(Cli, RunRejectsBadExperimentConfigs) {
   r = run("run --config " + (dir / "bad.yaml").string());
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.output.find("invalid YAML"), std::string::npos) << r.output;
-  write_file_atomically(dir / "missing.yaml",
-                        "name: x\nout_dir: " + (dir / "out").string() + "\nstages:\n  simulate: {config: /nope.yaml}\n");
+  write_file_atomically(dir / "missing.yaml", "name: x\nout_dir: " + (dir / "out").string() +
+                                                  "\nstages:\n  simulate: {config: /nope.yaml}\n");
   r = run("run --config " + (dir / "missing.yaml").string());
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.output.find("/nope.yaml"), std::string::npos) << r.output;
@@ -192,7 +193,8 @@ TEST(Cli, RunSmokeExperimentEndToEndThenFromCache) {
   ASSERT_FALSE(result.empty());
   const std::string src = HOCC_SOURCE_DIR;
   const fs::path gate_cfg = out / "gate.yaml";
-  write_file_atomically(gate_cfg, "checks:\n  - metric: mIoU\n    max_drop_pp: 1\n  - metric: IoU/*\n    max_drop_pp: 5\n");
+  write_file_atomically(gate_cfg,
+                        "checks:\n  - metric: mIoU\n    max_drop_pp: 1\n  - metric: IoU/*\n    max_drop_pp: 5\n");
   Result g = run("gate --result " + result.string() + " --baseline " + result.string() + " --config " +
                  gate_cfg.string() + " --out " + (out / "g.json").string());
   EXPECT_EQ(g.status, 0) << g.output;
@@ -242,20 +244,24 @@ TEST(Cli, RunSmokeExperimentEndToEndThenFromCache) {
 
   // Several models with an override and an ablation: the unchanged model is reused from the
   // cache, the variant is trained from a generated config, the report holds the ablation table.
-  const std::string models_exp =
-      "name: smoke_models\nstages:\n  simulate: {config: " + src + "/configs/data/home_smoke.yaml}\n"
-      "  annotate: {poses: gt, fidelity: true, fidelity_stride: 4}\n  models:\n"
-      "    - {name: humanoidocc_small, config: " + src + "/configs/models/humanoidocc_small.yaml, max_steps: 3}\n"
-      "    - {name: lidar_only, config: " + src + "/configs/models/humanoidocc_small.yaml, max_steps: 3, main: false,\n"
-      "       override: {network: {modality: lidar, painting: false}}}\n"
-      "  predict: {split: val}\n  eval: {preset: humanoid}\n  report: {}\n"
-      "ablations:\n  - {name: modality, variable: modality, runs: [RUNS]}\n";
+  const std::string models_exp = "name: smoke_models\nstages:\n  simulate: {config: " + src +
+                                 "/configs/data/home_smoke.yaml}\n"
+                                 "  annotate: {poses: gt, fidelity: true, fidelity_stride: 4}\n  models:\n"
+                                 "    - {name: humanoidocc_small, config: " +
+                                 src +
+                                 "/configs/models/humanoidocc_small.yaml, max_steps: 3}\n"
+                                 "    - {name: lidar_only, config: " +
+                                 src +
+                                 "/configs/models/humanoidocc_small.yaml, max_steps: 3, main: false,\n"
+                                 "       override: {network: {modality: lidar, painting: false}}}\n"
+                                 "  predict: {split: val}\n  eval: {preset: humanoid}\n  report: {}\n"
+                                 "ablations:\n  - {name: modality, variable: modality, runs: [RUNS]}\n";
   auto run_models = [&](const std::string& runs) {
     std::string e = models_exp;
     e.replace(e.find("RUNS"), 4, runs);
     write_file_atomically(out / "models.yaml", e);
-    return sh(std::string(HOCC_EXE) + " run --config " + (out / "models.yaml").string() + " --out-dir " +
-              out.string() + " 2>&1");
+    return sh(std::string(HOCC_EXE) + " run --config " + (out / "models.yaml").string() + " --out-dir " + out.string() +
+              " 2>&1");
   };
   const Result typo = run_models("lidar_only, humanoidocc_smal");
   EXPECT_EQ(typo.status, 2) << typo.output;
@@ -298,7 +304,8 @@ TEST(Cli, AnnotateFidelityChecksProvenanceBeforeWriting) {
   const std::string before = read_file(labels);
   const auto t0 = fs::last_write_time(labels);
 
-  Result z = run("annotate --data " + data.string() + " --fidelity " + (out / "f.json").string() + " --fidelity-stride 0");
+  Result z =
+      run("annotate --data " + data.string() + " --fidelity " + (out / "f.json").string() + " --fidelity-stride 0");
   EXPECT_EQ(z.status, 2) << z.output;
   EXPECT_NE(z.output.find("--fidelity-stride"), std::string::npos) << z.output;
 

@@ -30,12 +30,16 @@ struct Fixture {
     write_file_atomically(dir / "gate.yaml", "checks: []\n");
     write_file_atomically(dir / "baseline.json", "{}\n");
     const std::string d = dir.string();
-    write_file_atomically(dir / "exp.yaml",
-                          "name: fake\nout_dir: " + d + "/out\nstages:\n  simulate: {config: " + d + "/data.yaml}\n"
-                          "  annotate: {poses: gt}\n  train: {config: " + d + "/model.yaml}\n"
-                          "  predict: {}\n  eval: {}\n" +
-                          (gate ? "  gate: {config: " + d + "/gate.yaml, baseline: " + d + "/baseline.json}\n" : "") +
-                          "  report: {}\n");
+    write_file_atomically(
+        dir / "exp.yaml",
+        "name: fake\nout_dir: " + d + "/out\nstages:\n  simulate: {config: " + d +
+            "/data.yaml}\n"
+            "  annotate: {poses: gt}\n  train: {config: " +
+            d +
+            "/model.yaml}\n"
+            "  predict: {}\n  eval: {}\n" +
+            (gate ? "  gate: {config: " + d + "/gate.yaml, baseline: " + d + "/baseline.json}\n" : "") +
+            "  report: {}\n");
     plan = plan_experiment(parse_experiment((dir / "exp.yaml").string()), {{}, dir});
   }
   ~Fixture() { fs::remove_all(dir); }

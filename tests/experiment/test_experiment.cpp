@@ -168,18 +168,18 @@ TEST(Plan, KeysAreTheOnesExistingCachesUse) {
   f.two_models();
   const CwdGuard in(f.dir);
   const Plan p = plan_experiment(parse_experiment("quick.yaml"));
-  const std::map<std::string, std::string> golden = {
-      {"simulate", "afacf2f16dd0"}, {"annotate", "d2cd154e1d2c"}, {"train", "4f2ab147e0b1"},
-      {"predict", "e57dba9cd4d5"},  {"eval", "a701d5b32c95"},     {"gate", "343ec2638c94"},
-      {"report", "98e3894050bb"}};
+  const std::map<std::string, std::string> golden = {{"simulate", "afacf2f16dd0"}, {"annotate", "d2cd154e1d2c"},
+                                                     {"train", "4f2ab147e0b1"},    {"predict", "e57dba9cd4d5"},
+                                                     {"eval", "a701d5b32c95"},     {"gate", "343ec2638c94"},
+                                                     {"report", "98e3894050bb"}};
   EXPECT_EQ(keys(p), golden);
   EXPECT_EQ(p.stages[0].out, "out/data-afacf2f16dd0");
   const Plan two = plan_experiment(parse_experiment("two.yaml"));
-  const std::map<std::string, std::string> golden_two = {
-      {"simulate", "afacf2f16dd0"},   {"annotate", "8fd53cbda83d"},   {"train[a]", "e871fe099aec"},
-      {"predict[a]", "834858b2e9b4"}, {"eval[a]", "005c6006f2a0"},    {"train[b]", "fe8644cb16c6"},
-      {"predict[b]", "f65de90b97c8"}, {"eval[b]", "0f3044ac49c7"},    {"gate", "6109a386affe"},
-      {"report", "4bc638f80733"}};
+  const std::map<std::string, std::string> golden_two = {{"simulate", "afacf2f16dd0"},   {"annotate", "8fd53cbda83d"},
+                                                         {"train[a]", "e871fe099aec"},   {"predict[a]", "834858b2e9b4"},
+                                                         {"eval[a]", "005c6006f2a0"},    {"train[b]", "fe8644cb16c6"},
+                                                         {"predict[b]", "f65de90b97c8"}, {"eval[b]", "0f3044ac49c7"},
+                                                         {"gate", "6109a386affe"},       {"report", "4bc638f80733"}};
   EXPECT_EQ(keys(two), golden_two);
   ASSERT_EQ(two.files.size(), 1u);
   EXPECT_EQ(two.files[0].path, "out/configs/b-4a1823e5bda6.yaml");
@@ -192,8 +192,8 @@ TEST(Plan, AChangedTextOrOptionChangesExactlyTheKeysDownstream) {
   const Files f("keys");
   const ExperimentConfig base = parse_experiment(f.two_models());
   const Plan p0 = plan_experiment(base, {{}, f.dir});
-  EXPECT_EQ(names(p0), (std::vector<std::string>{"simulate", "annotate", "train[a]", "predict[a]", "eval[a]", "train[b]",
-                                                 "predict[b]", "eval[b]", "gate", "report"}));
+  EXPECT_EQ(names(p0), (std::vector<std::string>{"simulate", "annotate", "train[a]", "predict[a]", "eval[a]",
+                                                 "train[b]", "predict[b]", "eval[b]", "gate", "report"}));
   auto with = [&](const std::function<void(ExperimentConfig&)>& edit) {
     ExperimentConfig e = base;
     edit(e);
@@ -237,7 +237,8 @@ TEST(Plan, ShippedExperiments) {
   std::map<std::string, Plan> plans;
   {
     const CwdGuard in(HOCC_SOURCE_DIR);
-    for (const char* n : {"quick", "smoke", "main_quick", "ablation_modality", "ablation_distortion", "ablation_frames"})
+    for (const char* n :
+         {"quick", "smoke", "main_quick", "ablation_modality", "ablation_distortion", "ablation_frames"})
       plans[n] = plan_experiment(parse_experiment(std::string("configs/experiments/") + n + ".yaml"));
   }
   EXPECT_EQ(names(plans["quick"]),
@@ -278,7 +279,8 @@ TEST(Parse, ErrorsNameTheFileAndKey) {
        "stages.gate: the gate stage needs an eval stage"},
       {head + model + "  predict: {}\n  eval: {}\n  gate: {config: DIR/gate.yaml, baseline: DIR/b.json, run: model}\n",
        "stages.gate.baseline: file '"},
-      {head + model + "  predict: {}\n  eval: {}\n  gate: {config: DIR/gate.yaml, baseline: DIR/baseline.json, run: m}\n",
+      {head + model +
+           "  predict: {}\n  eval: {}\n  gate: {config: DIR/gate.yaml, baseline: DIR/baseline.json, run: m}\n",
        "stages.gate.run: 'm' is not the name of a model"},
       {head + model + "ablations:\n  - {name: a, variable: v, runs: [modle]}\n",
        "ablations[0].runs: 'modle' is not the name of a model"},

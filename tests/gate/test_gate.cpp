@@ -82,7 +82,8 @@ TEST(Gate, UndefinedMetrics) {
 
 TEST(Gate, IncomparableResultsAreInputErrorsNamingTheField) {
   const GateConfig c = cfg("checks:\n  - metric: mIoU\n    max_drop_pp: 1\n");
-  std::string e = error_of([&] { run_gate(c, result(0.05, 0.4, 0.8), "b.json", result(0.05, 0.4, 0.8, "lidar"), "r.json"); });
+  std::string e =
+      error_of([&] { run_gate(c, result(0.05, 0.4, 0.8), "b.json", result(0.05, 0.4, 0.8, "lidar"), "r.json"); });
   EXPECT_NE(e.find("'config/mask' differs"), std::string::npos) << e;
   EXPECT_NE(e.find("r.json"), std::string::npos) << e;
   e = error_of([&] { run_gate(c, result(0.05, 0.4, 0.8), "b.json", result(0.05, 0.4, 0.8, "camera", 71), "r.json"); });

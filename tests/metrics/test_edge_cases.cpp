@@ -31,8 +31,8 @@ TEST(ConfusionEdge, ClassAbsentAndPred255) {
   EXPECT_EQ(a.count(2, 3), 1u);  // pred 255 -> invalid column
   EXPECT_EQ(a.total(), 4u);      // GT 255 dropped
   const auto cv = a.compute({0, 1}, NanRule::kCvpr2023);
-  EXPECT_DOUBLE_EQ(cv.iou[0], 0.5);   // 1 / (2 + 1 - 1)
-  EXPECT_DOUBLE_EQ(cv.iou[1], 0.0);   // predicted, absent from GT -> 0 under CVPR2023
+  EXPECT_DOUBLE_EQ(cv.iou[0], 0.5);  // 1 / (2 + 1 - 1)
+  EXPECT_DOUBLE_EQ(cv.iou[1], 0.0);  // predicted, absent from GT -> 0 under CVPR2023
   EXPECT_DOUBLE_EQ(cv.miou, 0.25);
   const auto so = a.compute({0, 1}, NanRule::kSparseOcc);
   EXPECT_TRUE(std::isnan(so.iou[1]));  // absent from GT -> NaN under SparseOcc
@@ -54,10 +54,19 @@ TEST(ConfusionEdge, ClassAbsentAndPred255) {
 TEST(ConfusionEdge, MaskPoliciesAndSimdTail) {
   // 37 voxels (SIMD blocks + scalar tail), all GT 0, pred alternating 0/1
   std::vector<uint8_t> g(37, 0), p(37), mc(37), ml(37);
-  for (int i = 0; i < 37; ++i) { p[i] = i % 2; mc[i] = i % 3 == 0; ml[i] = i % 5 == 0; }
-  auto count_sel = [&](auto f) { uint64_t n = 0; for (int i = 0; i < 37; ++i) n += f(i); return n; };
+  for (int i = 0; i < 37; ++i) {
+    p[i] = i % 2;
+    mc[i] = i % 3 == 0;
+    ml[i] = i % 5 == 0;
+  }
+  auto count_sel = [&](auto f) {
+    uint64_t n = 0;
+    for (int i = 0; i < 37; ++i) n += f(i);
+    return n;
+  };
   const std::vector<std::pair<MaskPolicy, uint64_t>> cases = {
-      {MaskPolicy::kNone, 37}, {MaskPolicy::kCamera, count_sel([&](int i) { return mc[i] != 0; })},
+      {MaskPolicy::kNone, 37},
+      {MaskPolicy::kCamera, count_sel([&](int i) { return mc[i] != 0; })},
       {MaskPolicy::kLidar, count_sel([&](int i) { return ml[i] != 0; })},
       {MaskPolicy::kCameraAndLidar, count_sel([&](int i) { return mc[i] && ml[i]; })}};
   for (const auto& [pol, n] : cases) {
@@ -71,7 +80,10 @@ TEST(ConfusionEdge, MaskPoliciesAndSimdTail) {
 
 TEST(ConfusionEdge, MergeEqualsSingleRunAndJson) {
   std::vector<uint8_t> g(1000), p(1000);
-  for (int i = 0; i < 1000; ++i) { g[i] = (i * 7) % 5; p[i] = (i * 3) % 5; }
+  for (int i = 0; i < 1000; ++i) {
+    g[i] = (i * 7) % 5;
+    p[i] = (i * 3) % 5;
+  }
   ConfusionAccumulator all(5, 0), a(5, 0), b(5, 0);
   all.update(g.data(), p.data(), nullptr, nullptr, 1000, MaskPolicy::kNone);
   a.update(g.data(), p.data(), nullptr, nullptr, 400, MaskPolicy::kNone);
@@ -115,7 +127,8 @@ TEST(RayCastEdge, RayNeverEntersGrid) {
   const uint8_t sem[] = {5, 0, 0, 0};
   const RayPattern up = RayPattern::from_angles("up", {1.2}, {0.0});
   for (bool fast : {false, true}) {
-    const auto h = fast ? cast_rays(g, sem, 0, {{0.5, 0.5, 3.0}}, up) : cast_rays_reference(g, sem, 0, {{0.5, 0.5, 3.0}}, up);
+    const auto h =
+        fast ? cast_rays(g, sem, 0, {{0.5, 0.5, 3.0}}, up) : cast_rays_reference(g, sem, 0, {{0.5, 0.5, 3.0}}, up);
     EXPECT_EQ(h[0].entered, 0);
     EXPECT_FLOAT_EQ(h[0].depth_m, -1.0f);
     EXPECT_EQ(h[0].label, 5);
@@ -158,9 +171,9 @@ TEST(RayCastEdge, PairEqualsSingleAndReference) {
 }
 
 TEST(RayTallyEdge, StrictThresholdAndPred255) {
-  RayHit g1{0, 1.0f, 1, 1}, p1{0, 2.0f, 1, 1};   // |d| = 1: not < 1, TP at 2
-  RayHit g2{0, 1.0f, 1, 1}, p2{0, 1.0f, 255, 1}; // pred 255: FN for class 1, no FP
-  RayHit g3{0, 1.0f, 0, 1}, p3{0, 1.0f, 2, 1};   // GT free: dropped
+  RayHit g1{0, 1.0f, 1, 1}, p1{0, 2.0f, 1, 1};    // |d| = 1: not < 1, TP at 2
+  RayHit g2{0, 1.0f, 1, 1}, p2{0, 1.0f, 255, 1};  // pred 255: FN for class 1, no FP
+  RayHit g3{0, 1.0f, 0, 1}, p3{0, 1.0f, 2, 1};    // GT free: dropped
   const RayHit gt[] = {g1, g2, g3}, pr[] = {p1, p2, p3};
   RayTally t(3, 0, {1, 2});
   t.update(gt, pr, 3);
@@ -171,9 +184,9 @@ TEST(RayTallyEdge, StrictThresholdAndPred255) {
   EXPECT_EQ(t.tp(0, 1), 0u);
   EXPECT_EQ(t.tp(1, 1), 1u);
   const auto r = t.compute({1, 2});
-  EXPECT_DOUBLE_EQ(r.iou[1][1], 0.5);      // 1 / (2 + 1 - 1)
-  EXPECT_TRUE(std::isnan(r.iou[0][2]));    // absent from GT and pred
-  EXPECT_DOUBLE_EQ(r.ray_iou, 0.25);       // nanmean(0, 0.5)
+  EXPECT_DOUBLE_EQ(r.iou[1][1], 0.5);    // 1 / (2 + 1 - 1)
+  EXPECT_TRUE(std::isnan(r.iou[0][2]));  // absent from GT and pred
+  EXPECT_DOUBLE_EQ(r.ray_iou, 0.25);     // nanmean(0, 0.5)
   EXPECT_TRUE(RayTally::from_json(t.to_json(), "t") == t);
 }
 
@@ -240,7 +253,10 @@ TEST(EvaluatorEdge, ShardsMergeToSingleRunAndBootstrapIsSeeded) {
   std::vector<std::vector<uint8_t>> gts, preds;
   for (int f = 0; f < 6; ++f) {
     std::vector<uint8_t> g(n), p(n);
-    for (size_t i = 0; i < n; ++i) { g[i] = (i * (f + 3)) % 7 < 2 ? 1 + (i + f) % 2 : 0; p[i] = (i * (f + 5)) % 7 < 2 ? 1 + i % 2 : 0; }
+    for (size_t i = 0; i < n; ++i) {
+      g[i] = (i * (f + 3)) % 7 < 2 ? 1 + (i + f) % 2 : 0;
+      p[i] = (i * (f + 5)) % 7 < 2 ? 1 + i % 2 : 0;
+    }
     gts.push_back(g);
     preds.push_back(p);
   }
@@ -279,8 +295,8 @@ TEST(RayCastEdge, SimdKernelEqualsScalarAndReference) {
     a[i] = (s >> 24) < 5 ? (s >> 8) % 4 + 1 : 0;
     b[i] = (s >> 16) % 64 < 3 ? 255 : ((s >> 24) > 250 ? 2 : 0);
   }
-  const std::vector<Eigen::Vector3d> o = {{0.1, 0.2, 0.3}, {0, 0, 0},    {0.25, -0.5, 0.75}, {-4, -4, -1},
-                                          {3.99, 3.99, 0.99}, {4, 0, 0}, {-3.9, 3.9, -0.9},   {5, 5, 0}};
+  const std::vector<Eigen::Vector3d> o = {{0.1, 0.2, 0.3},    {0, 0, 0}, {0.25, -0.5, 0.75}, {-4, -4, -1},
+                                          {3.99, 3.99, 0.99}, {4, 0, 0}, {-3.9, 3.9, -0.9},  {5, 5, 0}};
   RayPattern pat = RayPattern::sparseocc();
   for (const auto& d : {Eigen::Vector3f(1, 0, 0), Eigen::Vector3f(-1, 0, 0), Eigen::Vector3f(0, 1, 0),
                         Eigen::Vector3f(0, -1, 0), Eigen::Vector3f(0, 0, 1), Eigen::Vector3f(0, 0, -1)})
@@ -350,8 +366,8 @@ TEST(RayCastEdge, GridCornerRoundedToFloat32) {
     RayCastOptions opt;
     opt.simd = path > 0;
     opt.avx512 = path == 2;
-    const auto h = path < 0 ? cast_rays_reference(g, sem.data(), 0, origins, pat)
-                            : cast_rays(g, sem.data(), 0, origins, pat, opt);
+    const auto h =
+        path < 0 ? cast_rays_reference(g, sem.data(), 0, origins, pat) : cast_rays(g, sem.data(), 0, origins, pat, opt);
     ASSERT_EQ(h.size(), ref32.size());
     for (size_t k = 0; k < h.size(); ++k) {
       ASSERT_EQ(h[k].voxel, ref32[k].voxel) << k << " path " << path;

@@ -39,14 +39,17 @@ void check_miou_case(const std::string& name) {
     const auto& cv = out[key]["cvpr2023_Metric_mIoU"];
     for (int r = 0; r < 18; ++r)
       for (int c = 0; c < 18; ++c)
-        ASSERT_EQ(double(acc.count(r, c)), cv["hist"][r][c].get<double>()) << name << " " << key << " hist " << r << "," << c;
+        ASSERT_EQ(double(acc.count(r, c)), cv["hist"][r][c].get<double>())
+            << name << " " << key << " hist " << r << "," << c;
     const auto res = acc.compute(range_ids(17), NanRule::kCvpr2023);
-    for (int c = 0; c < 18; ++c) EXPECT_TRUE(close_rel(res.iou[c], num(cv["per_class_iou"][c]))) << key << " class " << c;
+    for (int c = 0; c < 18; ++c)
+      EXPECT_TRUE(close_rel(res.iou[c], num(cv["per_class_iou"][c]))) << key << " class " << c;
     EXPECT_TRUE(close_rel(res.miou * 100, cv["mIoU_unrounded_x100"].get<double>())) << key << " " << res.miou;
     EXPECT_DOUBLE_EQ(std::round(res.miou * 100 * 100) / 100, cv["mIoU_printed"].get<double>());
     const auto& so = out[key]["sparseocc_old_metrics_Metric_mIoU_18"];
     const auto rs = acc.compute(range_ids(17), NanRule::kSparseOcc);
-    for (int c = 0; c < 18; ++c) EXPECT_TRUE(close_rel(rs.iou[c], num(so["per_class_iou"][c]))) << key << " sparseocc class " << c;
+    for (int c = 0; c < 18; ++c)
+      EXPECT_TRUE(close_rel(rs.iou[c], num(so["per_class_iou"][c]))) << key << " sparseocc class " << c;
     EXPECT_TRUE(close_rel(rs.miou * 100, so["mIoU_unrounded_x100"].get<double>())) << key;
     const auto& geo = out[key]["sparseocc_old_metrics_Metric_mIoU_2cls_geometric"];
     const auto gh = acc.geometric_hist();
@@ -111,7 +114,8 @@ TEST(RayIoUGolden, Occ3dFullWithRayPQ) {
   const auto out = test::read_json(dir / "outputs.json");
   const Cast cast = cast_case(c, in);
   RayTally tally(18, 17, {1, 2, 4});
-  // thing classes by name: bicycle 2, bus 3, car 4, construction_vehicle 5, motorcycle 6, pedestrian 7, trailer 9, truck 10
+  // thing classes by name: bicycle 2, bus 3, car 4, construction_vehicle 5, motorcycle 6, pedestrian 7, trailer 9,
+  // truck 10
   RayPQTally pq(18, 17, {1, 2, 4}, {2, 3, 4, 5, 6, 7, 9, 10});
   const NpyArray& ig = in.at("inst_gt");
   const NpyArray& ip = in.at("inst_pred");

@@ -29,7 +29,8 @@ std::vector<double> bilinear(const torch::Tensor& v, double x, double y) {
 TEST(MsDeformAttnCore, MatchesScalarBilinearReference) {
   torch::manual_seed(4);
   const int64_t Bv = 2, Lq = 3, M = 2, L = 2, P = 3, D = 4;
-  std::vector<torch::Tensor> values{torch::randn({Bv, M, D, 5, 7}, torch::kDouble), torch::randn({Bv, M, D, 3, 4}, torch::kDouble)};
+  std::vector<torch::Tensor> values{torch::randn({Bv, M, D, 5, 7}, torch::kDouble),
+                                    torch::randn({Bv, M, D, 3, 4}, torch::kDouble)};
   torch::Tensor loc = torch::rand({Bv, Lq, M, L, P, 2}, torch::kDouble) * 1.2 - 0.1;  // some outside
   torch::Tensor w = torch::softmax(torch::randn({Bv, Lq, M, L * P}, torch::kDouble), 3).view({Bv, Lq, M, L, P});
   torch::Tensor out = ms_deform_attn_core(values, loc, w);
@@ -40,7 +41,8 @@ TEST(MsDeformAttnCore, MatchesScalarBilinearReference) {
         std::vector<double> ref(size_t(D), 0.0);
         for (int64_t l = 0; l < L; ++l)
           for (int64_t p = 0; p < P; ++p) {
-            auto s = bilinear(values[size_t(l)][b][m], loc[b][q][m][l][p][0].item<double>(), loc[b][q][m][l][p][1].item<double>());
+            auto s = bilinear(values[size_t(l)][b][m], loc[b][q][m][l][p][0].item<double>(),
+                              loc[b][q][m][l][p][1].item<double>());
             for (int64_t d = 0; d < D; ++d) ref[size_t(d)] += w[b][q][m][l][p].item<double>() * s[size_t(d)];
           }
         for (int64_t d = 0; d < D; ++d) EXPECT_NEAR(out[b][q][m * D + d].item<double>(), ref[size_t(d)], 1e-9);

@@ -29,8 +29,10 @@ TEST(ResNet, Resnet50And18ParameterCountsMatchTorchvision) {
 }
 
 TEST(ResNet, TinyVariantShapesAndGradients) {
-  ResNetConfig c = ResNetConfig::from_config(ConfigNode::parse(
-      "block: basic\nlayers: [1, 1, 1, 1]\nwidths: [16, 32, 64, 128]\nstem_channels: 16\nstem_kernel: 3\nout_stages: [2, 3]", "t"));
+  ResNetConfig c =
+      ResNetConfig::from_config(ConfigNode::parse("block: basic\nlayers: [1, 1, 1, 1]\nwidths: [16, 32, 64, "
+                                                  "128]\nstem_channels: 16\nstem_kernel: 3\nout_stages: [2, 3]",
+                                                  "t"));
   ResNet net(c);
   FPN fpn(std::vector<int64_t>{64, 128}, FPNConfig{32, 2});
   torch::Tensor x = torch::randn({2, 3, 64, 96});
@@ -85,7 +87,8 @@ TEST(PointPillars, VoxelizeKeepsFirstPointsAndPillarsInInputOrder) {
 TEST(PointPillars, FeatureNetScatterAndSecondShapesAndGradients) {
   PillarGrid g{-1.6, -1.6, -1, 1.6, 1.6, 1, 0.2, 16, 16, 8, 1000};
   torch::manual_seed(0);
-  torch::Tensor pts = torch::rand({300, 4}) * torch::tensor({3.2f, 3.2f, 2.f, 1.f}) - torch::tensor({1.6f, 1.6f, 1.f, 0.f});
+  torch::Tensor pts =
+      torch::rand({300, 4}) * torch::tensor({3.2f, 3.2f, 2.f, 1.f}) - torch::tensor({1.6f, 1.6f, 1.f, 0.f});
   Pillars p = voxelize({pts, pts.slice(0, 0, 100)}, g);
   PillarFeatureNet pfn(16);
   torch::Tensor f = pfn->forward(decorate(p, g));
@@ -95,7 +98,8 @@ TEST(PointPillars, FeatureNetScatterAndSecondShapesAndGradients) {
   // Each pillar's feature sits at (b, :, ix, iy).
   const int64_t i = 5;
   auto c = p.coords[i];
-  EXPECT_TRUE(torch::allclose(canvas[c[0].item<int64_t>()].select(1, c[1].item<int64_t>()).select(1, c[2].item<int64_t>()), f[i]));
+  EXPECT_TRUE(torch::allclose(
+      canvas[c[0].item<int64_t>()].select(1, c[1].item<int64_t>()).select(1, c[2].item<int64_t>()), f[i]));
   // Occupied cells count = pillars.
   EXPECT_EQ((canvas.abs().sum(1) > 0).sum().item<int64_t>() <= p.points.size(0), true);
   SecondConfig sc;
@@ -109,7 +113,6 @@ TEST(PointPillars, FeatureNetScatterAndSecondShapesAndGradients) {
   EXPECT_TRUE(all_grads_nonzero(*pfn));
   EXPECT_TRUE(all_grads_nonzero(*second));
 }
-
 
 // A sweep with no point inside the grid (a blocked or failed LiDAR) gives an empty canvas, not a crash.
 TEST(PointPillars, EmptySweepGivesAZeroCanvas) {

@@ -43,8 +43,9 @@ TEST(DepthSupervision, PointsLandInTheirCellAndBin) {
   // Camera 0: cell (2, 3) at 1.40 m (bin 4, the nearest centre: 3.6 bins from the first) and at
   // 1.74 m behind it (the nearer wins); cell (4, 6) at 5 m (beyond the bins: no target).
   // Camera 1: cell (1, 1) at 0.55 m (bin 0).
-  torch::Tensor pts = torch::cat({point_on_sample(cams[0], T[0], 2, 3, 1.74), point_on_sample(cams[0], T[0], 2, 3, 1.40),
-                                  point_on_sample(cams[0], T[0], 4, 6, 5.0), point_on_sample(cams[1], T[1], 1, 1, 0.55)});
+  torch::Tensor pts =
+      torch::cat({point_on_sample(cams[0], T[0], 2, 3, 1.74), point_on_sample(cams[0], T[0], 2, 3, 1.40),
+                  point_on_sample(cams[0], T[0], 4, 6, 5.0), point_on_sample(cams[1], T[1], 1, 1, 0.55)});
   const torch::Tensor Tt = stack_T(T);
   const torch::Tensor t =
       lidar_depth_bins({pts}, {}, cams, Tt, {}, kW, kH, kFW, kFH, bins, ProjectionMode::kDistortionAware);
@@ -63,7 +64,8 @@ TEST(DepthSupervision, PointsLandInTheirCellAndBin) {
                           A.slice(0, 0, 3).select(1, 3))
                              .to(torch::kFloat);
   EXPECT_TRUE(torch::equal(
-      lidar_depth_bins({moved}, A.unsqueeze(0), cams, Tt, {}, kW, kH, kFW, kFH, bins, ProjectionMode::kDistortionAware), t));
+      lidar_depth_bins({moved}, A.unsqueeze(0), cams, Tt, {}, kW, kH, kFW, kFH, bins, ProjectionMode::kDistortionAware),
+      t));
   // No points: no targets.
   EXPECT_EQ(lidar_depth_bins({torch::zeros({0, 4})}, {}, cams, Tt, {}, kW, kH, kFW, kFH, bins,
                              ProjectionMode::kDistortionAware)

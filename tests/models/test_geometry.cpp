@@ -76,8 +76,8 @@ TEST(Projection, ResizedInputAndPinholeAblation) {
   EXPECT_GT(std::abs(uvp.x() - uv.x()) + std::abs(uvp.y() - uv.y()), 1.0);  // distortion matters here
   // Behind the camera: invalid, finite, loc = -1.
   torch::Tensor Pb = torch::tensor({-3.0, 0.0, 0.0}, torch::kDouble).view({1, 1, 3});
-  CameraProjection pb = project_to_cameras(Pb, {cam}, to_tensor(testing::ring_extrinsic(0)).view({1, 1, 4, 4}), {}, 320, 240,
-                                           ProjectionMode::kDistortionAware);
+  CameraProjection pb = project_to_cameras(Pb, {cam}, to_tensor(testing::ring_extrinsic(0)).view({1, 1, 4, 4}), {}, 320,
+                                           240, ProjectionMode::kDistortionAware);
   EXPECT_FALSE(pb.valid[0][0][0].item<bool>());
   EXPECT_EQ(pb.loc[0][0][0][0].item<float>(), -1.f);
 }

@@ -64,9 +64,9 @@ TEST(SemScal, HandComputedForBothClassConventions) {
   const double l1 = -std::log(0.75) - std::log(0.6) - std::log(0.8);
   // Class 0: t = (1, 0), p_0 = (0.8, 0.4): precision 0.8 / 1.2, recall 0.8, specificity 0.6.
   const double l0 = -std::log(0.8 / 1.2) - std::log(0.8) - std::log(0.6);
-  EXPECT_NEAR(sem_scal_loss(probs(), labels(), {1}, 255).item<double>(), l1, 1e-12);       // FB-OCC: non-empty
+  EXPECT_NEAR(sem_scal_loss(probs(), labels(), {1}, 255).item<double>(), l1, 1e-12);                // FB-OCC: non-empty
   EXPECT_NEAR(sem_scal_loss(probs(), labels(), {0, 1}, 255).item<double>(), (l0 + l1) / 2, 1e-12);  // MonoScene
-  EXPECT_EQ(sem_scal_loss(probs(), torch::tensor({0, 0, 255}), {1}, 255).item<double>(), 0.0);  // class absent
+  EXPECT_EQ(sem_scal_loss(probs(), torch::tensor({0, 0, 255}), {1}, 255).item<double>(), 0.0);      // class absent
 }
 
 TEST(OccupancyLoss, CombinesTermsAndBackpropagates) {
@@ -77,7 +77,8 @@ TEST(OccupancyLoss, CombinesTermsAndBackpropagates) {
   LossConfig c;
   c.lovasz = 0.5;
   LossTerms t = occupancy_loss(logits, y, c, 0, 255);
-  const double sum = t.focal.item<double>() + 0.5 * t.lovasz.item<double>() + t.sem_scal.item<double>() + t.geo_scal.item<double>();
+  const double sum =
+      t.focal.item<double>() + 0.5 * t.lovasz.item<double>() + t.sem_scal.item<double>() + t.geo_scal.item<double>();
   EXPECT_NEAR(t.total.item<double>(), sum, 1e-6);
   // The flattening must pair logits[b, :, i, j, k] with labels[b, i, j, k].
   torch::Tensor z = logits.detach().movedim(1, -1).reshape({-1, 4});

@@ -15,17 +15,22 @@ namespace {
 // A tiny network on a 3.2 x 3.2 x 0.8 m grid (32 x 32 x 8 at 0.1 m; BEV 16 x 16).
 std::string tiny_yaml(const std::string& extra = "", const std::string& modality = "both", int past = 1) {
   return "model: humanoidocc\nseed: 3\nnetwork:\n"
-         "  modality: " + modality + "\n  past_frames: " + std::to_string(past) + "\n" +
+         "  modality: " +
+         modality + "\n  past_frames: " + std::to_string(past) + "\n" +
          "  image_size: [64, 48]\n  output_stride: 2\n"
-         "  image_backbone: {block: basic, layers: [1, 1, 1, 1], widths: [8, 8, 16, 16], stem_channels: 8, stem_kernel: 3, out_stages: [2, 3]}\n"
+         "  image_backbone: {block: basic, layers: [1, 1, 1, 1], widths: [8, 8, 16, 16], stem_channels: 8, "
+         "stem_kernel: 3, out_stages: [2, 3]}\n"
          "  fpn: {out_channels: 16, num_outs: 1}\n"
          "  pillars: {max_points: 8, max_pillars: 1000}\n  pfn_channels: 8\n"
-         "  second: {channels: [8, 16, 16], layers: [0, 1, 1], strides: [1, 2, 2], up_strides: [1, 2, 4], up_channels: 8}\n"
+         "  second: {channels: [8, 16, 16], layers: [0, 1, 1], strides: [1, 2, 2], up_strides: [1, 2, 4], up_channels: "
+         "8}\n"
          "  query_channels: 16\n"
-         "  cross_attention: {channels: 16, heads: 2, levels: 1, points_per_anchor: 2, z_anchors_m: [-0.2, 0.2], dropout: 0.0}\n"
+         "  cross_attention: {channels: 16, heads: 2, levels: 1, points_per_anchor: 2, z_anchors_m: [-0.2, 0.2], "
+         "dropout: 0.0}\n"
          "  fused_channels: 16\n"
          "  bev_encoder: {channels: [8, 16, 16], blocks: [1, 1, 1], neck_mid: 16, out_channels: 16}\n"
-         "  head: {height_channels: 4, blocks3d: 1}\n" + extra;
+         "  head: {height_channels: 4, blocks3d: 1}\n" +
+         extra;
 }
 
 ModelContext tiny_context() {
@@ -115,11 +120,13 @@ TEST(HumanoidOcc, AblationVariantsRunAndGradientsReachEveryBlock) {
 TEST(HumanoidOcc, PointLabelAuxiliaryLossesReachTheirBranches) {
   auto ctx = tiny_context();
   auto m = create_model(
-      ConfigNode::parse(tiny_yaml("  image_semantic_aux: 0.5\n  lidar_semantic_aux: 0.25\n  aux_points: 64\n"), "t"), ctx);
+      ConfigNode::parse(tiny_yaml("  image_semantic_aux: 0.5\n  lidar_semantic_aux: 0.25\n  aux_points: 64\n"), "t"),
+      ctx);
   FrameBatch b = tiny_batch(*m, ctx, 4);
   // Without point labels (inference, or a loader that has none) there is no auxiliary term.
   EXPECT_FALSE(m->forward(b).aux_loss.defined());
-  for (const auto& p : b.points) b.point_labels.push_back(torch::randint(1, 4, {p.size(0)}, torch::kLong).to(torch::kUInt8));
+  for (const auto& p : b.points)
+    b.point_labels.push_back(torch::randint(1, 4, {p.size(0)}, torch::kLong).to(torch::kUInt8));
   ModelOutput o = m->forward(b);
   ASSERT_TRUE(o.aux_loss.defined());
   EXPECT_TRUE(std::isfinite(o.aux_loss.item<double>()));
@@ -146,10 +153,12 @@ TEST(HumanoidOcc, PointLabelAuxiliaryLossesReachTheirBranches) {
 TEST(HumanoidOcc, PaintingScoresTheSweepsVoxelsAndTrainsThePainter) {
   auto ctx = tiny_context();
   auto plain = create_model(ConfigNode::parse(tiny_yaml(), "t"), ctx);
-  auto m = create_model(ConfigNode::parse(tiny_yaml("  painting: {aux: 0.5, local_channels: 4, hidden: 8}\n"), "t"), ctx);
+  auto m =
+      create_model(ConfigNode::parse(tiny_yaml("  painting: {aux: 0.5, local_channels: 4, hidden: 8}\n"), "t"), ctx);
   EXPECT_GT(count_parameters(*m), count_parameters(*plain));
   FrameBatch b = tiny_batch(*m, ctx, 5);
-  for (const auto& p : b.points) b.point_labels.push_back(torch::randint(1, 4, {p.size(0)}, torch::kLong).to(torch::kUInt8));
+  for (const auto& p : b.points)
+    b.point_labels.push_back(torch::randint(1, 4, {p.size(0)}, torch::kLong).to(torch::kUInt8));
   ModelOutput o = m->forward(b);
   ASSERT_TRUE(o.aux_loss.defined());
   EXPECT_GT(o.aux_loss.item<double>(), 0.0);
@@ -162,8 +171,10 @@ TEST(HumanoidOcc, PaintingScoresTheSweepsVoxelsAndTrainsThePainter) {
   // `painting: false` is off (an override of a config that has it); anything else names the key.
   auto off = create_model(ConfigNode::parse(tiny_yaml("  painting: false\n"), "t"), ctx);
   EXPECT_EQ(count_parameters(*off), count_parameters(*plain));
-  for (const auto& [yaml, modality] : std::vector<std::pair<std::string, std::string>>{
-           {"  painting: true\n", "both"}, {"  painting: {aux: 1.0}\n", "lidar"}, {"  painting: {aux: -1}\n", "both"}}) {
+  for (const auto& [yaml, modality] :
+       std::vector<std::pair<std::string, std::string>>{{"  painting: true\n", "both"},
+                                                        {"  painting: {aux: 1.0}\n", "lidar"},
+                                                        {"  painting: {aux: -1}\n", "both"}}) {
     try {
       create_model(ConfigNode::parse(tiny_yaml(yaml, modality), "t"), ctx);
       ADD_FAILURE() << "no error for " << yaml << " with " << modality;
@@ -248,11 +259,11 @@ TEST(HumanoidOcc, OverfitsTwoFrames) {
   std::vector<torch::Tensor> targets;
   for (int f = 0; f < 2; ++f) {
     torch::Tensor lab = torch::zeros({1, 32, 32, 8}, torch::kLong);
-    lab.narrow(3, 0, 2).fill_(1);                                         // floor, z < -0.2
+    lab.narrow(3, 0, 2).fill_(1);                                               // floor, z < -0.2
     lab.narrow(1, 8 + 8 * f, 8).narrow(2, 4, 10).narrow(3, 2, 4).fill_(2 + f);  // a box
     torch::Tensor occ = (lab[0] != 0).nonzero().to(torch::kFloat);
-    torch::Tensor pts = torch::cat({(occ + torch::rand_like(occ)) * 0.1f - torch::tensor({1.6f, 1.6f, 0.4f}),
-                                    torch::rand({occ.size(0), 1})}, 1);
+    torch::Tensor pts = torch::cat(
+        {(occ + torch::rand_like(occ)) * 0.1f - torch::tensor({1.6f, 1.6f, 0.4f}), torch::rand({occ.size(0), 1})}, 1);
     FrameBatch b = synthetic_batch(*m, ctx, cams, T, 1, 10, 100 + f);
     b.points = {pts};
     b.sequence_start = torch::tensor({f == 0});
@@ -280,8 +291,7 @@ TEST(HumanoidOcc, FullResolutionOutputFromACoarseBev) {
   ModelOutput out = m->forward(b);
   EXPECT_EQ(out.logits.sizes(), (std::vector<int64_t>{2, 4, 32, 32, 8}));
   out.logits.sum().backward();
-  for (const auto& p : m->named_parameters())
-    EXPECT_TRUE(p.value().grad().defined()) << p.key();
+  for (const auto& p : m->named_parameters()) EXPECT_TRUE(p.value().grad().defined()) << p.key();
 }
 
 TEST(HumanoidOcc, StrideErrorsNameTheKey) {

@@ -81,8 +81,8 @@ TEST(PointPainting, LossTrainsThePainterToReadTheImage) {
   for (int it = 0; it < 150; ++it) {
     const size_t s = size_t(it % 6);
     const SweepVoxels v = sweep_voxels(pts[s], labs[s], g, K, 0, 255);
-    const auto scores = painter->forward(img, feats, {v}, torch::Tensor(), cams, T, torch::Tensor(), W, H,
-                                         ProjectionMode::kPinhole);
+    const auto scores =
+        painter->forward(img, feats, {v}, torch::Tensor(), cams, T, torch::Tensor(), W, H, ProjectionMode::kPinhole);
     const torch::Tensor loss = voxel_score_loss({v}, scores);
     if (it == 0) first = loss.item<double>();
     last = loss.item<double>();
@@ -94,8 +94,8 @@ TEST(PointPainting, LossTrainsThePainterToReadTheImage) {
   EXPECT_LT(last, 0.05) << "the painter did not learn to read the image colour";
   // No voxel: an empty score table, a zero loss with a graph.
   const SweepVoxels none = sweep_voxels(torch::zeros({0, 4}), torch::zeros({0}, torch::kUInt8), g, K, 0, 255);
-  const auto sc = painter->forward(img, feats, {none}, torch::Tensor(), cams, T, torch::Tensor(), W, H,
-                                   ProjectionMode::kPinhole);
+  const auto sc =
+      painter->forward(img, feats, {none}, torch::Tensor(), cams, T, torch::Tensor(), W, H, ProjectionMode::kPinhole);
   ASSERT_EQ(sc[0].size(0), 0);
   const torch::Tensor z = voxel_score_loss({none}, sc);
   EXPECT_EQ(z.item<double>(), 0.0);

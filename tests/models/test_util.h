@@ -137,7 +137,8 @@ inline OverfitResult overfit(OccupancyModel& model, const std::vector<FrameBatch
       uni[size_t(k)] += ((pred == k) | (targets[f] == k)).sum().item<double>();
     }
   }
-  for (int64_t k = 1; k < num_classes; ++k) r.miou += inter[size_t(k)] / std::max(1.0, uni[size_t(k)]) / double(num_classes - 1);
+  for (int64_t k = 1; k < num_classes; ++k)
+    r.miou += inter[size_t(k)] / std::max(1.0, uni[size_t(k)]) / double(num_classes - 1);
   return r;
 }
 

@@ -24,8 +24,8 @@ struct SmallDataset {
   fs::path root;
   std::vector<Eigen::Vector3f> wall_ego;  // LiDAR points, ego frame
   SmallDataset() {
-    root = fs::temp_directory_path() / ("hocc_views_" + std::to_string(::getpid()) + "_" +
-                                        std::to_string(std::random_device{}()));
+    root = fs::temp_directory_path() /
+           ("hocc_views_" + std::to_string(::getpid()) + "_" + std::to_string(std::random_device{}()));
     Rig rig = Rig::load(config_dir() / "rig" / "humanoid_head.yaml");
     for (auto& c : rig.cameras) c.model = c.model.scaled(0.25);
     DatasetMeta meta;
@@ -122,8 +122,8 @@ TEST(DatasetViews, ReportWithDatasetSummaryAndGallery) {
   const fs::path dir = sd.root.parent_path() / (sd.root.filename().string() + "_rep");
   fs::create_directories(dir / "pred" / "c0");
   const Dataset ds = Dataset::open(sd.root);
-  for (const char* f : {"000000", "000001"}) write_occupancy(dir / "pred" / "c0" / (std::string(f) + ".npz"),
-                                                             ds.read_labels("c0", f));
+  for (const char* f : {"000000", "000001"})
+    write_occupancy(dir / "pred" / "c0" / (std::string(f) + ".npz"), ds.read_labels("c0", f));
   nlohmann::json result = {{"mIoU", 0.5}, {"RayIoU", 0.4}};
   write_file_atomically(dir / "RESULT.json", result.dump());
   nlohmann::json m = {{"runs", {{{"name", "perfect"}, {"result", "RESULT.json"}, {"predictions", "pred"}}}},

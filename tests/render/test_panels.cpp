@@ -30,8 +30,8 @@ ClassSet classes3() {
   cs.name = "t";
   cs.free_id = 0;
   cs.ignore_id = 255;
-  cs.classes = {{0, "free", {0, 0, 0}}, {1, "wall", {200, 40, 40}}, {2, "table", {40, 200, 40}},
-                {3, "person", {40, 40, 200}}};
+  cs.classes = {
+      {0, "free", {0, 0, 0}}, {1, "wall", {200, 40, 40}}, {2, "table", {40, 200, 40}}, {3, "person", {40, 40, 200}}};
   cs.evaluated = {1, 2, 3};
   return cs;
 }
@@ -204,7 +204,8 @@ TEST(Lidar, ColouringByClassHeightIntensity) {
 
 TEST(Animation, AnimatedWebpDecodesToTheFrames) {
   std::vector<cv::Mat> frames;
-  for (int n = 0; n < 3; ++n) frames.emplace_back(48, 64, CV_8UC3, cv::Scalar(200 * (n == 0), 200 * (n == 1), 200 * (n == 2)));
+  for (int n = 0; n < 3; ++n)
+    frames.emplace_back(48, 64, CV_8UC3, cv::Scalar(200 * (n == 0), 200 * (n == 1), 200 * (n == 2)));
   AnimationOptions o;
   o.lossless = true;
   const std::string bytes = encode_animated_webp(frames, o);
@@ -226,7 +227,7 @@ TEST(Animation, AnimatedWebpDecodesToTheFrames) {
     int ts = 0;
     ASSERT_TRUE(WebPAnimDecoderGetNext(dec, &buf, &ts));
     const uint8_t* px = buf + (20 * 64 + 30) * 4;  // RGBA
-    EXPECT_EQ(px[0], n == 2 ? 200 : 0);  // red channel: frame 2 was BGR (0, 0, 200)
+    EXPECT_EQ(px[0], n == 2 ? 200 : 0);            // red channel: frame 2 was BGR (0, 0, 200)
     EXPECT_EQ(px[2], n == 0 ? 200 : 0);
     EXPECT_EQ(ts, 100 * (n + 1));
     ++n;

@@ -29,14 +29,14 @@ using json = nlohmann::json;
 namespace hocc::render {
 namespace {
 
-const std::vector<std::string> kNames = {"free", "pedestrian", "robot", "chair", "table", "sofa",
-                                         "bed", "cabinet", "door", "wall", "floor", "plant", "appliance"};
+const std::vector<std::string> kNames = {"free",    "pedestrian", "robot", "chair", "table", "sofa",     "bed",
+                                         "cabinet", "door",       "wall",  "floor", "plant", "appliance"};
 
 struct TempDir {
   fs::path path;
   TempDir() {
-    path = fs::temp_directory_path() / ("hocc_report_test_" + std::to_string(::getpid()) + "_" +
-                                        std::to_string(std::random_device{}()));
+    path = fs::temp_directory_path() /
+           ("hocc_report_test_" + std::to_string(::getpid()) + "_" + std::to_string(std::random_device{}()));
     fs::create_directories(path);
   }
   ~TempDir() {
@@ -76,7 +76,8 @@ json make_result(unsigned seed, bool with_ci) {
   r["RayIoU@1"] = u(rng);
   r["RayIoU@2"] = u(rng);
   r["RayIoU@4"] = u(rng);
-  r["bands"] = {{"0-2m", {{"mIoU", u(rng)}, {"RayIoU", u(rng)}}}, {"2-5m", {{"mIoU", u(rng)}, {"RayIoU", u(rng)}}},
+  r["bands"] = {{"0-2m", {{"mIoU", u(rng)}, {"RayIoU", u(rng)}}},
+                {"2-5m", {{"mIoU", u(rng)}, {"RayIoU", u(rng)}}},
                 {"5-10m", {{"mIoU", u(rng)}, {"RayIoU", u(rng)}}}};
   if (with_ci) {
     const double m = r["mIoU"], ray = r["RayIoU"];
@@ -97,21 +98,30 @@ struct Fixture {
   Fixture() {
     const fs::path d = dir.path;
     const std::vector<std::tuple<std::string, std::string, std::string, int, double>> runs = {
-        {"bevdet", "BEVDet", "camera", 1, 48.2},       {"fbocc", "FB-Occ", "camera", 4, 61.0},
-        {"bevfusion", "BEVFusion", "camera+lidar", 1, 70.5}, {"humanoidocc", "HumanoidOcc", "camera+lidar", 4, 55.3},
-        {"hocc_f1", "HumanoidOcc", "camera+lidar", 1, 55.3},  {"hocc_f2", "HumanoidOcc", "camera+lidar", 2, 55.3}};
+        {"bevdet", "BEVDet", "camera", 1, 48.2},
+        {"fbocc", "FB-Occ", "camera", 4, 61.0},
+        {"bevfusion", "BEVFusion", "camera+lidar", 1, 70.5},
+        {"humanoidocc", "HumanoidOcc", "camera+lidar", 4, 55.3},
+        {"hocc_f1", "HumanoidOcc", "camera+lidar", 1, 55.3},
+        {"hocc_f2", "HumanoidOcc", "camera+lidar", 2, 55.3}};
     json mruns = json::array();
     for (size_t i = 0; i < runs.size(); ++i) {
       const auto& [name, method, modality, frames, params] = runs[i];
       results.push_back(make_result(unsigned(11 + i), i % 2 == 0));
       write_json(d / name / "RESULT.json", results.back());
-      json r = {{"name", name}, {"method", method}, {"modality", modality}, {"frames", frames},
-                {"params_m", params}, {"result", name + "/RESULT.json"}, {"seed", 0},
+      json r = {{"name", name},
+                {"method", method},
+                {"modality", modality},
+                {"frames", frames},
+                {"params_m", params},
+                {"result", name + "/RESULT.json"},
+                {"seed", 0},
                 {"timings_s", {{"train", 100.0 + i}, {"predict", 4.5}, {"eval", 2.25}}}};
       if (i >= 4) r["main"] = false;
       mruns.push_back(r);
     }
-    write_file_atomically(d / "humanoidocc" / "loss.csv", "step,loss_total,loss_occ\n0,3.2,2.9\n10,2.1,1.8\n20,1.5,1.3\n");
+    write_file_atomically(d / "humanoidocc" / "loss.csv",
+                          "step,loss_total,loss_occ\n0,3.2,2.9\n10,2.1,1.8\n20,1.5,1.3\n");
     mruns[3]["loss_log"] = "humanoidocc/loss.csv";
     write_file_atomically(d / "configs" / "humanoidocc.yaml", "model: humanoidocc\nbackbone: resnet18\n");
     mruns[3]["config"] = "configs/humanoidocc.yaml";
@@ -133,16 +143,25 @@ struct Fixture {
     gt.mask_camera.assign(g.num_voxels(), 1);
     write_occupancy(d / "gallery" / "gt.npz", gt);
     write_occupancy(d / "gallery" / "pred.npz", pr);
-    json m = {{"format", "hocc-report-manifest/1"},
-              {"title", "Test report"},
-              {"description", "fixture"},
-              {"runs", mruns},
-              {"ablations", {{{"name", "frames"}, {"title", "Temporal frames"}, {"variable", "frames"},
-                              {"runs", {"hocc_f1", "hocc_f2", "humanoidocc"}}}}},
-              {"fidelity", "fidelity.json"},
-              {"gallery", {{"frames", {{{"title", "bare pair"}, {"gt", "gallery/gt.npz"}, {"pred", "gallery/pred.npz"}}}}}},
-              {"provenance", {{"git_commit", "0123abcd"}, {"seed", 0}, {"machine", "ci box"}, {"command", "hocc run"},
-                              {"configs", {"configs/humanoidocc.yaml"}}, {"timings_s", {{"simulate", 12.5}, {"annotate", 30}}}}}};
+    json m = {
+        {"format", "hocc-report-manifest/1"},
+        {"title", "Test report"},
+        {"description", "fixture"},
+        {"runs", mruns},
+        {"ablations",
+         {{{"name", "frames"},
+           {"title", "Temporal frames"},
+           {"variable", "frames"},
+           {"runs", {"hocc_f1", "hocc_f2", "humanoidocc"}}}}},
+        {"fidelity", "fidelity.json"},
+        {"gallery", {{"frames", {{{"title", "bare pair"}, {"gt", "gallery/gt.npz"}, {"pred", "gallery/pred.npz"}}}}}},
+        {"provenance",
+         {{"git_commit", "0123abcd"},
+          {"seed", 0},
+          {"machine", "ci box"},
+          {"command", "hocc run"},
+          {"configs", {"configs/humanoidocc.yaml"}},
+          {"timings_s", {{"simulate", 12.5}, {"annotate", 30}}}}}};
     manifest = d / "manifest.json";
     write_json(manifest, m);
   }
@@ -193,8 +212,8 @@ TEST(Report, TablesHoldTheResultNumbers) {
       EXPECT_NE(csv.find(format_percent(r["IoU"][c].get<double>())), std::string::npos) << c;
   }
   // The main table's header has the per-class columns and the best mIoU is highlighted.
-  EXPECT_NE(csv.find("Method,Run,Modality,Frames,Params (M),mIoU,RayIoU,RayIoU@1,RayIoU@2,RayIoU@4"),
-            std::string::npos) << csv;
+  EXPECT_NE(csv.find("Method,Run,Modality,Frames,Params (M),mIoU,RayIoU,RayIoU@1,RayIoU@2,RayIoU@4"), std::string::npos)
+      << csv;
   double best = 0;
   for (size_t i = 0; i < 4; ++i) best = std::max(best, f.results[i]["mIoU"].get<double>());
   EXPECT_NE(html.find("<td class=\"best num\">" + format_percent(best) + "</td>"), std::string::npos);
@@ -232,8 +251,9 @@ TEST(Report, ReferenceRowsFlagLearnedRowsBelowThemAndValCurvesDraw) {
   write_json(f.dir.path / "fbocc" / "RESULT.json", low);
   m["runs"][0]["reference"] = true;
   m["runs"][1]["reference"] = true;
-  write_file_atomically(f.dir.path / "humanoidocc" / "metrics.csv",
-                        "step,mIoU,geometric_IoU,RayIoU,frames,seconds\n100,0.1,0.5,0.08,24,9.5\n200,0.2,0.6,nan,24,9.1\n");
+  write_file_atomically(
+      f.dir.path / "humanoidocc" / "metrics.csv",
+      "step,mIoU,geometric_IoU,RayIoU,frames,seconds\n100,0.1,0.5,0.08,24,9.5\n200,0.2,0.6,nan,24,9.1\n");
   m["runs"][3]["val_log"] = "humanoidocc/metrics.csv";
   write_json(f.manifest, m);
   const fs::path out = f.dir.path / "report_refs";
@@ -259,7 +279,8 @@ std::string report_text(const fs::path& out, const fs::path& tmp) {
   std::sort(files.begin(), files.end());
   std::string all;
   for (const auto& rel : files) all += "==== " + rel.generic_string() + "\n" + slurp(out / rel) + "\n";
-  for (size_t p = 0; (p = all.find(tmp.string(), p)) != std::string::npos;) all.replace(p, tmp.string().size(), "<DIR>");
+  for (size_t p = 0; (p = all.find(tmp.string(), p)) != std::string::npos;)
+    all.replace(p, tmp.string().size(), "<DIR>");
   // The report's own machine (provenance) is this computer's.
   all = std::regex_replace(all, std::regex(R"((<td>machine \(report\)</td><td>)[^<]*)"), "$1<MACHINE>");
   all = std::regex_replace(all, std::regex(R"((\| machine \(report\) \| )[^|\n]*)"), "$1<MACHINE> ");
@@ -276,8 +297,9 @@ void expect_matches_golden(const std::string& text, const std::string& name) {
   if (text == want) return;
   size_t i = 0;
   while (i < text.size() && i < want.size() && text[i] == want[i]) ++i;
-  FAIL() << "the report differs from " << golden << " at byte " << i << ":\n  got:  "
-         << text.substr(i >= 80 ? i - 80 : 0, 240) << "\n  want: " << want.substr(i >= 80 ? i - 80 : 0, 240);
+  FAIL() << "the report differs from " << golden << " at byte " << i
+         << ":\n  got:  " << text.substr(i >= 80 ? i - 80 : 0, 240)
+         << "\n  want: " << want.substr(i >= 80 ? i - 80 : 0, 240);
 }
 
 // The same inputs give the same page as when the golden file was written: tables, chart specs,
@@ -287,17 +309,30 @@ TEST(Report, PageMatchesTheGoldenFile) {
   Fixture f;
   json m = json::parse(slurp(f.manifest));
   m["runs"][0]["reference"] = true;
-  write_file_atomically(f.dir.path / "humanoidocc" / "metrics.csv",
-                        "step,mIoU,geometric_IoU,RayIoU,frames,seconds\n100,0.1,0.5,0.08,24,9.5\n200,0.2,0.6,nan,24,9.1\n");
+  write_file_atomically(
+      f.dir.path / "humanoidocc" / "metrics.csv",
+      "step,mIoU,geometric_IoU,RayIoU,frames,seconds\n100,0.1,0.5,0.08,24,9.5\n200,0.2,0.6,nan,24,9.1\n");
   m["runs"][3]["val_log"] = "humanoidocc/metrics.csv";
   m["runs"][3]["settings"] = {{"lr", 0.0002}, {"backbone", "resnet18"}, {"frames", 4}};
-  write_json(f.dir.path / "gate.json",
-             {{"format", "hocc-gate/1"}, {"pass", false}, {"result", "r.json"}, {"baseline", "b.json"},
-              {"config", "gate.yaml"},
-              {"checks", {{{"metric", "mIoU"}, {"pass", true}, {"baseline", 0.31}, {"result", 0.32}, {"delta_pp", 1.0},
-                           {"rule", "delta >= -2 pp"}},
-                          {{"metric", "RayIoU"}, {"pass", false}, {"baseline", 0.41}, {"result", 0.35}, {"delta_pp", -6.0},
-                           {"rule", "delta >= -2 pp"}, {"reason", "6.00 pp below the baseline"}}}}});
+  write_json(f.dir.path / "gate.json", {{"format", "hocc-gate/1"},
+                                        {"pass", false},
+                                        {"result", "r.json"},
+                                        {"baseline", "b.json"},
+                                        {"config", "gate.yaml"},
+                                        {"checks",
+                                         {{{"metric", "mIoU"},
+                                           {"pass", true},
+                                           {"baseline", 0.31},
+                                           {"result", 0.32},
+                                           {"delta_pp", 1.0},
+                                           {"rule", "delta >= -2 pp"}},
+                                          {{"metric", "RayIoU"},
+                                           {"pass", false},
+                                           {"baseline", 0.41},
+                                           {"result", 0.35},
+                                           {"delta_pp", -6.0},
+                                           {"rule", "delta >= -2 pp"},
+                                           {"reason", "6.00 pp below the baseline"}}}}});
   m["gate"] = "gate.json";
   m["gallery"]["animate"] = false;
   write_json(f.manifest, m);
@@ -331,7 +366,8 @@ TEST(Report, DatasetPageMatchesTheGoldenFile) {
       fi.timestamp_s = 0.1 * f;
       c.frames.push_back(fi);
       for (const auto& cam : rig.cameras)
-        w.write_image("c0", fi.id, cam.name, cv::Mat(cam.model.height, cam.model.width, CV_8UC3, cv::Scalar(40, 80, 120)));
+        w.write_image("c0", fi.id, cam.name,
+                      cv::Mat(cam.model.height, cam.model.width, CV_8UC3, cv::Scalar(40, 80, 120)));
       LidarSweep s;
       s.push_back({1, 0, -1.4f}, 0.3f, 2, -0.05f, 5, 0);
       s.push_back({2, 1, -1.0f}, 0.6f, 3, -0.02f, 9, 0);
@@ -498,7 +534,8 @@ TEST(ReportBrowser, OpensInHeadlessChromiumWithChartsImagesAndNoErrors) {
   ASSERT_NE(a, std::string::npos) << "no verdict in the DOM; got " << dom.substr(0, 500);
   const size_t b = dom.find("</pre>", a);
   std::string text = dom.substr(a + 21, b - a - 21);
-  for (const auto& [esc, ch] : std::vector<std::pair<std::string, std::string>>{{"&quot;", "\""}, {"&lt;", "<"}, {"&gt;", ">"}, {"&amp;", "&"}}) {
+  for (const auto& [esc, ch] : std::vector<std::pair<std::string, std::string>>{
+           {"&quot;", "\""}, {"&lt;", "<"}, {"&gt;", ">"}, {"&amp;", "&"}}) {
     for (size_t p = 0; (p = text.find(esc, p)) != std::string::npos; p += ch.size()) text.replace(p, esc.size(), ch);
   }
   const json v = json::parse(text);

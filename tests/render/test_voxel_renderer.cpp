@@ -14,8 +14,11 @@ ClassSet small_classes() {
   cs.name = "test";
   cs.free_id = 0;
   cs.ignore_id = 255;
-  cs.classes = {{0, "free", {0, 0, 0}}, {1, "red", {220, 30, 30}}, {2, "green", {30, 200, 60}},
-                {3, "blue", {40, 60, 230}}, {4, "yellow", {240, 220, 20}}};
+  cs.classes = {{0, "free", {0, 0, 0}},
+                {1, "red", {220, 30, 30}},
+                {2, "green", {30, 200, 60}},
+                {3, "blue", {40, 60, 230}},
+                {4, "yellow", {240, 220, 20}}};
   cs.evaluated = {1, 2, 3, 4};
   return cs;
 }
@@ -61,7 +64,7 @@ TEST(VoxelMesh, OnlyExposedFacesMergedPerClass) {
   EXPECT_EQ(faces(true), 10u);
   EXPECT_EQ(quads(true), 10u);  // different classes: nothing merges
   lab[g.flat(4, 3, 1)] = 1;
-  EXPECT_EQ(quads(true), 6u);   // same class: a 2x1x1 box is 6 rectangles
+  EXPECT_EQ(quads(true), 6u);  // same class: a 2x1x1 box is 6 rectangles
   std::fill(lab.begin(), lab.end(), 0);
   for (int i = 5; i < 8; ++i)
     for (int j = 5; j < 8; ++j)
@@ -93,7 +96,7 @@ TEST(ViewCamera, BirdsEyeMapsForwardUpAndLeftLeft) {
   ASSERT_TRUE(ctr && fwd && left);
   EXPECT_NEAR(ctr->x(), 159.5, 1e-6);
   EXPECT_NEAR(ctr->y(), 119.5, 1e-6);
-  EXPECT_LT(fwd->y(), ctr->y() - 20);   // forward is up in the image
+  EXPECT_LT(fwd->y(), ctr->y() - 20);  // forward is up in the image
   EXPECT_NEAR(fwd->x(), ctr->x(), 1e-6);
   EXPECT_LT(left->x(), ctr->x() - 20);  // the robot's left is image left
   EXPECT_FALSE(ViewCamera::chase(g).project({0, 0, 0}, 320, 240) == std::nullopt);
@@ -131,8 +134,8 @@ TEST(Renderer, SingleVoxelLandsAtItsProjectedPixel) {
   std::vector<uint8_t> lab(g.num_voxels(), 0);
   lab[g.flat(i, j, k)] = 3;
   const Eigen::Vector3d c = g.center(i, j, k);
-  for (const ViewCamera& cam : {ViewCamera::birds_eye(g, 4.0 / 3.0), ViewCamera::chase(g),
-                                ViewCamera::orbit(g, 30), ViewCamera::orbit(g, 200, 50)}) {
+  for (const ViewCamera& cam : {ViewCamera::birds_eye(g, 4.0 / 3.0), ViewCamera::chase(g), ViewCamera::orbit(g, 30),
+                                ViewCamera::orbit(g, 200, 50)}) {
     const cv::Mat img = render_grid(shared_renderer(), g, lab, pal, cam, exact_options());
     const auto uv = cam.project(c, img.cols, img.rows);
     ASSERT_TRUE(uv);

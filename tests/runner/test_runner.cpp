@@ -81,9 +81,9 @@ struct TinySet {
               occ.semantics[grid.flat(x, y, z)] = uint8_t(cls);
               if (cls == 0) continue;
               for (int r = 0; r < 2; ++r) {
-                const Eigen::Vector3d p_ego = grid.min_m + grid.voxel_m * Eigen::Vector3d(x + rng.uniform(0.0, 1.0),
-                                                                                          y + rng.uniform(0.0, 1.0),
-                                                                                          z + rng.uniform(0.0, 1.0));
+                const Eigen::Vector3d p_ego =
+                    grid.min_m + grid.voxel_m * Eigen::Vector3d(x + rng.uniform(0.0, 1.0), y + rng.uniform(0.0, 1.0),
+                                                                z + rng.uniform(0.0, 1.0));
                 sw.push_back((T_lidar_from_ego * p_ego).cast<float>(), cls == 1 ? 0.2f : 0.4f + 0.2f * k, 0, 0.0f,
                              uint8_t(cls), 0);
               }
@@ -115,12 +115,15 @@ std::string tiny_config(const std::string& train, double dropout = 0.0) {
          "up_channels: 8}\n"
          "  query_channels: 16\n"
          "  cross_attention: {channels: 16, heads: 2, levels: 1, points_per_anchor: 2, z_anchors_m: [-0.2, 0.2], "
-         "dropout: " + std::to_string(dropout) + "}\n"
+         "dropout: " +
+         std::to_string(dropout) +
+         "}\n"
          "  fused_channels: 16\n"
          "  bev_encoder: {channels: [8, 16, 16], blocks: [1, 1, 1], neck_mid: 16, out_channels: 16}\n"
          "  head: {height_channels: 4, blocks3d: 1}\n"
          "loss: {focal: 1.0, lovasz: 1.0, sem_scal: 1.0, geo_scal: 1.0}\n"
-         "train:\n" + train;
+         "train:\n" +
+         train;
 }
 
 fs::path write_config(const fs::path& dir, const std::string& text) {
@@ -368,9 +371,9 @@ double miou_against(const TinySet& t, const fs::path& pred, const std::string& c
 TEST(Train, OverfitsTwoFramesThenPredictsThemForEval) {
   TinySet t("overfit", 1, 2);
   const fs::path dir = temp_dir("overfit_run");
-  const fs::path cfg = write_config(dir, tiny_config(
-      "  lr: 0.01\n  weight_decay: 0.0001\n  epochs: 60\n  warmup_steps: 5\n  grad_clip: 10\n"
-      "  label_mask: none\n  history_from_epoch: 2\n  checkpoint_every: 1000\n"));
+  const fs::path cfg = write_config(
+      dir, tiny_config("  lr: 0.01\n  weight_decay: 0.0001\n  epochs: 60\n  warmup_steps: 5\n  grad_clip: 10\n"
+                       "  label_mask: none\n  history_from_epoch: 2\n  checkpoint_every: 1000\n"));
   TrainOptions o;
   o.config = cfg;
   o.data = t.root;
@@ -414,12 +417,14 @@ TEST(Train, EvaluatesTheValSplitDuringTraining) {
   TinySet t("evalevery", 2, 3);
   const fs::path dir = temp_dir("evalevery_run");
   fs::create_directories(dir);
-  write_file_atomically(dir / "metric.yaml",
-                        "preset: tiny\ngrid: {range_m: [-1.6, -1.6, -0.4, 1.6, 1.6, 0.4], voxel_m: 0.1}\nclasses: home\n"
-                        "mask: camera\nnan_rule: cvpr2023\nrays: {enabled: false}\n");
-  const fs::path cfg = write_config(dir, tiny_config(
-      "  lr: 0.01\n  epochs: 2\n  warmup_steps: 2\n  label_mask: none\n  checkpoint_every: 1000\n"
-      "  eval_every: 4\n  eval_frames_per_clip: 2\n  eval_preset: " + (dir / "metric.yaml").string() + "\n"));
+  write_file_atomically(
+      dir / "metric.yaml",
+      "preset: tiny\ngrid: {range_m: [-1.6, -1.6, -0.4, 1.6, 1.6, 0.4], voxel_m: 0.1}\nclasses: home\n"
+      "mask: camera\nnan_rule: cvpr2023\nrays: {enabled: false}\n");
+  const fs::path cfg = write_config(
+      dir, tiny_config("  lr: 0.01\n  epochs: 2\n  warmup_steps: 2\n  label_mask: none\n  checkpoint_every: 1000\n"
+                       "  eval_every: 4\n  eval_frames_per_clip: 2\n  eval_preset: " +
+                       (dir / "metric.yaml").string() + "\n"));
   TrainOptions o;
   o.config = cfg;
   o.data = t.root;
@@ -486,9 +491,10 @@ TEST(Train, ResumeGivesTheSameWeightsAsAnUninterruptedRun) {
   const fs::path dir = temp_dir("resume_run");
   // 3 epochs x 6 steps; temporal fusion from epoch 2; dropout on (RNG state must be restored);
   // the weight average on (it is checkpointed too).
-  const fs::path cfg = write_config(dir, tiny_config(
-      "  lr: 0.005\n  epochs: 3\n  warmup_steps: 3\n  grad_clip: 5\n  label_mask: none\n"
-      "  history_from_epoch: 2\n  checkpoint_every: 4\n  ema_decay: 0.9\n", 0.1));
+  const fs::path cfg =
+      write_config(dir, tiny_config("  lr: 0.005\n  epochs: 3\n  warmup_steps: 3\n  grad_clip: 5\n  label_mask: none\n"
+                                    "  history_from_epoch: 2\n  checkpoint_every: 4\n  ema_decay: 0.9\n",
+                                    0.1));
   TrainOptions a;
   a.config = cfg;
   a.data = t.root;
@@ -530,9 +536,10 @@ TEST(Train, ResumeGivesTheSameWeightsAsAnUninterruptedRun) {
 TEST(Train, SigintCheckpointsAndResumes) {
   TinySet t("sigint", 2, 3);
   const fs::path dir = temp_dir("sigint_run");
-  const fs::path cfg = write_config(dir, tiny_config(
-      "  lr: 0.005\n  epochs: 4\n  warmup_steps: 3\n  label_mask: none\n  history_from_epoch: 99\n"
-      "  checkpoint_every: 1000\n", 0.1));
+  const fs::path cfg = write_config(
+      dir, tiny_config("  lr: 0.005\n  epochs: 4\n  warmup_steps: 3\n  label_mask: none\n  history_from_epoch: 99\n"
+                       "  checkpoint_every: 1000\n",
+                       0.1));
   TrainOptions a{cfg, t.root, dir / "a", false, 0, "train", true};
   ASSERT_TRUE(train(a).finished);
   TrainOptions b{cfg, t.root, dir / "b", false, 0, "train", true};
@@ -571,8 +578,8 @@ def forward(self, images, points, T_ego_from_cam, T_world_from_ego, sequence_sta
     assert points.dim() == 2 and points.size(1) == 4
     assert T_ego_from_cam.is_floating_point() and T_ego_from_cam.size(1) == images.size(1)
     assert T_world_from_ego.dim() == 3 and sequence_start.dim() == 1
-    logits = torch.zeros([1, )" + std::to_string(K) + ", " + std::to_string(X) + ", " + std::to_string(Y) + ", " +
-           std::to_string(Z) + R"(])
+    logits = torch.zeros([1, )" +
+           std::to_string(K) + ", " + std::to_string(X) + ", " + std::to_string(Y) + ", " + std::to_string(Z) + R"(])
     logits[:, 0, :, :, :] = 1.0
     logits[:, 1, :, :, 0] = 2.0
     return logits
@@ -605,8 +612,9 @@ TEST(Predict, TorchScriptModuleStandsInForTheNetwork) {
   EXPECT_EQ(f.semantics[g.flat(5, 7, 0)], 1);  // coarse z 0 -> fine z 0, 1
   EXPECT_EQ(f.semantics[g.flat(5, 7, 1)], 1);
   EXPECT_EQ(f.semantics[g.flat(5, 7, 2)], 0);
-  EXPECT_NE(nlohmann::json::parse(read_file(p.out / "predict.json")).at("weights").get<std::string>().find("torchscript"),
-            std::string::npos);
+  EXPECT_NE(
+      nlohmann::json::parse(read_file(p.out / "predict.json")).at("weights").get<std::string>().find("torchscript"),
+      std::string::npos);
   // Wrong output layout: an error naming the module; the old predictions stay untouched.
   write_script(dir / "bad.pt", 14, 15, 16, 4);
   p.torchscript = dir / "bad.pt";
@@ -641,8 +649,9 @@ torch.jit.script(FloorNet()).save(sys.argv[1])
   ASSERT_EQ(std::system(("/usr/bin/python3 " + py.string() + " " + (dir / "net.pt").string()).c_str()), 0);
   PredictOptions p{o.out, t.root, "val", dir / "pred", dir / "net.pt", true};
   EXPECT_EQ(predict(p).frames, 2);
-  EXPECT_EQ(read_occupancy(p.out / "clip_0" / "000000" / "labels.npz", t.grid.dims, false).semantics[t.grid.flat(1, 1, 0)],
-            1);
+  EXPECT_EQ(
+      read_occupancy(p.out / "clip_0" / "000000" / "labels.npz", t.grid.dims, false).semantics[t.grid.flat(1, 1, 0)],
+      1);
   fs::remove_all(dir);
 }
 

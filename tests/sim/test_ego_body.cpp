@@ -23,8 +23,8 @@ namespace {
 std::string config(int frames, const std::string& extra = "", double scale = 0.1) {
   return "name: test_body\nscene_type: home\nrig: rig/humanoid_head.yaml\nclasses: classes/home.yaml\n"
          "grid: {range_m: [-10, -10, -1.5, 10, 10, 0.9], voxel_m: 0.1}\nimages: {scale: " +
-         std::to_string(scale) + ", format: png}\nseed: 42\nclips: {train: 1, val: 0, frames: " + std::to_string(frames) +
-         "}\n" + extra;
+         std::to_string(scale) +
+         ", format: png}\nseed: 42\nclips: {train: 1, val: 0, frames: " + std::to_string(frames) + "}\n" + extra;
 }
 
 fs::path temp_dir(const std::string& name) {
@@ -59,7 +59,8 @@ double point_triangle_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& 
   const Eigen::Vector3d n = (b - a).cross(c - a);
   if (n.squaredNorm() < 1e-20) return std::numeric_limits<double>::infinity();
   const Eigen::Vector3d q = p - n.dot(p - a) / n.squaredNorm() * n;
-  const bool inside = (b - a).cross(q - a).dot(n) >= 0 && (c - b).cross(q - b).dot(n) >= 0 && (a - c).cross(q - c).dot(n) >= 0;
+  const bool inside =
+      (b - a).cross(q - a).dot(n) >= 0 && (c - b).cross(q - b).dot(n) >= 0 && (a - c).cross(q - c).dot(n) >= 0;
   if (inside) return (p - q).norm();
   auto seg = [&](const Eigen::Vector3d& u, const Eigen::Vector3d& v) {
     const double s = std::clamp((p - u).dot(v - u) / (v - u).squaredNorm(), 0.0, 1.0);
@@ -87,7 +88,8 @@ EgoBodyParams body_on(bool carry = false) {
 
 TEST(EgoBody, ConfigIsOffByDefaultAndErrorsNameTheKey) {
   EXPECT_FALSE(DataConfig::parse(config(2), "cfg.yaml").ego_body.enabled);
-  const DataConfig on = DataConfig::parse(config(2, "ego_body: {enabled: true, carry_box: true, box_size_m: [0.3, 0.5, 0.2]}\n"), "cfg.yaml");
+  const DataConfig on = DataConfig::parse(
+      config(2, "ego_body: {enabled: true, carry_box: true, box_size_m: [0.3, 0.5, 0.2]}\n"), "cfg.yaml");
   EXPECT_TRUE(on.ego_body.enabled && on.ego_body.carry_box);
   EXPECT_DOUBLE_EQ(on.ego_body.box_size_m.y(), 0.5);
   auto expect_error = [](const std::string& extra, const std::string& needle) {
@@ -159,7 +161,8 @@ TEST(EgoBody, LidarSeesTheBodyWhereItIsAtEachColumnsCaptureTime) {
   for (size_t i = 0; i < out.sweep.size(); ++i) {
     if (out.sweep.label[i] != kEgoBodyLabel) continue;
     const double t = clip.frame_time(f) + out.sweep.time_s[i];
-    const Eigen::Vector3d p_ego = clip.walk().T_ego_from_rig(t) * rig.lidar.T_ego_from_lidar * out.sweep.xyz_m[i].cast<double>();
+    const Eigen::Vector3d p_ego =
+        clip.walk().T_ego_from_rig(t) * rig.lidar.T_ego_from_lidar * out.sweep.xyz_m[i].cast<double>();
     worst = std::max(worst, distance_to_mesh(ego_body_mesh(cfg.ego_body, clip.walk().arm_swing(t)), p_ego));
     ++body_points;
   }
@@ -231,7 +234,8 @@ TEST(EgoBody, SelfMasksAtTheBottomOfTheCamerasAndTheBoxInFront) {
         for (int u = 0; u < mask.cols; ++u) {
           const uint8_t m = mask.at<uint8_t>(v, u);
           ASSERT_LE(m, 1);
-          ASSERT_EQ(m == 1, hits[size_t(v) * mask.cols + u].class_id == kEgoBodyLabel) << cam.name << " " << u << "," << v;
+          ASSERT_EQ(m == 1, hits[size_t(v) * mask.cols + u].class_id == kEgoBodyLabel)
+              << cam.name << " " << u << "," << v;
           if (!m) continue;
           ++n;
           EXPECT_GT(v, mask.rows / 2) << cam.name << ": the body is below the head";

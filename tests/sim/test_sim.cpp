@@ -22,13 +22,12 @@ using namespace hocc::sim;
 
 namespace {
 
-
 std::string tiny_config(const std::string& type, int train, int val, int frames, double scale = 0.1) {
   const std::string cls = type == "home" ? "home" : type;
   return "name: test_" + type + "\nscene_type: " + type + "\nrig: rig/humanoid_head.yaml\nclasses: classes/" + cls +
-         ".yaml\ngrid: {range_m: [-10, -10, -1.5, 10, 10, 0.9], voxel_m: 0.1}\nimages: {scale: " + std::to_string(scale) +
-         ", format: png}\nseed: 42\nclips: {train: " + std::to_string(train) + ", val: " + std::to_string(val) +
-         ", frames: " + std::to_string(frames) + "}\n";
+         ".yaml\ngrid: {range_m: [-10, -10, -1.5, 10, 10, 0.9], voxel_m: 0.1}\nimages: {scale: " +
+         std::to_string(scale) + ", format: png}\nseed: 42\nclips: {train: " + std::to_string(train) +
+         ", val: " + std::to_string(val) + ", frames: " + std::to_string(frames) + "}\n";
 }
 
 fs::path temp_dir(const std::string& name) {
@@ -79,7 +78,8 @@ TEST(SimLidar, ReturnsOnKnownPlanesHaveRightRangeAndRing) {
   RayCaster rc;
   rc.set_static(s.static_mesh);
   const LidarSensor L = exact_lidar();
-  const LidarSweep sw = simulate_lidar(rc, s, L, [](double) { return Transform::Identity(); }, exact_params(), 1);
+  const LidarSweep sw = simulate_lidar(
+      rc, s, L, [](double) { return Transform::Identity(); }, exact_params(), 1);
   ASSERT_GT(sw.size(), 10000u);
   std::set<int> rings;
   for (size_t i = 0; i < sw.size(); ++i) {
@@ -135,11 +135,13 @@ TEST(SimLidar, GlassMostlyTransmitsAndLabelsFollowTheSurfaceHit) {
   add_aabb(s.static_mesh, {1.5, 1.0, -1.62}, {2.0, 1.5, -1.0}, Attr{cls.id_of("chair"), Material::kWood, c, true});
   RayCaster rc;
   rc.set_static(s.static_mesh);
-  const LidarSweep sw = simulate_lidar(rc, s, exact_lidar(), [](double) { return Transform::Identity(); }, exact_params(), 3);
+  const LidarSweep sw = simulate_lidar(
+      rc, s, exact_lidar(), [](double) { return Transform::Identity(); }, exact_params(), 3);
   size_t glass = 0, behind = 0, chair = 0;
   for (size_t i = 0; i < sw.size(); ++i) {
     const Eigen::Vector3d p = sw.xyz_m[i].cast<double>();
-    const bool on_box = p.x() > 1.5 - 2e-3 && p.x() < 2.0 + 2e-3 && p.y() > 1.0 - 2e-3 && p.y() < 1.5 + 2e-3 && p.z() > -1.62 && p.z() < -1.0 + 2e-3;
+    const bool on_box = p.x() > 1.5 - 2e-3 && p.x() < 2.0 + 2e-3 && p.y() > 1.0 - 2e-3 && p.y() < 1.5 + 2e-3 &&
+                        p.z() > -1.62 && p.z() < -1.0 + 2e-3;
     if (sw.label[i] == cls.id_of("window")) {
       ++glass;
       ASSERT_NEAR(p.x(), 3.005, 7e-3);  // either face of the 1 cm pane
@@ -286,8 +288,8 @@ TEST(SimScene, BoxesContainTheirObjectsPointsAndSurfaces) {
     for (size_t i = 0; i < o.sweep.size(); ++i) {
       if (o.sweep.instance[i] == 0) continue;
       ASSERT_TRUE(by_id.count(o.sweep.instance[i])) << "instance without a box";
-      const Eigen::Vector3d p = T_ego_from_scene * clip.T_scene_from_rig(t + o.sweep.time_s[i]) * rig.lidar.T_ego_from_lidar *
-                                o.sweep.xyz_m[i].cast<double>();
+      const Eigen::Vector3d p = T_ego_from_scene * clip.T_scene_from_rig(t + o.sweep.time_s[i]) *
+                                rig.lidar.T_ego_from_lidar * o.sweep.xyz_m[i].cast<double>();
       ASSERT_TRUE(by_id[o.sweep.instance[i]].contains(p, 1e-3)) << "frame " << f << " point " << p.transpose();
       ++inside;
     }
@@ -333,7 +335,8 @@ TEST(SimWalk, RespectsSpeedTurnRateAndNeverEntersGeometry) {
     const SurfaceSamples ss = clip.sample_frame(f, 0.2, SimClip::OutFrame::kEgo, near);
     size_t n = 0;
     for (size_t i = 0; i < ss.size(); ++i) {
-      if (ss.label[i] != cls.id_of("floor") || std::abs(ss.xyz_m[i].z() + cfg.walk.head_height_m) > 0.04) continue;  // top faces only
+      if (ss.label[i] != cls.id_of("floor") || std::abs(ss.xyz_m[i].z() + cfg.walk.head_height_m) > 0.04)
+        continue;  // top faces only
       const auto v = cfg.grid.voxel_of(ss.xyz_m[i].cast<double>());
       ASSERT_TRUE(v.has_value());
       ASSERT_EQ(v->z(), 0) << "floor at ego z " << ss.xyz_m[i].z();
@@ -377,7 +380,8 @@ TEST(SimDataset, SameConfigAndSeedGiveIdenticalBytesAndProvenanceRebuilds) {
     ASSERT_EQ(read_file(e.path()), read_file(b / rel)) << rel;
     ++files;
   }
-  EXPECT_EQ(files, 3u + 2 * (1 + 3 * 8));  // dataset/classes/rig + per clip: clip.json, 3 frames x (6 images, pcd, boxes)
+  EXPECT_EQ(files,
+            3u + 2 * (1 + 3 * 8));  // dataset/classes/rig + per clip: clip.json, 3 frames x (6 images, pcd, boxes)
   const Dataset ds = Dataset::open(a);
   ds.validate_all(false);
   ASSERT_EQ(ds.clips().size(), 2u);

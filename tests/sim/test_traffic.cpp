@@ -48,7 +48,8 @@ void expect_clear(const std::string& config, int max_train, int max_val) {
 }  // namespace
 
 TEST(SimTraffic, NoDynamicObjectEntersTheEgoOnTheQuickProfiles) {
-  for (const char* c : {"data/home_quick.yaml", "data/home_smoke.yaml", "data/industrial_quick.yaml", "data/outdoor_quick.yaml"})
+  for (const char* c :
+       {"data/home_quick.yaml", "data/home_smoke.yaml", "data/industrial_quick.yaml", "data/outdoor_quick.yaml"})
     expect_clear(c, 1000, 1000);
 }
 
@@ -81,15 +82,18 @@ TEST(SimTraffic, KeepClearMovesAPedestrianOffTheWalk) {
   EXPECT_GE(rep.rephased + rep.parked + rep.removed, 1);
   for (double t = 0; t <= T; t += 0.05) {
     const FootprintCircle c = object_footprint(scene, moving, t);
-    EXPECT_GE((c.centre_m - walk.T_scene_from_ego(t).translation().head<2>()).norm(), c.radius_m + p.ego_clearance_m) << t;
+    EXPECT_GE((c.centre_m - walk.T_scene_from_ego(t).translation().head<2>()).norm(), c.radius_m + p.ego_clearance_m)
+        << t;
   }
 }
 
 TEST(SimSeeds, ValidationClipsDoNotDependOnTheTrainSplitSize) {
   auto cfg_with = [](int train) {
-    std::string text = "name: seeds\nscene_type: home\nrig: rig/humanoid_head.yaml\nclasses: classes/home.yaml\n"
-                       "grid: {range_m: [-10, -10, -1.5, 10, 10, 0.9], voxel_m: 0.1}\nimages: {scale: 0.1, format: png}\n"
-                       "seed: 7\nclips: {train: " + std::to_string(train) + ", val: 1, frames: 5}\n";
+    std::string text =
+        "name: seeds\nscene_type: home\nrig: rig/humanoid_head.yaml\nclasses: classes/home.yaml\n"
+        "grid: {range_m: [-10, -10, -1.5, 10, 10, 0.9], voxel_m: 0.1}\nimages: {scale: 0.1, format: png}\n"
+        "seed: 7\nclips: {train: " +
+        std::to_string(train) + ", val: 1, frames: 5}\n";
     return DataConfig::parse(text, "seeds");
   };
   const DataConfig small = cfg_with(2), large = cfg_with(4);
