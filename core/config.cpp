@@ -1,5 +1,7 @@
 #include "core/config.h"
 
+#include "core/config_base.h"
+
 namespace hocc {
 
 namespace detail {
@@ -14,21 +16,43 @@ std::string yaml_type_name(const YAML::Node& n) {
 }
 }  // namespace detail
 
+namespace {
+
+// The document with its `base:` chain merged in (core/config_base.h); errors then name the bases.
+ConfigNode with_bases(const YAML::Node& doc, const std::string& file) {
+  std::vector<std::string> chain;
+  YAML::Node merged = resolve_base(doc, file, &chain);
+  std::string name = file;
+  for (const auto& c : chain) name += (c == chain.front() ? " (base " : ", its base ") + c;
+  if (!chain.empty()) name += ")";
+  return ConfigNode(std::move(merged), name, "");
+}
+
+std::string yaml_error(const std::string& where, const YAML::Exception& e) {
+  return where + ": invalid YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg;
+}
+
+}  // namespace
+
 ConfigNode ConfigNode::load_file(const std::filesystem::path& path) {
   if (!std::filesystem::exists(path)) throw InputError(path.string() + ": config file not found");
+  YAML::Node doc;
   try {
-    return ConfigNode(YAML::LoadFile(path.string()), path.string(), "");
+    doc = YAML::LoadFile(path.string());
   } catch (const YAML::Exception& e) {
-    throw InputError(path.string() + ": invalid YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+    throw InputError(yaml_error(path.string(), e));
   }
+  return with_bases(doc, path.string());
 }
 
 ConfigNode ConfigNode::parse(const std::string& text, const std::string& source) {
+  YAML::Node doc;
   try {
-    return ConfigNode(YAML::Load(text), source, "");
+    doc = YAML::Load(text);
   } catch (const YAML::Exception& e) {
-    throw InputError(source + ": invalid YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+    throw InputError(yaml_error(source, e));
   }
+  return with_bases(doc, source);
 }
 
 ConfigNode::ConfigNode(YAML::Node node, std::string file, std::string path)

@@ -24,8 +24,10 @@ namespace hocc {
 class ConfigNode {
  public:
   /// Loads a YAML file; a missing file or a YAML syntax error is an InputError naming the file.
+  /// A top-level `base:` key is resolved first (core/config_base.h); errors then name the bases.
   static ConfigNode load_file(const std::filesystem::path& path);
-  /// Parses YAML text; `source` names it in errors.
+  /// Parses YAML text; `source` names it in errors, and a `base:` key in the text is taken
+  /// relative to `source`'s folder.
   static ConfigNode parse(const std::string& text, const std::string& source);
 
   ConfigNode(YAML::Node node, std::string file, std::string path);

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "core/atomic_file.h"
+#include "core/config_base.h"
 #include "core/config.h"
 #include "core/error.h"
 
@@ -357,7 +358,7 @@ DatasetWriter::DatasetWriter(fs::path root, DatasetMeta meta, const fs::path& cl
   if (fs::exists(root_) && !fs::is_empty(root_))
     throw InputError(root_.string() + ": output folder exists and is not empty");
   fs::create_directories(root_);
-  write_file_atomically(root_ / "classes.yaml", read_file(classes_yaml));
+  write_file_atomically(root_ / "classes.yaml", resolve_config_text(classes_yaml));
   write_file_atomically(root_ / "rig.yaml", rig.to_yaml());
   write_meta(meta);
 }

@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "core/atomic_file.h"
+#include "core/config_base.h"
 #include "core/error.h"
 #include "render/report_page.h"
 #include "render/report_results.h"
@@ -146,7 +147,7 @@ void provenance_section(const Manifest& m, Page& page) {
   for (const auto& c : cfgs) {
     if (!done.insert(c.string()).second) continue;
     if (!fs::exists(c)) throw InputError(m.path.string() + ": config " + c.string() + ": file missing");
-    const std::string text = read_file(c);
+    const std::string text = resolve_config_text(c);  // bases merged: the page shows what ran
     const std::string name = std::to_string(done.size()) + "_" + c.filename().string();
     write_file_atomically(page.out / "provenance" / name, text);
     page.body << "<details><summary>" << html_escape(c.string()) << " (<a href=\"provenance/" << html_escape(name)

@@ -5,14 +5,8 @@
 # The quick model's training is chaotic under float rounding (docs/GATES.md): differences of a few
 # points between these rows are within what rounding alone gives.
 name: ablation_frames
-out_dir: out/quick
+base: main_quick.yaml        # its data, annotation, prediction, evaluation and report stages
 stages:
-  simulate:
-    config: configs/data/home_quick.yaml
-  annotate:
-    poses: gt
-    fidelity: true
-    fidelity_stride: 24
   models:
     - name: frames_1
       config: configs/models/humanoidocc_small.yaml
@@ -28,11 +22,6 @@ stages:
       config: configs/models/humanoidocc_small.yaml
       override: {network: {past_frames: 3}}
       main: false
-  predict:
-    split: val
-  eval:
-    preset: humanoid
-  report: {}
 ablations:
   - name: frames
     title: Temporal frames

@@ -5,14 +5,8 @@
 # The quick model's training is chaotic under float rounding (docs/GATES.md): differences of a few
 # points between these rows are within what rounding alone gives.
 name: ablation_modality
-out_dir: out/quick
+base: main_quick.yaml        # its data, annotation, prediction, evaluation and report stages
 stages:
-  simulate:
-    config: configs/data/home_quick.yaml
-  annotate:
-    poses: gt
-    fidelity: true
-    fidelity_stride: 24
   models:
     - name: humanoidocc_small
       config: configs/models/humanoidocc_small.yaml
@@ -25,11 +19,6 @@ stages:
       config: configs/models/humanoidocc_small.yaml
       override: {network: {modality: lidar, painting: false}}
       main: false
-  predict:
-    split: val
-  eval:
-    preset: humanoid
-  report: {}
 ablations:
   - name: modality
     title: Input modality

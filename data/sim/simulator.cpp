@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "core/atomic_file.h"
+#include "core/config_base.h"
 #include "core/build_info.h"
 #include "core/config.h"
 #include "core/error.h"
@@ -51,7 +52,7 @@ std::string DataConfig::clip_name(int i) const {
   return buf;
 }
 
-DataConfig DataConfig::load(const fs::path& path) { return parse(read_file(path), path.string()); }
+DataConfig DataConfig::load(const fs::path& path) { return parse(resolve_config_text(path), path.string()); }
 
 DataConfig DataConfig::parse(const std::string& text, const std::string& source) {
   const ConfigNode n = ConfigNode::parse(text, source);

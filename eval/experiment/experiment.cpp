@@ -8,6 +8,7 @@
 
 #include "core/atomic_file.h"
 #include "core/config.h"
+#include "core/config_base.h"
 #include "core/error.h"
 
 namespace fs = std::filesystem;
@@ -15,17 +16,6 @@ namespace fs = std::filesystem;
 namespace hocc::experiment {
 
 namespace {
-
-// Recursively overlays `over` on `base` (maps merge key by key; scalars and lists replace).
-YAML::Node overlay(const YAML::Node& base, const YAML::Node& over) {
-  if (!base.IsMap() || !over.IsMap()) return YAML::Clone(over);
-  YAML::Node out = YAML::Clone(base);
-  for (auto it = over.begin(); it != over.end(); ++it) {
-    const std::string k = it->first.as<std::string>();
-    out[k] = out[k] ? overlay(out[k], it->second) : YAML::Clone(it->second);
-  }
-  return out;
-}
 
 // The leaves of an override as settings ("network.modality": "lidar"), for the ablation tables.
 void flatten(const YAML::Node& n, const std::string& prefix, nlohmann::json* out) {
@@ -52,10 +42,11 @@ bool valid_run_name(const std::string& n) {
   return true;
 }
 
-// The text of a config file the experiment names at `key` of `node`.
-std::string read_text(const std::string& p, const ConfigNode& node, const std::string& key) {
+// The text of a file the experiment names at `key` of `node`: a config's with its `base:` merged
+// (core/config_base.h), since that is what the stage reads and so what its cache key must hash.
+std::string read_text(const std::string& p, const ConfigNode& node, const std::string& key, bool config = true) {
   if (!fs::exists(p)) node.fail_key(key, "file '" + p + "' not found");
-  return read_file(p);
+  return config ? resolve_config_text(p) : read_file(p);
 }
 
 // Reads max_steps and appends the model (run names are unique).
@@ -85,7 +76,7 @@ ModelSpec read_model_entry(const ConfigNode& s, const std::string& experiment_pa
       s.fail_key("config", "'" + m.config + "' is not valid YAML: " + e.what());
     }
     YAML::Emitter em;
-    em << overlay(base, ov.yaml());
+    em << merge_config(base, ov.yaml());
     // The model config's own reader checks the override's keys when `hocc train` loads it.
     m.config_text = "# " + m.config + " with the override of run '" + m.name + "' in " + experiment_path +
                     " (hocc run)\n" + std::string(em.c_str()) + "\n";
@@ -138,7 +129,7 @@ void read_gate(const ConfigNode& stages, ExperimentConfig* exp) {
     g.model = it == models.end() ? 0 : size_t(it - models.begin());
   }
   // The baseline is looked for first (the order hocc run has always reported them in).
-  g.baseline_text = read_text(g.baseline, s, "baseline");
+  g.baseline_text = read_text(g.baseline, s, "baseline", false);
   g.config_text = read_text(g.config, s, "config");
   s.finish();
   exp->gate = g;

@@ -24,7 +24,7 @@ namespace hocc::experiment {
 /// The `simulate` stage: the data config, by path and text.
 struct SimulateSpec {
   std::string config;       ///< path as written in the experiment (relative to the working folder)
-  std::string config_text;  ///< the file's bytes (part of the cache key)
+  std::string config_text;  ///< the file's text, its `base:` merged in (part of the cache key)
 };
 
 /// The `annotate` stage (options of `hocc annotate`).

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/atomic_file.h"
+#include "core/config_base.h"
 #include "core/config.h"
 #include "core/progress.h"
 #include "core/stats.h"
@@ -54,7 +55,7 @@ PredictResult predict(const PredictOptions& opt) {
   const std::vector<std::string> clips = ds.split(opt.split);
   if (clips.empty())
     throw InputError(where_what((ds.root() / "dataset.yaml").string(), "split '" + opt.split + "' has no clips"));
-  const std::string cfg_text = read_file(cfg_path);
+  const std::string cfg_text = resolve_config_text(cfg_path);
   const ConfigNode root = ConfigNode::parse(cfg_text, cfg_path.string());
   models::ModelContext ctx{ds.grid(), ds.classes().num_ids(), ds.classes().free_id, ds.classes().ignore_id};
   baselines::register_baselines();

@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/atomic_file.h"
+#include "core/config_base.h"
 #include "core/config.h"
 #include "core/progress.h"
 #include "eval/runner/ema.h"
@@ -170,7 +171,7 @@ TrainResult fit_reference(const TrainOptions& opt, const std::string& cfg_text, 
 
 TrainResult train(const TrainOptions& opt) {
   const auto wall0 = std::chrono::steady_clock::now();
-  const std::string cfg_text = read_file(opt.config);
+  const std::string cfg_text = resolve_config_text(opt.config);
   const ConfigNode root = ConfigNode::parse(cfg_text, opt.config.string());
   const Dataset ds = Dataset::open(opt.data);
   models::ModelContext ctx{ds.grid(), ds.classes().num_ids(), ds.classes().free_id, ds.classes().ignore_id};

@@ -218,6 +218,22 @@ TEST(Plan, AChangedTextOrOptionChangesExactlyTheKeysDownstream) {
   EXPECT_TRUE(changed(p0, plan_experiment(base, {f.dir / "elsewhere", f.dir})).empty());
 }
 
+// A stage reads its config with the `base:` chain merged in, so a change in a base file is a
+// change of the stage (core/config_base.h).
+TEST(Plan, BaseFilesArePartOfTheKey) {
+  const Files f("base");
+  write_file_atomically(f.dir / "data_base.yaml", "seed: 7\nclips: {train: 1}\n");
+  write_file_atomically(f.dir / "data_top.yaml", "base: data_base.yaml\nseed: 8\n");
+  const std::string exp =
+      f.experiment("b", "name: b\nout_dir: DIR/out\nstages:\n  simulate: {config: DIR/data_top.yaml}\n");
+  const ExperimentConfig e0 = parse_experiment(exp);
+  EXPECT_EQ(e0.simulate->config_text.rfind("# ", 0), 0u);
+  EXPECT_NE(e0.simulate->config_text.find("train: 1"), std::string::npos) << e0.simulate->config_text;
+  const std::string h0 = plan_experiment(e0, {{}, f.dir}).stages[0].hash;
+  write_file_atomically(f.dir / "data_base.yaml", "seed: 7\nclips: {train: 2}\n");
+  EXPECT_NE(plan_experiment(parse_experiment(exp), {{}, f.dir}).stages[0].hash, h0);
+}
+
 TEST(Plan, ReadingAndPlanningWriteNothing) {
   const Files f("pure");
   const std::string exp = f.two_models();
