@@ -7,9 +7,12 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <functional>
+#include <string>
 #include <vector>
 
 #include "core/camera.h"
+#include "core/runtime.h"
 #include "core/transform.h"
 #include "models/losses.h"
 #include "models/model.h"
@@ -84,6 +87,38 @@ inline void run_inference(benchmark::State& state, models::OccupancyModel& m, co
   m.forward(b);
   for (auto _ : state) benchmark::DoNotOptimize(m.forward(b).logits.data_ptr());
   state.counters["threads"] = torch::get_num_threads();
+}
+
+/// Registers BM_<name>TrainStep and BM_<name>Inference for the model config
+/// configs/models/<config> on the head ring with `points` LiDAR points, `iterations` each (CPU
+/// time of the whole process, real time). `setup` runs before the model is loaded (registration of
+/// the model factories, say).
+inline void register_model_benchmarks(const std::string& name, const std::string& config, int64_t points,
+                                      int iterations, const std::function<void()>& setup) {
+  auto load = [=] {
+    init_runtime();
+    setup();
+    return models::load_model(std::string(HOCC_SOURCE_DIR) + "/configs/models/" + config, home_context());
+  };
+  benchmark::RegisterBenchmark(("BM_" + name + "TrainStep").c_str(),
+                               [=](benchmark::State& state) {
+                                 auto m = load();
+                                 run_train_steps(state, *m, ring_batch(*m, points, 1));
+                                 state.counters["params_M"] = double(models::count_parameters(*m)) / 1e6;
+                               })
+      ->Unit(benchmark::kMillisecond)
+      ->Iterations(iterations)
+      ->MeasureProcessCPUTime()
+      ->UseRealTime();
+  benchmark::RegisterBenchmark(("BM_" + name + "Inference").c_str(),
+                               [=](benchmark::State& state) {
+                                 auto m = load();
+                                 run_inference(state, *m, ring_batch(*m, points, 2));
+                               })
+      ->Unit(benchmark::kMillisecond)
+      ->Iterations(iterations)
+      ->MeasureProcessCPUTime()
+      ->UseRealTime();
 }
 
 }  // namespace hocc::bench
