@@ -118,6 +118,24 @@ std::string csv_up_to(const fs::path& path, const char* header, int64_t step) {
   return kept;
 }
 
+// The train.json keys that every run has, learned or counted (docs/TRAINING.md).
+nlohmann::json run_summary(const TrainOptions& opt, const std::string& cfg_text, const Dataset& ds,
+                           const std::vector<std::string>& clips, size_t frames, const models::OccupancyModel& model) {
+  return {{"model", model.name()},
+          {"method", models::model_entry(model.name()).display_name},
+          {"modality", model.modality()},
+          {"config_file", opt.config.string()},
+          {"config_text", cfg_text},
+          {"dataset", fs::absolute(ds.root()).string()},
+          {"split", opt.split},
+          {"clips", clips},
+          {"frames", frames},
+          {"threads", torch::get_num_threads()},
+          {"resumed", opt.resume},
+          {"loss_csv", "loss.csv"},
+          {"weights", "model.pt"}};
+}
+
 }  // namespace
 
 // A non-learned reference predictor (models::OccupancyModel::learned() false): one pass over the
@@ -145,23 +163,8 @@ TrainResult fit_reference(const TrainOptions& opt, const std::string& cfg_text, 
   TrainResult res;
   res.finished = true;
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  nlohmann::json summary = {{"model", model.name()},
-                            {"config_file", opt.config.string()},
-                            {"config_text", cfg_text},
-                            {"dataset", fs::absolute(ds.root()).string()},
-                            {"split", opt.split},
-                            {"clips", clips},
-                            {"frames", frames},
-                            {"steps", 0},
-                            {"learned", false},
-                            {"wall_seconds", res.seconds},
-                            {"params", 0},
-                            {"threads", torch::get_num_threads()},
-                            {"resumed", opt.resume},
-                            {"loss_csv", "loss.csv"},
-                            {"weights", "model.pt"}};
-  summary["method"] = models::model_entry(model.name()).display_name;
-  summary["modality"] = model.modality();
+  nlohmann::json summary = run_summary(opt, cfg_text, ds, clips, frames, model);
+  summary.update({{"steps", 0}, {"learned", false}, {"wall_seconds", res.seconds}, {"params", 0}});
   write_file_atomically(run / "train.json", summary.dump(1) + "\n");
   if (!opt.quiet)
     std::fprintf(stderr, "train: %s is not learned: counted %zu frames in %.1f s, %s\n", model.name().c_str(), frames,
@@ -465,40 +468,27 @@ TrainResult train(const TrainOptions& opt) {
     write_atomically(model_path, [&](const fs::path& tmp) {
       torch::save(std::static_pointer_cast<torch::nn::Module>(model), tmp.string());
     });
-    const nlohmann::json summary = {
-        {"model", model->name()},
-        {"method", models::model_entry(model->name()).display_name},
-        {"modality", model->modality()},
-        {"config_file", opt.config.string()},
-        {"config_text", cfg_text},
-        {"dataset", fs::absolute(ds.root()).string()},
-        {"split", opt.split},
-        {"clips", clips},
-        {"frames", frames},
-        {"seed", seed},
-        {"steps", step},
-        {"epochs", ts.epochs},
-        {"batch_size", ts.batch_size},
-        {"lr", ts.lr},
-        {"ema_decay", ts.ema_decay},
-        {"history_from_epoch", ts.history_from_epoch},
-        {"final_loss", res.final_loss},
-        {"first_loss", totals.empty() ? 0.0 : totals.front()},
-        {"wall_seconds", seconds_before + run_seconds},
-        {"seconds_per_step", (seconds_before + run_seconds) / double(std::max<int64_t>(1, step))},
-        {"params", models::count_parameters(*model)},
-        {"threads", torch::get_num_threads()},
-        {"resumed", opt.resume},
-        {"frames_cached", loader.caching()},
-        {"loss_csv", "loss.csv"},
-        {"eval", val ? nlohmann::json{{"every", ts.eval_every},
-                                      {"split", ts.eval_split},
-                                      {"frames", val->frames()},
-                                      {"preset", ts.eval_preset},
-                                      {"csv", "metrics.csv"},
-                                      {"points", eval_points(eval_path)}}
-                     : nlohmann::json()},
-        {"weights", "model.pt"}};
+    nlohmann::json summary = run_summary(opt, cfg_text, ds, clips, frames, *model);
+    summary.update({{"seed", seed},
+                    {"steps", step},
+                    {"epochs", ts.epochs},
+                    {"batch_size", ts.batch_size},
+                    {"lr", ts.lr},
+                    {"ema_decay", ts.ema_decay},
+                    {"history_from_epoch", ts.history_from_epoch},
+                    {"final_loss", res.final_loss},
+                    {"first_loss", totals.empty() ? 0.0 : totals.front()},
+                    {"wall_seconds", seconds_before + run_seconds},
+                    {"seconds_per_step", (seconds_before + run_seconds) / double(std::max<int64_t>(1, step))},
+                    {"params", models::count_parameters(*model)},
+                    {"frames_cached", loader.caching()},
+                    {"eval", val ? nlohmann::json{{"every", ts.eval_every},
+                                                  {"split", ts.eval_split},
+                                                  {"frames", val->frames()},
+                                                  {"preset", ts.eval_preset},
+                                                  {"csv", "metrics.csv"},
+                                                  {"points", eval_points(eval_path)}}
+                                 : nlohmann::json()}});
     write_file_atomically(run / "train.json", summary.dump(1) + "\n");
   }
   if (!opt.quiet) {

@@ -34,9 +34,7 @@ TEST(ModelRegistry, EveryModelHasADisplayNameAndModality) {
 
 TEST(ModelRegistry, ABuiltModelReportsItsConfiguredSensors) {
   register_baselines();
-  models::ModelContext ctx;
-  ctx.grid = GridSpec::from_range(Eigen::Vector3d(-1.6, -1.6, -0.4), Eigen::Vector3d(1.6, 1.6, 0.4), 0.1);
-  ctx.num_classes = 4;
+  const models::ModelContext ctx = models::testing::tiny_context();
   auto m = models::create_model(
       ConfigNode::parse(
           "model: humanoidocc\nnetwork:\n  modality: lidar\n  past_frames: 0\n  output_stride: 2\n"

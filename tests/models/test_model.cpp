@@ -6,7 +6,6 @@
 #include "core/error.h"
 #include "models/humanoidocc.h"
 #include "models/losses.h"
-#include "test_util.h"
 #include "models/test_util.h"
 
 namespace hocc::models {
@@ -33,12 +32,7 @@ std::string tiny_yaml(const std::string& extra = "", const std::string& modality
          extra;
 }
 
-ModelContext tiny_context() {
-  ModelContext ctx;
-  ctx.grid = GridSpec::from_range(Eigen::Vector3d(-1.6, -1.6, -0.4), Eigen::Vector3d(1.6, 1.6, 0.4), 0.1);
-  ctx.num_classes = 4;
-  return ctx;
-}
+using testing::tiny_context;
 
 TEST(HumanoidOcc, SmallConfigForwardShapeAndParameterCount) {
   auto ctx = testing::home_context();
