@@ -27,6 +27,7 @@ LssCameraConfig LssCameraConfig::from_config(const ConfigNode& node, double dept
     c.depth_bins = models::get_int_in(dn, "bins", c.depth_bins, 2, 512);
     c.depth_loss_weight = dn.get<double>("loss_weight", c.depth_loss_weight);
     if (!(c.depth_loss_weight >= 0 && std::isfinite(c.depth_loss_weight))) dn.fail_key("loss_weight", "must be >= 0");
+    c.depth_target_occupancy = models::get_choice(dn, "target", "lidar", {"lidar", "occupancy"}) == "occupancy";
     if (!(c.depth_min_m > 0 && c.depth_max_m > c.depth_min_m && std::isfinite(c.depth_max_m)))
       dn.fail("expected 0 < min_m < max_m (metres along the ray)");
     dn.finish();
@@ -212,11 +213,16 @@ LssCamera::Lifted LssCamera::lift(const models::FrameBatch& in, bool training, c
   Frustum fr = frustum_rays(in.cameras, in.img_aug, B, cfg_.image_w, cfg_.image_h, fW, fH, cfg_.projection);
   out.points_ego = lift_points(fr.rays, in.T_ego_from_cam, bins_, in.lidar_aug);
   out.valid = fr.valid;
-  if (training && cfg_.depth_loss_weight > 0 && int64_t(in.points.size()) == B) {
-    const double step = (cfg_.depth_max_m - cfg_.depth_min_m) / double(D);
+  const models::DepthBins bins{cfg_.depth_min_m, (cfg_.depth_max_m - cfg_.depth_min_m) / double(D), D};
+  if (training && cfg_.depth_loss_weight > 0 && cfg_.depth_target_occupancy && in.labels.defined()) {
+    TORCH_CHECK(label_grid_.dims.x() == in.labels.size(1), who, ": the labels are not on the output grid");
+    const torch::Tensor target = models::occupancy_depth_bins(in.labels, label_grid_, free_id_, ignore_id_,
+                                                              out.points_ego, out.valid, fW, fH, bins);
+    out.depth_loss = cfg_.depth_loss_weight * models::depth_bce_loss(out.depth, target);
+  } else if (training && cfg_.depth_loss_weight > 0 && !cfg_.depth_target_occupancy && int64_t(in.points.size()) == B) {
     const torch::Tensor target =
         models::lidar_depth_bins(in.points, in.lidar_aug, in.cameras, in.T_ego_from_cam, in.img_aug, cfg_.image_w,
-                                 cfg_.image_h, fW, fH, models::DepthBins{cfg_.depth_min_m, step, D}, cfg_.projection);
+                                 cfg_.image_h, fW, fH, bins, cfg_.projection);
     out.depth_loss = cfg_.depth_loss_weight * models::depth_bce_loss(out.depth, target);
   }
   return out;
@@ -241,6 +247,7 @@ LssBaseline::LssBaseline(std::string name, std::string modality, const models::M
       modality_(std::move(modality)),
       output_stride_(output_stride) {
   camera_ = LssCamera(*this, camera);
+  camera_.set_label_grid(output_grid(), ctx.free_id, ctx.ignore_id);
   blocks_ = camera_.block_names();
 }
 

@@ -13,8 +13,11 @@
 // Config keys (read by LssCameraConfig::from_config from the model's `network` section):
 //   projection: distortion_aware | pinhole      image_size: [W, H]
 //   image_backbone: ResNetConfig (required)     fpn: FPNConfig (its finest output is lifted)
-//   depth: {min_m, max_m, bins, loss_weight}    distance range along the ray (metres), number of
-//                                               bins D, weight of the depth loss (0 = off)
+//   depth: {min_m, max_m, bins, loss_weight,    distance range along the ray (metres), number of
+//           target}                             bins D, weight of the depth loss (0 = off), its
+//                                               target: lidar (BEVDepth: the cells LiDAR points
+//                                               fall in) or occupancy (every cell, from the
+//                                               ground truth's first occupied voxel on its ray)
 //   context_channels (C)
 //   depth_encoder: {channels, convs (1..16)}     optional Conv3x3-BN-ReLU blocks before the 1x1
 //                                               depth / context conv (BEVFusion's DepthLSS: 2 x 256)
@@ -40,7 +43,8 @@ struct LssCameraConfig {
   models::FPNConfig fpn;
   double depth_min_m = 0.3, depth_max_m = 10.3;
   int64_t depth_bins = 50;
-  double depth_loss_weight = 1.0;  ///< BEVDepth's depth BCE (models.md 3.5); 0 = no depth supervision
+  double depth_loss_weight = 1.0;       ///< BEVDepth's depth BCE (models.md 3.5); 0 = no depth supervision
+  bool depth_target_occupancy = false;  ///< depth.target: occupancy (FrameBatch::labels), not LiDAR points
   int64_t context_channels = 64;
   int64_t encoder_channels = 0, encoder_convs = 0;  ///< depth_encoder; 0 convs = the 1x1 conv alone
   DepthNetConfig depth_net;                         ///< the plain 1x1 conv unless depth_net.cm
@@ -111,11 +115,18 @@ class LssCamera {
   Lifted lift(const models::FrameBatch& in, bool training, const std::string& who);
   /// The batch's images [B, N, 3, image_h, image_w] -> BEV features on `bev` from the points with
   /// z in [z_min_m, z_max_m) (ego frame, metres, after lidar_aug). With `training`, LiDAR points
-  /// in the batch and a positive loss weight, also the depth loss. `who` names the model in errors.
+  /// in the batch (or, with depth.target occupancy, labels) and a positive loss weight, also the
+  /// depth loss. `who` names the model in errors.
   Output forward(const models::FrameBatch& in, const models::BevGrid& bev, double z_min_m, double z_max_m,
                  bool training, const std::string& who);
   std::vector<std::string> block_names() const;
   const LssCameraConfig& config() const { return cfg_; }
+  /// The grid and ids of FrameBatch::labels (the model's output grid), for depth.target occupancy.
+  void set_label_grid(const GridSpec& grid, int64_t free_id, int64_t ignore_id) {
+    label_grid_ = grid;
+    free_id_ = free_id;
+    ignore_id_ = ignore_id;
+  }
   /// Bin centres [D] double, metres along the unit ray: min_m + k (max_m - min_m) / D.
   const torch::Tensor& bins() const { return bins_; }
 
@@ -127,6 +138,8 @@ class LssCamera {
   torch::nn::Sequential depth_encoder_{nullptr};
   torch::nn::Conv2d depth_net_{nullptr};  ///< one of these two
   CmDepthNet cm_depth_net_{nullptr};
+  GridSpec label_grid_;
+  int64_t free_id_ = 0, ignore_id_ = 255;
 };
 
 /// The BEV plane of `grid` at `stride` dataset voxels per cell (same origin, cells of stride x

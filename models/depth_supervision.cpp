@@ -50,6 +50,49 @@ torch::Tensor lidar_depth_bins(const std::vector<torch::Tensor>& points, const t
   return torch::where(in, k + 1.0, torch::zeros_like(k)).to(torch::kLong).view({B * N, fH, fW});
 }
 
+torch::Tensor occupancy_depth_bins(const torch::Tensor& labels, const GridSpec& grid, int64_t free_id,
+                                   int64_t ignore_id, const torch::Tensor& points_ego, const torch::Tensor& valid,
+                                   int64_t fW, int64_t fH, const DepthBins& bins, double sample_m) {
+  torch::NoGradGuard ng;
+  const int64_t B = points_ego.size(0), N = points_ego.size(1), P = points_ego.size(3);
+  TORCH_CHECK(points_ego.size(2) >= 2 && P == fH * fW && labels.dim() == 4 && labels.size(0) == B,
+              "occupancy_depth_bins: points_ego [B, N, D >= 2, fH * fW, 3], labels [B, X, Y, Z]");
+  const int64_t X = grid.dims.x(), Y = grid.dims.y(), Z = grid.dims.z();
+  TORCH_CHECK(labels.size(1) == X && labels.size(2) == Y && labels.size(3) == Z,
+              "occupancy_depth_bins: labels do not match the grid");
+  // Each cell's ray from its first two bin points: origin and unit direction per metre of distance.
+  const torch::Tensor p0 = points_ego.select(2, 0), p1 = points_ego.select(2, 1);  // [B, N, P, 3]
+  const torch::Tensor dir = (p1 - p0) / bins.step_m;
+  const torch::Tensor origin = p0 - bins.min_m * dir;
+  // The distances that round to a bin, as in lidar_depth_bins: [min - step / 2, min + (D - 1/2) step).
+  const double from_m = std::max(0.0, bins.min_m - 0.5 * bins.step_m);
+  const double to_m = bins.min_m + (double(bins.bins) - 0.5) * bins.step_m;
+  const torch::Tensor t = torch::arange(from_m, to_m, sample_m, torch::kDouble);  // [S]
+  const int64_t S = t.size(0);
+  torch::Tensor result = torch::zeros({B, N, P}, torch::kLong);
+  const torch::Tensor lo = torch::tensor({grid.min_m.x(), grid.min_m.y(), grid.min_m.z()}, torch::kDouble);
+  const torch::Tensor dims = torch::tensor({X, Y, Z}, torch::kLong);
+  for (int64_t b = 0; b < B; ++b) {
+    // [N, P, S, 3] sample points -> voxel indices; one sample at a time along the ray would be
+    // slower than this whole-frame gather (6 x 720 x 280 samples at the small config).
+    const torch::Tensor pts = origin[b].unsqueeze(2) + t.view({1, 1, S, 1}) * dir[b].unsqueeze(2);
+    const torch::Tensor idx = torch::floor((pts - lo) / grid.voxel_m).to(torch::kLong);
+    const torch::Tensor inside = ((idx >= 0) & (idx < dims)).all(-1);  // [N, P, S]
+    const torch::Tensor ci = idx.clamp_min(0).minimum(dims - 1);
+    const torch::Tensor flat = (ci.select(-1, 0) * Y + ci.select(-1, 1)) * Z + ci.select(-1, 2);
+    const torch::Tensor lab = labels[b].flatten().to(torch::kLong).index({flat.flatten()}).view(flat.sizes());
+    const torch::Tensor occupied = inside & (lab != free_id) & (lab != ignore_id);
+    const torch::Tensor stop = occupied | (inside & (lab == ignore_id));
+    // First stopping sample (argmax of the first true); none: no target.
+    const torch::Tensor any = stop.any(-1);
+    const torch::Tensor first = stop.to(torch::kByte).argmax(-1);  // [N, P]
+    const torch::Tensor hit = any & occupied.gather(-1, first.unsqueeze(-1)).squeeze(-1) & valid[b];
+    const torch::Tensor k = torch::round((t.index({first}) - bins.min_m) / bins.step_m).clamp(0, bins.bins - 1);
+    result[b] = torch::where(hit, k.to(torch::kLong) + 1, torch::zeros_like(first));
+  }
+  return result.view({B * N, fH, fW});
+}
+
 torch::Tensor depth_bce_loss(const torch::Tensor& depth_prob, const torch::Tensor& target) {
   const int64_t D = depth_prob.size(1);
   TORCH_CHECK(target.dim() == 3 && target.size(0) == depth_prob.size(0) && target.size(1) == depth_prob.size(2) &&

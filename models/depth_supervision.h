@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/camera.h"
+#include "core/grid.h"
 #include "models/geometry.h"
 
 namespace hocc::models {
@@ -34,6 +35,22 @@ torch::Tensor lidar_depth_bins(const std::vector<torch::Tensor>& points, const t
                                const std::vector<CameraModel>& cams, const torch::Tensor& T_ego_from_cam,
                                const torch::Tensor& img_aug, int64_t W_in, int64_t H_in, int64_t fW, int64_t fH,
                                const DepthBins& bins, ProjectionMode mode);
+
+/// Target bin of every frustum cell from the ground-truth occupancy (dense: every cell whose ray
+/// meets an occupied voxel, where LiDAR gives only the cells its beams hit). Each cell's ray is
+/// sampled every `sample_m` metres over the distances that round to a bin; the first sample in a
+/// voxel that is neither free nor ignored gives the distance, coded as lidar_depth_bins does. A ray
+/// that meets an ignored voxel (outside the label mask) first, or leaves the grid, or has no ray
+/// (`valid` false) gets 0 (no target).
+///   labels      [B, X, Y, Z] integer class ids on `grid` ((augmented) ego frame, as the
+///               training target of the occupancy loss)
+///   points_ego  [B, N, D, P = fH * fW, 3] double: bin k of each cell ray at distance
+///               bins.min_m + k * bins.step_m, (augmented) ego frame, metres (LssCamera's lift)
+///   valid       [B, N, P] bool
+/// Returns [B * N, fH, fW] int64.
+torch::Tensor occupancy_depth_bins(const torch::Tensor& labels, const GridSpec& grid, int64_t free_id,
+                                   int64_t ignore_id, const torch::Tensor& points_ego, const torch::Tensor& valid,
+                                   int64_t fW, int64_t fH, const DepthBins& bins, double sample_m = 0.05);
 
 /// sum over bins of BCE(depth_prob, onehot(target - 1)) over the cells with target > 0, divided by
 /// their count (models.md 3.5, unweighted). depth_prob [B * N, D, fH, fW] softmax probabilities;

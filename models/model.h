@@ -37,6 +37,10 @@ struct FrameBatch {
   /// B tensors [P_b] uint8: each point's annotated class id (255 = unlabelled), aligned with
   /// `points`; filled by the training loader only (auxiliary point-label losses), else empty.
   std::vector<torch::Tensor> point_labels;
+  /// [B, X', Y', Z'] int64: the occupancy loss's target on output_grid() (class ids; ignore_id where
+  /// the label mask hides a voxel), filled by the trainer only (depth targets from the ground
+  /// truth, baselines/lss.h), else undefined.
+  torch::Tensor labels;
   /// The N cameras' intrinsics at their full resolution (the rig's; the same for every sample).
   std::vector<CameraModel> cameras;
   /// [B, N, 4, 4] float64: camera (OpenCV optical frame) -> ego of this frame, including the

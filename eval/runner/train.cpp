@@ -402,8 +402,9 @@ TrainResult train(const TrainOptions& opt) {
         samples.push_back(loader.get(it.clip, it.frame));
         starts.push_back(it.sequence_start || (step == start_step && resumed_inexact));
       }
-      const models::FrameBatch batch = loader.collate(samples, starts);
+      models::FrameBatch batch = loader.collate(samples, starts);
       const torch::Tensor target = FrameLoader::targets(samples);
+      batch.labels = target;
       const double lr = learning_rate(ts, step, total);
       for (auto& g : optim.param_groups()) static_cast<torch::optim::AdamWOptions&>(g.options()).lr(lr);
       optim.zero_grad();

@@ -5,6 +5,7 @@
 
 #include "baselines/baselines.h"
 #include "baselines/bevdet.h"
+#include "common/test_util.h"
 #include "core/config.h"
 #include "core/error.h"
 #include "models/losses.h"
@@ -242,6 +243,32 @@ TEST(BevDet, DepthLossFromLidarPointsInTrainingOnly) {
       ConfigNode::parse(y.replace(y.find("bins: 12"), 8, "bins: 12, loss_weight: 0"), "m.yaml"), ctx);
   off->train();
   EXPECT_FALSE(off->forward(b).aux_loss.defined());
+}
+
+// depth.target occupancy: the depth loss comes from FrameBatch::labels (the trainer's target),
+// not from the LiDAR points, and only in training.
+TEST(BevDet, OccupancyDepthTargetFromTheTrainingLabels) {
+  register_baselines();
+  std::string y = tiny_yaml();
+  y.replace(y.find("bins: 12"), 8, "bins: 12, target: occupancy");
+  auto m = models::create_model(ConfigNode::parse(y, "m.yaml"), models::testing::tiny_context());
+  FrameBatch b = ring_batch(*m, 2, 400, 7);
+  m->train();
+  EXPECT_FALSE(m->forward(b).aux_loss.defined());  // points but no labels
+  m->reset_history();
+  const auto dims = m->output_grid().dims;
+  b.labels = torch::ones({2, dims.x(), dims.y(), dims.z()}, torch::kLong);  // every voxel occupied
+  const auto out = m->forward(b);
+  ASSERT_TRUE(out.aux_loss.defined());
+  EXPECT_GT(out.aux_loss.item<double>(), 0);
+  m->reset_history();
+  m->eval();
+  EXPECT_FALSE(m->forward(b).aux_loss.defined());
+  y.replace(y.find("target: occupancy"), 17, "target: sonar");
+  EXPECT_NE(test::error_of([&] {
+              models::create_model(ConfigNode::parse(y, "m.yaml"), models::testing::tiny_context());
+            }).find("depth.target"),
+            std::string::npos);
 }
 
 TEST(BevDet, OverfitsTwoFrames) {

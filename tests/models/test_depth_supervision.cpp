@@ -99,3 +99,45 @@ TEST(DepthSupervision, LossIsTheBinaryCrossEntropyOverCellsWithAPoint) {
 
 }  // namespace
 }  // namespace hocc::models
+
+namespace hocc::models {
+namespace {
+
+// Four cell rays from (0.025, 0.025, 0.025) (so that no sample lies on a voxel face) on a
+// 2.5 x 2 x 0.5 m grid at 0.1 m (ids: 0 free, 3 wall, 255 ignore): +x meets a wall at x = 1.1 .. 1.2,
+// +y leaves the grid through free space, -x meets an ignored voxel before a wall, -y has no ray.
+TEST(DepthSupervision, OccupancyTargetIsTheFirstOccupiedVoxelOnTheRay) {
+  using torch::indexing::Slice;
+  const GridSpec g = GridSpec::from_range(Eigen::Vector3d(-1, -1, -0.2), Eigen::Vector3d(1.5, 1, 0.3), 0.1);
+  torch::Tensor labels = torch::zeros({1, g.dims.x(), g.dims.y(), g.dims.z()}, torch::kLong);
+  labels.index_put_({0, 21, Slice(), Slice()}, 3);  // x in [1.1, 1.2)
+  labels.index_put_({0, 0, Slice(), Slice()}, 3);   // x in [-1.0, -0.9)
+  labels.index_put_({0, 4, 10, 2}, 255);            // the voxel of (-0.55, 0.025, 0.025)
+  const double dirs[4][3] = {{1, 0, 0}, {0, 1, 0}, {-1, 0, 0}, {0, -1, 0}};
+  auto lifted = [&](const DepthBins& bins) {
+    torch::Tensor pts = torch::zeros({1, 1, bins.bins, 4, 3}, torch::kDouble);
+    for (int64_t k = 0; k < bins.bins; ++k)
+      for (int64_t c = 0; c < 4; ++c) {
+        const double d = bins.min_m + double(k) * bins.step_m;
+        for (int a = 0; a < 3; ++a) pts[0][0][k][c][a] = 0.025 + d * dirs[c][a];
+      }
+    return pts;
+  };
+  const DepthBins bins{0.3, 0.5, 4};  // centres 0.3, 0.8, 1.3, 1.8 m
+  const torch::Tensor valid = torch::tensor({true, true, true, false}).view({1, 1, 4});
+  const torch::Tensor t = occupancy_depth_bins(labels, g, 0, 255, lifted(bins), valid, 2, 2, bins);
+  ASSERT_EQ(t.sizes(), (std::vector<int64_t>{1, 2, 2}));
+  EXPECT_EQ(t[0][0][0].item<int64_t>(), 2 + 1);  // the wall 1.1 m away: bin 2 (1.3 m)
+  EXPECT_EQ(t[0][0][1].item<int64_t>(), 0);      // through free space out of the grid
+  EXPECT_EQ(t[0][1][0].item<int64_t>(), 0);      // the ignored voxel hides the wall behind it
+  EXPECT_EQ(t[0][1][1].item<int64_t>(), 0);      // no ray
+  // Without the ignored voxel, -x meets its wall 0.95 m away: bin 1 (0.8 m).
+  labels.index_put_({0, 4, 10, 2}, 0);
+  EXPECT_EQ(occupancy_depth_bins(labels, g, 0, 255, lifted(bins), valid, 2, 2, bins)[0][1][0].item<int64_t>(), 1 + 1);
+  // Bins that reach only 1.0 m (centres 0.3 .. 0.9): the +x wall is too far for a target.
+  const DepthBins near{0.3, 0.2, 4};
+  EXPECT_EQ(occupancy_depth_bins(labels, g, 0, 255, lifted(near), valid, 2, 2, near)[0][0][0].item<int64_t>(), 0);
+}
+
+}  // namespace
+}  // namespace hocc::models
