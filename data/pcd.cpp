@@ -30,44 +30,24 @@ constexpr FieldSpec kFields[] = {
 };
 constexpr uint32_t kPointStep = 28;
 
+// One field value from unaligned bytes, in host byte order (as PCL writes binary PCD).
+template <typename T>
+double load_as(const uint8_t* p) {
+  T v;
+  std::memcpy(&v, p, sizeof v);
+  return double(v);
+}
+
 double read_value(const uint8_t* p, uint8_t type) {
   switch (type) {
-    case pcl::PCLPointField::INT8: {
-      int8_t v;
-      std::memcpy(&v, p, 1);
-      return v;
-    }
+    case pcl::PCLPointField::INT8: return load_as<int8_t>(p);
     case pcl::PCLPointField::UINT8: return *p;
-    case pcl::PCLPointField::INT16: {
-      int16_t v;
-      std::memcpy(&v, p, 2);
-      return v;
-    }
-    case pcl::PCLPointField::UINT16: {
-      uint16_t v;
-      std::memcpy(&v, p, 2);
-      return v;
-    }
-    case pcl::PCLPointField::INT32: {
-      int32_t v;
-      std::memcpy(&v, p, 4);
-      return v;
-    }
-    case pcl::PCLPointField::UINT32: {
-      uint32_t v;
-      std::memcpy(&v, p, 4);
-      return v;
-    }
-    case pcl::PCLPointField::FLOAT32: {
-      float v;
-      std::memcpy(&v, p, 4);
-      return v;
-    }
-    case pcl::PCLPointField::FLOAT64: {
-      double v;
-      std::memcpy(&v, p, 8);
-      return v;
-    }
+    case pcl::PCLPointField::INT16: return load_as<int16_t>(p);
+    case pcl::PCLPointField::UINT16: return load_as<uint16_t>(p);
+    case pcl::PCLPointField::INT32: return load_as<int32_t>(p);
+    case pcl::PCLPointField::UINT32: return load_as<uint32_t>(p);
+    case pcl::PCLPointField::FLOAT32: return load_as<float>(p);
+    case pcl::PCLPointField::FLOAT64: return load_as<double>(p);
     default: return 0;
   }
 }
