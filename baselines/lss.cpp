@@ -214,16 +214,15 @@ LssCamera::Lifted LssCamera::lift(const models::FrameBatch& in, bool training, c
   out.points_ego = lift_points(fr.rays, in.T_ego_from_cam, bins_, in.lidar_aug);
   out.valid = fr.valid;
   const models::DepthBins bins{cfg_.depth_min_m, (cfg_.depth_max_m - cfg_.depth_min_m) / double(D), D};
-  if (training && cfg_.depth_loss_weight > 0 && cfg_.depth_target_occupancy && in.labels.defined()) {
-    TORCH_CHECK(label_grid_.dims.x() == in.labels.size(1), who, ": the labels are not on the output grid");
-    const torch::Tensor target = models::occupancy_depth_bins(in.labels, label_grid_, free_id_, ignore_id_,
-                                                              out.points_ego, out.valid, fW, fH, bins);
-    out.depth_loss = cfg_.depth_loss_weight * models::depth_bce_loss(out.depth, target);
-  } else if (training && cfg_.depth_loss_weight > 0 && !cfg_.depth_target_occupancy && int64_t(in.points.size()) == B) {
-    const torch::Tensor target =
-        models::lidar_depth_bins(in.points, in.lidar_aug, in.cameras, in.T_ego_from_cam, in.img_aug, cfg_.image_w,
-                                 cfg_.image_h, fW, fH, bins, cfg_.projection);
-    out.depth_loss = cfg_.depth_loss_weight * models::depth_bce_loss(out.depth, target);
+  if (training && cfg_.depth_loss_weight > 0) {
+    torch::Tensor target;  // stays undefined without labels (occupancy) or points (lidar)
+    if (cfg_.depth_target_occupancy && in.labels.defined())
+      target = models::occupancy_depth_bins(in.labels, label_grid_, free_id_, ignore_id_, out.points_ego, out.valid, fW,
+                                            fH, bins);
+    else if (!cfg_.depth_target_occupancy && int64_t(in.points.size()) == B)
+      target = models::lidar_depth_bins(in.points, in.lidar_aug, in.cameras, in.T_ego_from_cam, in.img_aug,
+                                        cfg_.image_w, cfg_.image_h, fW, fH, bins, cfg_.projection);
+    if (target.defined()) out.depth_loss = cfg_.depth_loss_weight * models::depth_bce_loss(out.depth, target);
   }
   return out;
 }

@@ -28,10 +28,6 @@ ConfigNode with_bases(const YAML::Node& doc, const std::string& file) {
   return ConfigNode(std::move(merged), name, "");
 }
 
-std::string yaml_error(const std::string& where, const YAML::Exception& e) {
-  return where + ": invalid YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg;
-}
-
 }  // namespace
 
 ConfigNode ConfigNode::load_file(const std::filesystem::path& path) {
@@ -40,7 +36,7 @@ ConfigNode ConfigNode::load_file(const std::filesystem::path& path) {
   try {
     doc = YAML::LoadFile(path.string());
   } catch (const YAML::Exception& e) {
-    throw InputError(yaml_error(path.string(), e));
+    throw InputError(detail::yaml_error(path.string(), e));
   }
   return with_bases(doc, path.string());
 }
@@ -50,7 +46,7 @@ ConfigNode ConfigNode::parse(const std::string& text, const std::string& source)
   try {
     doc = YAML::Load(text);
   } catch (const YAML::Exception& e) {
-    throw InputError(yaml_error(source, e));
+    throw InputError(detail::yaml_error(source, e));
   }
   return with_bases(doc, source);
 }

@@ -9,6 +9,10 @@ namespace fs = std::filesystem;
 
 namespace hocc {
 
+std::string detail::yaml_error(const std::string& where, const YAML::Exception& e) {
+  return where + ": invalid YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg;
+}
+
 YAML::Node merge_config(const YAML::Node& base, const YAML::Node& over) {
   if (!base.IsMap() || !over.IsMap()) return YAML::Clone(over);
   YAML::Node out = YAML::Clone(base);
@@ -28,8 +32,7 @@ YAML::Node load_yaml(const fs::path& p, const std::string& where) {
   try {
     return YAML::LoadFile(p.string());
   } catch (const YAML::Exception& e) {
-    throw InputError(p.string() + ": invalid YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg +
-                     " (via base of " + where + ")");
+    throw InputError(detail::yaml_error(p.string(), e) + " (via base of " + where + ")");
   }
 }
 
@@ -65,7 +68,7 @@ std::string resolve_config_text(const fs::path& path) {
   try {
     doc = YAML::Load(text);
   } catch (const YAML::Exception& e) {
-    throw InputError(path.string() + ": invalid YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+    throw InputError(detail::yaml_error(path.string(), e));
   }
   if (!has_base(doc)) return text;
   std::vector<std::string> chain;

@@ -34,4 +34,9 @@ YAML::Node resolve_base(const YAML::Node& doc, const std::filesystem::path& file
 /// not depend on where the files are). An unreadable file is an InputError.
 std::string resolve_config_text(const std::filesystem::path& path);
 
+namespace detail {
+/// "WHERE: invalid YAML at line N: what": the one message of a YAML syntax error.
+std::string yaml_error(const std::string& where, const YAML::Exception& e);
+}  // namespace detail
+
 }  // namespace hocc
