@@ -9,27 +9,11 @@
 #include "core/error.h"
 #include "eval/commands.h"
 #include "eval/gate/gate.h"
+#include "metrics/evaluator.h"
 
 namespace fs = std::filesystem;
 
 namespace hocc::cli {
-
-namespace {
-
-nlohmann::json read_result(const std::string& path, const char* what) {
-  if (!fs::exists(path)) throw InputError(path + ": " + what + " not found");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(read_file(path));
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(path + ": not valid JSON: " + e.what());
-  }
-  if (!j.is_object() || j.value("format", "") != "hocc-metrics-result/1")
-    throw InputError(path + ": format: expected an `hocc eval` result (\"format\": \"hocc-metrics-result/1\")");
-  return j;
-}
-
-}  // namespace
 
 void register_gate(CLI::App& app, CommandContext& ctx) {
   auto* cmd = app.add_subcommand("gate",
@@ -45,8 +29,8 @@ void register_gate(CLI::App& app, CommandContext& ctx) {
   cmd->add_option("--out", o->out, "Write the outcome as JSON (hocc-gate/1)");
   cmd->callback([o, &ctx]() {
     const gate::GateConfig cfg = gate::load_gate_config(o->config);
-    const nlohmann::json baseline = read_result(o->baseline, "baseline");
-    const nlohmann::json result = read_result(o->result, "result");
+    const nlohmann::json baseline = metrics::read_result_file(o->baseline, "baseline");
+    const nlohmann::json result = metrics::read_result_file(o->result, "result");
     const gate::GateOutcome g = gate::run_gate(cfg, baseline, o->baseline, result, o->result);
     if (!o->out.empty()) write_file_atomically(o->out, g.to_json().dump(1) + "\n");
     std::cout << g.format_table();

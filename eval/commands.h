@@ -26,6 +26,7 @@ void register_train(CLI::App& app, CommandContext& ctx);       // hocc train --c
 void register_predict(CLI::App& app, CommandContext& ctx);     // hocc predict --run RUN_DIR --data DATASET --out PRED
 void register_model_info(CLI::App& app, CommandContext& ctx);  // hocc model-info --config C
 void register_gate(CLI::App& app, CommandContext& ctx);        // hocc gate --result R --baseline B --config G
+void register_compare(CLI::App& app, CommandContext& ctx);     // hocc compare A B [--out COMPARE.json]
 // Further commands register themselves in main.cpp (one line each):
 //   register_simulate, register_annotate, register_eval, register_merge, register_render,
 //   register_report, register_train, register_predict, register_model_info, register_run, ...

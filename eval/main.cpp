@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
   hocc::cli::register_predict(app, ctx);
   hocc::cli::register_model_info(app, ctx);
   hocc::cli::register_gate(app, ctx);
+  hocc::cli::register_compare(app, ctx);
 
   try {
     app.parse(argc, argv);

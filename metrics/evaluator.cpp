@@ -7,6 +7,7 @@
 #include <random>
 #include <sstream>
 
+#include "core/atomic_file.h"
 #include "core/classset.h"
 #include "core/stats.h"
 #include "core/config.h"
@@ -14,10 +15,10 @@
 
 namespace hocc::metrics {
 
+nlohmann::json num_or_null(double v) { return std::isnan(v) ? nlohmann::json(nullptr) : nlohmann::json(v); }
+
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-nlohmann::json num_or_null(double v) { return std::isnan(v) ? nlohmann::json(nullptr) : nlohmann::json(v); }
 
 RayPattern pattern_from_spec(const nlohmann::json& spec, const std::string& where) {
   if (spec.is_string()) {
@@ -461,6 +462,20 @@ Evaluator Evaluator::merge_results(const std::vector<nlohmann::json>& results, c
     for (const auto& s : r.at("frames").at("skipped_frames")) e.skipped_.push_back(s.get<std::string>());
   }
   return e;
+}
+
+nlohmann::json read_result_file(const std::filesystem::path& path, const std::string& what) {
+  if (!std::filesystem::exists(path)) throw InputError(path.string() + ": " + what + " not found");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(read_file(path));
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(path.string() + ": not valid JSON: " + e.what());
+  }
+  if (!j.is_object() || j.value("format", "") != "hocc-metrics-result/1")
+    throw InputError(path.string() +
+                     ": format: expected an `hocc eval` result (\"format\": \"hocc-metrics-result/1\")");
+  return j;
 }
 
 std::string format_table(const nlohmann::json& r) {

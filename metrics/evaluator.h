@@ -108,8 +108,15 @@ class Evaluator {
   ClipAccumulators fresh() const;
 };
 
+/// Reads the result document of `hocc eval` at `path` ("what" names it in errors: "result",
+/// "baseline"); InputError naming the file when it is missing, not JSON or not a result.
+nlohmann::json read_result_file(const std::filesystem::path& path, const std::string& what = "result");
+
 /// Human-readable table of a result document.
 std::string format_table(const nlohmann::json& result);
+
+/// A value for a result document: null for NaN (JSON has no NaN).
+nlohmann::json num_or_null(double v);
 
 /// Threshold as used in key names: 1 -> "1", 0.25 -> "0.25".
 std::string threshold_key(double t);

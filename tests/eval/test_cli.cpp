@@ -211,6 +211,25 @@ TEST(Cli, RunSmokeExperimentEndToEndThenFromCache) {
                 .status,
             2);
 
+  // hocc compare: the result against itself differs by nothing and resolves nothing; its JSON is
+  // written; a result with another metric configuration or a missing one is exit 2, nothing written.
+  Result c = run("compare " + result.string() + " " + result.string() + "," + result.string() + " --out " +
+                 (out / "cmp.json").string());
+  EXPECT_EQ(c.status, 0) << c.output;
+  EXPECT_NE(c.output.find("1 / 2 seeds"), std::string::npos) << c.output;
+  const nlohmann::json cj = nlohmann::json::parse(read_file(out / "cmp.json"));
+  EXPECT_EQ(cj["metrics"]["mIoU"]["diff"].get<double>(), 0.0);
+  EXPECT_FALSE(cj["metrics"]["mIoU"]["resolved"].get<bool>());
+  nlohmann::json other = nlohmann::json::parse(read_file(result));
+  other["config"]["mask"] = "none";
+  write_file_atomically(out / "other.json", other.dump());
+  c = run("compare " + result.string() + " " + (out / "other.json").string() + " --out " +
+          (out / "cmp2.json").string());
+  EXPECT_EQ(c.status, 2) << c.output;
+  EXPECT_NE(c.output.find("metric configuration differs"), std::string::npos) << c.output;
+  EXPECT_FALSE(fs::exists(out / "cmp2.json"));
+  EXPECT_EQ(run("compare " + result.string() + " " + (out / "missing.json").string()).status, 2);
+
   std::string exp = read_file(src + "/configs/experiments/smoke.yaml");
   for (const char* c : {"configs/data/", "configs/models/"})
     for (size_t pos = 0; (pos = exp.find(c, pos)) != std::string::npos; pos += src.size() + 1 + std::strlen(c))
