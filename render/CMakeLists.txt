@@ -10,6 +10,10 @@ set(HOCC_RENDER_DATA_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/dataset_views.cpp ${CMA
 if(NOT TARGET hocc_data)
   list(REMOVE_ITEM HOCC_RENDER_SOURCES ${HOCC_RENDER_DATA_SOURCES})
 endif()
+# The report's difference tables need hocc_metrics (metrics/compare.h).
+if(NOT TARGET hocc_metrics)
+  list(REMOVE_ITEM HOCC_RENDER_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/report_differences.cpp)
+endif()
 # The report page's style and script (render/assets/page/) are compiled in: see embedded_assets.h.
 set(HOCC_RENDER_EMBEDDED "")
 foreach(file report.css report.js)
@@ -27,6 +31,10 @@ add_library(hocc_render ${HOCC_RENDER_SOURCES} ${HOCC_RENDER_EMBEDDED})
 target_link_libraries(hocc_render PUBLIC hocc_core PRIVATE PkgConfig::OSMESA PkgConfig::WEBPMUX
   VTK::CommonCore VTK::CommonDataModel VTK::IOXML Threads::Threads)
 target_compile_definitions(hocc_render PRIVATE HOCC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+if(TARGET hocc_metrics)
+  target_link_libraries(hocc_render PRIVATE hocc_metrics)
+  target_compile_definitions(hocc_render PRIVATE HOCC_RENDER_HAS_METRICS=1)
+endif()
 if(TARGET hocc_data)
   target_link_libraries(hocc_render PUBLIC hocc_data)
   target_compile_definitions(hocc_render PUBLIC HOCC_RENDER_HAS_DATA=1)

@@ -31,6 +31,14 @@ void dataset_section(const Manifest& m, Page& page, std::optional<Dataset>& ds);
 /// prediction when there is one, and each clip's frames as an animation.
 void dataset_gallery(const Manifest& m, Page& page, const Dataset& ds);
 #endif
+#ifdef HOCC_RENDER_HAS_METRICS
+/// The table of `others` (each but `ref`) against `ref`: differences with paired bootstrap
+/// intervals over clips and the probability of improvement (metrics/compare.h); a row whose
+/// results do not pair with the reference's says why. Nothing when no row is left or when the
+/// reference's result has no per-clip counts.
+void differences_table(Page& page, const Run& ref, const std::vector<const Run*>& others, const std::string& id,
+                       const std::string& title);
+#endif
 /// The annotation fidelity JSON as tables of its leaves.
 void fidelity_section(const Manifest& m, Page& page);
 /// Rendered views of the gallery frames (PNG and animated WebP under img/); `ds` is the opened

@@ -145,6 +145,15 @@ void benchmark_section(const Manifest& m, Page& page) {
   }
   page.body << "<section id=\"benchmark\"><h2>Benchmark</h2>\n";
   page.add_table(t);
+#ifdef HOCC_RENDER_HAS_METRICS
+  // Differences against the first learned HumanoidOcc row (else the first learned row).
+  const Run* ref = nullptr;
+  for (const Run* r : runs)
+    if (!r->reference && r->method.find("HumanoidOcc") != std::string::npos && !ref) ref = r;
+  for (const Run* r : runs)
+    if (!r->reference && !ref) ref = r;
+  if (ref) differences_table(page, *ref, runs, "main_differences", "Table 1b. Differences against " + ref->name);
+#endif
   precision_recall_table(page, runs);
   band_table(page, runs);
   page.body << "</section>\n";
@@ -235,6 +244,11 @@ void ablations_section(const Manifest& m, Page& page) {
       }
     }
     page.add_table(t);
+#ifdef HOCC_RENDER_HAS_METRICS
+    if (!rv.empty())
+      differences_table(page, *rv.front(), rv, "ablation_" + a.name + "_differences",
+                        "Ablation: " + a.title + ", differences against " + rv.front()->name);
+#endif
     if (!data.empty())
       page.add_chart({"ablation_" + std::to_string(ai), "", "Ablation curve: " + a.title + " (mIoU and RayIoU, %).",
                       ablation_spec(a.title, a.variable, numeric, data)});

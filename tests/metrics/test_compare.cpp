@@ -7,46 +7,16 @@
 #include "core/error.h"
 #include "metrics/compare.h"
 #include "metrics/evaluator.h"
+#include "common/scored_results.h"
 
 using namespace hocc;
 using namespace hocc::metrics;
 
 namespace {
 
-MetricConfig tiny_config() {
-  MetricConfig c;
-  c.preset = "tiny";
-  c.grid = GridSpec::from_range({-2, -2, 0}, {2, 2, 1}, 0.5);
-  c.class_names = {"free", "a", "b"};
-  c.free_id = 0;
-  c.evaluated = {1, 2};
-  c.mask = MaskPolicy::kNone;
-  c.fixed_origins = {{0.1, 0.0, 0.5}};
-  c.bootstrap_resamples = 20;
-  return c;
-}
-
-/// A result of `clips` clips of 3 frames; each voxel's prediction is wrong where noise(i, f) holds.
-template <class Noise>
-nlohmann::json scored(const MetricConfig& c, int clips, Noise noise, const std::string& prefix = "val_") {
-  Evaluator e(c);
-  const size_t n = c.grid.num_voxels();
-  for (int f = 0; f < 3 * clips; ++f) {
-    std::vector<uint8_t> g(n), p(n);
-    for (size_t i = 0; i < n; ++i) {
-      g[i] = (i * 7 + size_t(f)) % 5 < 2 ? uint8_t(1 + (i + size_t(f)) % 2) : 0;
-      p[i] = noise(i, f) ? uint8_t((g[i] + 1) % 3) : g[i];
-    }
-    FrameInput in;
-    in.clip = prefix + std::to_string(f / 3);
-    in.frame = std::to_string(f);
-    in.gt = g.data();
-    in.pred = p.data();
-    in.origins = {{0.1, 0.0, 0.5}};
-    e.add_frame(in, 1);
-  }
-  return e.result();
-}
+using test::scored_result;
+using test::tiny_metric_config;
+using test::wrong_at_rate;
 
 CompareSide side(const std::string& name, std::vector<nlohmann::json> results) {
   CompareSide s;
@@ -55,16 +25,11 @@ CompareSide side(const std::string& name, std::vector<nlohmann::json> results) {
   return s;
 }
 
-/// Wrong on a fraction of the voxels that differs from clip to clip (so the bootstrap has spread).
-auto noisy(int rate, int salt) {
-  return [rate, salt](size_t i, int f) { return (i * 13 + size_t(f) * 7 + size_t(salt)) % 100 < size_t(rate + f); };
-}
-
 }  // namespace
 
 TEST(Compare, IdenticalSidesDifferByExactlyNothing) {
-  const MetricConfig c = tiny_config();
-  const nlohmann::json r = scored(c, 4, noisy(30, 0));
+  const MetricConfig c = tiny_metric_config();
+  const nlohmann::json r = scored_result(c, 4, wrong_at_rate(30, 0));
   const Comparison cmp = compare_results(side("a", {r}), side("b", {r}));
   ASSERT_EQ(cmp.metrics.size(), 3u);
   EXPECT_EQ(cmp.metrics[0].metric, "mIoU");
@@ -82,9 +47,11 @@ TEST(Compare, IdenticalSidesDifferByExactlyNothing) {
 }
 
 TEST(Compare, AClearImprovementIsResolvedAndSwappingNegatesIt) {
-  const MetricConfig c = tiny_config();
-  const std::vector<nlohmann::json> worse{scored(c, 5, noisy(40, 0)), scored(c, 5, noisy(40, 3))};
-  const std::vector<nlohmann::json> better{scored(c, 5, noisy(5, 1)), scored(c, 5, noisy(5, 2))};
+  const MetricConfig c = tiny_metric_config();
+  const std::vector<nlohmann::json> worse{scored_result(c, 5, wrong_at_rate(40, 0)),
+                                          scored_result(c, 5, wrong_at_rate(40, 3))};
+  const std::vector<nlohmann::json> better{scored_result(c, 5, wrong_at_rate(5, 1)),
+                                           scored_result(c, 5, wrong_at_rate(5, 2))};
   const Comparison ab = compare_results(side("worse", worse), side("better", better));
   const Comparison ba = compare_results(side("better", better), side("worse", worse));
   EXPECT_EQ(ab.a_seeds, 2u);
@@ -116,10 +83,10 @@ TEST(Compare, AClearImprovementIsResolvedAndSwappingNegatesIt) {
 
 TEST(Compare, AnIntervalThatStraddlesZeroIsNotResolved) {
   // B is better on some clips and worse on others: the bootstrap interval contains 0.
-  const MetricConfig c = tiny_config();
+  const MetricConfig c = tiny_metric_config();
   auto a = [](size_t i, int f) { return (i * 13 + size_t(f) * 7) % 100 < (f / 3 % 2 ? 10u : 40u); };
   auto b = [](size_t i, int f) { return (i * 13 + size_t(f) * 7) % 100 < (f / 3 % 2 ? 40u : 11u); };
-  const Comparison cmp = compare_results(side("a", {scored(c, 6, a)}), side("b", {scored(c, 6, b)}));
+  const Comparison cmp = compare_results(side("a", {scored_result(c, 6, a)}), side("b", {scored_result(c, 6, b)}));
   const MetricComparison& m = cmp.metrics[0];
   EXPECT_LT(m.ci_lo, 0.0);
   EXPECT_GT(m.ci_hi, 0.0);
@@ -130,11 +97,12 @@ TEST(Compare, AnIntervalThatStraddlesZeroIsNotResolved) {
 }
 
 TEST(Compare, RefusesResultsThatDoNotPair) {
-  const MetricConfig c = tiny_config();
-  const nlohmann::json r = scored(c, 3, noisy(20, 0));
+  const MetricConfig c = tiny_metric_config();
+  const nlohmann::json r = scored_result(c, 3, wrong_at_rate(20, 0));
   // Other clips.
-  EXPECT_THROW(compare_results(side("a", {r}), side("b", {scored(c, 3, noisy(20, 0), "train_")})), InputError);
-  EXPECT_THROW(compare_results(side("a", {r}), side("b", {scored(c, 2, noisy(20, 0))})), InputError);
+  EXPECT_THROW(compare_results(side("a", {r}), side("b", {scored_result(c, 3, wrong_at_rate(20, 0), "train_")})),
+               InputError);
+  EXPECT_THROW(compare_results(side("a", {r}), side("b", {scored_result(c, 2, wrong_at_rate(20, 0))})), InputError);
   // Another metric configuration.
   MetricConfig other = c;
   other.mask = MaskPolicy::kCamera;
@@ -145,7 +113,7 @@ TEST(Compare, RefusesResultsThatDoNotPair) {
   EXPECT_THROW(compare_results(side("a", {r}), side("b", {nlohmann::json{{"format", "x"}}})), InputError);
   EXPECT_THROW(compare_results(side("a", {r}), side("b", {})), InputError);
   // One clip: no interval, and the table says why.
-  const nlohmann::json one = scored(c, 1, noisy(20, 0));
+  const nlohmann::json one = scored_result(c, 1, wrong_at_rate(20, 0));
   const Comparison single = compare_results(side("a", {one}), side("b", {one}));
   EXPECT_TRUE(std::isnan(single.metrics[0].ci_lo));
   EXPECT_NE(single.table().find("< 2 clips"), std::string::npos);

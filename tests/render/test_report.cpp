@@ -18,6 +18,7 @@
 #include "core/error.h"
 #include "core/occupancy.h"
 #include "render/report.h"
+#include "common/scored_results.h"
 #ifdef HOCC_RENDER_HAS_DATA
 #include "core/rig.h"
 #include "data/dataset.h"
@@ -266,6 +267,45 @@ TEST(Report, ReferenceRowsFlagLearnedRowsBelowThemAndValCurvesDraw) {
   EXPECT_NE(html.find("Validation metrics during training"), std::string::npos);
   // The loss chart plots losses only: no epoch / lr / seconds panels.
   EXPECT_EQ(html.find("\"series\":\"epoch\""), std::string::npos);
+}
+
+// Differences with paired intervals: a clearly worse run is resolved on every metric, a copy of
+// the reference on none, and a run scored on other clips says it does not pair.
+TEST(Report, DifferenceTablesResolveAClearGapAndNotACopy) {
+  TempDir dir;
+  const metrics::MetricConfig c = test::tiny_metric_config();
+  const json good = test::scored_result(c, 5, test::wrong_at_rate(5, 1));
+  const json bad = test::scored_result(c, 5, test::wrong_at_rate(40, 2));
+  const json other = test::scored_result(c, 5, test::wrong_at_rate(5, 1), "train_");
+  json runs = json::array();
+  for (const auto& [name, method, r] :
+       std::vector<std::tuple<std::string, std::string, json>>{{"hocc", "HumanoidOcc", good},
+                                                               {"worse", "BEVDet", bad},
+                                                               {"copy", "BEVDet", good},
+                                                               {"elsewhere", "BEVDet", other}}) {
+    write_json(dir.path / (name + ".json"), r);
+    runs.push_back({{"name", name}, {"method", method}, {"modality", "camera"}, {"result", name + ".json"}});
+  }
+  const fs::path manifest = dir.path / "manifest.json";
+  write_json(manifest,
+             {{"format", "hocc-report-manifest/1"},
+              {"runs", runs},
+              {"ablations", {{{"name", "x"}, {"title", "X"}, {"variable", "method"}, {"runs", {"copy", "worse"}}}}}});
+  const fs::path out = dir.path / "report";
+  write_report({manifest, out, false, 320, 180});
+  const std::string csv = slurp(out / "tables" / "main_differences.csv");
+  EXPECT_NE(csv.find("worse,"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("\"mIoU, RayIoU, geometric_IoU\""), std::string::npos) << csv;
+  EXPECT_NE(
+      csv.find("copy,\"+0.00 [+0.00, +0.00]\",0.50,\"+0.00 [+0.00, +0.00]\",0.50,\"+0.00 [+0.00, +0.00]\",0.50,none"),
+      std::string::npos)
+      << csv;
+  EXPECT_NE(csv.find("not paired"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("clips differ"), std::string::npos) << csv;
+  // The ablation's rows against its first row.
+  const std::string abl = slurp(out / "tables" / "ablation_x_differences.csv");
+  EXPECT_NE(abl.find("worse,\"-"), std::string::npos) << abl;
+  EXPECT_EQ(abl.find("copy,"), std::string::npos) << abl;
 }
 
 // The text files of a report (index.html, tables, provenance) as one document, in path order, with

@@ -1,0 +1,83 @@
+// The report's differences: each row of a table against its reference row, with the paired
+// bootstrap interval over the validation clips and the probability of improvement of
+// `hocc compare` (metrics/compare.h), so that a reader sees which differences the clips resolve.
+#include <cmath>
+
+#include "core/error.h"
+#include "metrics/compare.h"
+#include "render/report_page.h"
+#include "render/report_sections.h"
+
+namespace hocc::render::report {
+
+namespace {
+
+metrics::CompareSide side_of(const Run& r) {
+  metrics::CompareSide s;
+  s.name = r.name;
+  s.results = {r.result};
+  s.where = {r.result_path.string()};
+  return s;
+}
+
+std::string signed_pp(double fraction) {
+  if (!std::isfinite(fraction)) return "-";
+  const double v = 100 * fraction;
+  return (v >= 0 ? "+" : "") + fmt(v, 2);
+}
+
+}  // namespace
+
+void differences_table(Page& page, const Run& ref, const std::vector<const Run*>& others, const std::string& id,
+                       const std::string& title) {
+  // Results without per-clip counts (written by hand, not by `hocc eval`) cannot be paired.
+  if (!ref.result.contains("counts")) return;
+  std::vector<const Run*> rows;
+  for (const Run* r : others)
+    if (r != &ref) rows.push_back(r);
+  if (rows.empty()) return;
+  Table t;
+  t.id = id;
+  t.title = title;
+  t.caption = "Each row minus " + ref.name +
+              ", in percentage points, with its 95 % interval (paired percentile bootstrap over the validation "
+              "clips, docs/METRICS.md); P = probability of improvement over the clips. A difference is resolved "
+              "when its interval excludes 0; the others are not differences that these clips can show.";
+  t.header = {"Run"};
+  const char* metrics_shown[] = {"mIoU", "RayIoU", "geometric_IoU"};
+  for (const char* k : metrics_shown)
+    t.header.push_back(std::string("delta ") + k), t.header.push_back("P " + std::string(k));
+  t.header.push_back("resolved");
+  t.best.assign(t.header.size(), 0);
+  for (const Run* r : rows) {
+    std::vector<TableCell> row{text_cell(r->name)};
+    try {
+      const metrics::Comparison c = metrics::compare_results(side_of(ref), side_of(*r));
+      std::string resolved;
+      for (const char* k : metrics_shown) {
+        const metrics::MetricComparison* mc = nullptr;
+        for (const auto& m : c.metrics)
+          if (m.metric == k) mc = &m;
+        if (!mc) {
+          row.push_back(text_cell("")), row.push_back(text_cell(""));
+          continue;
+        }
+        std::string cell = signed_pp(mc->diff);
+        if (std::isfinite(mc->ci_lo)) cell += " [" + signed_pp(mc->ci_lo) + ", " + signed_pp(mc->ci_hi) + "]";
+        row.push_back(text_cell(cell));
+        row.push_back(num_cell(mc->p_improvement, 2));
+        if (mc->resolved()) resolved += (resolved.empty() ? "" : ", ") + std::string(k);
+      }
+      row.push_back(text_cell(std::isfinite(c.metrics.front().ci_lo) ? (resolved.empty() ? "none" : resolved)
+                                                                     : "n/a (< 2 clips)"));
+    } catch (const InputError& e) {
+      // Results scored on other clips or rules do not pair; the row says so instead of a number.
+      for (size_t k = 1; k + 1 < t.header.size(); ++k) row.push_back(text_cell(""));
+      row.push_back(text_cell(std::string("not paired: ") + e.what()));
+    }
+    t.rows.push_back(row);
+  }
+  page.add_table(t);
+}
+
+}  // namespace hocc::render::report
