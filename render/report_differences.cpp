@@ -15,8 +15,13 @@ namespace {
 metrics::CompareSide side_of(const Run& r) {
   metrics::CompareSide s;
   s.name = r.name;
-  s.results = {r.result};
-  s.where = {r.result_path.string()};
+  if (r.seed_results.empty()) {
+    s.results = {r.result};
+    s.where = {r.result_path.string()};
+  } else {
+    s.results = r.seed_results;
+    for (const auto& p : r.seed_paths) s.where.push_back(p.string());
+  }
   return s;
 }
 
@@ -31,7 +36,7 @@ std::string signed_pp(double fraction) {
 void differences_table(Page& page, const Run& ref, const std::vector<const Run*>& others, const std::string& id,
                        const std::string& title) {
   // Results without per-clip counts (written by hand, not by `hocc eval`) cannot be paired.
-  if (!ref.result.contains("counts")) return;
+  if (!ref.result.contains("counts")) return;  // (a multi-seed mean keeps its first seed's counts)
   std::vector<const Run*> rows;
   for (const Run* r : others)
     if (r != &ref) rows.push_back(r);
@@ -41,7 +46,8 @@ void differences_table(Page& page, const Run& ref, const std::vector<const Run*>
   t.title = title;
   t.caption = "Each row minus " + ref.name +
               ", in percentage points, with its 95 % interval (paired percentile bootstrap over the validation "
-              "clips, docs/METRICS.md); P = probability of improvement over the clips. A difference is resolved "
+              "clips, a row of several seeds as their mean, docs/METRICS.md); P = probability of improvement over "
+              "the clips. A difference is resolved "
               "when its interval excludes 0; the others are not differences that these clips can show.";
   t.header = {"Run"};
   const char* metrics_shown[] = {"mIoU", "RayIoU", "geometric_IoU"};

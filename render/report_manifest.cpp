@@ -1,5 +1,6 @@
 #include "render/report_manifest.h"
 
+#include <cmath>
 #include <set>
 
 #include "core/error.h"
@@ -25,6 +26,62 @@ fs::path Manifest::resolve(const std::string& p) const {
 }
 
 namespace {
+
+// The result at `path`, read and checked (`where` prefixes errors).
+json read_result(const fs::path& path, const std::string& where) {
+  const std::string res = where + ": result " + path.string();
+  json r = read_json_file(path, where + ": result");
+  if (!r.is_object()) throw InputError(res + ": not a JSON object");
+  bool any = false;
+  for (auto it = r.begin(); it != r.end(); ++it)
+    if ((it.key() == "mIoU" || it.key().rfind("RayIoU", 0) == 0) && (it->is_number() || it->is_null())) any = true;
+  if (!any) throw InputError(res + ": has neither mIoU nor RayIoU (is it a `hocc eval` RESULT.json?)");
+  for (const char* k : {"mIoU", "RayIoU"})
+    if (r.contains(k) && !r[k].is_number() && !r[k].is_null())
+      throw InputError(res + ": field '" + k + "' must be a number or null");
+  if (r.contains("IoU") && !r["IoU"].is_object())
+    throw InputError(res + ": field 'IoU' must map class names to values");
+  return r;
+}
+
+// `v` with each number (or null) replaced by the mean of the numbers at the same place in `docs`
+// (null when none is a number); objects recurse; anything else is kept as it is.
+json mean_leaf(const json& v, const std::vector<const json*>& docs) {
+  if (v.is_object()) {
+    json o = json::object();
+    for (auto it = v.begin(); it != v.end(); ++it) {
+      std::vector<const json*> sub;
+      for (const json* d : docs)
+        if (d && d->is_object() && d->contains(it.key())) sub.push_back(&(*d)[it.key()]);
+      o[it.key()] = mean_leaf(*it, sub);
+    }
+    return o;
+  }
+  if (!v.is_number() && !v.is_null()) return v;
+  double sum = 0;
+  size_t n = 0;
+  for (const json* d : docs)
+    if (d->is_number()) sum += d->get<double>(), ++n;
+  return n ? json(sum / double(n)) : json(nullptr);
+}
+
+// The result a multi-seed row shows: each metric (mIoU, RayIoU*, geometric IoU, per-class IoU,
+// precision, recall, bands) averaged over the seeds; the rest from the first seed, but no ci95.
+json mean_result(const std::vector<json>& docs) {
+  json out = docs.front();
+  for (auto it = out.begin(); it != out.end(); ++it) {
+    const std::string& k = it.key();
+    const bool metric = k == "mIoU" || k == "geometric_IoU" || k.rfind("RayIoU", 0) == 0 || k == "IoU" ||
+                        k == "precision" || k == "recall" || k == "bands";
+    if (!metric) continue;
+    std::vector<const json*> at;
+    for (const json& d : docs)
+      if (d.contains(k)) at.push_back(&d[k]);
+    *it = mean_leaf(*it, at);
+  }
+  out["ci95"] = {{"mIoU", nullptr}, {"note", "mean of " + std::to_string(docs.size()) + " seeds"}};
+  return out;
+}
 
 // One entry of `runs`, its result read and checked.
 Run read_run(const Manifest& m, const json& entry, size_t i, std::set<std::string>& names) {
@@ -63,19 +120,27 @@ Run read_run(const Manifest& m, const json& entry, size_t i, std::set<std::strin
     r.reference = ref->get<bool>();
   }
   if (auto v = ro.opt_str("predictions")) r.predictions = m.resolve(*v);
+  std::vector<std::pair<int, fs::path>> seeded;
+  if (const json* sr = ro.opt("seed_results")) {
+    if (!sr->is_array() || sr->size() < 2)
+      throw InputError(r.where + ": seed_results must be a list of at least 2 {seed, result}");
+    for (size_t k = 0; k < sr->size(); ++k) {
+      JsonFields so((*sr)[k], r.where + ": seed_results[" + std::to_string(k) + "]");
+      const double sd = so.num("seed", kNaN);
+      if (!(sd >= 0 && sd == std::floor(sd))) throw InputError(so.where() + ": seed must be an integer >= 0");
+      seeded.emplace_back(int(sd), m.resolve(so.str("result")));
+      so.str("name", "");
+      so.finish();
+    }
+  }
   ro.finish();
-  const std::string res = r.where + ": result " + r.result_path.string();
-  r.result = read_json_file(r.result_path, r.where + ": result");
-  if (!r.result.is_object()) throw InputError(res + ": not a JSON object");
-  bool any = false;
-  for (auto it = r.result.begin(); it != r.result.end(); ++it)
-    if ((it.key() == "mIoU" || it.key().rfind("RayIoU", 0) == 0) && (it->is_number() || it->is_null())) any = true;
-  if (!any) throw InputError(res + ": has neither mIoU nor RayIoU (is it a `hocc eval` RESULT.json?)");
-  for (const char* k : {"mIoU", "RayIoU"})
-    if (r.result.contains(k) && !r.result[k].is_number() && !r.result[k].is_null())
-      throw InputError(res + ": field '" + k + "' must be a number or null");
-  if (r.result.contains("IoU") && !r.result["IoU"].is_object())
-    throw InputError(res + ": field 'IoU' must map class names to values");
+  r.result = read_result(r.result_path, r.where);
+  for (size_t k = 0; k < seeded.size(); ++k) {
+    r.seeds.push_back(seeded[k].first);
+    r.seed_paths.push_back(seeded[k].second);
+    r.seed_results.push_back(read_result(seeded[k].second, r.where + ": seed_results[" + std::to_string(k) + "]"));
+  }
+  if (!r.seed_results.empty()) r.result = mean_result(r.seed_results);
   if (!r.config_path.empty() && !fs::exists(r.config_path))
     throw InputError(r.where + ": config " + r.config_path.string() + ": file missing");
   if (!r.loss_log.empty() && !fs::exists(r.loss_log))

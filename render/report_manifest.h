@@ -25,7 +25,13 @@ struct Run {
   bool in_main = true;     ///< a row of the main table (else only in its ablations)
   nlohmann::json settings = nlohmann::json::object();  ///< free-form, shown verbatim
   nlohmann::json timings = nlohmann::json::object();   ///< stage -> wall-clock seconds
-  nlohmann::json result;                               ///< the parsed `hocc eval` RESULT.json
+  /// The parsed `hocc eval` RESULT.json; with several seeds, their mean (every metric averaged
+  /// over the seeds, ci95 dropped: the seed spread replaces it).
+  nlohmann::json result;
+  /// `seed_results` of the manifest: one result per training seed (empty: one seed), and its seeds.
+  std::vector<nlohmann::json> seed_results;
+  std::vector<int> seeds;
+  std::vector<std::filesystem::path> seed_paths;
   /// Absolute or manifest-relative files; empty when the manifest names none.
   std::filesystem::path result_path, config_path, loss_log, val_log, predictions;
   std::string seed;

@@ -92,6 +92,24 @@ void band_table(Page& page, const std::vector<const Run*>& runs) {
     page.add_chart({"bands", "", "Metric per distance band (% ; one line per run).", bands_spec(data)});
 }
 
+// "3: 0.36 / 0.52": the number of seeds and the sample standard deviation of mIoU and RayIoU over
+// them, in percentage points; "1" for a row of one seed.
+std::string seed_spread(const Run& r) {
+  if (r.seed_results.empty()) return "1";
+  std::string s = std::to_string(r.seed_results.size()) + ":";
+  for (const char* k : {"mIoU", "RayIoU"}) {
+    double sum = 0, sq = 0;
+    size_t n = 0;
+    for (const auto& d : r.seed_results) {
+      const double v = json_num(jptr(d, k));
+      if (std::isfinite(v)) sum += v, sq += v * v, ++n;
+    }
+    const double sd = n > 1 ? std::sqrt(std::max(0.0, (sq - sum * sum / double(n)) / double(n - 1))) : kNaN;
+    s += std::string(k[0] == 'm' ? " " : " / ") + fmt(100 * sd, 2);
+  }
+  return s;
+}
+
 }  // namespace
 
 void benchmark_section(const Manifest& m, Page& page) {
@@ -107,6 +125,13 @@ void benchmark_section(const Manifest& m, Page& page) {
   for (const auto& k : rays) t.header.push_back(k), t.best.push_back(1);
   t.header.push_back("mIoU 95% CI");
   t.best.push_back(0);
+  bool seeded = false;
+  for (const Run* r : runs) seeded |= !r->seed_results.empty();
+  if (seeded) {
+    t.header.push_back("seeds: sd of mIoU / RayIoU (pp)");
+    t.best.push_back(0);
+    t.caption += " A row of several seeds shows their mean (its standard deviation over the seeds beside it).";
+  }
   std::vector<const Run*> refs;
   for (const Run* r : runs)
     if (r->reference) refs.push_back(r);
@@ -139,6 +164,7 @@ void benchmark_section(const Manifest& m, Page& page) {
     const auto ci = ci_of(*r, "mIoU");
     row.push_back(
         text_cell(std::isfinite(ci.first) ? format_percent(ci.first) + " - " + format_percent(ci.second) : ""));
+    if (seeded) row.push_back(text_cell(seed_spread(*r)));
     if (!refs.empty()) row.push_back(text_cell(verdict));
     for (const auto& c : cls) row.push_back(pct_cell(class_iou(*r, c)));
     t.rows.push_back(row);

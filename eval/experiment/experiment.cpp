@@ -93,6 +93,51 @@ ModelSpec read_model_entry(const ConfigNode& s, const std::string& experiment_pa
   return m;
 }
 
+// A list of distinct training seeds (>= 0) at `key`.
+std::vector<int> read_seeds(const ConfigNode& node, const std::string& key) {
+  const std::vector<int> seeds = node.get<std::vector<int>>(key);
+  if (seeds.empty()) node.fail_key(key, "expected at least one seed");
+  for (size_t i = 0; i < seeds.size(); ++i) {
+    if (seeds[i] < 0) node.fail_key(key, "expected seeds >= 0");
+    for (size_t j = 0; j < i; ++j)
+      if (seeds[j] == seeds[i]) node.fail_key(key, "seed " + std::to_string(seeds[i]) + " is listed twice");
+  }
+  return seeds;
+}
+
+// The model once per seed: the config's own seed keeps its text (and so its cache); another seed
+// is the text with `seed:` replaced. The first seed keeps the run name, the others get "-s<seed>".
+void add_seeded(const ConfigNode& s, ModelSpec m, const std::vector<int>& seeds, const std::string& experiment_path,
+                std::vector<ModelSpec>* models) {
+  m.group = m.name;
+  if (seeds.empty()) return add_model(s, std::move(m), models);
+  YAML::Node text;
+  try {
+    text = YAML::Load(m.config_text);
+  } catch (const YAML::Exception& e) {
+    s.fail_key("config", "'" + m.config + "' is not valid YAML: " + e.what());
+  }
+  if (text["train"] && text["train"]["seed"])
+    s.fail_key("config", "'" + m.config + "' sets train.seed, which would override the seeds of `seeds:`");
+  const int own = text["seed"] ? text["seed"].as<int>() : 0;
+  for (size_t i = 0; i < seeds.size(); ++i) {
+    ModelSpec v = m;
+    v.seed = seeds[i];
+    if (i > 0) v.name = m.name + "-s" + std::to_string(seeds[i]);
+    if (seeds[i] != own) {
+      YAML::Node seeded = YAML::Clone(text);
+      seeded["seed"] = seeds[i];
+      YAML::Emitter em;
+      em << seeded;
+      v.config_text = "# " + m.config + (m.overridden ? " with the override of run '" + m.group + "'" : "") +
+                      " with seed " + std::to_string(seeds[i]) + " (`seeds:` of " + experiment_path + ", hocc run)\n" +
+                      std::string(em.c_str()) + "\n";
+      v.overridden = true;
+    }
+    add_model(s, std::move(v), models);
+  }
+}
+
 void read_models(const ConfigNode& stages, const std::string& experiment_path, ExperimentConfig* exp) {
   if (stages.has("train")) {
     const ConfigNode s = stages.child("train");
@@ -100,13 +145,15 @@ void read_models(const ConfigNode& stages, const std::string& experiment_path, E
     m.config = s.get<std::string>("config");
     m.config_text = read_text(m.config, s, "config");
     m.name = fs::path(m.config).stem().string();
-    add_model(s, m, &exp->models);
+    add_seeded(s, m, exp->seeds, experiment_path, &exp->models);
     s.finish();
   } else if (stages.has("models")) {
     const std::vector<ConfigNode> list = stages.list("models");
     if (list.empty()) stages.fail_key("models", "expected at least one model");
     for (const ConfigNode& s : list) {
-      add_model(s, read_model_entry(s, experiment_path), &exp->models);
+      // An entry's own `seeds:` (e.g. [0] for a non-learned reference) replaces the experiment's.
+      const std::vector<int> seeds = s.has("seeds") ? read_seeds(s, "seeds") : exp->seeds;
+      add_seeded(s, read_model_entry(s, experiment_path), seeds, experiment_path, &exp->models);
       s.finish();
     }
   }
@@ -121,7 +168,7 @@ void read_gate(const ConfigNode& stages, ExperimentConfig* exp) {
   const auto& models = exp->models;
   if (s.has("run")) {
     const std::string rn = s.get<std::string>("run");
-    const auto it = std::find_if(models.begin(), models.end(), [&](const ModelSpec& m) { return m.name == rn; });
+    const auto it = std::find_if(models.begin(), models.end(), [&](const ModelSpec& m) { return m.group == rn; });
     if (it == models.end()) s.fail_key("run", "'" + rn + "' is not the name of a model of this experiment");
     g.model = size_t(it - models.begin());
   } else {
@@ -147,7 +194,7 @@ void read_ablations(const ConfigNode& cfg, ExperimentConfig* exp) {
     if (runs.empty()) a.fail_key("runs", "expected the names of the runs compared");
     for (const auto& rn : runs) {
       bool found = false;
-      for (const auto& m : exp->models) found = found || m.name == rn;
+      for (const auto& m : exp->models) found = found || m.group == rn;
       if (!found) a.fail_key("runs", "'" + rn + "' is not the name of a model of this experiment");
     }
     j["runs"] = runs;
@@ -165,6 +212,7 @@ ExperimentConfig parse_experiment(const std::string& path) {
   exp.name = cfg.get<std::string>("name");
   exp.out_dir = cfg.get<std::string>("out_dir", "out/" + exp.name);
   const ConfigNode stages = cfg.child("stages");
+  if (cfg.has("seeds")) exp.seeds = read_seeds(cfg, "seeds");
 
   const std::vector<std::string> known = {"simulate", "annotate", "train", "models",
                                           "predict",  "eval",     "gate",  "report"};

@@ -34,9 +34,12 @@ struct AnnotateSpec {
   int fidelity_stride = 6;   ///< every n-th frame is compared (>= 1)
 };
 
-/// One model: the `train` stage, or an entry of `models:`.
+/// One model: the `train` stage, or an entry of `models:`; with `seeds:`, one per seed of the entry.
 struct ModelSpec {
-  std::string name;         ///< run name: the config's file stem for `train`, else `name:`
+  std::string name;         ///< run name: the config's file stem for `train`, else `name:`; "<group>-s<seed>"
+                            ///< for every seed of `seeds:` but the first
+  std::string group;        ///< the entry's name (== name without seeds): its row in the report
+  int seed = -1;            ///< the training seed set by `seeds:` (the config's `seed`), -1 without `seeds:`
   std::string config;       ///< the model config the experiment names (path as written)
   std::string config_text;  ///< what `hocc train` reads: that file's text, or with `override` merged in
   bool overridden = false;  ///< config_text is generated (planned as OUT_DIR/configs/<name>-<hash>.yaml)
@@ -62,6 +65,7 @@ struct ExperimentConfig {
   std::vector<ModelSpec> models;             ///< empty: no training
   std::optional<std::string> predict_split;  ///< set when there is a predict stage
   std::optional<std::string> eval_preset;    ///< set when there is an eval stage
+  std::vector<int> seeds;                    ///< `seeds:`: each model trained with each (empty: the configs' own)
   std::optional<GateSpec> gate;
   bool has_ablations = false;                          ///< an `ablations:` list is present (even empty)
   nlohmann::json ablations = nlohmann::json::array();  ///< [{name, title, variable, runs}] (docs/REPORT.md)
@@ -105,6 +109,8 @@ struct PlannedFile {
 /// Where one model's outputs go (for the manifest).
 struct PlannedModel {
   std::string name;
+  std::string group;             ///< ModelSpec::group: the seeds of one entry share it
+  int seed = -1;                 ///< ModelSpec::seed
   std::filesystem::path config;  ///< the config `hocc train` reads (generated when overridden)
   bool main = true;
   nlohmann::json settings = nlohmann::json::object();

@@ -119,10 +119,22 @@ json make_manifest(const Plan& plan, const json& timings) {
       plan.experiment + "`.";
   json runs = json::array();
   std::string first_with_predictions;
+  std::vector<std::string> groups;
   for (const PlannedModel& mr : plan.models) {
+    // One entry per model of the experiment: its first seed's run, with every seed's result
+    // under seed_results when `seeds:` trained it more than once.
+    if (std::find(groups.begin(), groups.end(), mr.group) != groups.end()) continue;
+    groups.push_back(mr.group);
     if (mr.result.empty() || !fs::exists(mr.result)) continue;
-    runs.push_back(run_entry(mr, plan.models.size() > 1, timings));
-    if (first_with_predictions.empty() && fs::exists(mr.pred_dir)) first_with_predictions = mr.name;
+    json r = run_entry(mr, plan.models.size() > 1, timings);
+    r["name"] = mr.group;
+    json seeds = json::array();
+    for (const PlannedModel& v : plan.models)
+      if (v.group == mr.group && v.seed >= 0 && fs::exists(v.result))
+        seeds.push_back({{"seed", v.seed}, {"name", v.name}, {"result", abs_path(v.result)}});
+    if (seeds.size() > 1) r["seed_results"] = seeds;
+    runs.push_back(r);
+    if (first_with_predictions.empty() && fs::exists(mr.pred_dir)) first_with_predictions = mr.group;
   }
   m["runs"] = runs;
   // Only ablations whose runs all finished (a build without the runner has none).

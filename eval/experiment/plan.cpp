@@ -97,6 +97,8 @@ Plan plan_experiment(const ExperimentConfig& exp, const PlanOptions& opt) {
   for (const ModelSpec& m : exp.models) {
     PlannedModel pm;
     pm.name = m.name;
+    pm.group = m.group.empty() ? m.name : m.group;
+    pm.seed = m.seed;
     pm.config = m.config;
     pm.main = m.main;
     pm.settings = m.settings;

@@ -11,6 +11,7 @@
 #include "core/error.h"
 #include "eval/experiment/executor.h"
 #include "eval/experiment/experiment.h"
+#include "eval/experiment/manifest.h"
 
 namespace fs = std::filesystem;
 using namespace hocc;
@@ -272,6 +273,72 @@ TEST(Plan, ShippedExperiments) {
     for (const Stage& s : plans[n].stages) shares_model = shares_model || s.hash == plans["quick"].stages[2].hash;
     EXPECT_TRUE(shares_model) << n;
   }
+}
+
+// `seeds:` trains each model once per seed: the config's own seed keeps its text, and so the
+// cache of a run without `seeds:`; the others get the seed written in; an entry's own `seeds:`
+// replaces the list; the gate and the ablations name the entry and get its first seed.
+TEST(Plan, SeedsTrainEachModelOncePerSeed) {
+  const Files f("seeds");
+  const std::string plain = f.two_models();
+  std::string text = read_file(plain);
+  text.replace(text.find("stages:"), 7, "seeds: [1, 0, 2]\nstages:");
+  text.replace(text.find("main: false,"), 12, "main: false, seeds: [5],");
+  const ExperimentConfig e = parse_experiment(f.experiment("seeded", text));
+  ASSERT_EQ(e.models.size(), 4u);
+  EXPECT_EQ(e.models[0].name, "a");  // seed 1 is model.yaml's own
+  EXPECT_EQ(e.models[1].name, "a-s0");
+  EXPECT_EQ(e.models[2].name, "a-s2");
+  EXPECT_EQ(e.models[3].name, "b");
+  for (size_t i = 0; i < 3; ++i) EXPECT_EQ(e.models[i].group, "a");
+  EXPECT_EQ(e.models[3].seed, 5);
+  EXPECT_FALSE(e.models[0].overridden);
+  EXPECT_NE(e.models[1].config_text.find("seed: 0"), std::string::npos) << e.models[1].config_text;
+  EXPECT_NE(e.models[3].config_text.find("seed: 5"), std::string::npos) << e.models[3].config_text;
+  EXPECT_NE(e.models[3].config_text.find("modality: lidar"), std::string::npos) << e.models[3].config_text;
+  const Plan seeded = plan_experiment(e, {{}, f.dir});
+  const Plan unseeded = plan_experiment(parse_experiment(plain), {{}, f.dir});
+  const auto k = keys(seeded), k0 = keys(unseeded);
+  EXPECT_EQ(k.at("train[a]"), k0.at("train[a]"));  // the own seed's cache is shared
+  EXPECT_EQ(k.at("gate"), k0.at("gate"));          // the gate checks the first seed
+  EXPECT_NE(k.at("train[a-s0]"), k.at("train[a-s2]"));
+  EXPECT_EQ(k.count("eval[a-s2]"), 1u);
+  EXPECT_EQ(seeded.models[2].group, "a");
+  EXPECT_EQ(seeded.models[2].seed, 2);
+  EXPECT_EQ(seeded.files.size(), 3u);  // a-s0, a-s2 and b's seeded override
+  // The manifest has one row per entry, with every seed's result under seed_results.
+  for (const PlannedFile& pf : seeded.files) write_file_atomically(pf.path, pf.text);
+  for (const PlannedModel& m : seeded.models) write_file_atomically(m.result, "{}");
+  const nlohmann::json man = make_manifest(seeded, nlohmann::json::object());
+  ASSERT_EQ(man["runs"].size(), 2u) << man.dump(1);
+  EXPECT_EQ(man["runs"][0]["name"], "a");
+  ASSERT_EQ(man["runs"][0]["seed_results"].size(), 3u);
+  EXPECT_EQ(man["runs"][0]["seed_results"][1]["seed"], 0);
+  EXPECT_EQ(man["runs"][0]["seed_results"][2]["result"],
+            fs::absolute(seeded.models[2].result).lexically_normal().string());
+  EXPECT_EQ(man["runs"][0]["seed"], 1);
+  EXPECT_FALSE(man["runs"][1].contains("seed_results"));  // b: one seed
+  EXPECT_EQ(man["runs"][1]["seed"], 5);
+  // Errors name the key.
+  for (const auto& [bad, msg] :
+       std::vector<std::pair<std::string, std::string>>{{"seeds: [1, 1]\n", "seeds: seed 1 is listed twice"},
+                                                        {"seeds: []\n", "seeds: expected at least one seed"},
+                                                        {"seeds: [-1]\n", "seeds: expected seeds >= 0"}}) {
+    std::string t = read_file(plain);
+    t.replace(t.find("stages:"), 7, bad + "stages:");
+    const std::string path = f.experiment("bad_seeds", t);
+    try {
+      parse_experiment(path);
+      ADD_FAILURE() << "accepted " << bad;
+    } catch (const InputError& err) {
+      EXPECT_NE(std::string(err.what()).find(msg), std::string::npos) << err.what();
+    }
+  }
+  write_file_atomically(f.dir / "trainseed.yaml", "model: humanoidocc\ntrain: {seed: 3}\n");
+  const std::string ts = f.experiment("ts",
+                                      "name: ts\nout_dir: DIR/out\nseeds: [0, 1]\nstages:\n"
+                                      "  simulate: {config: DIR/data.yaml}\n  train: {config: DIR/trainseed.yaml}\n");
+  EXPECT_THROW(parse_experiment(ts), InputError);
 }
 
 TEST(Parse, ErrorsNameTheFileAndKey) {

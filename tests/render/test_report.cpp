@@ -308,6 +308,52 @@ TEST(Report, DifferenceTablesResolveAClearGapAndNotACopy) {
   EXPECT_EQ(abl.find("copy,"), std::string::npos) << abl;
 }
 
+// A row of several seeds shows their mean and spread, and its differences pool the seeds.
+TEST(Report, SeededRowsShowTheirMeanAndSpread) {
+  TempDir dir;
+  const metrics::MetricConfig c = test::tiny_metric_config();
+  const json s0 = test::scored_result(c, 5, test::wrong_at_rate(5, 1));
+  const json s1 = test::scored_result(c, 5, test::wrong_at_rate(9, 4));
+  const json bad = test::scored_result(c, 5, test::wrong_at_rate(40, 2));
+  write_json(dir.path / "s0.json", s0);
+  write_json(dir.path / "s1.json", s1);
+  write_json(dir.path / "bad.json", bad);
+  const json runs = json::array(
+      {{{"name", "hocc"},
+        {"method", "HumanoidOcc"},
+        {"result", "s0.json"},
+        {"seed_results",
+         {{{"seed", 0}, {"result", "s0.json"}}, {{"seed", 1}, {"name", "hocc-s1"}, {"result", "s1.json"}}}}},
+       {{"name", "worse"}, {"method", "BEVDet"}, {"result", "bad.json"}}});
+  const fs::path manifest = dir.path / "manifest.json";
+  write_json(manifest, {{"format", "hocc-report-manifest/1"}, {"runs", runs}});
+  const fs::path out = dir.path / "report";
+  write_report({manifest, out, false, 320, 180});
+  const std::string csv = slurp(out / "tables" / "main.csv");
+  const double mean = 50 * (s0["mIoU"].get<double>() + s1["mIoU"].get<double>());
+  char want[32];
+  std::snprintf(want, sizeof want, ",%.2f,", mean);
+  EXPECT_NE(csv.find(want), std::string::npos) << want << "\n" << csv;
+  EXPECT_NE(csv.find("seeds: sd of mIoU / RayIoU (pp)"), std::string::npos) << csv;
+  EXPECT_NE(csv.find(",2: "), std::string::npos) << csv;
+  EXPECT_NE(csv.find(",1,"), std::string::npos) << csv;  // the one-seed row
+  const std::string diff = slurp(out / "tables" / "main_differences.csv");
+  EXPECT_NE(diff.find("worse,"), std::string::npos) << diff;
+  EXPECT_NE(diff.find("mIoU, RayIoU, geometric_IoU"), std::string::npos) << diff;
+  // A seed result that is missing is an error naming it, and no report is left.
+  json broken = runs;
+  broken[0]["seed_results"][1]["result"] = "nope.json";
+  write_json(manifest, {{"format", "hocc-report-manifest/1"}, {"runs", broken}});
+  const fs::path out2 = dir.path / "report2";
+  try {
+    write_report({manifest, out2, false, 320, 180});
+    ADD_FAILURE() << "accepted a missing seed result";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("seed_results[1]"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(out2));
+}
+
 // The text files of a report (index.html, tables, provenance) as one document, in path order, with
 // what depends on the machine or the temporary folder replaced by placeholders.
 std::string report_text(const fs::path& out, const fs::path& tmp) {
