@@ -40,7 +40,7 @@ models::ModelOutput BevDetImpl::forward(const models::FrameBatch& in) {
     y = bev_encoder_->forward(seq);
   }
   models::MacScope sc("head");
-  return models::ModelOutput{head_->forward(y), cam.depth_loss};
+  return models::ModelOutput{head_->forward(y), cam.aux_loss};
 }
 
 void register_bevdet() {

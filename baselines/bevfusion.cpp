@@ -94,7 +94,7 @@ models::ModelOutput BevFusionImpl::forward(const models::FrameBatch& in) {
     y = decoder_->forward(seq);
   }
   models::MacScope sc("head");
-  return models::ModelOutput{head_->forward(y), cam.depth_loss};
+  return models::ModelOutput{head_->forward(y), cam.aux_loss};
 }
 
 void register_bevfusion() {

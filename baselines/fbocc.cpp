@@ -187,7 +187,7 @@ models::ModelOutput FbOccImpl::forward(const models::FrameBatch& in) {
   if (!logits.sizes().slice(2).equals(size))
     logits =
         F::interpolate(logits, F::InterpolateFuncOptions().size(size).mode(torch::kTrilinear).align_corners(false));
-  return models::ModelOutput{logits.permute({0, 1, 3, 4, 2}), l.depth_loss};  // -> [B, K, X, Y, Z]
+  return models::ModelOutput{logits.permute({0, 1, 3, 4, 2}), l.aux_loss};  // -> [B, K, X, Y, Z]
 }
 
 void register_fbocc() {

@@ -5,6 +5,7 @@
 
 #include "core/config.h"
 #include "models/depth_supervision.h"
+#include "models/point_label_loss.h"
 
 namespace hocc::baselines {
 
@@ -40,6 +41,10 @@ LssCameraConfig LssCameraConfig::from_config(const ConfigNode& node, double dept
     en.finish();
   }
   if (node.has("depth_net")) c.depth_net = DepthNetConfig::from_config(node.child("depth_net"));
+  c.image_semantic_aux = node.get<double>("image_semantic_aux", 0.0);
+  if (!(c.image_semantic_aux >= 0 && std::isfinite(c.image_semantic_aux)))
+    node.fail_key("image_semantic_aux", "must be >= 0");
+  c.aux_points = models::get_int_in(node, "aux_points", c.aux_points, 1, 1000000);
   if (c.depth_net.cm && c.encoder_convs > 0)
     node.fail_key("depth_encoder", "not with depth_net type cm (its reduce_conv takes the FPN features)");
   return c;
@@ -145,7 +150,7 @@ torch::Tensor lss_pool(const torch::Tensor& depth, const torch::Tensor& context,
   return lss_pool_3d(depth, context, points_ego, valid, bev, z_min_m, z_max_m, 1).squeeze(2);
 }
 
-LssCamera::LssCamera(torch::nn::Module& owner, const LssCameraConfig& cfg) : cfg_(cfg) {
+LssCamera::LssCamera(torch::nn::Module& owner, const LssCameraConfig& cfg, int64_t num_classes) : cfg_(cfg) {
   backbone_ = owner.register_module("image_backbone", models::ResNet(cfg.backbone));
   std::vector<int64_t> chans;
   for (auto st : cfg.backbone.out_stages) chans.push_back(cfg.backbone.stage_channels(st));
@@ -163,14 +168,19 @@ LssCamera::LssCamera(torch::nn::Module& owner, const LssCameraConfig& cfg) : cfg
   else
     depth_net_ = owner.register_module(
         "depth_net", torch::nn::Conv2d(torch::nn::Conv2dOptions(in, cfg.depth_bins + cfg.context_channels, 1)));
+  if (cfg.image_semantic_aux > 0)
+    semantic_aux_ = owner.register_module("image_aux", torch::nn::Linear(cfg.context_channels, num_classes));
   // Bin centres: arange(min, max, step) with D bins (models.md 3.2), along the unit ray.
   const double step = (cfg.depth_max_m - cfg.depth_min_m) / double(cfg.depth_bins);
   bins_ = owner.register_buffer("depth_bins", torch::arange(cfg.depth_bins, torch::kDouble) * step + cfg.depth_min_m);
 }
 
 std::vector<std::string> LssCamera::block_names() const {
-  if (depth_encoder_) return {"image_backbone", "image_neck", "depth_encoder", "depth_net"};
-  return {"image_backbone", "image_neck", "depth_net"};
+  std::vector<std::string> names{"image_backbone", "image_neck"};
+  if (depth_encoder_) names.push_back("depth_encoder");
+  names.push_back("depth_net");
+  if (semantic_aux_) names.push_back("image_aux");
+  return names;
 }
 
 LssCamera::Lifted LssCamera::lift(const models::FrameBatch& in, bool training, const std::string& who) {
@@ -222,7 +232,16 @@ LssCamera::Lifted LssCamera::lift(const models::FrameBatch& in, bool training, c
     else if (!cfg_.depth_target_occupancy && int64_t(in.points.size()) == B)
       target = models::lidar_depth_bins(in.points, in.lidar_aug, in.cameras, in.T_ego_from_cam, in.img_aug,
                                         cfg_.image_w, cfg_.image_h, fW, fH, bins, cfg_.projection);
-    if (target.defined()) out.depth_loss = cfg_.depth_loss_weight * models::depth_bce_loss(out.depth, target);
+    if (target.defined()) out.aux_loss = cfg_.depth_loss_weight * models::depth_bce_loss(out.depth, target);
+  }
+  // The point labels come with the training loader only.
+  if (training && semantic_aux_ && int64_t(in.point_labels.size()) == B) {
+    torch::Tensor l =
+        cfg_.image_semantic_aux *
+        models::image_point_label_loss(out.context, semantic_aux_, in.points, in.point_labels, in.lidar_aug, in.cameras,
+                                       in.T_ego_from_cam, in.img_aug, cfg_.image_w, cfg_.image_h, cfg_.projection,
+                                       cfg_.aux_points, free_id_, ignore_id_);
+    out.aux_loss = out.aux_loss.defined() ? out.aux_loss + l : l;
   }
   return out;
 }
@@ -230,7 +249,7 @@ LssCamera::Lifted LssCamera::lift(const models::FrameBatch& in, bool training, c
 LssCamera::Output LssCamera::forward(const models::FrameBatch& in, const models::BevGrid& bev, double z_min_m,
                                      double z_max_m, bool training, const std::string& who) {
   Lifted l = lift(in, training, who);
-  return Output{lss_pool(l.depth, l.context, l.points_ego, l.valid, bev, z_min_m, z_max_m), l.depth_loss};
+  return Output{lss_pool(l.depth, l.context, l.points_ego, l.valid, bev, z_min_m, z_max_m), l.aux_loss};
 }
 
 models::BevGrid bev_grid_at(const GridSpec& g, int64_t stride) {
@@ -245,7 +264,7 @@ LssBaseline::LssBaseline(std::string name, std::string modality, const models::M
       name_(std::move(name)),
       modality_(std::move(modality)),
       output_stride_(output_stride) {
-  camera_ = LssCamera(*this, camera);
+  camera_ = LssCamera(*this, camera, ctx.num_classes);
   camera_.set_label_grid(output_grid(), ctx.free_id, ctx.ignore_id);
   blocks_ = camera_.block_names();
 }

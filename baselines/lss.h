@@ -24,6 +24,10 @@
 //   depth_net: {type: conv | cm, ...}            conv (default): the 1x1 conv to D + C; cm: BEVDepth's
 //                                               camera-aware CM_DepthNet (baselines/depth_net.h; not
 //                                               with depth_encoder)
+//   image_semantic_aux (w >= 0), aux_points      training only: w x the cross-entropy of a linear
+//                                               classifier on the context features (what is lifted)
+//                                               where the annotated LiDAR points project
+//                                               (models/point_label_loss.h); 0 = off
 #pragma once
 
 #include <string>
@@ -48,6 +52,8 @@ struct LssCameraConfig {
   int64_t context_channels = 64;
   int64_t encoder_channels = 0, encoder_convs = 0;  ///< depth_encoder; 0 convs = the 1x1 conv alone
   DepthNetConfig depth_net;                         ///< the plain 1x1 conv unless depth_net.cm
+  double image_semantic_aux = 0;                    ///< weight of the point-label loss on the context; 0 = off
+  int64_t aux_points = 4096;                        ///< labelled points per frame that loss uses
   /// Reads the keys above from `node`; `depth_loss_weight` is the default of depth.loss_weight.
   static LssCameraConfig from_config(const ConfigNode& node, double depth_loss_weight);
 };
@@ -96,11 +102,14 @@ torch::Tensor lss_pool(const torch::Tensor& depth, const torch::Tensor& context,
 class LssCamera {
  public:
   LssCamera() = default;
-  LssCamera(torch::nn::Module& owner, const LssCameraConfig& cfg);
+  /// `num_classes`: label ids 0..K-1 (image_semantic_aux's classifier).
+  LssCamera(torch::nn::Module& owner, const LssCameraConfig& cfg, int64_t num_classes);
 
   struct Output {
-    torch::Tensor bev;         ///< [B, C, X, Y] pooled context on the given BEV grid
-    torch::Tensor depth_loss;  ///< weighted depth loss, or undefined (inference, no points, weight 0)
+    torch::Tensor bev;  ///< [B, C, X, Y] pooled context on the given BEV grid
+    /// Weighted training-only losses of the branch (depth, image semantics), or undefined
+    /// (inference, no points, weights 0).
+    torch::Tensor aux_loss;
   };
   /// The camera branch up to the pooling: what forward() pools, for models that use the depth
   /// distribution and context features themselves (FB-OCC's depth-aware backward projection).
@@ -109,14 +118,15 @@ class LssCamera {
     torch::Tensor context;     ///< [BN, C, fH, fW] context features
     torch::Tensor points_ego;  ///< [B, N, D, fH * fW, 3] double: each (bin, pixel) in the (augmented) ego frame, m
     torch::Tensor valid;       ///< [B, N, fH * fW] bool: pixels with a ray
-    torch::Tensor depth_loss;  ///< as in Output
+    torch::Tensor aux_loss;    ///< as in Output
   };
   /// Images -> depth, context and lifted points (and the depth loss under the conditions of forward()).
   Lifted lift(const models::FrameBatch& in, bool training, const std::string& who);
   /// The batch's images [B, N, 3, image_h, image_w] -> BEV features on `bev` from the points with
   /// z in [z_min_m, z_max_m) (ego frame, metres, after lidar_aug). With `training`, LiDAR points
   /// in the batch (or, with depth.target occupancy, labels) and a positive loss weight, also the
-  /// depth loss. `who` names the model in errors.
+  /// depth loss, and with point labels and image_semantic_aux the semantic loss. `who` names the
+  /// model in errors.
   Output forward(const models::FrameBatch& in, const models::BevGrid& bev, double z_min_m, double z_max_m,
                  bool training, const std::string& who);
   std::vector<std::string> block_names() const;
@@ -138,6 +148,7 @@ class LssCamera {
   torch::nn::Sequential depth_encoder_{nullptr};
   torch::nn::Conv2d depth_net_{nullptr};  ///< one of these two
   CmDepthNet cm_depth_net_{nullptr};
+  torch::nn::Linear semantic_aux_{nullptr};  ///< image_semantic_aux's classifier (training only)
   GridSpec label_grid_;
   int64_t free_id_ = 0, ignore_id_ = 255;
 };

@@ -3,6 +3,8 @@
 // flow, config errors and overfitting two frames.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "baselines/baselines.h"
 #include "baselines/bevdet.h"
 #include "common/test_util.h"
@@ -268,6 +270,39 @@ TEST(BevDet, OccupancyDepthTargetFromTheTrainingLabels) {
   EXPECT_NE(test::error_of([&] {
               models::create_model(ConfigNode::parse(y, "m.yaml"), models::testing::tiny_context());
             }).find("depth.target"),
+            std::string::npos);
+}
+
+// image_semantic_aux: a classifier on the lifted context features, trained on the annotated
+// points where they project; training only, and only with point labels.
+TEST(BevDet, ImageSemanticAuxTrainsTheContextOnPointLabels) {
+  register_baselines();
+  std::string y = tiny_yaml("  image_semantic_aux: 1.0\n  aux_points: 64\n");
+  y.replace(y.find("bins: 12"), 8, "bins: 12, loss_weight: 0");  // the semantic term alone
+  auto m = models::create_model(ConfigNode::parse(y, "m.yaml"), models::testing::tiny_context());
+  const auto blocks = m->blocks();
+  EXPECT_NE(std::find(blocks.begin(), blocks.end(), "image_aux"), blocks.end());
+  FrameBatch b = ring_batch(*m, 2, 400, 7);
+  m->train();
+  EXPECT_FALSE(m->forward(b).aux_loss.defined());  // no point labels
+  m->reset_history();
+  for (const auto& p : b.points) b.point_labels.push_back(torch::full({p.size(0)}, 1, torch::kUInt8));
+  const auto out = m->forward(b);
+  ASSERT_TRUE(out.aux_loss.defined());
+  EXPECT_GT(out.aux_loss.item<double>(), 0);
+  out.aux_loss.backward();
+  for (const auto& kv : m->named_parameters())
+    if (kv.key().rfind("image_aux", 0) == 0 || kv.key().rfind("depth_net", 0) == 0) {
+      ASSERT_TRUE(kv.value().grad().defined()) << kv.key();
+      EXPECT_GT(kv.value().grad().abs().sum().item<double>(), 0) << kv.key();
+    }
+  m->reset_history();
+  m->eval();
+  EXPECT_FALSE(m->forward(b).aux_loss.defined());
+  y.replace(y.find("image_semantic_aux: 1.0"), 23, "image_semantic_aux: -1");
+  EXPECT_NE(test::error_of([&] {
+              models::create_model(ConfigNode::parse(y, "m.yaml"), models::testing::tiny_context());
+            }).find("image_semantic_aux"),
             std::string::npos);
 }
 
