@@ -50,6 +50,9 @@ ReportSummary write_report(const ReportOptions& opt) {
   gate_section(m, page);
   charts_section(m, page);
   ablations_section(m, page);
+#ifdef HOCC_RENDER_HAS_METRICS
+  findings_section(m, page);
+#endif
 #ifdef HOCC_RENDER_HAS_DATA
   std::optional<Dataset> ds;
   dataset_section(m, page, ds);

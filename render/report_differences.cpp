@@ -86,4 +86,58 @@ void differences_table(Page& page, const Run& ref, const std::vector<const Run*>
   page.add_table(t);
 }
 
+void findings_section(const Manifest& m, Page& page) {
+  if (m.findings.empty()) return;
+  auto run_named = [&](const std::string& n) -> const Run* {
+    for (const Run& r : m.runs)
+      if (r.name == n) return &r;
+    return nullptr;
+  };
+  Table t;
+  t.id = "findings";
+  t.title = "Findings of the report, checked";
+  t.caption =
+      "Each claim says that one run scores above another. hocc's difference (better minus worse, percentage "
+      "points) with its 95 % paired bootstrap interval over the validation clips: it holds when the interval is "
+      "above 0, is reversed when it is below 0, and is unresolved otherwise (these clips cannot tell).";
+  t.header = {"Claim", "Metric", "Report", "hocc: better - worse", "P(better > worse)", "Verdict"};
+  t.best.assign(t.header.size(), 0);
+  size_t holds = 0, reversed = 0, unresolved = 0;
+  for (const Finding& f : m.findings) {
+    const Run *b = run_named(f.better), *w = run_named(f.worse);
+    std::string error;
+    metrics::Comparison c;
+    try {
+      c = metrics::compare_results(side_of(*w), side_of(*b));
+    } catch (const InputError& e) {
+      error = e.what();
+    }
+    for (const std::string& k : f.metrics) {
+      std::vector<TableCell> row{text_cell(f.claim + " (" + f.better + " > " + f.worse + ")"), text_cell(k),
+                                 text_cell(f.report)};
+      const metrics::MetricComparison* mc = nullptr;
+      for (const auto& x : c.metrics)
+        if (x.metric == k) mc = &x;
+      if (!mc || !std::isfinite(mc->ci_lo)) {
+        row.push_back(text_cell(mc ? signed_pp(mc->diff) : ""));
+        row.push_back(text_cell(""));
+        row.push_back(text_cell(error.empty() ? "not measured (no interval)" : "not measured: " + error));
+        ++unresolved;
+      } else {
+        row.push_back(text_cell(signed_pp(mc->diff) + " [" + signed_pp(mc->ci_lo) + ", " + signed_pp(mc->ci_hi) + "]"));
+        row.push_back(num_cell(mc->p_improvement, 2));
+        const char* v = mc->ci_lo > 0 ? "holds" : (mc->ci_hi < 0 ? "reversed" : "unresolved");
+        holds += mc->ci_lo > 0, reversed += mc->ci_hi < 0, unresolved += !mc->resolved();
+        row.push_back(text_cell(v));
+      }
+      t.rows.push_back(row);
+    }
+  }
+  page.body << "<section id=\"findings\"><h2>Findings</h2>\n<p>Of " << t.rows.size()
+            << " checks of the report's orderings: " << holds << " hold, " << reversed << " are reversed, "
+            << unresolved << " are unresolved.</p>\n";
+  page.add_table(t);
+  page.body << "</section>\n";
+}
+
 }  // namespace hocc::render::report

@@ -168,6 +168,26 @@ Ablation read_ablation(const json& entry, const std::string& where, const std::s
   return a;
 }
 
+Finding read_finding(const json& entry, const std::string& where, const std::set<std::string>& names) {
+  Finding f;
+  JsonFields fo(entry, where);
+  f.claim = fo.str("claim");
+  f.better = fo.str("better");
+  f.worse = fo.str("worse");
+  for (const std::string* n : {&f.better, &f.worse})
+    if (!names.count(*n)) throw InputError(where + ": '" + *n + "' is not the name of a run");
+  const json& ml = fo.get("metrics");
+  if (!ml.is_array() || ml.empty()) throw InputError(where + ": 'metrics' must be a non-empty list");
+  for (const auto& k : ml) {
+    if (!k.is_string() || (k != "mIoU" && k != "RayIoU" && k != "geometric_IoU"))
+      throw InputError(where + ": metrics: " + k.dump() + " is not one of mIoU, RayIoU, geometric_IoU");
+    f.metrics.push_back(k.get<std::string>());
+  }
+  f.report = fo.str("report", "");
+  fo.finish();
+  return f;
+}
+
 void read_gallery(Manifest& m, const json& g, const std::set<std::string>& names) {
   m.has_gallery = true;
   JsonFields go(g, m.path.string() + ": gallery");
@@ -222,6 +242,11 @@ Manifest read_manifest(const fs::path& path) {
     if (!abl->is_array()) throw InputError(W + ": 'ablations' must be a list");
     for (size_t i = 0; i < abl->size(); ++i)
       m.ablations.push_back(read_ablation((*abl)[i], W + ": ablations[" + std::to_string(i) + "]", names));
+  }
+  if (const json* fl = o.opt("findings")) {
+    if (!fl->is_array()) throw InputError(W + ": 'findings' must be a list");
+    for (size_t i = 0; i < fl->size(); ++i)
+      m.findings.push_back(read_finding((*fl)[i], W + ": findings[" + std::to_string(i) + "]", names));
   }
   if (const json* d = o.opt("dataset")) {
     JsonFields dobj(*d, W + ": dataset");

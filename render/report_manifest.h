@@ -44,6 +44,13 @@ struct Ablation {
   std::vector<std::string> runs;  ///< run names, in table order
 };
 
+/// A claim of the paper the report checks: run `better` scores above run `worse` on each metric.
+struct Finding {
+  std::string claim, better, worse;
+  std::vector<std::string> metrics;  ///< mIoU, RayIoU, geometric_IoU
+  std::string report;                ///< the paper's numbers, as text
+};
+
 /// A gallery frame: either a dataset frame (clip, frame) or a bare ground-truth file (and prediction).
 struct GalleryItem {
   std::string title;
@@ -58,6 +65,7 @@ struct Manifest {
   std::string classes = "home";  ///< class set name or YAML file, for bare gallery files
   std::vector<Run> runs;
   std::vector<Ablation> ablations;
+  std::vector<Finding> findings;
   std::filesystem::path dataset;  ///< empty: no dataset section
   std::string split = "all";
   int dataset_max_frames = 200;    ///< labelled frames counted for the class frequencies

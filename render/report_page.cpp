@@ -42,6 +42,7 @@ std::string page_html(const Manifest& m, const Page& page) {
   if (!m.description.empty()) o << "<p>" << html_escape(m.description) << "</p>\n";
   o << "<nav><a href=\"#benchmark\">Benchmark</a>" << (m.gate.empty() ? "" : "<a href=\"#gate\">Gate</a>")
     << "<a href=\"#charts\">Charts</a>" << (m.ablations.empty() ? "" : "<a href=\"#ablations\">Ablations</a>")
+    << (m.findings.empty() ? "" : "<a href=\"#findings\">Findings</a>")
     << (m.dataset.empty() ? "" : "<a href=\"#dataset\">Dataset</a>")
     << (m.fidelity.empty() ? "" : "<a href=\"#fidelity\">Fidelity</a>")
     << (m.has_gallery || !m.dataset.empty() ? "<a href=\"#gallery\">Gallery</a>" : "")

@@ -38,6 +38,9 @@ void dataset_gallery(const Manifest& m, Page& page, const Dataset& ds);
 /// reference's result has no per-clip counts.
 void differences_table(Page& page, const Run& ref, const std::vector<const Run*>& others, const std::string& id,
                        const std::string& title);
+/// The manifest's findings: each claimed ordering with hocc's paired difference and whether it
+/// holds, is reversed or is unresolved. Nothing when the manifest has none.
+void findings_section(const Manifest& m, Page& page);
 #endif
 /// The annotation fidelity JSON as tables of its leaves.
 void fidelity_section(const Manifest& m, Page& page);

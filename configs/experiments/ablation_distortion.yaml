@@ -27,3 +27,8 @@ ablations:
     title: Distortion handling
     variable: projection
     runs: [pinhole_raw, undistorted, humanoidocc_small]
+findings:                    # the report's ordering (docs/REPORT.md, Findings)
+  - {claim: Undistorting the images beats pinhole projection of raw images, better: undistorted,
+     worse: pinhole_raw, report: 47.41 / 53.46 against 46.23 / 52.54}
+  - {claim: Distortion-aware projection of raw images beats undistorting them, better: humanoidocc_small,
+     worse: undistorted, report: 47.92 / 53.97 against 47.41 / 53.46}

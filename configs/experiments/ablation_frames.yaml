@@ -27,3 +27,8 @@ ablations:
     title: Temporal frames
     variable: frames
     runs: [frames_1, frames_2, humanoidocc_small, frames_4]
+findings:                    # two frames best (docs/REPORT.md, Findings)
+  - {claim: Two frames beat one, better: frames_2, worse: frames_1, report: 55.73 / 61.32 against 52.79 / 60.49}
+  - {claim: Two frames beat three, better: frames_2, worse: humanoidocc_small,
+     report: 55.73 / 61.32 against 55.11 / 60.53}
+  - {claim: Two frames beat four, better: frames_2, worse: frames_4, report: 55.73 / 61.32 against 54.3 / 60.63}

@@ -24,3 +24,12 @@ ablations:
     title: Input modality
     variable: modality
     runs: [camera_only, lidar_only, humanoidocc_small]
+findings:                    # cameras give semantics, LiDAR geometry, fusion both (docs/REPORT.md, Findings)
+  - {claim: Cameras give semantics, better: camera_only, worse: lidar_only, metrics: [mIoU],
+     report: 50.37 against 48.61}
+  - {claim: LiDAR gives geometry, better: lidar_only, worse: camera_only, metrics: [RayIoU],
+     report: 59.01 against 55.98}
+  - {claim: Fusion beats cameras alone, better: humanoidocc_small, worse: camera_only,
+     report: 55.73 / 61.32 against 50.37 / 55.98}
+  - {claim: Fusion beats LiDAR alone, better: humanoidocc_small, worse: lidar_only,
+     report: 55.73 / 61.32 against 48.61 / 59.01}

@@ -45,3 +45,20 @@ stages:
   eval:
     preset: humanoid
   report: {}
+# The report's claims about this table, checked in the report's Findings section (docs/REPORT.md):
+# `better` above `worse` on each metric, resolved by the paired interval over the val clips or not.
+findings:
+  - {claim: HumanoidOcc has the best RayIoU (2 frames), better: humanoidocc_small, worse: bevdet_small,
+     metrics: [mIoU, RayIoU], report: 55.73 / 61.32 against 47.95 / 55.00}
+  - {claim: HumanoidOcc has the best RayIoU (2 frames), better: humanoidocc_small, worse: fbocc_small,
+     metrics: [mIoU, RayIoU], report: 55.73 / 61.32 against 46.70 / 58.45}
+  - {claim: HumanoidOcc has the best RayIoU (2 frames), better: humanoidocc_small, worse: bevfusion_small,
+     metrics: [mIoU, RayIoU], report: 55.73 / 61.32 against 53.21 / 59.56}
+  - {claim: HumanoidOcc has the best RayIoU (1 frame), better: humanoidocc_small_f1, worse: bevdet_small_f1,
+     metrics: [RayIoU], report: 60.49 against 59.13}
+  - {claim: HumanoidOcc has the best RayIoU (1 frame), better: humanoidocc_small_f1, worse: fbocc_small_f1,
+     metrics: [RayIoU], report: 60.49 against 59.10}
+  - {claim: HumanoidOcc has the best RayIoU (1 frame), better: humanoidocc_small_f1, worse: bevfusion_small_f1,
+     metrics: [RayIoU], report: 60.49 against 60.24}
+  - {claim: BEVFusion has the best mIoU with 1 frame, better: bevfusion_small_f1, worse: humanoidocc_small_f1,
+     metrics: [mIoU], report: 53.98 against 52.79}

@@ -203,6 +203,34 @@ void read_ablations(const ConfigNode& cfg, ExperimentConfig* exp) {
   }
 }
 
+// The report's findings: each a claim that run `better` scores above run `worse` on `metrics`.
+void read_findings(const ConfigNode& cfg, ExperimentConfig* exp) {
+  auto is_model = [&](const std::string& rn) {
+    for (const auto& m : exp->models)
+      if (m.group == rn) return true;
+    return false;
+  };
+  for (const ConfigNode& f : cfg.list("findings")) {
+    nlohmann::json j;
+    j["claim"] = f.get<std::string>("claim");
+    for (const char* k : {"better", "worse"}) {
+      const std::string rn = f.get<std::string>(k);
+      if (!is_model(rn)) f.fail_key(k, "'" + rn + "' is not the name of a model of this experiment");
+      j[k] = rn;
+    }
+    if (j["better"] == j["worse"]) f.fail_key("worse", "a run is compared with itself");
+    const auto metrics = f.get<std::vector<std::string>>("metrics", {"mIoU", "RayIoU"});
+    if (metrics.empty()) f.fail_key("metrics", "expected mIoU, RayIoU or geometric_IoU");
+    for (const auto& mt : metrics)
+      if (mt != "mIoU" && mt != "RayIoU" && mt != "geometric_IoU")
+        f.fail_key("metrics", "'" + mt + "' is not one of mIoU, RayIoU, geometric_IoU");
+    j["metrics"] = metrics;
+    j["report"] = f.get<std::string>("report", "");
+    f.finish();
+    exp->findings.push_back(j);
+  }
+}
+
 }  // namespace
 
 ExperimentConfig parse_experiment(const std::string& path) {
@@ -258,6 +286,7 @@ ExperimentConfig parse_experiment(const std::string& path) {
   if (exp.eval_preset && !exp.predict_split) stages.fail_key("eval", "the eval stage needs a predict stage");
   if (stages.has("gate")) read_gate(stages, &exp);
   if (cfg.has("ablations")) read_ablations(cfg, &exp);
+  if (cfg.has("findings")) read_findings(cfg, &exp);
   if (stages.has("report")) {
     stages.child("report").finish();
     exp.report = true;

@@ -69,6 +69,8 @@ struct ExperimentConfig {
   std::optional<GateSpec> gate;
   bool has_ablations = false;                          ///< an `ablations:` list is present (even empty)
   nlohmann::json ablations = nlohmann::json::array();  ///< [{name, title, variable, runs}] (docs/REPORT.md)
+  /// `findings:` [{claim, better, worse, metrics, report}]: orderings the report checks (docs/REPORT.md)
+  nlohmann::json findings = nlohmann::json::array();
   bool report = false;
 };
 
@@ -128,6 +130,7 @@ struct Plan {
   std::string data_config;
   std::vector<PlannedModel> models;
   nlohmann::json ablations = nlohmann::json::array();
+  nlohmann::json findings = nlohmann::json::array();
   std::filesystem::path dataset, fidelity, gate, manifest;
 };
 

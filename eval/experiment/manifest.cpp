@@ -149,6 +149,14 @@ json make_manifest(const Plan& plan, const json& timings) {
     if (ok) abl.push_back(a);
   }
   if (!abl.empty()) m["ablations"] = abl;
+  // Findings whose two runs finished; the report checks them.
+  json fnd = json::array();
+  for (const auto& f : plan.findings) {
+    size_t found = 0;
+    for (const auto& r : runs) found += r["name"] == f["better"] || r["name"] == f["worse"];
+    if (found == 2) fnd.push_back(f);
+  }
+  if (!fnd.empty()) m["findings"] = fnd;
   if (!plan.dataset.empty()) m["dataset"] = {{"path", abs_path(plan.dataset)}, {"split", "val"}, {"max_frames", 200}};
   if (!plan.fidelity.empty() && fs::exists(plan.fidelity)) m["fidelity"] = abs_path(plan.fidelity);
   if (!plan.gate.empty() && fs::exists(plan.gate)) m["gate"] = abs_path(plan.gate);

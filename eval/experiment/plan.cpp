@@ -50,6 +50,7 @@ Plan plan_experiment(const ExperimentConfig& exp, const PlanOptions& opt) {
   p.name = exp.name;
   p.out_dir = opt.out_dir.empty() ? fs::path(exp.out_dir) : opt.out_dir;
   p.ablations = exp.ablations;
+  p.findings = exp.findings;
   const fs::path cwd = opt.cwd.empty() ? fs::current_path() : opt.cwd;
   const fs::path& out_dir = p.out_dir;
 
@@ -159,6 +160,7 @@ Plan plan_experiment(const ExperimentConfig& exp, const PlanOptions& opt) {
     report_deps.push_back(add(&p, cwd, g));
   }
   if (exp.has_ablations) report_key += "|ablations:" + exp.ablations.dump();
+  if (!exp.findings.empty()) report_key += "|findings:" + exp.findings.dump();
   if (exp.report) {
     Stage g = named("report", "report");
     g.hash = fnv1a_hex(report_key + "|report");

@@ -368,6 +368,11 @@ TEST(Parse, ErrorsNameTheFileAndKey) {
       {head + model + "ablations:\n  - {name: a, variable: v, runs: [modle]}\n",
        "ablations[0].runs: 'modle' is not the name of a model"},
       {head + "  report: {title: x}\n", "stages.report.title: unknown key"},
+      {head + model + "findings:\n  - {claim: c, better: model, worse: nope}\n",
+       "findings[0].worse: 'nope' is not the name of a model"},
+      {head + model + "findings:\n  - {claim: c, better: model, worse: model}\n",
+       "findings[0].worse: a run is compared with itself"},
+
       {head + "extra: 1\n", "extra: unknown key"},
   };
   for (size_t i = 0; i < cases.size(); ++i) {

@@ -308,6 +308,60 @@ TEST(Report, DifferenceTablesResolveAClearGapAndNotACopy) {
   EXPECT_EQ(abl.find("copy,"), std::string::npos) << abl;
 }
 
+// The findings section: a claimed ordering holds, is reversed or is unresolved by the paired
+// interval, and one whose runs do not pair is not measured.
+TEST(Report, FindingsHoldAreReversedOrUnresolved) {
+  TempDir dir;
+  const metrics::MetricConfig c = test::tiny_metric_config();
+  json runs = json::array();
+  for (const auto& [name, r] : std::vector<std::pair<std::string, json>>{
+           {"good", test::scored_result(c, 5, test::wrong_at_rate(5, 1))},
+           {"bad", test::scored_result(c, 5, test::wrong_at_rate(40, 2))},
+           {"copy", test::scored_result(c, 5, test::wrong_at_rate(5, 1))},
+           {"elsewhere", test::scored_result(c, 5, test::wrong_at_rate(5, 1), "train_")}}) {
+    write_json(dir.path / (name + ".json"), r);
+    runs.push_back({{"name", name}, {"result", name + ".json"}});
+  }
+  auto finding = [](const char* claim, const char* better, const char* worse) {
+    return json{{"claim", claim}, {"better", better}, {"worse", worse}, {"metrics", {"mIoU"}}, {"report", "1 / 2"}};
+  };
+  const fs::path manifest = dir.path / "manifest.json";
+  write_json(manifest,
+             {{"format", "hocc-report-manifest/1"},
+              {"runs", runs},
+              {"findings",
+               {finding("good beats bad", "good", "bad"), finding("bad beats good", "bad", "good"),
+                finding("copy beats good", "copy", "good"), finding("elsewhere beats bad", "elsewhere", "bad")}}});
+  const fs::path out = dir.path / "report";
+  write_report({manifest, out, false, 320, 180});
+  const std::string csv = slurp(out / "tables" / "findings.csv");
+  auto verdict = [&](const std::string& claim) {
+    const size_t at = csv.find(claim);
+    if (at == std::string::npos) return std::string("(missing)");
+    const size_t eol = csv.find("\r\n", at);  // RFC 4180 line ends
+    const std::string line = csv.substr(at, eol - at);
+    return line.substr(line.rfind(',') + 1);
+  };
+  EXPECT_EQ(verdict("good beats bad"), "holds") << csv;
+  EXPECT_EQ(verdict("bad beats good"), "reversed") << csv;
+  EXPECT_EQ(verdict("copy beats good"), "unresolved") << csv;
+  EXPECT_NE(verdict("elsewhere beats bad").find("not measured"), std::string::npos) << csv;
+  const std::string html = slurp(out / "index.html");
+  EXPECT_NE(html.find("1 hold, 1 are reversed, 2 are unresolved"), std::string::npos);
+  EXPECT_NE(html.find("href=\"#findings\""), std::string::npos);
+  // A finding naming an unknown run is an error naming it, and no report is left.
+  write_json(manifest,
+             {{"format", "hocc-report-manifest/1"}, {"runs", runs}, {"findings", {finding("x", "good", "nope")}}});
+  try {
+    write_report({manifest, dir.path / "report2", false, 320, 180});
+    ADD_FAILURE() << "accepted an unknown run";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("findings[0]: 'nope' is not the name of a run"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_FALSE(fs::exists(dir.path / "report2"));
+}
+
 // A row of several seeds shows their mean and spread, and its differences pool the seeds.
 TEST(Report, SeededRowsShowTheirMeanAndSpread) {
   TempDir dir;
