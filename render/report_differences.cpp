@@ -134,8 +134,8 @@ void findings_section(const Manifest& m, Page& page) {
     }
   }
   page.body << "<section id=\"findings\"><h2>Findings</h2>\n<p>Of " << t.rows.size()
-            << " checks of the report's orderings: " << holds << " hold, " << reversed << " are reversed, "
-            << unresolved << " are unresolved.</p>\n";
+            << " checks of the report's orderings: " << holds << " hold, " << reversed << " reversed, " << unresolved
+            << " unresolved.</p>\n";
   page.add_table(t);
   page.body << "</section>\n";
 }

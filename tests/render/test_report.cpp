@@ -347,7 +347,7 @@ TEST(Report, FindingsHoldAreReversedOrUnresolved) {
   EXPECT_EQ(verdict("copy beats good"), "unresolved") << csv;
   EXPECT_NE(verdict("elsewhere beats bad").find("not measured"), std::string::npos) << csv;
   const std::string html = slurp(out / "index.html");
-  EXPECT_NE(html.find("1 hold, 1 are reversed, 2 are unresolved"), std::string::npos);
+  EXPECT_NE(html.find("1 hold, 1 reversed, 2 unresolved"), std::string::npos);
   EXPECT_NE(html.find("href=\"#findings\""), std::string::npos);
   // A finding naming an unknown run is an error naming it, and no report is left.
   write_json(manifest,
