@@ -273,6 +273,12 @@ OdometryParams OdometryParams::from_config(const ConfigNode& n) {
   rd("yaw_noise_rad_per_sqrt_m", p.yaw_noise_rad_per_sqrt_m);
   rd("z_noise_m_per_sqrt_m", p.z_noise_m_per_sqrt_m);
   rd("tilt_noise_rad", p.tilt_noise_rad);
+  // One factor on every error above: the pose-error study of the frames ablation (0 = exact).
+  const double k = n.get<double>("noise_scale", 1.0);
+  if (!(k >= 0 && k <= 10)) n.fail_key("noise_scale", "expected a factor in [0, 10]");
+  for (double* v : {&p.scale_sigma, &p.yaw_bias_sigma_radpm, &p.trans_noise_m_per_sqrt_m, &p.yaw_noise_rad_per_sqrt_m,
+                    &p.z_noise_m_per_sqrt_m, &p.tilt_noise_rad})
+    *v *= k;
   n.finish();
   return p;
 }

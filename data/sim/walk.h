@@ -77,6 +77,8 @@ struct OdometryParams {
   double yaw_noise_rad_per_sqrt_m = 0.002;  ///< random-walk yaw noise
   double z_noise_m_per_sqrt_m = 0.003;      ///< random-walk height noise
   double tilt_noise_rad = 0.002;            ///< white roll / pitch error of the gravity estimate
+  /// Reads the keys above and `noise_scale` (default 1, in [0, 10]), a factor applied to all of
+  /// them: 0 gives exact odometry, and the draws are the same for every factor.
   static OdometryParams from_config(const ConfigNode& node);
 };
 

@@ -254,8 +254,8 @@ TEST(Plan, ShippedExperiments) {
   std::map<std::string, Plan> plans;
   {
     const CwdGuard in(HOCC_SOURCE_DIR);
-    for (const char* n :
-         {"quick", "smoke", "main_quick", "ablation_modality", "ablation_distortion", "ablation_frames"})
+    for (const char* n : {"quick", "smoke", "main_quick", "ablation_modality", "ablation_distortion", "ablation_frames",
+                          "ablation_frames_odo0", "ablation_frames_odo3"})
       plans[n] = plan_experiment(parse_experiment(std::string("configs/experiments/") + n + ".yaml"));
   }
   EXPECT_EQ(names(plans["quick"]),
@@ -265,6 +265,12 @@ TEST(Plan, ShippedExperiments) {
   EXPECT_EQ(plans["smoke"].stages[2].args.back(), "3");  // --max-steps 3
   EXPECT_EQ(plans["ablation_modality"].files.size(), 2u);
   EXPECT_EQ(plans["ablation_frames"].models.size(), 4u);
+  // The pose-error study: its own dataset, the frames ablation's models and findings.
+  for (const char* n : {"ablation_frames_odo0", "ablation_frames_odo3"}) {
+    EXPECT_NE(plans[n].stages[0].hash, plans["quick"].stages[0].hash) << n;
+    EXPECT_EQ(plans[n].models.size(), 4u) << n;
+    EXPECT_EQ(plans[n].findings.size(), 3u) << n;
+  }
   // The experiments sharing out/quick share the dataset and the main model.
   for (const char* n : {"main_quick", "ablation_modality", "ablation_distortion", "ablation_frames"}) {
     EXPECT_EQ(plans[n].stages[0].hash, plans["quick"].stages[0].hash) << n;

@@ -351,6 +351,31 @@ TEST(SimWalk, RespectsSpeedTurnRateAndNeverEntersGeometry) {
   }
 }
 
+// odometry.noise_scale scales the pose error and nothing else: 0 is exact odometry, 3 drifts more
+// than 1, and the ground-truth poses (and so the rest of the clip) are the same for every factor.
+TEST(SimWalk, OdometryNoiseScaleScalesTheDriftAndNothingElse) {
+  std::vector<double> err;
+  std::vector<Eigen::Matrix4d> gt;
+  for (double k : {0.0, 1.0, 3.0}) {
+    const DataConfig cfg = DataConfig::parse(
+        tiny_config("home", 1, 0, 60) + "odometry: {noise_scale: " + std::to_string(k) + "}\n", "test");
+    const ClassSet cls = ClassSet::load(cfg.classes_path);
+    const SimClip clip(cfg, cls, 0);
+    const auto& fr = clip.frames();
+    double e = 0;
+    for (const auto& f : fr)
+      e = std::max(e, (f.T_world_from_ego.translation() - f.T_world_from_ego_odom.translation()).norm());
+    err.push_back(e);
+    gt.push_back(fr.back().T_world_from_ego.matrix());
+  }
+  EXPECT_LT(err[0], 1e-6);
+  EXPECT_GT(err[1], 1e-4);
+  EXPECT_GT(err[2], 2 * err[1]);
+  EXPECT_EQ(gt[0], gt[1]);
+  EXPECT_EQ(gt[1], gt[2]);
+  EXPECT_THROW(DataConfig::parse(tiny_config("home", 1, 0, 2) + "odometry: {noise_scale: -1}\n", "test"), InputError);
+}
+
 TEST(SimScene, EveryClassOfEachClassSetAppears) {
   for (const std::string type : {"home", "industrial", "outdoor"}) {
     const DataConfig cfg = DataConfig::parse(tiny_config(type, 1, 0, 2), "test");
