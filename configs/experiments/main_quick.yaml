@@ -38,8 +38,10 @@ stages:
       override: {network: {past_frames: 0}}
     - name: prior
       config: configs/models/prior.yaml
+      seeds: [0]                 # non-learned: one seed whatever the experiment's `seeds:`
     - name: lidar_sweep
       config: configs/models/lidar_sweep.yaml
+      seeds: [0]
   predict:
     split: val
   eval:

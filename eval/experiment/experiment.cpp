@@ -106,9 +106,10 @@ std::vector<int> read_seeds(const ConfigNode& node, const std::string& key) {
 }
 
 // The model once per seed: the config's own seed keeps its text (and so its cache); another seed
-// is the text with `seed:` replaced. The first seed keeps the run name, the others get "-s<seed>".
-void add_seeded(const ConfigNode& s, ModelSpec m, const std::vector<int>& seeds, const std::string& experiment_path,
-                std::vector<ModelSpec>* models) {
+// is the text with `seed:` replaced, under a header that does not name the experiment, so that
+// experiments sharing an out_dir share their seeded runs too. The first seed keeps the run name,
+// the others get "-s<seed>".
+void add_seeded(const ConfigNode& s, ModelSpec m, const std::vector<int>& seeds, std::vector<ModelSpec>* models) {
   m.group = m.name;
   if (seeds.empty()) return add_model(s, std::move(m), models);
   YAML::Node text;
@@ -130,8 +131,8 @@ void add_seeded(const ConfigNode& s, ModelSpec m, const std::vector<int>& seeds,
       YAML::Emitter em;
       em << seeded;
       v.config_text = "# " + m.config + (m.overridden ? " with the override of run '" + m.group + "'" : "") +
-                      " with seed " + std::to_string(seeds[i]) + " (`seeds:` of " + experiment_path + ", hocc run)\n" +
-                      std::string(em.c_str()) + "\n";
+                      " with seed " + std::to_string(seeds[i]) + " (`seeds:`, hocc run)\n" + std::string(em.c_str()) +
+                      "\n";
       v.overridden = true;
     }
     add_model(s, std::move(v), models);
@@ -145,7 +146,7 @@ void read_models(const ConfigNode& stages, const std::string& experiment_path, E
     m.config = s.get<std::string>("config");
     m.config_text = read_text(m.config, s, "config");
     m.name = fs::path(m.config).stem().string();
-    add_seeded(s, m, exp->seeds, experiment_path, &exp->models);
+    add_seeded(s, m, exp->seeds, &exp->models);
     s.finish();
   } else if (stages.has("models")) {
     const std::vector<ConfigNode> list = stages.list("models");
@@ -153,7 +154,7 @@ void read_models(const ConfigNode& stages, const std::string& experiment_path, E
     for (const ConfigNode& s : list) {
       // An entry's own `seeds:` (e.g. [0] for a non-learned reference) replaces the experiment's.
       const std::vector<int> seeds = s.has("seeds") ? read_seeds(s, "seeds") : exp->seeds;
-      add_seeded(s, read_model_entry(s, experiment_path), seeds, experiment_path, &exp->models);
+      add_seeded(s, read_model_entry(s, experiment_path), seeds, &exp->models);
       s.finish();
     }
   }

@@ -255,7 +255,8 @@ TEST(Plan, ShippedExperiments) {
   {
     const CwdGuard in(HOCC_SOURCE_DIR);
     for (const char* n : {"quick", "smoke", "main_quick", "ablation_modality", "ablation_distortion", "ablation_frames",
-                          "ablation_frames_odo0", "ablation_frames_odo3"})
+                          "ablation_frames_odo0", "ablation_frames_odo3", "bench_main", "bench_ablation_modality",
+                          "bench_ablation_distortion", "bench_ablation_frames"})
       plans[n] = plan_experiment(parse_experiment(std::string("configs/experiments/") + n + ".yaml"));
   }
   EXPECT_EQ(names(plans["quick"]),
@@ -270,6 +271,23 @@ TEST(Plan, ShippedExperiments) {
     EXPECT_NE(plans[n].stages[0].hash, plans["quick"].stages[0].hash) << n;
     EXPECT_EQ(plans[n].models.size(), 4u) << n;
     EXPECT_EQ(plans[n].findings.size(), 3u) << n;
+  }
+  // The bench profile: 3 seeds of every learned model, one of each reference; the ablations share
+  // its dataset and its HumanoidOcc runs (every seed).
+  EXPECT_EQ(plans["bench_main"].models.size(), 8u * 3 + 2);
+  EXPECT_EQ(plans["bench_main"].stages[0].out.parent_path(), "out/bench");
+  EXPECT_NE(plans["bench_main"].stages[0].hash, plans["quick"].stages[0].hash);
+  auto stage_keys = [&](const char* n) {
+    std::set<std::string> k;
+    for (const Stage& s : plans[n].stages) k.insert(s.hash);
+    return k;
+  };
+  const auto bench_keys = stage_keys("bench_main");
+  for (const char* n : {"bench_ablation_modality", "bench_ablation_distortion", "bench_ablation_frames"}) {
+    EXPECT_EQ(plans[n].stages[0].hash, plans["bench_main"].stages[0].hash) << n;
+    size_t shared = 0;
+    for (const Stage& s : plans[n].stages) shared += s.kind == "train" && bench_keys.count(s.hash);
+    EXPECT_EQ(shared, 3u) << n << ": the three seeds of humanoidocc_small";
   }
   // The experiments sharing out/quick share the dataset and the main model.
   for (const char* n : {"main_quick", "ablation_modality", "ablation_distortion", "ablation_frames"}) {

@@ -1,0 +1,10 @@
+# The modality ablation on the bench profile (docs/EXPERIMENTS.md, "The bench profile"): the models and
+# findings of ablation_modality.yaml on home_bench, 3 seeds each; shares out/bench with bench_main.yaml.
+#   hocc run --config configs/experiments/bench_ablation_modality.yaml
+base: ablation_modality.yaml
+name: bench_ablation_modality
+out_dir: out/bench
+seeds: [0, 1, 2]
+stages:
+  simulate:
+    config: configs/data/home_bench.yaml
