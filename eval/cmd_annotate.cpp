@@ -33,18 +33,9 @@ struct AnnotateArgs {
   double cell_fraction = 0.5, box_margin_m = 0.05;
 };
 
-std::vector<std::string> split_list(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  std::string item;
-  while (std::getline(ss, item, ','))
-    if (!item.empty()) out.push_back(item);
-  return out;
-}
-
 void run_annotate(const AnnotateArgs& a) {
   const Dataset ds = Dataset::open(a.data);
-  std::vector<std::string> clips = a.clips.empty() ? ds.meta().clips : split_list(a.clips);
+  std::vector<std::string> clips = a.clips.empty() ? ds.meta().clips : split_comma_list(a.clips);
   if (clips.empty()) throw InputError("--clips: no clip named");
   size_t frames = 0;
   for (const auto& c : clips) frames += ds.clip(c).frames.size();  // InputError for an unknown clip

@@ -6,7 +6,6 @@
 // not comparable (other metric configuration, other clips).
 #include <iostream>
 #include <memory>
-#include <sstream>
 
 #include "core/atomic_file.h"
 #include "core/error.h"
@@ -18,19 +17,10 @@ namespace hocc::cli {
 
 namespace {
 
-std::vector<std::string> split_commas(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream in(s);
-  std::string part;
-  while (std::getline(in, part, ','))
-    if (!part.empty()) out.push_back(part);
-  return out;
-}
-
 metrics::CompareSide read_side(const std::string& arg, const std::string& name) {
   metrics::CompareSide side;
   side.name = name.empty() ? arg : name;
-  side.where = split_commas(arg);
+  side.where = split_comma_list(arg);
   if (side.where.empty()) throw InputError("compare: '" + arg + "': no result file named");
   for (const auto& p : side.where) side.results.push_back(metrics::read_result_file(p));
   return side;

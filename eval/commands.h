@@ -7,7 +7,20 @@
 
 #include <CLI/CLI.hpp>
 
+#include <sstream>
+#include <string>
+#include <vector>
+
 namespace hocc::cli {
+
+/// The non-empty items of a comma-separated option value ("a,b,,c" -> a, b, c).
+inline std::vector<std::string> split_comma_list(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  for (std::string item; std::getline(ss, item, ',');)
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
 
 struct CommandContext {
   int exit_code = 0;
