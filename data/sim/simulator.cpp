@@ -120,15 +120,27 @@ SimClip::SimClip(const DataConfig& cfg, const ClassSet& classes, int index) : in
                      std::to_string(cfg.num_clips()) + " clips)");
   scene_ = generate_scene(cfg.scene, classes, sub_seed(cfg.seed, cfg, index, 0));
   FreeMap fm = FreeMap::build(scene_);
+  // A carried box reaches ahead of the head: the walk keeps it off static geometry (its clearance
+  // grows to the box's reach) and traffic keeps off it (a disc around it).
+  WalkParams walk_params = cfg.walk;
+  TrafficParams traffic = cfg.traffic;
+  double reach = traffic.ego_clearance_m;
+  if (cfg.ego_body.enabled && cfg.ego_body.carry_box) {
+    const EgoBodyParams& b = cfg.ego_body;
+    const double gap = 0.05;
+    traffic.carried_centre_m = {b.box_forward_m, 0};
+    traffic.carried_radius_m = 0.5 * std::hypot(b.box_size_m.x(), b.box_size_m.y()) + gap;
+    reach = std::max(reach, std::hypot(b.box_forward_m + 0.5 * b.box_size_m.x(), 0.5 * b.box_size_m.y()));
+    walk_params.clearance_m = std::max(walk_params.clearance_m, reach + 0.1);  // the motion keeps clearance_m - 0.1
+  }
   // Standing, sitting and parked objects are obstacles of the walk: grown so that the walk's own
-  // margin to blocked cells (clearance_m - 0.1, one cell of slack) leaves ego_clearance_m.
-  block_stationary_objects(scene_, std::max(0.0, cfg.traffic.ego_clearance_m - (cfg.walk.clearance_m - 0.1) + 0.1),
-                           &fm);
+  // margin to blocked cells (clearance_m - 0.1, one cell of slack) leaves the ego's reach.
+  block_stationary_objects(scene_, std::max(0.0, reach - (walk_params.clearance_m - 0.1) + 0.1), &fm);
   const double rate = 10.0;  // frames follow the LiDAR at 10 Hz (the rig's rate is checked by the writer)
   const double duration = cfg.frames_per_clip / rate;
-  walk_ = Walk::simulate(fm, cfg.walk, duration, sub_seed(cfg.seed, cfg, index, 1));
+  walk_ = Walk::simulate(fm, walk_params, duration, sub_seed(cfg.seed, cfg, index, 1));
   // Moving objects are re-timed on their paths so that none walks through the robot.
-  keep_clear(&scene_, walk_, duration, cfg.traffic);
+  keep_clear(&scene_, walk_, duration, traffic);
   const Transform T0 = walk_.T_scene_from_ego(0.0);
   T_world_from_scene_ = T0.inverse();
   std::vector<double> times;

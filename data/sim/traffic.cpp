@@ -80,9 +80,12 @@ void block_stationary_objects(const Scene& scene, double grow_m, FreeMap* map) {
 TrafficReport keep_clear(Scene* scene, const Walk& walk, double duration_s, const TrafficParams& p) {
   TrafficReport rep;
   const int steps = int(std::ceil(duration_s / kDt)) + 1;
-  std::vector<Eigen::Vector2d> ego(static_cast<size_t>(steps));
-  for (int s = 0; s < steps; ++s)
-    ego[size_t(s)] = walk.T_scene_from_ego(std::min(duration_s, s * kDt)).translation().head<2>();
+  std::vector<Eigen::Vector2d> ego(static_cast<size_t>(steps)), carried(static_cast<size_t>(steps));
+  for (int s = 0; s < steps; ++s) {
+    const Transform T = walk.T_scene_from_ego(std::min(duration_s, s * kDt));
+    ego[size_t(s)] = T.translation().head<2>();
+    carried[size_t(s)] = (T * Eigen::Vector3d(p.carried_centre_m.x(), p.carried_centre_m.y(), 0)).head<2>();
+  }
   // Footprints of the objects accepted so far, per instant.
   std::vector<std::vector<FootprintCircle>> placed;
   auto track = [&](const SceneObject& o, const LocalBounds& lb) {
@@ -94,6 +97,8 @@ TrafficReport keep_clear(Scene* scene, const Walk& walk, double duration_s, cons
     for (int s = 0; s < steps; ++s) {
       const FootprintCircle& c = v[size_t(s)];
       if ((c.centre_m - ego[size_t(s)]).norm() < c.radius_m + p.ego_clearance_m) return false;
+      if (p.carried_radius_m > 0 && (c.centre_m - carried[size_t(s)]).norm() < c.radius_m + p.carried_radius_m)
+        return false;
       for (const auto& q : placed)
         if ((c.centre_m - q[size_t(s)].centre_m).norm() < c.radius_m + q[size_t(s)].radius_m + p.object_gap_m)
           return false;

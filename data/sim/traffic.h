@@ -18,6 +18,11 @@ struct TrafficParams {
   double ego_clearance_m = 0.35;  ///< radius of the cylinder around the ego (vertical through the
                                   ///< head) that no dynamic object's box may enter
   double object_gap_m = 0.05;     ///< gap kept between any two dynamic objects' footprints
+  /// A box the ego carries (ego_body.carry_box): a disc at carried_centre_m (ego frame xy, metres)
+  /// of radius carried_radius_m that no dynamic object's footprint may enter either; radius 0 =
+  /// none. Set by the simulator from the ego body, not a config key.
+  Eigen::Vector2d carried_centre_m{0, 0};
+  double carried_radius_m = 0;
   static TrafficParams from_config(const ConfigNode& node);
 };
 
@@ -46,7 +51,8 @@ struct TrafficReport {
 };
 
 /// Re-times the moving dynamic objects so that over [0, duration_s] (checked every 0.05 s) none
-/// comes within p.ego_clearance_m of the walk's ego xy and no two come within p.object_gap_m of
+/// comes within p.ego_clearance_m of the walk's ego xy, none enters the carried box's disc, and no
+/// two come within p.object_gap_m of
 /// each other. Objects are taken in order; each keeps its phase when that is clear, else the first
 /// clear one of 32 phases along its back-and-forth path, else it parks at the clear point of its
 /// path farthest from the walk, else it is moved outside the scene. Stationary objects are left

@@ -58,6 +58,36 @@ TEST(SimTraffic, NoDynamicObjectEntersTheEgoOnThePaperProfile) {
   expect_clear("data/home_paper.yaml", 1000, 1000);
 }
 
+// With ego_body.carry_box, the box the robot holds ahead of it is kept clear too: no dynamic
+// object's box reaches into its footprint, and its corners never enter static geometry.
+TEST(SimTraffic, TheCarriedBoxStaysClearOfTrafficAndGeometry) {
+  const DataConfig cfg = DataConfig::load(config_dir() / "data/home_body.yaml");
+  ASSERT_TRUE(cfg.ego_body.enabled && cfg.ego_body.carry_box);
+  const ClassSet cls = ClassSet::load(cfg.classes_path);
+  const EgoBodyParams& b = cfg.ego_body;
+  const Eigen::Vector2d centre(b.box_forward_m, 0);
+  const double half_diagonal = 0.5 * std::hypot(b.box_size_m.x(), b.box_size_m.y());
+  int frames = 0;
+  for (int index : {0, 1, cfg.train_clips}) {
+    const SimClip clip(cfg, cls, index);
+    const FreeMap raw = FreeMap::build(clip.scene());
+    for (int f = 0; f < cfg.frames_per_clip; ++f, ++frames) {
+      for (const Box& o : clip.boxes(f))
+        ASSERT_GT(distance_to_box(o, centre), half_diagonal)
+            << cfg.clip_name(index) << " frame " << f << ": box " << o.id << " enters the carried box";
+      const Transform T = clip.walk().T_scene_from_ego(f / 10.0);
+      for (double dx : {-0.5, 0.5})
+        for (double dy : {-0.5, 0.5}) {
+          const Eigen::Vector3d corner(b.box_forward_m + dx * b.box_size_m.x(), dy * b.box_size_m.y(), 0);
+          const Eigen::Vector3d p = T * corner;
+          ASSERT_TRUE(raw.free({p.x(), p.y()}))
+              << cfg.clip_name(index) << " frame " << f << ": the carried box enters static geometry";
+        }
+    }
+  }
+  EXPECT_GT(frames, 0);
+}
+
 TEST(SimTraffic, KeepClearMovesAPedestrianOffTheWalk) {
   // A pedestrian walking back and forth right across the walker's path must be re-timed, parked
   // or removed, and then stay out of the cylinder.
