@@ -46,6 +46,7 @@ ReportSummary write_report(const ReportOptions& opt) {
   // The bundled libraries only: the page's own style and script are inlined (render/assets/page/).
   for (const auto& e : fs::directory_iterator(report_asset_dir()))
     if (e.is_regular_file()) fs::copy_file(e.path(), page.out / "assets" / e.path().filename());
+  summary_section(m, page);
   benchmark_section(m, page);
   gate_section(m, page);
   charts_section(m, page);

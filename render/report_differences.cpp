@@ -86,23 +86,13 @@ void differences_table(Page& page, const Run& ref, const std::vector<const Run*>
   page.add_table(t);
 }
 
-void findings_section(const Manifest& m, Page& page) {
-  if (m.findings.empty()) return;
+std::vector<FindingCheck> check_findings(const Manifest& m) {
   auto run_named = [&](const std::string& n) -> const Run* {
     for (const Run& r : m.runs)
       if (r.name == n) return &r;
     return nullptr;
   };
-  Table t;
-  t.id = "findings";
-  t.title = "Findings of the report, checked";
-  t.caption =
-      "Each claim says that one run scores above another. hocc's difference (better minus worse, percentage "
-      "points) with its 95 % paired bootstrap interval over the validation clips: it holds when the interval is "
-      "above 0, is reversed when it is below 0, and is unresolved otherwise (these clips cannot tell).";
-  t.header = {"Claim", "Metric", "Report", "hocc: better - worse", "P(better > worse)", "Verdict"};
-  t.best.assign(t.header.size(), 0);
-  size_t holds = 0, reversed = 0, unresolved = 0;
+  std::vector<FindingCheck> out;
   for (const Finding& f : m.findings) {
     const Run *b = run_named(f.better), *w = run_named(f.worse);
     std::string error;
@@ -113,29 +103,54 @@ void findings_section(const Manifest& m, Page& page) {
       error = e.what();
     }
     for (const std::string& k : f.metrics) {
-      std::vector<TableCell> row{text_cell(f.claim + " (" + f.better + " > " + f.worse + ")"), text_cell(k),
-                                 text_cell(f.report)};
+      FindingCheck fc;
+      fc.finding = &f;
+      fc.metric = k;
       const metrics::MetricComparison* mc = nullptr;
       for (const auto& x : c.metrics)
         if (x.metric == k) mc = &x;
       if (!mc || !std::isfinite(mc->ci_lo)) {
-        row.push_back(text_cell(mc ? signed_pp(mc->diff) : ""));
-        row.push_back(text_cell(""));
-        row.push_back(text_cell(error.empty() ? "not measured (no interval)" : "not measured: " + error));
-        ++unresolved;
+        fc.difference = mc ? signed_pp(mc->diff) : "";
+        fc.verdict = error.empty() ? "not measured (no interval)" : "not measured: " + error;
       } else {
-        row.push_back(text_cell(signed_pp(mc->diff) + " [" + signed_pp(mc->ci_lo) + ", " + signed_pp(mc->ci_hi) + "]"));
-        row.push_back(num_cell(mc->p_improvement, 2));
-        const char* v = mc->ci_lo > 0 ? "holds" : (mc->ci_hi < 0 ? "reversed" : "unresolved");
-        holds += mc->ci_lo > 0, reversed += mc->ci_hi < 0, unresolved += !mc->resolved();
-        row.push_back(text_cell(v));
+        fc.difference = signed_pp(mc->diff) + " [" + signed_pp(mc->ci_lo) + ", " + signed_pp(mc->ci_hi) + "]";
+        fc.p_improvement = mc->p_improvement;
+        fc.verdict = mc->ci_lo > 0 ? "holds" : (mc->ci_hi < 0 ? "reversed" : "unresolved");
       }
-      t.rows.push_back(row);
+      out.push_back(fc);
     }
   }
-  page.body << "<section id=\"findings\"><h2>Findings</h2>\n<p>Of " << t.rows.size()
-            << " checks of the report's orderings: " << holds << " hold, " << reversed << " reversed, " << unresolved
-            << " unresolved.</p>\n";
+  return out;
+}
+
+std::string findings_count(const std::vector<FindingCheck>& checks) {
+  size_t holds = 0, reversed = 0;
+  for (const auto& c : checks) holds += c.verdict == "holds", reversed += c.verdict == "reversed";
+  return "Of " + std::to_string(checks.size()) + " checks of the report's orderings: " + std::to_string(holds) +
+         " hold, " + std::to_string(reversed) + " reversed, " + std::to_string(checks.size() - holds - reversed) +
+         " unresolved.";
+}
+
+void findings_section(const Manifest& m, Page& page) {
+  if (m.findings.empty()) return;
+  const std::vector<FindingCheck> checks = check_findings(m);
+  Table t;
+  t.id = "findings";
+  t.title = "Findings of the report, checked";
+  t.caption =
+      "Each claim says that one run scores above another. hocc's difference (better minus worse, percentage "
+      "points) with its 95 % paired bootstrap interval over the validation clips: it holds when the interval is "
+      "above 0, is reversed when it is below 0, and is unresolved otherwise (these clips cannot tell).";
+  t.header = {"Claim", "Metric", "Report", "hocc: better - worse", "P(better > worse)", "Verdict"};
+  t.best.assign(t.header.size(), 0);
+  for (const FindingCheck& c : checks) {
+    const Finding& f = *c.finding;
+    t.rows.push_back({text_cell(f.claim + " (" + f.better + " > " + f.worse + ")"), text_cell(c.metric),
+                      text_cell(f.report), text_cell(c.difference),
+                      std::isfinite(c.p_improvement) ? num_cell(c.p_improvement, 2) : text_cell(""),
+                      text_cell(c.verdict)});
+  }
+  page.body << "<section id=\"findings\"><h2>Findings</h2>\n<p>" << html_escape(findings_count(checks)) << "</p>\n";
   page.add_table(t);
   page.body << "</section>\n";
 }

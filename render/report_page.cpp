@@ -40,8 +40,9 @@ std::string page_html(const Manifest& m, const Page& page) {
        "</head><body>\n<h1>"
     << html_escape(m.title) << "</h1>\n";
   if (!m.description.empty()) o << "<p>" << html_escape(m.description) << "</p>\n";
-  o << "<nav><a href=\"#benchmark\">Benchmark</a>" << (m.gate.empty() ? "" : "<a href=\"#gate\">Gate</a>")
-    << "<a href=\"#charts\">Charts</a>" << (m.ablations.empty() ? "" : "<a href=\"#ablations\">Ablations</a>")
+  o << "<nav><a href=\"#summary\">Summary</a><a href=\"#benchmark\">Benchmark</a>"
+    << (m.gate.empty() ? "" : "<a href=\"#gate\">Gate</a>") << "<a href=\"#charts\">Charts</a>"
+    << (m.ablations.empty() ? "" : "<a href=\"#ablations\">Ablations</a>")
     << (m.findings.empty() ? "" : "<a href=\"#findings\">Findings</a>")
     << (m.dataset.empty() ? "" : "<a href=\"#dataset\">Dataset</a>")
     << (m.fidelity.empty() ? "" : "<a href=\"#fidelity\">Fidelity</a>")

@@ -14,6 +14,9 @@ class Dataset;
 
 namespace hocc::render::report {
 
+/// The page's first section: headline metrics of each main run with intervals, the gate's verdict
+/// and the findings' count, with links to the sections.
+void summary_section(const Manifest& m, Page& page);
 /// Main table (one row per main run), per-class precision / recall, distance bands (table, chart).
 void benchmark_section(const Manifest& m, Page& page);
 /// The regression gate's PASS / FAIL and every check; nothing when the manifest names no gate.
@@ -38,6 +41,18 @@ void dataset_gallery(const Manifest& m, Page& page, const Dataset& ds);
 /// reference's result has no per-clip counts.
 void differences_table(Page& page, const Run& ref, const std::vector<const Run*>& others, const std::string& id,
                        const std::string& title);
+/// One claim of the manifest on one metric, checked (render/report_differences.cpp).
+struct FindingCheck {
+  const Finding* finding = nullptr;
+  std::string metric;
+  std::string difference;       ///< "+1.23 [+0.40, +2.10]" (pp), or the bare difference without an interval
+  double p_improvement = kNaN;  ///< P(better > worse) over the clips
+  std::string verdict;          ///< holds | reversed | unresolved | not measured ...
+};
+/// Every (finding, metric) of the manifest, in order.
+std::vector<FindingCheck> check_findings(const Manifest& m);
+/// "Of N checks of the report's orderings: a hold, b reversed, c unresolved."
+std::string findings_count(const std::vector<FindingCheck>& checks);
 /// The manifest's findings: each claimed ordering with hocc's paired difference and whether it
 /// holds, is reversed or is unresolved. Nothing when the manifest has none.
 void findings_section(const Manifest& m, Page& page);

@@ -112,6 +112,46 @@ std::string seed_spread(const Run& r) {
 
 }  // namespace
 
+// The top of the page: each main run's headline metrics with their intervals, the gate's verdict
+// and the findings' count, so that a reader knows the outcome before the details.
+void summary_section(const Manifest& m, Page& page) {
+  const auto runs = m.main_runs();
+  Table t;
+  t.id = "summary";
+  t.title = "Summary";
+  t.caption =
+      "in %, validation split; 95 % intervals over the validation clips (a row of several seeds: their mean, "
+      "the seed spread in the benchmark table).";
+  t.header = {"Run", "Method", "mIoU", "mIoU 95% CI", "RayIoU", "RayIoU 95% CI", "geometric IoU", "seeds"};
+  t.best = {0, 0, 1, 0, 1, 0, 1, 0};
+  auto ci_text = [](const Run& r, const char* k) {
+    const auto ci = ci_of(r, k);
+    return std::isfinite(ci.first) ? format_percent(ci.first) + " - " + format_percent(ci.second) : std::string();
+  };
+  for (const Run* r : runs)
+    t.rows.push_back({text_cell(r->name + (r->reference ? " (reference)" : "")), text_cell(r->method),
+                      pct_cell(result_metric(*r, "mIoU")), text_cell(ci_text(*r, "mIoU")),
+                      pct_cell(result_metric(*r, "RayIoU")), text_cell(ci_text(*r, "RayIoU")),
+                      pct_cell(result_metric(*r, "geometric_IoU")),
+                      text_cell(std::to_string(r->seed_results.empty() ? 1 : r->seed_results.size()))});
+  page.body << "<section id=\"summary\"><h2>Summary</h2>\n";
+  page.add_table(t);
+  std::string lines;
+  if (!m.gate.empty()) {
+    // Read leniently here: the gate section checks the file and reports what is wrong with it.
+    const json g = read_json_file(m.gate, m.path.string() + ": gate");
+    if (g.is_object() && g.contains("pass") && g["pass"].is_boolean())
+      lines += std::string("<li>Regression gate: <a href=\"#gate\"><b>") + (g["pass"].get<bool>() ? "PASS" : "FAIL") +
+               "</b></a></li>\n";
+  }
+#ifdef HOCC_RENDER_HAS_METRICS
+  if (!m.findings.empty())
+    lines += "<li><a href=\"#findings\">Findings</a>: " + html_escape(findings_count(check_findings(m))) + "</li>\n";
+#endif
+  if (!lines.empty()) page.body << "<ul class=\"summary\">\n" << lines << "</ul>\n";
+  page.body << "</section>\n";
+}
+
 void benchmark_section(const Manifest& m, Page& page) {
   const auto runs = m.main_runs();
   const auto rays = ray_columns(runs);

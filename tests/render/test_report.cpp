@@ -349,6 +349,11 @@ TEST(Report, FindingsHoldAreReversedOrUnresolved) {
   const std::string html = slurp(out / "index.html");
   EXPECT_NE(html.find("1 hold, 1 reversed, 2 unresolved"), std::string::npos);
   EXPECT_NE(html.find("href=\"#findings\""), std::string::npos);
+  // The summary at the top repeats the count, before the benchmark table.
+  const size_t summary = html.find("<section id=\"summary\">");
+  ASSERT_NE(summary, std::string::npos);
+  EXPECT_LT(summary, html.find("<section id=\"benchmark\">"));
+  EXPECT_NE(html.find("Findings</a>: Of 4 checks", summary), std::string::npos);
   // A finding naming an unknown run is an error naming it, and no report is left.
   write_json(manifest,
              {{"format", "hocc-report-manifest/1"}, {"runs", runs}, {"findings", {finding("x", "good", "nope")}}});
