@@ -65,6 +65,9 @@ std::vector<Run> read_side(const CompareSide& side, nlohmann::json* config, std:
     const std::string& where = i < side.where.size() ? side.where[i] : side.name;
     if (!r.is_object() || !r.contains("format") || r["format"] != "hocc-metrics-result/1")
       throw InputError(where_what(where, "not a hocc metrics result (format key)"));
+    if (r.contains("shard"))
+      throw InputError(
+          where_what(where, "shard: one shard of an evaluation (merge the shards with `hocc merge` first)"));
     if (!r.contains("config") || !r.contains("counts"))
       throw InputError(where_what(where, "no config or counts (a result of `hocc eval` is needed)"));
     if (config->is_null()) {

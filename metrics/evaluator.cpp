@@ -446,6 +446,28 @@ Evaluator Evaluator::merge_results(const std::vector<nlohmann::json>& results, c
   if (results.empty()) throw InputError("merge: no results given");
   MetricConfig cfg = MetricConfig::from_json(results[0].at("config"), where[0]);
   Evaluator e(cfg);
+  // Shards must be disjoint parts of one evaluation: all i/N of one N, each once, every i present.
+  // A full result (no shard) merges with nothing else. Otherwise frames would count twice or be
+  // missing and the merged numbers would be silently wrong.
+  if (results.size() > 1) {
+    size_t n_all = 0;
+    std::vector<int> seen;
+    for (size_t i = 0; i < results.size(); ++i) {
+      const auto& r = results[i];
+      if (!r.is_object() || !r.contains("shard") || !r["shard"].is_string())
+        throw InputError(where_what(where[i], "not a shard (no `shard` i/N): a full result merges with nothing"));
+      const auto [k, n] = parse_shard(r["shard"].get<std::string>());
+      if (i == 0) n_all = n, seen.assign(n, 0);
+      if (n != n_all)
+        throw InputError(where_what(where[i], "shard " + r["shard"].get<std::string>() + " is not of the " +
+                                                  std::to_string(n_all) + " shards of " + where[0]));
+      if (seen[k]++) throw InputError(where_what(where[i], "shard " + r["shard"].get<std::string>() + " given twice"));
+    }
+    for (size_t k = 0; k < seen.size(); ++k)
+      if (!seen[k])
+        throw InputError("merge: shard " + std::to_string(k) + "/" + std::to_string(n_all) +
+                         " is missing: the merged result would leave its frames out");
+  }
   for (size_t i = 0; i < results.size(); ++i) {
     const auto& r = results[i];
     if (!r.contains("format") || r["format"] != "hocc-metrics-result/1")
@@ -462,6 +484,18 @@ Evaluator Evaluator::merge_results(const std::vector<nlohmann::json>& results, c
     for (const auto& s : r.at("frames").at("skipped_frames")) e.skipped_.push_back(s.get<std::string>());
   }
   return e;
+}
+
+std::pair<size_t, size_t> parse_shard(const std::string& s) {
+  const auto slash = s.find('/');
+  auto digits = [](const std::string& t) {
+    return !t.empty() && t.size() <= 9 && t.find_first_not_of("0123456789") == std::string::npos;
+  };
+  if (slash == std::string::npos || !digits(s.substr(0, slash)) || !digits(s.substr(slash + 1)))
+    throw InputError("--shard '" + s + "': expected i/N with 0 <= i < N");
+  const size_t i = std::stoul(s.substr(0, slash)), n = std::stoul(s.substr(slash + 1));
+  if (n == 0 || i >= n) throw InputError("--shard '" + s + "': expected i/N with 0 <= i < N");
+  return {i, n};
 }
 
 nlohmann::json read_result_file(const std::filesystem::path& path, const std::string& what) {

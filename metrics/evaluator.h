@@ -112,6 +112,9 @@ class Evaluator {
 /// "baseline"); InputError naming the file when it is missing, not JSON or not a result.
 nlohmann::json read_result_file(const std::filesystem::path& path, const std::string& what = "result");
 
+/// "i/N" (decimal digits only) -> {i, N} with 0 <= i < N; InputError "--shard '<s>': ..." else.
+std::pair<size_t, size_t> parse_shard(const std::string& s);
+
 /// Human-readable table of a result document.
 std::string format_table(const nlohmann::json& result);
 

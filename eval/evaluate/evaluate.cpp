@@ -32,20 +32,6 @@ fs::path find_pred(const fs::path& root, const std::string& clip, const std::str
 
 }  // namespace
 
-std::pair<size_t, size_t> parse_shard(const std::string& s) {
-  const auto slash = s.find('/');
-  try {
-    if (slash == std::string::npos) throw std::invalid_argument("");
-    size_t a = 0, b = 0;
-    const size_t i = std::stoul(s.substr(0, slash), &a);
-    const size_t n = std::stoul(s.substr(slash + 1), &b);
-    if (a != slash || b != s.size() - slash - 1 || n == 0 || i >= n) throw std::invalid_argument("");
-    return {i, n};
-  } catch (const std::exception&) {
-    throw InputError("--shard '" + s + "': expected i/N with 0 <= i < N");
-  }
-}
-
 void check_labels(const std::vector<uint8_t>& v, int num_ids, const std::string& where, const char* what) {
   for (size_t i = 0; i < v.size(); ++i)
     if (v[i] >= num_ids && v[i] != 255)
@@ -134,7 +120,7 @@ nlohmann::json evaluate_predictions(const EvaluateOptions& a) {
   const std::vector<FrameRef> frames = ds ? dataset_frames(*ds, a.split) : tree_frames(a.gt);
   if (frames.empty()) throw InputError(a.gt.string() + ": no <clip>/<frame>/labels.npz found");
   size_t shard_i = 0, shard_n = 1;
-  if (!a.shard.empty()) std::tie(shard_i, shard_n) = parse_shard(a.shard);
+  if (!a.shard.empty()) std::tie(shard_i, shard_n) = metrics::parse_shard(a.shard);
 
   metrics::Evaluator ev(cfg);
   if (!a.shard.empty()) ev.set_shard(a.shard);

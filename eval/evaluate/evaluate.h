@@ -57,8 +57,6 @@ struct EvaluateOptions {
   int threads = 0;
   bool verbose = false;  ///< name skipped frames on stderr
 };
-/// Parses "i/N" (0 <= i < N); InputError otherwise.
-std::pair<size_t, size_t> parse_shard(const std::string& s);
 /// The RESULT.json of docs/METRICS.md. InputError for bad input (or when nothing was evaluated).
 nlohmann::json evaluate_predictions(const EvaluateOptions& opt);
 

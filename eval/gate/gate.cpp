@@ -141,6 +141,11 @@ GateOutcome run_gate(const GateConfig& config, const json& baseline, const std::
   g.config_file = config.file;
   g.baseline_file = baseline_file;
   g.result_file = result_file;
+  // One shard of an evaluation scores only some frames: it is not comparable with anything.
+  for (const auto& [doc, file] : {std::pair<const json*, const std::string*>{&baseline, &baseline_file},
+                                  std::pair<const json*, const std::string*>{&result, &result_file}})
+    if (doc->is_object() && doc->contains("shard"))
+      throw InputError(*file + ": shard: one shard of an evaluation (merge the shards with `hocc merge` first)");
 
   std::vector<std::string> same = config.same;
   if (config.same_frames) same.insert(same.end(), {"frames/evaluated", "frames/clips"});

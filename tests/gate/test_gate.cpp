@@ -98,6 +98,13 @@ TEST(Gate, IncomparableResultsAreInputErrorsNamingTheField) {
   const GateConfig object = cfg("checks:\n  - metric: bands\n    max_drop_pp: 1\n");
   e = error_of([&] { run_gate(object, result(0.05, 0.4, 0.8), "b.json", result(0.05, 0.4, 0.8), "r.json"); });
   EXPECT_NE(e.find("'bands' is not a number"), std::string::npos) << e;
+  // One shard of an evaluation is refused on either side.
+  nlohmann::json shard = result(0.05, 0.4, 0.8);
+  shard["shard"] = "0/2";
+  e = error_of([&] { run_gate(c, result(0.05, 0.4, 0.8), "b.json", shard, "r.json"); });
+  EXPECT_NE(e.find("r.json: shard: one shard"), std::string::npos) << e;
+  e = error_of([&] { run_gate(c, shard, "b.json", result(0.05, 0.4, 0.8), "r.json"); });
+  EXPECT_NE(e.find("b.json: shard: one shard"), std::string::npos) << e;
 }
 
 TEST(Gate, BadConfigsNameTheKey) {

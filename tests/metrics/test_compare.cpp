@@ -109,6 +109,10 @@ TEST(Compare, RefusesResultsThatDoNotPair) {
   nlohmann::json r2 = r;
   r2["config"] = other.to_json();
   EXPECT_THROW(compare_results(side("a", {r}), side("b", {r2})), InputError);
+  // One shard of an evaluation.
+  nlohmann::json shard = r;
+  shard["shard"] = "0/2";
+  EXPECT_THROW(compare_results(side("a", {r}), side("b", {shard})), InputError);
   // Not a result; an empty side.
   EXPECT_THROW(compare_results(side("a", {r}), side("b", {nlohmann::json{{"format", "x"}}})), InputError);
   EXPECT_THROW(compare_results(side("a", {r}), side("b", {})), InputError);

@@ -262,6 +262,7 @@ TEST(EvaluatorEdge, ShardsMergeToSingleRunAndBootstrapIsSeeded) {
   }
   auto run = [&](int shard, int of) {
     Evaluator e(c);
+    if (of > 1) e.set_shard(std::to_string(shard) + "/" + std::to_string(of));
     for (int f = 0; f < 6; ++f) {
       if (f % of != shard) continue;
       FrameInput in;
@@ -276,6 +277,25 @@ TEST(EvaluatorEdge, ShardsMergeToSingleRunAndBootstrapIsSeeded) {
   };
   const auto single = run(0, 1);
   const auto merged = Evaluator::merge_results({run(0, 2), run(1, 2)}, {"a", "b"}).result();
+  // Merges that would count frames twice or leave some out are refused, naming the file.
+  const std::vector<std::string> w{"a", "b", "c"};
+  const std::vector<std::pair<std::vector<nlohmann::json>, std::string>> bad = {
+      {{run(0, 2), run(0, 2)}, "b: shard 0/2 given twice"},
+      {{run(0, 1), run(1, 2)}, "a: not a shard"},
+      {{run(0, 2), run(1, 3)}, "b: shard 1/3 is not of the 2 shards of a"},
+      {{run(0, 3), run(2, 3)}, "merge: shard 1/3 is missing"}};
+  for (const auto& [rs, msg] : bad) {
+    try {
+      Evaluator::merge_results(rs, w);
+      ADD_FAILURE() << "merged: " << msg;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(msg), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_THROW(parse_shard("0/-2"), InputError);
+  EXPECT_THROW(parse_shard("2/2"), InputError);
+  EXPECT_THROW(parse_shard("1/"), InputError);
+  EXPECT_EQ(parse_shard("1/4"), (std::pair<size_t, size_t>{1, 4}));
   EXPECT_EQ(single.dump(), merged.dump());
   EXPECT_EQ(single.dump(), run(0, 1).dump());  // deterministic, seeded bootstrap
   EXPECT_FALSE(single["ci95"]["mIoU"].is_null());
