@@ -1,5 +1,6 @@
 #include "metrics/evaluator.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <iomanip>
@@ -99,8 +100,18 @@ MetricConfig MetricConfig::load(const std::filesystem::path& yaml) {
   }
   if (c.class_names.empty() || c.class_names.size() > 255) root.fail_key("classes", "needs 1..255 class names");
   if (c.free_id < 0 || c.free_id >= c.num_ids()) root.fail_key("classes", "free_id is not a class id");
-  for (int e : c.evaluated)
+  for (size_t i = 0; i < c.evaluated.size(); ++i) {
+    const int e = c.evaluated[i];
     if (e < 0 || e >= c.num_ids()) root.fail_key("classes", "evaluated id " + std::to_string(e) + " is not a class id");
+    // A repeated id would weigh its class twice in mIoU.
+    if (std::find(c.evaluated.begin(), c.evaluated.begin() + long(i), e) != c.evaluated.begin() + long(i))
+      root.fail_key("classes", "evaluated id " + std::to_string(e) + " is listed twice");
+  }
+  // Per-class keys of RESULT.json are the names: two classes of one name would collide.
+  for (size_t i = 0; i < c.class_names.size(); ++i)
+    if (std::find(c.class_names.begin(), c.class_names.begin() + long(i), c.class_names[i]) !=
+        c.class_names.begin() + long(i))
+      root.fail_key("classes", "class name '" + c.class_names[i] + "' is used twice");
   c.mask = mask_policy_from_string(root.get<std::string>("mask", "camera"), root.where("mask"));
   c.nan_rule = nan_rule_from_string(root.get<std::string>("nan_rule", "cvpr2023"), root.where("nan_rule"));
   if (root.has("rays")) {

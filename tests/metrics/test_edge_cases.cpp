@@ -5,6 +5,7 @@
 #include <cstring>
 #include <fstream>
 
+#include "common/test_util.h"
 #include "core/error.h"
 #include "metrics/confusion.h"
 #include "metrics/evaluator.h"
@@ -235,6 +236,13 @@ TEST(Presets, BadConfigKeysAreErrors) {
                       "rays: {variants: [{name: RayIoU, thresholds_m: [1, 2, 4]}], fixed_origins: [[0, 0, 0]]}\n";
   const MetricConfig c = MetricConfig::load(p);
   EXPECT_EQ(c.grid.dims, Eigen::Vector3i(40, 40, 8));
+  // A class evaluated twice (it would weigh double in mIoU) and two classes of one name.
+  std::ofstream(p) << "grid: {range_m: [-8, -8, -1.6, 8, 8, 1.6], voxel_m: 0.4}\n"
+                      "classes: {names: [free, a, b], free_id: 0, evaluated: [1, 2, 1]}\n";
+  EXPECT_NE(test::error_of([&] { MetricConfig::load(p); }).find("evaluated id 1 is listed twice"), std::string::npos);
+  std::ofstream(p) << "grid: {range_m: [-8, -8, -1.6, 8, 8, 1.6], voxel_m: 0.4}\n"
+                      "classes: {names: [free, a, a], free_id: 0}\n";
+  EXPECT_NE(test::error_of([&] { MetricConfig::load(p); }).find("class name 'a' is used twice"), std::string::npos);
   EXPECT_EQ(c.fixed_origins.size(), 1u);
   std::filesystem::remove(p);
 }
