@@ -16,4 +16,21 @@ double percentile(std::vector<double> v, double q) {
   return v[lo] + (v[hi] - v[lo]) * (pos - double(lo));
 }
 
+double nan_mean(const std::vector<double>& v) {
+  double s = 0;
+  size_t n = 0;
+  for (double x : v)
+    if (!std::isnan(x)) s += x, ++n;
+  return n ? s / double(n) : std::numeric_limits<double>::quiet_NaN();
+}
+
+double nan_sample_sd(const std::vector<double>& v) {
+  const double m = nan_mean(v);
+  double s = 0;
+  size_t n = 0;
+  for (double x : v)
+    if (!std::isnan(x)) s += (x - m) * (x - m), ++n;
+  return n > 1 ? std::sqrt(s / double(n - 1)) : std::numeric_limits<double>::quiet_NaN();
+}
+
 }  // namespace hocc

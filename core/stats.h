@@ -9,4 +9,10 @@ namespace hocc {
 /// interpolation between the closest ranks); NaN when no value is left.
 double percentile(std::vector<double> v, double q);
 
+/// The mean of the non-NaN values of v; NaN when there is none.
+double nan_mean(const std::vector<double>& v);
+
+/// The sample standard deviation (n - 1) of the non-NaN values of v; NaN with fewer than two.
+double nan_sample_sd(const std::vector<double>& v);
+
 }  // namespace hocc

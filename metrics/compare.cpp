@@ -37,23 +37,6 @@ ClipAccumulators summed(const Run& r, const std::vector<size_t>& idx) {
   return s;
 }
 
-double mean_of(const std::vector<double>& v) {
-  double s = 0;
-  size_t n = 0;
-  for (double x : v)
-    if (!std::isnan(x)) s += x, ++n;
-  return n ? s / double(n) : kNaN;
-}
-
-double sd_of(const std::vector<double>& v) {
-  const double m = mean_of(v);
-  double s = 0;
-  size_t n = 0;
-  for (double x : v)
-    if (!std::isnan(x)) s += (x - m) * (x - m), ++n;
-  return n > 1 ? std::sqrt(s / double(n - 1)) : kNaN;
-}
-
 /// Reads one side's documents into runs, checking them against the reference configuration and
 /// clip names (taken from the first document of side A).
 std::vector<Run> read_side(const CompareSide& side, nlohmann::json* config, std::vector<std::string>* clip_names,
@@ -162,7 +145,7 @@ Comparison compare_results(const CompareSide& a, const CompareSide& b, const Com
         const std::vector<double> v = headline(summed(r, idx), cfg);
         for (size_t m = 0; m < M; ++m) vb[m].push_back(v[m]);
       }
-      for (size_t m = 0; m < M; ++m) diffs[m].push_back(mean_of(vb[m]) - mean_of(va[m]));
+      for (size_t m = 0; m < M; ++m) diffs[m].push_back(nan_mean(vb[m]) - nan_mean(va[m]));
     }
   }
 
@@ -171,10 +154,10 @@ Comparison compare_results(const CompareSide& a, const CompareSide& b, const Com
     c.metric = metric_names[m];
     c.a = wa[m];
     c.b = wb[m];
-    c.a_mean = mean_of(c.a);
-    c.b_mean = mean_of(c.b);
-    c.a_sd = sd_of(c.a);
-    c.b_sd = sd_of(c.b);
+    c.a_mean = nan_mean(c.a);
+    c.b_mean = nan_mean(c.b);
+    c.a_sd = nan_sample_sd(c.a);
+    c.b_sd = nan_sample_sd(c.b);
     c.diff = c.b_mean - c.a_mean;
     c.ci_lo = diffs[m].empty() ? kNaN : percentile(diffs[m], 0.025);
     c.ci_hi = diffs[m].empty() ? kNaN : percentile(diffs[m], 0.975);

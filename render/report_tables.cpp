@@ -8,6 +8,7 @@
 
 #include "core/error.h"
 #include "core/json_fields.h"
+#include "core/stats.h"
 #include "render/report_charts.h"
 #include "render/report_page.h"
 #include "render/report_results.h"
@@ -98,13 +99,9 @@ std::string seed_spread(const Run& r) {
   if (r.seed_results.empty()) return "1";
   std::string s = std::to_string(r.seed_results.size()) + ":";
   for (const char* k : {"mIoU", "RayIoU"}) {
-    double sum = 0, sq = 0;
-    size_t n = 0;
-    for (const auto& d : r.seed_results) {
-      const double v = json_num(jptr(d, k));
-      if (std::isfinite(v)) sum += v, sq += v * v, ++n;
-    }
-    const double sd = n > 1 ? std::sqrt(std::max(0.0, (sq - sum * sum / double(n)) / double(n - 1))) : kNaN;
+    std::vector<double> v;
+    for (const auto& d : r.seed_results) v.push_back(json_num(jptr(d, k)));
+    const double sd = nan_sample_sd(v);
     s += std::string(k[0] == 'm' ? " " : " / ") + fmt(100 * sd, 2);
   }
   return s;
