@@ -182,6 +182,12 @@ Comparison compare_results(const CompareSide& a, const CompareSide& b, const Com
   return out;
 }
 
+const MetricComparison* Comparison::find(const std::string& metric) const {
+  for (const MetricComparison& m : metrics)
+    if (m.metric == metric) return &m;
+  return nullptr;
+}
+
 nlohmann::json Comparison::to_json() const {
   nlohmann::json j;
   j["format"] = "hocc-compare/1";

@@ -47,6 +47,8 @@ struct Comparison {
   size_t clips = 0, a_seeds = 0, b_seeds = 0;
   CompareOptions options;
   std::vector<MetricComparison> metrics;
+  /// The comparison of `metric` ("mIoU", "RayIoU", "geometric_IoU"), nullptr when not compared.
+  const MetricComparison* find(const std::string& metric) const;
   nlohmann::json to_json() const;
   /// A plain-text table (values in %, differences in percentage points).
   std::string table() const;

@@ -31,6 +31,13 @@ std::string signed_pp(double fraction) {
   return (v >= 0 ? "+" : "") + fmt(v, 2);
 }
 
+// "+1.23 [+0.40, +2.10]": the difference and, when there is one, its interval (pp).
+std::string difference_text(const metrics::MetricComparison& mc) {
+  std::string t = signed_pp(mc.diff);
+  if (std::isfinite(mc.ci_lo)) t += " [" + signed_pp(mc.ci_lo) + ", " + signed_pp(mc.ci_hi) + "]";
+  return t;
+}
+
 }  // namespace
 
 void differences_table(Page& page, const Run& ref, const std::vector<const Run*>& others, const std::string& id,
@@ -61,16 +68,12 @@ void differences_table(Page& page, const Run& ref, const std::vector<const Run*>
       const metrics::Comparison c = metrics::compare_results(side_of(ref), side_of(*r));
       std::string resolved;
       for (const char* k : metrics_shown) {
-        const metrics::MetricComparison* mc = nullptr;
-        for (const auto& m : c.metrics)
-          if (m.metric == k) mc = &m;
+        const metrics::MetricComparison* mc = c.find(k);
         if (!mc) {
           row.push_back(text_cell("")), row.push_back(text_cell(""));
           continue;
         }
-        std::string cell = signed_pp(mc->diff);
-        if (std::isfinite(mc->ci_lo)) cell += " [" + signed_pp(mc->ci_lo) + ", " + signed_pp(mc->ci_hi) + "]";
-        row.push_back(text_cell(cell));
+        row.push_back(text_cell(difference_text(*mc)));
         row.push_back(num_cell(mc->p_improvement, 2));
         if (mc->resolved()) resolved += (resolved.empty() ? "" : ", ") + std::string(k);
       }
@@ -106,14 +109,11 @@ std::vector<FindingCheck> check_findings(const Manifest& m) {
       FindingCheck fc;
       fc.finding = &f;
       fc.metric = k;
-      const metrics::MetricComparison* mc = nullptr;
-      for (const auto& x : c.metrics)
-        if (x.metric == k) mc = &x;
+      const metrics::MetricComparison* mc = c.find(k);
+      fc.difference = mc ? difference_text(*mc) : "";
       if (!mc || !std::isfinite(mc->ci_lo)) {
-        fc.difference = mc ? signed_pp(mc->diff) : "";
         fc.verdict = error.empty() ? "not measured (no interval)" : "not measured: " + error;
       } else {
-        fc.difference = signed_pp(mc->diff) + " [" + signed_pp(mc->ci_lo) + ", " + signed_pp(mc->ci_hi) + "]";
         fc.p_improvement = mc->p_improvement;
         fc.verdict = mc->ci_lo > 0 ? "holds" : (mc->ci_hi < 0 ? "reversed" : "unresolved");
       }
