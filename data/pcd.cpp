@@ -1,14 +1,18 @@
 // PCD IO through PCL's generic PCLPointCloud2, so that files with any subset and order of fields
 // (ASCII, binary or binary_compressed, as recorded datasets have them) read the same way.
 #include <pcl/PCLPointCloud2.h>
+#include <pcl/console/print.h>
 #include <pcl/io/pcd_io.h>
 
 #include <cmath>
 #include <cstring>
+#include <fstream>
+#include <iterator>
 
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "data/dataset.h"
+#include "data/pcd_header.h"
 
 namespace fs = std::filesystem;
 
@@ -57,6 +61,14 @@ double read_value(const uint8_t* p, uint8_t type) {
 LidarSweep read_pcd(const fs::path& path) {
   const std::string where = path.string();
   if (!fs::exists(path)) throw InputError(where + ": file not found");
+  {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw InputError(where + ": cannot be opened");
+    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    check_pcd(bytes, where);  // PCL trusts the header; a corrupt one must not reach it
+  }
+  // Our error names the file and field; PCL's own console lines would only come before it.
+  pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
   pcl::PCLPointCloud2 cloud;
   pcl::PCDReader reader;
   if (reader.read(where, cloud) < 0) throw InputError(where + ": not a readable PCD file (truncated or corrupt?)");

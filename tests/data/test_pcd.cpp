@@ -1,0 +1,166 @@
+// The PCD reader on bad input: every corrupt header or body is an InputError naming the file and
+// the header field, never a crash inside PCL, and a mutation fuzz of valid files only ever gives a
+// sweep or an InputError.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <random>
+
+#include "common/test_util.h"
+#include "core/atomic_file.h"
+#include "data/dataset.h"
+#include "data/pcd_header.h"
+
+namespace fs = std::filesystem;
+using namespace hocc;
+using hocc::test::error_of;
+
+namespace {
+
+struct TempPcd {
+  fs::path path = fs::temp_directory_path() / ("hocc_pcd_" + std::to_string(::getpid()) + ".pcd");
+  ~TempPcd() { fs::remove(path); }
+  void write(const std::string& bytes) const {
+    std::ofstream(path, std::ios::binary | std::ios::trunc).write(bytes.data(), std::streamsize(bytes.size()));
+  }
+  std::string read() const {
+    std::ifstream in(path, std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  }
+};
+
+std::string header(const std::string& points, const std::string& data, const std::string& width = "") {
+  return "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH " + (width.empty() ? points : width) +
+         "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + points + "\nDATA " + data + "\n";
+}
+
+std::string binary_body(int points) {
+  std::string b(size_t(points) * 12, '\0');
+  for (int i = 0; i < points * 3; ++i) {
+    const float v = 0.5f * float(i);
+    std::memcpy(b.data() + 4 * i, &v, 4);
+  }
+  return b;
+}
+
+// A sweep as the simulator writes it (binary_compressed, every field).
+std::string compressed_sweep(const TempPcd& t) {
+  LidarSweep s;
+  for (int i = 0; i < 200; ++i)
+    s.push_back({0.01f * float(i), 1.0f, -0.5f}, 0.25f, uint16_t(i % 40), 0.001f * float(i), uint8_t(i % 7), i % 3);
+  write_pcd(t.path, s);
+  return t.read();
+}
+
+}  // namespace
+
+TEST(Pcd, CorruptHeadersAndBodiesNameTheFileAndField) {
+  TempPcd t;
+  struct Case {
+    std::string bytes, expect;
+  };
+  std::string compressed = compressed_sweep(t);
+  const size_t body = compressed.find("DATA binary_compressed\n") + std::strlen("DATA binary_compressed\n");
+  std::string past_end = compressed;  // the claimed compressed size runs past the file
+  const uint32_t big = 1u << 30;
+  std::memcpy(past_end.data() + body, &big, 4);
+  std::string huge = compressed;  // 4 GB claimed: would be allocated before the check failed
+  const std::string hdr4g = header("357913941", "binary_compressed");
+  huge = hdr4g + compressed.substr(body);
+  const std::vector<Case> cases = {
+      {"", "PCD file is empty"},
+      {"VERSION 0.7\nFIELDS x y z\n", "no DATA line"},
+      {header("-5", "binary", "5"), "POINTS must be one non-negative integer"},
+      {header("3", "binary") + binary_body(2), "truncated"},
+      {header("3", "binary", "4") + binary_body(3), "POINTS 3 is not WIDTH x HEIGHT"},
+      {header("1", "binary").replace(header("1", "binary").find("SIZE 4 4 4"), 10, "SIZE 4 4 3") + binary_body(1),
+       "SIZE '3' of field z"},
+      {header("1", "binary").replace(header("1", "binary").find("TYPE F F F"), 10, "TYPE F F"), "TYPE has 2 values"},
+      {header("1", "ascii").replace(0, 0, "FIELDS a\n") + "1 2 3\n", "FIELDS is given twice"},
+      {header("1", "lzma") + binary_body(1), "DATA must be ascii, binary or binary_compressed"},
+      {header("1000", "ascii") + "1 2 3\n", "too few for POINTS 1000"},
+      {past_end, "runs past the end of the file"},
+      {huge, "uncompressed size"},
+      {header("1", "binary").replace(0, 0, "NOTAKEY 1\n"), "has no known keyword"},
+  };
+  for (const auto& c : cases) {
+    t.write(c.bytes);
+    const std::string e = error_of([&] { read_pcd(t.path); });
+    EXPECT_NE(e.find(t.path.string() + ": "), std::string::npos) << e;
+    EXPECT_NE(e.find(c.expect), std::string::npos) << "expected '" << c.expect << "', got: " << e;
+  }
+}
+
+TEST(Pcd, ValidFilesOfEveryLayoutStillRead) {
+  TempPcd t;
+  t.write(header("3", "binary") + binary_body(3));
+  LidarSweep s = read_pcd(t.path);
+  ASSERT_EQ(s.size(), 3u);
+  EXPECT_FLOAT_EQ(s.xyz_m[2].z(), 4.0f);
+  t.write(header("0", "binary"));
+  EXPECT_EQ(read_pcd(t.path).size(), 0u);
+  compressed_sweep(t);
+  s = read_pcd(t.path);
+  ASSERT_EQ(s.size(), 200u);
+  EXPECT_EQ(s.ring[41], 1);
+  EXPECT_EQ(s.instance[5], 2);
+}
+
+// Mutations of three valid files (compressed, binary, ascii): byte flips, truncations and header
+// numbers replaced by extreme values. Each read must give a sweep or an InputError; a crash inside
+// the reader ends the test binary (and ASan reports any read outside the file). HOCC_FUZZ_RUNS sets
+// a longer run (600 by default, about 0.3 s).
+TEST(Pcd, MutatedFilesGiveASweepOrAnInputError) {
+  const char* env = std::getenv("HOCC_FUZZ_RUNS");
+  const int runs = env ? std::max(1, std::atoi(env)) : 600;
+  TempPcd t;
+  const std::vector<std::string> seeds = {compressed_sweep(t), header("4", "binary") + binary_body(4),
+                                          header("2", "ascii") + "1 2 3\n4 5 6\n"};
+  const std::vector<std::string> numbers = {"0",   "1", "4294967295", "4294967296", "-1", "1e9", "99999999999",
+                                            "nan", ""};
+  std::mt19937 rng(7);
+  int errors = 0, reads = 0;
+  for (int run = 0; run < runs; ++run) {
+    std::string b = seeds[size_t(run) % seeds.size()];
+    switch (rng() % 4) {
+      case 0:  // flip a few bytes anywhere
+        for (int k = 0, m = 1 + int(rng() % 4); k < m; ++k) b[rng() % b.size()] = char(rng());
+        break;
+      case 1:  // truncate
+        b.resize(rng() % b.size());
+        break;
+      case 2: {  // a header number replaced
+        const size_t data = b.find("DATA");
+        size_t p = rng() % data;
+        while (p < data && !std::isdigit(static_cast<unsigned char>(b[p]))) ++p;
+        size_t q = p;
+        while (q < data && std::isdigit(static_cast<unsigned char>(b[q]))) ++q;
+        b.replace(p, q - p, numbers[rng() % numbers.size()]);
+        break;
+      }
+      default: {  // the compressed size words or a body byte overwritten
+        const size_t body = b.find('\n', b.find("DATA")) + 1;
+        if (body < b.size()) b[body + rng() % (b.size() - body)] = char(rng());
+        if (body + 4 <= b.size()) {
+          const uint32_t v = uint32_t(rng());
+          std::memcpy(b.data() + body, &v, 4);
+        }
+      }
+    }
+    t.write(b);
+    const std::string e = error_of([&] {
+      read_pcd(t.path);
+      ++reads;
+    });
+    if (e != "(no error)") {
+      ++errors;
+      EXPECT_NE(e.find(t.path.string()), std::string::npos) << e;
+    }
+  }
+  EXPECT_EQ(errors + reads, runs);
+  EXPECT_GT(errors, runs / 6);  // the mutations do reach the checks
+}
