@@ -1,9 +1,13 @@
 #include "core/atomic_file.h"
 
+#include <signal.h>
 #include <unistd.h>
+
+#include <cerrno>
 
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include "core/error.h"
 
@@ -12,8 +16,13 @@ namespace fs = std::filesystem;
 namespace hocc {
 
 namespace {
+// "<name>.tmp.<pid>", the name shortened so that the whole stays within the 255 bytes a file name
+// may have (a legal long --out must not fail for its temporary).
 fs::path temp_sibling(const fs::path& path) {
-  return path.parent_path() / (path.filename().string() + ".tmp." + std::to_string(::getpid()));
+  const std::string suffix = ".tmp." + std::to_string(::getpid());
+  std::string name = path.filename().string();
+  if (name.size() + suffix.size() > 255) name.resize(255 - suffix.size());
+  return path.parent_path() / (name + suffix);
 }
 }  // namespace
 
@@ -48,10 +57,30 @@ std::string read_file(const fs::path& path) {
   return ss.str();
 }
 
-StagingDir::StagingDir(fs::path final_path, bool replace) : final_(std::move(final_path)), replace_(replace) {
-  if (!replace_ && fs::exists(final_)) throw InputError(final_.string() + ": already exists");
+size_t remove_stale_temporaries(const fs::path& dir) {
+  std::vector<fs::path> stale;
+  std::error_code ec;
+  for (auto it = fs::recursive_directory_iterator(dir, ec); !ec && it != fs::recursive_directory_iterator();
+       it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    const size_t dot = name.rfind(".tmp.");
+    if (dot == std::string::npos || dot + 5 == name.size()) continue;
+    const std::string digits = name.substr(dot + 5);
+    if (digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos) continue;
+    const pid_t pid = pid_t(std::stol(digits));
+    if (pid == ::getpid() || ::kill(pid, 0) == 0 || errno != ESRCH) continue;  // alive (or not ours to ask)
+    stale.push_back(it->path());
+    if (it->is_directory()) it.disable_recursion_pending();
+  }
+  for (const auto& p : stale) fs::remove_all(p, ec);
+  return stale.size();
+}
+
+StagingDir::StagingDir(fs::path final_path, std::string kind) : final_(std::move(final_path)), kind_(std::move(kind)) {
+  if (final_.filename().empty()) final_ = final_.parent_path();  // "out/" names the folder out
+  check_replaceable();
   if (final_.has_parent_path()) fs::create_directories(final_.parent_path());
-  staging_ = temp_sibling(final_.lexically_normal().string().back() == '/' ? final_.parent_path() : final_);
+  staging_ = temp_sibling(final_);
   fs::remove_all(staging_);
   fs::create_directories(staging_);
 }
@@ -63,11 +92,24 @@ StagingDir::~StagingDir() {
   }
 }
 
+void StagingDir::check_replaceable() const {
+  if (!fs::exists(final_)) return;
+  const std::string where = final_.string();
+  if (!fs::is_directory(final_)) throw InputError(where + ": exists and is not a folder; name another output folder");
+  if (fs::is_empty(final_)) return;
+  const fs::path marker = final_ / kMarker;
+  std::string kind;
+  if (fs::is_regular_file(marker)) std::getline(std::ifstream(marker) >> std::ws, kind);
+  if (kind != kind_)
+    throw InputError(where + ": exists and is not a hocc " + kind_ + " folder (" +
+                     (kind.empty() ? std::string("no ") + kMarker + " marker" : "it holds a " + kind) +
+                     "); it is not replaced: remove it or name another output folder");
+}
+
 void StagingDir::commit() {
-  if (fs::exists(final_)) {
-    if (!replace_) throw InputError(final_.string() + ": already exists");
-    fs::remove_all(final_);
-  }
+  write_file_atomically(staging_ / kMarker, kind_ + "\n");
+  check_replaceable();  // it may have appeared while the work ran
+  if (fs::exists(final_)) fs::remove_all(final_);
   fs::rename(staging_, final_);
   committed_ = true;
 }

@@ -21,13 +21,24 @@ void write_file_atomically(const std::filesystem::path& path, const std::string&
 /// Reads a whole file. Throws InputError naming the path when it is missing or unreadable.
 std::string read_file(const std::filesystem::path& path);
 
+/// Removes, anywhere under `dir`, the temporaries "<name>.tmp.<pid>" (files or folders) of
+/// processes of this machine that no longer run (killed mid-write: nothing else removes them).
+/// Only for a folder that this process has locked (core/dir_lock.h), so that no live writer on
+/// another machine shares it. Returns how many were removed.
+size_t remove_stale_temporaries(const std::filesystem::path& dir);
+
 /// A folder filled under a temporary name and renamed into place when commit() is called;
 /// removed by the destructor otherwise. Used for outputs that are whole folders (datasets,
-/// reports) so that a failed run leaves nothing half-written.
+/// predictions, reports, renders) so that a failed run leaves nothing half-written.
+///
+/// commit() leaves a marker file `.hocc-output` naming `kind` in the folder. An existing
+/// `final_path` is replaced only when it is an empty folder or a marked folder of the same kind, so
+/// that `--out` naming a user's own folder (or another kind of output) is an error, never a
+/// deletion; the check is made by the constructor, before any work.
 class StagingDir {
  public:
-  /// `final_path` must not exist yet unless `replace` is true (then it is replaced on commit).
-  explicit StagingDir(std::filesystem::path final_path, bool replace = true);
+  /// `kind`: what the folder holds ("dataset", "predictions", "report", "render"), a short word.
+  StagingDir(std::filesystem::path final_path, std::string kind);
   ~StagingDir();
   StagingDir(const StagingDir&) = delete;
   StagingDir& operator=(const StagingDir&) = delete;
@@ -35,10 +46,13 @@ class StagingDir {
   const std::filesystem::path& final_path() const { return final_; }
   void commit();
 
+  static constexpr const char* kMarker = ".hocc-output";
+
  private:
+  void check_replaceable() const;
   std::filesystem::path final_;
   std::filesystem::path staging_;
-  bool replace_;
+  std::string kind_;
   bool committed_ = false;
 };
 

@@ -1,5 +1,7 @@
 #include "core/config.h"
 
+#include <set>
+
 #include "core/config_base.h"
 
 namespace hocc {
@@ -12,6 +14,19 @@ std::string yaml_type_name(const YAML::Node& n) {
     case YAML::NodeType::Sequence: return "list";
     case YAML::NodeType::Map: return "map";
     default: return "nothing";
+  }
+}
+void check_unique_keys(const YAML::Node& n, const std::string& file, const std::string& path) {
+  if (n.IsMap()) {
+    std::set<std::string> keys;
+    for (const auto& kv : n) {
+      const std::string k = kv.first.IsScalar() ? kv.first.Scalar() : YAML::Dump(kv.first);
+      const std::string here = path.empty() ? k : path + "." + k;
+      if (!keys.insert(k).second) throw InputError(file + ": " + here + ": key given twice");
+      check_unique_keys(kv.second, file, here);
+    }
+  } else if (n.IsSequence()) {
+    for (size_t i = 0; i < n.size(); ++i) check_unique_keys(n[i], file, path + "[" + std::to_string(i) + "]");
   }
 }
 }  // namespace detail
@@ -38,6 +53,7 @@ ConfigNode ConfigNode::load_file(const std::filesystem::path& path) {
   } catch (const YAML::Exception& e) {
     throw InputError(detail::yaml_error(path.string(), e));
   }
+  detail::check_unique_keys(doc, path.string());
   return with_bases(doc, path.string());
 }
 
@@ -48,6 +64,7 @@ ConfigNode ConfigNode::parse(const std::string& text, const std::string& source)
   } catch (const YAML::Exception& e) {
     throw InputError(detail::yaml_error(source, e));
   }
+  detail::check_unique_keys(doc, source);
   return with_bases(doc, source);
 }
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "core/atomic_file.h"
+#include "core/config.h"
 #include "core/error.h"
 
 namespace fs = std::filesystem;
@@ -29,11 +30,14 @@ bool has_base(const YAML::Node& doc) { return doc.IsMap() && doc["base"]; }
 
 YAML::Node load_yaml(const fs::path& p, const std::string& where) {
   if (!fs::exists(p)) throw InputError(where + ": base file '" + p.string() + "' not found");
+  YAML::Node doc;
   try {
-    return YAML::LoadFile(p.string());
+    doc = YAML::LoadFile(p.string());
   } catch (const YAML::Exception& e) {
     throw InputError(detail::yaml_error(p.string(), e) + " (via base of " + where + ")");
   }
+  detail::check_unique_keys(doc, p.string());
+  return doc;
 }
 
 YAML::Node resolve(const YAML::Node& doc, const fs::path& file, std::vector<std::string>* seen,

@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <exception>
 
 namespace hocc {
 
@@ -18,9 +19,17 @@ Progress::Progress(std::string label, size_t total, std::string unit)
       total_(total),
       start_(std::chrono::steady_clock::now()),
       last_draw_(start_),
-      live_(interactive()) {}
+      live_(interactive()),
+      uncaught_at_start_(std::uncaught_exceptions()) {}
 
-Progress::~Progress() { finish(); }
+Progress::~Progress() {
+  if (std::uncaught_exceptions() > uncaught_at_start_) {
+    if (live_ && !finished_) std::fprintf(stderr, "\r\033[K");  // the error line starts clean
+    finished_ = true;
+    return;
+  }
+  finish();
+}
 
 double Progress::elapsed_s() const {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();

@@ -18,7 +18,8 @@ class Progress {
   ~Progress();
   /// Marks `n` more units done.
   void advance(size_t n = 1);
-  /// Prints the summary line (once); called by the destructor if not called before.
+  /// Prints the summary line (once); called by the destructor if not called before, unless the
+  /// work is being abandoned by an exception (then the error is the one line the user gets).
   void finish();
   double elapsed_s() const;
   /// True when progress is drawn live (terminal and not CI).
@@ -29,6 +30,7 @@ class Progress {
   size_t total_, done_ = 0;
   std::chrono::steady_clock::time_point start_, last_draw_;
   bool live_, finished_ = false;
+  int uncaught_at_start_;
   void draw();
 };
 

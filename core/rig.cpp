@@ -7,6 +7,7 @@
 
 #include "core/config.h"
 #include "core/error.h"
+#include "core/names.h"
 
 namespace hocc {
 
@@ -74,8 +75,8 @@ Rig Rig::from_config(const ConfigNode& node) {
     CameraSensor s;
     s.name = c.get<std::string>("name");
     if (!names.insert(s.name).second) c.fail_key("name", "camera name '" + s.name + "' is used twice");
-    if (s.name.empty() || s.name.find_first_of("/\\ .") != std::string::npos)
-      c.fail_key("name", "camera names must be non-empty and contain no '/', '\\', ' ' or '.'");
+    if (!is_safe_name(s.name))  // image files are named after cameras
+      c.fail_key("name", "camera name '" + s.name + "': expected " + kSafeNameRule);
     // Pose first so that the camera model reader does not see its keys; the model reads the rest.
     s.T_ego_from_cam = read_pose(c.child("T_ego_from_cam"), true);
     s.model = CameraModel::from_config(c);

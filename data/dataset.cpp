@@ -13,6 +13,7 @@
 #include "core/config_base.h"
 #include "core/config.h"
 #include "core/error.h"
+#include "core/names.h"
 
 namespace fs = std::filesystem;
 using json = nlohmann::json;
@@ -135,6 +136,8 @@ Dataset Dataset::open(const fs::path& root) {
   d.meta_.clips = meta.get<std::vector<std::string>>("clips");
   const std::set<std::string> all(d.meta_.clips.begin(), d.meta_.clips.end());
   if (all.size() != d.meta_.clips.size()) meta.fail_key("clips", "a clip is listed twice");
+  for (const auto& c : d.meta_.clips)  // clip names are folder names: none may leave the dataset
+    if (!is_safe_name(c)) meta.fail_key("clips", "clip name '" + c + "': expected " + kSafeNameRule);
   if (meta.has("splits")) {
     const ConfigNode sp = meta.child("splits");
     for (const auto& k : sp.keys()) {
@@ -151,6 +154,7 @@ Dataset Dataset::open(const fs::path& root) {
   }
   meta.finish();
 
+  d.labels_incomplete_ = fs::exists(root / kAnnotatingMarker);
   d.classes_ = ClassSet::load(root / "classes.yaml");
   d.rig_ = Rig::load(root / "rig.yaml");
 
@@ -172,6 +176,8 @@ Dataset Dataset::open(const fs::path& root) {
       const json& id = jget(f, "id", fw);
       if (!id.is_string() || id.get<std::string>().empty()) throw InputError(fw + ": 'id' must be a non-empty string");
       fi.id = id.get<std::string>();
+      if (!is_safe_name(fi.id))  // frame ids are folder names: none may leave the clip
+        throw InputError(fw + ": 'id' '" + fi.id + "': expected " + kSafeNameRule);
       if (!ids.insert(fi.id).second) throw InputError(fw + ": frame id '" + fi.id + "' is used twice");
       const std::string fw2 = where + ": frame " + fi.id;
       fi.timestamp_s = jnum(f, "timestamp_s", fw2);
@@ -191,6 +197,31 @@ Dataset Dataset::open(const fs::path& root) {
   }
   return d;
 }
+
+namespace {
+
+// A PNG or JPEG decoded from memory once its frame is checked: a truncated file would make the
+// codec library print its own error on stderr before ours (and a PNG must end with IEND, a JPEG
+// with EOI, so truncation is caught here).
+cv::Mat decode_image(const fs::path& p, int flags) {
+  const std::string bytes = read_file(p);
+  const auto starts = [&](const std::string& m) { return bytes.compare(0, m.size(), m) == 0; };
+  const auto ends = [&](const std::string& m) {
+    return bytes.size() >= m.size() && bytes.compare(bytes.size() - m.size(), m.size(), m) == 0;
+  };
+  if (starts("\x89PNG\r\n\x1a\n")) {
+    if (!ends(std::string("IEND\xae\x42\x60\x82", 8)))
+      throw InputError(p.string() + ": PNG is truncated (no IEND chunk at its end)");
+  } else if (starts("\xff\xd8")) {
+    if (bytes.rfind("\xff\xd9") == std::string::npos || bytes.rfind("\xff\xd9") + 16 < bytes.size())
+      throw InputError(p.string() + ": JPEG is truncated (no end-of-image marker at its end)");
+  } else {
+    throw InputError(p.string() + ": not a PNG or JPEG file");
+  }
+  return cv::imdecode(cv::Mat(1, int(bytes.size()), CV_8UC1, const_cast<char*>(bytes.data())), flags);
+}
+
+}  // namespace
 
 const ClipInfo& Dataset::clip(const std::string& name) const {
   for (const auto& c : clips_)
@@ -263,7 +294,7 @@ cv::Mat Dataset::read_image(const std::string& clip, const std::string& frame, c
   const CameraSensor& cam = rig_.camera(camera);
   const fs::path p = frame_dir(clip, frame) / (camera + "." + meta_.image_format);
   if (!fs::exists(p)) throw InputError(p.string() + ": image not found (camera '" + camera + "')");
-  cv::Mat img = cv::imread(p.string(), cv::IMREAD_COLOR);
+  cv::Mat img = decode_image(p, cv::IMREAD_COLOR);
   if (img.empty()) throw InputError(p.string() + ": not a readable image");
   if (img.cols != cam.model.width || img.rows != cam.model.height)
     throw InputError(p.string() + ": image is " + std::to_string(img.cols) + " x " + std::to_string(img.rows) +
@@ -276,7 +307,7 @@ cv::Mat Dataset::read_self_mask(const std::string& clip, const std::string& fram
   const CameraSensor& cam = rig_.camera(camera);
   const fs::path p = frame_dir(clip, frame) / "self_mask" / (camera + ".png");
   if (!fs::exists(p)) return cv::Mat();
-  cv::Mat m = cv::imread(p.string(), cv::IMREAD_UNCHANGED);
+  cv::Mat m = decode_image(p, cv::IMREAD_UNCHANGED);
   if (m.empty() || m.type() != CV_8UC1) throw InputError(p.string() + ": not a readable 8-bit single-channel PNG");
   if (m.cols != cam.model.width || m.rows != cam.model.height)
     throw InputError(p.string() + ": self-mask is " + std::to_string(m.cols) + " x " + std::to_string(m.rows) +
@@ -289,6 +320,9 @@ cv::Mat Dataset::read_self_mask(const std::string& clip, const std::string& fram
 }
 
 OccupancyFrame Dataset::read_labels(const std::string& clip, const std::string& frame) const {
+  if (labels_incomplete_)
+    throw InputError((root_ / kAnnotatingMarker).string() +
+                     ": the labels are incomplete (a `hocc annotate` run was interrupted); run it again");
   OccupancyFrame o = read_occupancy(labels_path(clip, frame), grid_.dims, true);
   const std::string where = labels_path(clip, frame).string();
   for (size_t i = 0; i < o.semantics.size(); ++i) {

@@ -119,8 +119,14 @@ class Dataset {
   /// Self-mask of a rig camera (CV_8UC1, 1 = the robot's own body, size checked against the rig),
   /// or an empty Mat when the frame has none (datasets simulated without ego_body).
   cv::Mat read_self_mask(const std::string& clip, const std::string& frame, const std::string& camera) const;
+  /// Throws InputError naming the marker when the labels are incomplete (see kAnnotatingMarker).
   OccupancyFrame read_labels(const std::string& clip, const std::string& frame) const;
   bool has_labels(const std::string& clip, const std::string& frame) const;
+
+  /// DATASET/.annotating exists while `hocc annotate` rewrites the labels and is removed when all
+  /// are written: a dataset that has it (an annotate run was killed) mixes old and new labels, and
+  /// reading its labels is an error until annotate runs again.
+  static constexpr const char* kAnnotatingMarker = ".annotating";
 
   /// Reads every file of every frame and checks it; throws on the first problem.
   /// `check_labels`: also require labels.npz for every frame.
@@ -133,6 +139,7 @@ class Dataset {
   GridSpec grid_;
   Rig rig_;
   std::vector<ClipInfo> clips_;
+  bool labels_incomplete_ = false;  ///< kAnnotatingMarker was there when the dataset was opened
 };
 
 /// cv::imencode parameters of self-masks: run-length zlib, fast for long runs of 0 and 1.

@@ -9,10 +9,13 @@
 // simulated scenes and OUT.json plus OUT.md (Markdown table) are written. With --poses odometry
 // on a dataset that also has ground-truth poses, one line per clip gives the pose error of the
 // odometry and, with --align icp, of the aligned poses (translation m, yaw deg).
+#include <unistd.h>
+
 #include <iostream>
 #include <memory>
 #include <sstream>
 
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/progress.h"
 #include "data/annotate/annotate.h"
@@ -53,6 +56,13 @@ void run_annotate(const AnnotateArgs& a) {
   opt.cell_fraction = a.cell_fraction;
   opt.box_margin_m = a.box_margin_m;
 
+  annotate::check_annotate_options(opt);
+
+  // Until every label is written the dataset mixes old and new labels: the marker makes reading
+  // them an error if this run does not finish (killed, or a bad frame).
+  const fs::path marker = ds.root() / Dataset::kAnnotatingMarker;
+  const bool was_incomplete = fs::exists(marker);  // then only all clips make it whole again
+  write_file_atomically(marker, "hocc annotate, pid " + std::to_string(::getpid()) + "\n");
   std::vector<annotate::ClipReport> reports;
   {
     Progress progress("annotate", 2 * frames, "frame passes");
@@ -62,6 +72,7 @@ void run_annotate(const AnnotateArgs& a) {
       reports.push_back(std::move(r));
     }
   }
+  if (!was_incomplete || clips.size() == ds.meta().clips.size()) fs::remove(marker);
   for (const auto& r : reports)
     std::cout << r.clip << ": " << r.frames_written << " frames, " << r.points << " points (" << r.points_static
               << " static, " << r.points_dynamic << " dynamic, " << r.points_out_of_range << " out of range, "
@@ -89,7 +100,8 @@ void run_annotate(const AnnotateArgs& a) {
   fs::path md_path(json_path);
   md_path.replace_extension(".md");
   const annotate::FidelityStats all = annotate::write_fidelity_report(
-      ds, clips, fo, a.align == "none" ? a.poses : a.poses + "+" + a.align, a.camera_stride, json_path);
+      Dataset::open(a.data), clips, fo, a.align == "none" ? a.poses : a.poses + "+" + a.align, a.camera_stride,
+      json_path);
   std::cout << "fidelity: mIoU " << all.miou(false) * 100 << " %, geometric IoU " << all.geometric_iou(false) * 100
             << " %, never observed " << (all.true_occupied ? 100.0 * all.never_observed / all.true_occupied : 0)
             << " % -> " << json_path.string() << ", " << md_path.string() << "\n";
@@ -107,7 +119,9 @@ void register_annotate(CLI::App& app, CommandContext& ctx) {
   cmd->add_option("--clips", a->clips, "Comma-separated clip names (default: all)");
   cmd->add_option("--fidelity", a->fidelity,
                   "Compare with the simulator's true surfaces; writes this JSON and a .md table next to it");
-  cmd->add_option("--fidelity-stride", a->fidelity_stride, "Fidelity on every n-th frame")->capture_default_str();
+  cmd->add_option("--fidelity-stride", a->fidelity_stride, "Fidelity on every n-th frame")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   cmd->add_flag("--allow-provenance-mismatch", a->allow_provenance_mismatch,
                 "Measure fidelity even when the dataset was made by another simulator version (its scenes may differ)");
   cmd->add_option("--camera-stride", a->camera_stride, "One camera ray per NxN pixels for mask_camera")
@@ -116,7 +130,7 @@ void register_annotate(CLI::App& app, CommandContext& ctx) {
       ->capture_default_str();
   cmd->add_option("--box-margin", a->box_margin_m, "Boxes grown by this (m) when splitting points")
       ->capture_default_str();
-  cmd->add_option("--threads", a->threads, "Worker threads (0 = all cores)")->capture_default_str();
+  add_threads_option(cmd, a->threads, "Worker threads");
   cmd->callback([a, &ctx]() {
     run_annotate(*a);
     ctx.exit_code = 0;

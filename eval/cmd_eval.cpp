@@ -61,7 +61,7 @@ void register_eval(CLI::App& app, CommandContext& ctx) {
                   "With a hocc dataset as --gt: evaluate only this split's clips (train, val, ...; default all)");
   cmd->add_flag("--allow-missing", a->allow_missing,
                 "Skip frames with missing / malformed files (counted in the result)");
-  cmd->add_option("--threads", a->threads, "Ray casting threads (0 = all cores)");
+  add_threads_option(cmd, a->threads, "Ray casting threads");
   cmd->callback([a, &ctx]() { run_eval(*a, ctx); });
 }
 

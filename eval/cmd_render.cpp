@@ -236,7 +236,7 @@ void register_render(CLI::App& app, CommandContext& ctx) {
   cmd->callback([a, &ctx]() {
     if (a->labels.empty() == a->dataset.empty()) throw InputError("hocc render: give either --labels or --dataset");
     if (fs::exists(a->out) && !a->force) throw InputError(a->out + ": exists (pass --force to replace it)");
-    StagingDir staging(a->out, true);
+    StagingDir staging(a->out, "render");
     if (!a->labels.empty()) {
       render_label_files(*a, staging.path());
     } else {

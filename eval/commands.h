@@ -22,6 +22,13 @@ inline std::vector<std::string> split_comma_list(const std::string& s) {
   return out;
 }
 
+/// A --threads option: 0 = every core, at most 1024 (more is a typo, and each thread costs memory).
+inline CLI::Option* add_threads_option(CLI::App* cmd, int& threads, const std::string& what) {
+  return cmd->add_option("--threads", threads, what + " (0 = all cores)")
+      ->check(CLI::Range(0, 1024))
+      ->capture_default_str();
+}
+
 struct CommandContext {
   int exit_code = 0;
   bool verbose = false;

@@ -11,6 +11,9 @@ int main(int argc, char** argv) {
   hocc::init_runtime();
   CLI::App app{"hocc: 3D semantic occupancy for humanoid robots (simulate, annotate, train, evaluate, report)"};
   app.require_subcommand(1);
+  // Bad options are one line too, like every other bad input ("Run with --help" would be a second).
+  app.failure_message(
+      [](const CLI::App*, const CLI::Error& e) { return std::string("hocc: error: ") + e.what() + " (see --help)\n"; });
   app.set_version_flag("--version", "hocc 0.1.0");
   hocc::cli::CommandContext ctx;
   app.add_flag("-v,--verbose", ctx.verbose, "More detail on stderr");

@@ -36,7 +36,7 @@ ReportSummary write_report(const ReportOptions& opt) {
     if (!fs::exists(report_asset_dir() / f))
       throw InputError(report_asset_dir().string() + ": bundled chart library " + f +
                        " missing (set HOCC_RENDER_ASSETS to the render/assets folder)");
-  StagingDir staging(opt.out, true);
+  StagingDir staging(opt.out, "report");
   Page page;
   page.opt = opt;
   page.out = staging.path();

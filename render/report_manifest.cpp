@@ -4,6 +4,7 @@
 #include <set>
 
 #include "core/error.h"
+#include "core/names.h"
 #include "core/json_fields.h"
 
 namespace fs = std::filesystem;
@@ -154,6 +155,8 @@ Ablation read_ablation(const json& entry, const std::string& where, const std::s
   Ablation a;
   JsonFields ao(entry, where);
   a.name = ao.str("name");
+  if (!is_safe_name(a.name))  // the report's table files are named after it
+    throw InputError(where + ": name '" + a.name + "': expected " + kSafeNameRule);
   a.title = ao.str("title", a.name);
   a.variable = ao.str("variable");
   const json& rl = ao.get("runs");

@@ -21,6 +21,9 @@ endif()
 if(TARGET hocc_experiment)
   add_subdirectory(experiment)
 endif()
+if(TARGET hocc)
+  add_subdirectory(robustness)
+endif()
 # Dependency rule between folders and a self-contained tree (tests/structure/check_layout.sh).
 add_test(NAME Structure.LayoutAndSelfContained COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/structure/check_layout.sh ${CMAKE_SOURCE_DIR})
 # The C++ sources follow .clang-format (tests/structure/check_format.sh).

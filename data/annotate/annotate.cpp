@@ -203,6 +203,14 @@ void ordered_pipeline(size_t n, int threads, size_t window, Produce produce, Con
 
 }  // namespace
 
+void check_annotate_options(const AnnotateOptions& opt) {
+  if (!(opt.cell_fraction > 0 && opt.cell_fraction <= 1))
+    throw InputError("annotate: cell_fraction must be in (0, 1], got " + std::to_string(opt.cell_fraction));
+  if (!(opt.box_margin_m >= 0 && opt.box_margin_m < 1)) throw InputError("annotate: box margin must be in [0, 1) m");
+  if (opt.camera_stride < 1 || opt.camera_stride > 64) throw InputError("annotate: camera stride must be in 1..64");
+  if (opt.threads < 0 || opt.threads > 1024) throw InputError("annotate: threads must be in 0..1024");
+}
+
 ClipReport annotate_clip(const Dataset& ds, const std::string& clip_name, const AnnotateOptions& opt,
                          const FrameCallback& on_frame, Progress* progress) {
   const ClipInfo& clip = ds.clip(clip_name);
@@ -212,10 +220,7 @@ ClipReport annotate_clip(const Dataset& ds, const std::string& clip_name, const 
   const size_t n = clip.frames.size();
   const int S = classes.num_ids() + 1;
   const int threads = resolve_threads(opt.threads);
-  if (!(opt.cell_fraction > 0 && opt.cell_fraction <= 1))
-    throw InputError("annotate: cell_fraction must be in (0, 1], got " + std::to_string(opt.cell_fraction));
-  if (!(opt.box_margin_m >= 0 && opt.box_margin_m < 1)) throw InputError("annotate: box margin must be in [0, 1) m");
-  if (opt.camera_stride < 1) throw InputError("annotate: camera stride must be >= 1");
+  check_annotate_options(opt);
 
   ClipReport rep;
   rep.clip = clip_name;

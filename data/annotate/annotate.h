@@ -91,6 +91,10 @@ struct ClipReport {
 /// particular order), with the frame's index in the clip and its labels.
 using FrameCallback = std::function<void(size_t frame_index, const OccupancyFrame& labels)>;
 
+/// Throws InputError for an option out of its range (annotate_clip checks them too; a caller
+/// checks them before it touches any output).
+void check_annotate_options(const AnnotateOptions& opt);
+
 /// Annotates one clip of `ds`. `progress`, when given, advances by one per frame and pass
 /// (2 x frames in total).
 ClipReport annotate_clip(const Dataset& ds, const std::string& clip, const AnnotateOptions& opt,

@@ -359,7 +359,7 @@ SimStats simulate_dataset(const DataConfig& cfg, const fs::path& out) {
   const Rig rig = scaled_rig(rig0, cfg.image_scale);
   const ClassSet classes = ClassSet::load(cfg.classes_path);
 
-  StagingDir stage(out, /*replace=*/true);
+  StagingDir stage(out, "dataset");
   DatasetMeta meta;
   meta.name = cfg.name;
   meta.scene_type = cfg.scene_type;

@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "core/atomic_file.h"
+#include "core/dir_lock.h"
 #include "core/error.h"
 #include "eval/experiment/manifest.h"
 
@@ -86,7 +87,10 @@ const std::string& LocalExecutor::build() {
 }
 
 RunResult LocalExecutor::run(const Plan& plan) {
-  fs::create_directories(plan.out_dir);
+  // One run per out dir at a time: a second would run every stage again over the first's outputs.
+  const DirLock lock(plan.out_dir, "hocc run, pid " + std::to_string(::getpid()));
+  if (const size_t n = remove_stale_temporaries(plan.out_dir))
+    std::fprintf(stderr, "hocc run: removed %zu temporaries of killed runs\n", n);
   for (const PlannedFile& f : plan.files)
     if (!fs::exists(f.path) || read_file(f.path) != f.text) write_file_atomically(f.path, f.text);
   RunResult res;

@@ -10,6 +10,7 @@
 #include "core/config.h"
 #include "core/config_base.h"
 #include "core/error.h"
+#include "core/names.h"
 
 namespace fs = std::filesystem;
 
@@ -35,13 +36,6 @@ void flatten(const YAML::Node& n, const std::string& prefix, nlohmann::json* out
   }
 }
 
-bool valid_run_name(const std::string& n) {
-  if (n.empty() || n.size() > 64) return false;
-  for (char c : n)
-    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-')) return false;
-  return true;
-}
-
 // The text of a file the experiment names at `key` of `node`: a config's with its `base:` merged
 // (core/config_base.h), since that is what the stage reads and so what its cache key must hash.
 std::string read_text(const std::string& p, const ConfigNode& node, const std::string& key, bool config = true) {
@@ -62,7 +56,7 @@ void add_model(const ConfigNode& s, ModelSpec m, std::vector<ModelSpec>* models)
 ModelSpec read_model_entry(const ConfigNode& s, const std::string& experiment_path) {
   ModelSpec m;
   m.name = s.get<std::string>("name");
-  if (!valid_run_name(m.name)) s.fail_key("name", "expected 1-64 letters, digits, '_' or '-'");
+  if (!is_safe_name(m.name)) s.fail_key("name", std::string("expected ") + kSafeNameRule);  // a file name
   m.config = s.get<std::string>("config");
   const std::string base_text = read_text(m.config, s, "config");
   m.main = s.get<bool>("main", true);
@@ -189,6 +183,8 @@ void read_ablations(const ConfigNode& cfg, ExperimentConfig* exp) {
   for (const ConfigNode& a : cfg.list("ablations")) {
     nlohmann::json j;
     j["name"] = a.get<std::string>("name");
+    if (!is_safe_name(j["name"].get<std::string>()))  // the report's table files are named after it
+      a.fail_key("name", std::string("expected ") + kSafeNameRule);
     j["title"] = a.get<std::string>("title", j["name"].get<std::string>());
     j["variable"] = a.get<std::string>("variable");
     const auto runs = a.get<std::vector<std::string>>("runs");

@@ -2,9 +2,9 @@
 //
 // The key strings below are what existing caches were made with: changing one re-runs every
 // cached stage of every experiment, so each is kept exactly as it was.
-#include <iomanip>
 #include <sstream>
 
+#include "core/hash.h"
 #include "eval/experiment/experiment.h"
 
 namespace fs = std::filesystem;
@@ -13,17 +13,8 @@ namespace hocc::experiment {
 
 namespace {
 
-// 64-bit FNV-1a of `s`, as its first 12 hex digits: short enough for folder names.
-std::string fnv1a_hex(const std::string& s) {
-  uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : s) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
-  std::ostringstream o;
-  o << std::hex << std::setw(16) << std::setfill('0') << h;
-  return o.str().substr(0, 12);
-}
+// The cache key's 12 hex digits: short enough for folder names.
+std::string key_hex(const std::string& s) { return fnv1a_hex(s).substr(0, 12); }
 
 Stage named(std::string name, std::string kind) {
   Stage s;
@@ -58,7 +49,7 @@ Plan plan_experiment(const ExperimentConfig& exp, const PlanOptions& opt) {
   std::vector<size_t> data_deps;  // the stage that finishes the dataset (none without simulate)
   if (exp.simulate) {
     Stage g = named("simulate", "simulate");
-    g.hash = fnv1a_hex(upstream + "|simulate" + exp.simulate->config_text);
+    g.hash = key_hex(upstream + "|simulate" + exp.simulate->config_text);
     g.out = out_dir / ("data-" + g.hash);
     g.args = {"simulate", "--config", exp.simulate->config, "--out", g.out.string()};
     g.inputs = {exp.simulate->config};
@@ -70,8 +61,8 @@ Plan plan_experiment(const ExperimentConfig& exp, const PlanOptions& opt) {
   if (exp.annotate) {
     const AnnotateSpec& a = *exp.annotate;
     Stage g = named("annotate", "annotate");
-    g.hash = fnv1a_hex(upstream + "|annotate" + a.poses +
-                       (a.fidelity ? "+fidelity/" + std::to_string(a.fidelity_stride) : ""));
+    g.hash = key_hex(upstream + "|annotate" + a.poses +
+                     (a.fidelity ? "+fidelity/" + std::to_string(a.fidelity_stride) : ""));
     // Annotation rewrites the dataset in place: its marker lives there, and it is never removed.
     g.out = g.done = p.dataset / (".annotate-" + g.hash);
     g.keep_output = true;
@@ -104,11 +95,11 @@ Plan plan_experiment(const ExperimentConfig& exp, const PlanOptions& opt) {
     pm.main = m.main;
     pm.settings = m.settings;
     if (m.overridden) {
-      pm.config = out_dir / "configs" / (m.name + "-" + fnv1a_hex(m.config_text) + ".yaml");
+      pm.config = out_dir / "configs" / (m.name + "-" + key_hex(m.config_text) + ".yaml");
       p.files.push_back({pm.config, m.config_text});
     }
     Stage t = named(stage_name("train", m), "train");
-    t.hash = fnv1a_hex(data_hash + "|train" + m.config_text + "|steps=" + std::to_string(m.max_steps));
+    t.hash = key_hex(data_hash + "|train" + m.config_text + "|steps=" + std::to_string(m.max_steps));
     t.out = pm.run_dir = out_dir / ("run-" + t.hash);
     t.args = {"train", "--config", pm.config.string(), "--data", dataset, "--out", t.out.string()};
     if (m.max_steps > 0) t.args.insert(t.args.end(), {"--max-steps", std::to_string(m.max_steps)});
@@ -119,7 +110,7 @@ Plan plan_experiment(const ExperimentConfig& exp, const PlanOptions& opt) {
     if (exp.predict_split) {
       const std::string& split = *exp.predict_split;
       Stage s = named(stage_name("predict", m), "predict");
-      s.hash = fnv1a_hex(p.stages[ti].hash + "|predict" + split);
+      s.hash = key_hex(p.stages[ti].hash + "|predict" + split);
       s.out = pm.pred_dir = out_dir / ("pred-" + s.hash);
       s.args = {"predict", "--run", pm.run_dir.string(), "--data", dataset, "--split", split, "--out", s.out.string()};
       s.inputs = {pm.run_dir.string(), dataset};
@@ -127,7 +118,7 @@ Plan plan_experiment(const ExperimentConfig& exp, const PlanOptions& opt) {
       const size_t pi = add(&p, cwd, s);
       if (exp.eval_preset) {
         Stage e = named(stage_name("eval", m), "eval");
-        e.hash = eval_hash = fnv1a_hex(p.stages[pi].hash + "|eval" + *exp.eval_preset);
+        e.hash = eval_hash = key_hex(p.stages[pi].hash + "|eval" + *exp.eval_preset);
         e.out = pm.result = out_dir / ("result-" + e.hash + ".json");
         e.args = {"eval", "--gt",     dataset,          "--pred", pm.pred_dir.string(), "--split",
                   split,  "--preset", *exp.eval_preset, "--out",  e.out.string()};
@@ -149,7 +140,7 @@ Plan plan_experiment(const ExperimentConfig& exp, const PlanOptions& opt) {
     const GateSpec& gs = *exp.gate;
     const PlannedModel& gated = p.models[gs.model];
     Stage g = named("gate", "gate");
-    g.hash = fnv1a_hex(eval_hashes[gs.model] + "|gate" + gs.config_text + "|" + gs.baseline_text);
+    g.hash = key_hex(eval_hashes[gs.model] + "|gate" + gs.config_text + "|" + gs.baseline_text);
     g.out = p.gate = out_dir / ("gate-" + g.hash + ".json");
     g.args = {"gate",    "--result", gated.result.string(), "--baseline", gs.baseline, "--config",
               gs.config, "--out",    g.out.string()};
@@ -163,7 +154,7 @@ Plan plan_experiment(const ExperimentConfig& exp, const PlanOptions& opt) {
   if (!exp.findings.empty()) report_key += "|findings:" + exp.findings.dump();
   if (exp.report) {
     Stage g = named("report", "report");
-    g.hash = fnv1a_hex(report_key + "|report");
+    g.hash = key_hex(report_key + "|report");
     g.out = out_dir / ("report-" + g.hash);
     p.manifest = out_dir / ("manifest-" + g.hash + ".json");
     g.args = {"report", "--results", p.manifest.string(), "--out", g.out.string(), "--force"};

@@ -118,7 +118,7 @@ PredictResult predict(const PredictOptions& opt) {
   const auto& dims = ds.grid().dims;
   const int64_t N = int64_t(ds.rig().cameras.size());
 
-  StagingDir stage(opt.out, /*replace=*/true);
+  StagingDir stage(opt.out, "predictions");
   size_t total_frames = 0;
   for (int n : loader.frames_per_clip()) total_frames += size_t(n);
   Progress progress("predict", total_frames, "frames");

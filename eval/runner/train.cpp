@@ -19,6 +19,7 @@
 #include "core/atomic_file.h"
 #include "core/config_base.h"
 #include "core/config.h"
+#include "core/hash.h"
 #include "core/progress.h"
 #include "eval/runner/ema.h"
 #include "eval/runner/frames.h"
@@ -264,8 +265,13 @@ TrainResult train(const TrainOptions& opt) {
   std::unique_ptr<WeightAverage> ema;
   if (ts.ema_decay > 0) ema = std::make_unique<WeightAverage>(*model, ts.ema_decay);
 
-  nlohmann::json sig = {
-      {"clips", clips}, {"frames_per_clip", loader.frames_per_clip()}, {"total_steps", total}, {"seed", seed}};
+  // The dataset's identity is its dataset.yaml (name, grid, clips, provenance: seed and commit),
+  // so that another dataset whose clip names and frame counts match is not resumed on.
+  nlohmann::json sig = {{"clips", clips},
+                        {"frames_per_clip", loader.frames_per_clip()},
+                        {"total_steps", total},
+                        {"seed", seed},
+                        {"dataset", fnv1a_hex(read_file(ds.root() / "dataset.yaml"))}};
   int64_t step = 0;
   double seconds_before = 0;
   bool resumed_inexact = false;
@@ -276,8 +282,10 @@ TrainResult train(const TrainOptions& opt) {
     c10::IValue meta_iv;
     a.read("meta", meta_iv);
     const auto meta = nlohmann::json::parse(meta_iv.toStringRef());
-    if (meta.at("signature") != sig)
-      throw InputError(where_what(ckpt_path.string(), "was written for another dataset split or schedule (" +
+    nlohmann::json expected = sig;
+    if (!meta.at("signature").contains("dataset")) expected.erase("dataset");  // written before the key existed
+    if (meta.at("signature") != expected)
+      throw InputError(where_what(ckpt_path.string(), "was written for another dataset, split or schedule (" +
                                                           meta.at("signature").dump() + ")"));
     torch::serialize::InputArchive am, ao;
     a.read("model", am);

@@ -150,6 +150,29 @@ TEST(Dataset, ErrorsNameClipFrameFileAndField) {
     const std::string e = error_of([&] { Dataset::open(t.root); });
     EXPECT_NE(e.find("rig.yaml: cameras[0]"), std::string::npos) << e;
   }
+  {  // a killed `hocc annotate` leaves its marker: the labels mix old and new, reading them fails
+    TinyDataset t("annotating");
+    OccupancyFrame o;
+    o.dims = GridSpec::humanoid().dims;
+    o.semantics.assign(size_t(o.dims[0]) * o.dims[1] * o.dims[2], 0);
+    o.mask_lidar = o.mask_camera = o.semantics;
+    write_occupancy(Dataset::open(t.root).labels_path("clip_a", "000000"), o);
+    EXPECT_EQ(Dataset::open(t.root).read_labels("clip_a", "000000").semantics.size(), o.semantics.size());
+    write_file_atomically(t.root / Dataset::kAnnotatingMarker, "hocc annotate, pid 1\n");
+    const std::string e = error_of([&] { Dataset::open(t.root).validate_all(false); });
+    EXPECT_NE(e.find(".annotating: the labels are incomplete"), std::string::npos) << e;
+  }
+  {  // names from the data are folder names: none may point outside the dataset
+    TinyDataset t("escape");
+    replace_in_file(t.root / "clip_b" / "clip.json", "\"000001\"", "\"../../../x\"");
+    std::string e = error_of([&] { Dataset::open(t.root); });
+    EXPECT_NE(e.find("clip_b/clip.json: frames[1]: 'id' '../../../x': expected 1-64 letters"), std::string::npos) << e;
+    replace_in_file(t.root / "clip_b" / "clip.json", "\"../../../x\"", "\"/tmp/x\"");
+    EXPECT_NE(error_of([&] { Dataset::open(t.root); }).find("'id' '/tmp/x'"), std::string::npos);
+    replace_in_file(t.root / "dataset.yaml", "clip_b", "../clip_b");
+    e = error_of([&] { Dataset::open(t.root); });
+    EXPECT_NE(e.find("dataset.yaml: clips: clip name '../clip_b'"), std::string::npos) << e;
+  }
   {
     TinyDataset t("unknownkey");
     replace_in_file(t.root / "dataset.yaml", "scene_type: home", "scene_type: home\nscene_typo: x");

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/atomic_file.h"
+#include "common/cli_util.h"
 #include "data/dataset.h"
 
 namespace fs = std::filesystem;
@@ -19,57 +20,14 @@ using namespace hocc;
 
 namespace {
 
-struct Result {
-  int status;
-  std::string output;  // stdout + stderr
-};
-
-/// Runs a shell command line, stdout and stderr captured together.
-Result sh(const std::string& cmd) {
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) out.append(buf.data(), n);
-  const int st = pclose(p);
-  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
-}
+using Result = test::CliResult;
+using test::sh;
 
 Result run(const std::string& args) { return sh(std::string(HOCC_EXE) + " " + args + " 2>&1"); }
 
-fs::path temp(const std::string& tag) {
-  fs::path d = fs::temp_directory_path() / ("hocc_cli_" + tag + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  return d;
-}
+fs::path temp(const std::string& tag) { return test::cli_temp(tag); }
 
-fs::path tiny_dataset(const std::string& tag) {
-  const fs::path root = temp(tag);
-  const fs::path cfg = fs::path(HOCC_SOURCE_DIR) / "configs";
-  Rig rig = Rig::load(cfg / "rig" / "humanoid_head.yaml");
-  for (auto& c : rig.cameras) c.model = c.model.scaled(0.0625);
-  DatasetMeta meta;
-  meta.name = "cli";
-  meta.clips = {"c0"};
-  meta.splits = {{"val", {"c0"}}};
-  DatasetWriter w(root, meta, cfg / "classes" / "home.yaml", GridSpec::humanoid(), rig);
-  ClipInfo c;
-  c.name = "c0";
-  for (int f = 0; f < 2; ++f) {
-    FrameInfo fi;
-    fi.id = "00000" + std::to_string(f);
-    fi.timestamp_s = 0.1 * f;
-    c.frames.push_back(fi);
-    for (const auto& cam : rig.cameras)
-      w.write_image("c0", fi.id, cam.name, cv::Mat(cam.model.height, cam.model.width, CV_8UC3, cv::Scalar(1, 2, 3)));
-    LidarSweep s;
-    s.push_back({1, 0, -1.4f}, 0.3f, 2, -0.05f, 5, 0);
-    w.write_lidar("c0", fi.id, s);
-    w.write_boxes("c0", fi.id, {});
-  }
-  w.write_clip(c);
-  return root;
-}
+fs::path tiny_dataset(const std::string& tag) { return test::tiny_cli_dataset(temp(tag)); }
 
 int count_lines(const std::string& s) {
   int n = 0;

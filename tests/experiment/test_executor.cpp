@@ -1,11 +1,14 @@
 // The local executor with a fake launcher: each "stage" writes a stand-in of its output, so the
 // cache, the build check, the gate's exit 1 and failures are tested without any subcommand.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <map>
 
 #include "core/atomic_file.h"
+#include "core/dir_lock.h"
+#include "core/error.h"
 #include "eval/experiment/executor.h"
 #include "eval/experiment/experiment.h"
 
@@ -181,4 +184,33 @@ TEST(LocalExecutor, WritesTheGeneratedConfigsFirst) {
   f.plan.files.push_back({f.plan.out_dir / "configs" / "x.yaml", "model: humanoidocc\n"});
   ASSERT_EQ(f.run("b").status, 0);
   EXPECT_EQ(read_file(f.plan.out_dir / "configs" / "x.yaml"), "model: humanoidocc\n");
+}
+
+TEST(LocalExecutor, OneRunPerOutDirAndTemporariesOfKilledRunsAreRemoved) {
+  Fixture f("lock");
+  {
+    const DirLock other(f.plan.out_dir, "hocc run, pid 4242");
+    try {
+      LocalOptions o;
+      o.build_id = "build-a";
+      o.launch = [&f](const Stage& s) { return f.fake(s); };
+      LocalExecutor(o).run(f.plan);
+      ADD_FAILURE() << "a second run in a locked out dir was accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("in use by hocc run, pid 4242"), std::string::npos) << e.what();
+    }
+    EXPECT_TRUE(f.launched.empty());
+  }
+  // A killed stage's staging folder ("<out>.tmp.<pid>" of a dead process) is swept on the next run.
+  const pid_t dead = ::fork();
+  ASSERT_GE(dead, 0);
+  if (dead == 0) _exit(0);
+  int status = 0;
+  ::waitpid(dead, &status, 0);
+  const fs::path stale = f.plan.out_dir / ("data-0.tmp." + std::to_string(dead));
+  write_file_atomically(stale / "x.png", "x");
+  std::string log;
+  EXPECT_EQ(f.run("build-a", false, false, &log).status, 0);
+  EXPECT_FALSE(fs::exists(stale));
+  EXPECT_NE(log.find("removed 1 temporaries of killed runs"), std::string::npos) << log;
 }

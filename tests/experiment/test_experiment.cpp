@@ -377,6 +377,7 @@ TEST(Parse, ErrorsNameTheFileAndKey) {
       {head + "  annotate: {fidelity_stride: 0}\n", "stages.annotate.fidelity_stride: expected a positive"},
       {head + model + "  models: []\n", "stages.models: give either one `train` stage or a `models` list"},
       {head + "  models:\n    - {name: 'a b', config: DIR/model.yaml}\n", "stages.models[0].name: expected 1-64"},
+      {head + "  models:\n    - {name: ../up, config: DIR/model.yaml}\n", "stages.models[0].name: expected 1-64"},
       {head + "  models:\n    - {name: a, config: DIR/model.yaml}\n    - {name: a, config: DIR/model.yaml}\n",
        "stages.models[1].name: run name 'a' is used twice"},
       {head + model + "  max_steps: 1\n", "stages.max_steps: unknown stage"},
@@ -389,6 +390,10 @@ TEST(Parse, ErrorsNameTheFileAndKey) {
       {head + model +
            "  predict: {}\n  eval: {}\n  gate: {config: DIR/gate.yaml, baseline: DIR/baseline.json, run: m}\n",
        "stages.gate.run: 'm' is not the name of a model"},
+      {head + model + "ablations:\n  - {name: ../../x, variable: v, runs: [model]}\n",
+       "ablations[0].name: expected 1-64 letters"},
+      {head + model + "ablations:\n  - {name: 'q\"><img src=x>', variable: v, runs: [model]}\n",
+       "ablations[0].name: expected 1-64 letters"},
       {head + model + "ablations:\n  - {name: a, variable: v, runs: [modle]}\n",
        "ablations[0].runs: 'modle' is not the name of a model"},
       {head + "  report: {title: x}\n", "stages.report.title: unknown key"},

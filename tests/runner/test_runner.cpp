@@ -523,6 +523,19 @@ TEST(Train, ResumeGivesTheSameWeightsAsAnUninterruptedRun) {
   const auto ra = read_csv(a.out / "loss.csv"), rb_rows = read_csv(b.out / "loss.csv");
   ASSERT_EQ(ra.size(), rb_rows.size());
   for (size_t i = 1; i < ra.size(); ++i) EXPECT_EQ(ra[i][3], rb_rows[i][3]) << "row " << i;
+  // Another dataset whose clip names and frame counts match (here: another name) is not resumed on.
+  TrainOptions c = a;
+  c.out = dir / "c";
+  c.stop_after_step = 2;
+  train(c);
+  fs::copy(t.root, dir / "other_data", fs::copy_options::recursive);
+  std::string yaml = read_file(dir / "other_data" / "dataset.yaml");
+  yaml.replace(yaml.find("name: tiny_runner"), 17, "name: tiny_other_");
+  write_file_atomically(dir / "other_data" / "dataset.yaml", yaml);
+  c.data = dir / "other_data";
+  c.resume = true;
+  const std::string other = error_of([&] { train(c); });
+  EXPECT_NE(other.find("was written for another dataset"), std::string::npos) << other;
   // Resuming a finished run does nothing; a changed config is refused.
   EXPECT_TRUE(train(b).finished);
   const fs::path cfg2 = write_config(dir / "other", tiny_config("  lr: 0.004\n  epochs: 3\n  label_mask: none\n"));

@@ -265,7 +265,7 @@ TEST(EgoBody, OffLeavesTheDatasetUnchangedAndOnWritesSelfMasks) {
     differ += read_file(e.path()) != read_file(c / rel);
     ++files;
   }
-  EXPECT_EQ(files, 2u + 1 + 2 * 8);
+  EXPECT_EQ(files, 2u + 1 + 2 * 8 + 1);  // + the .hocc-output marker
   EXPECT_FALSE(fs::exists(a / "train_0000" / "000000" / "self_mask"));
   EXPECT_GT(differ, 2u);  // the sweeps and the images that see the body
   const Dataset ds = Dataset::open(c);

@@ -405,8 +405,10 @@ TEST(SimDataset, SameConfigAndSeedGiveIdenticalBytesAndProvenanceRebuilds) {
     ASSERT_EQ(read_file(e.path()), read_file(b / rel)) << rel;
     ++files;
   }
-  EXPECT_EQ(files,
-            3u + 2 * (1 + 3 * 8));  // dataset/classes/rig + per clip: clip.json, 3 frames x (6 images, pcd, boxes)
+  EXPECT_EQ(
+      files,
+      4u + 2 * (1 +
+                3 * 8));  // dataset/classes/rig/.hocc-output + per clip: clip.json, 3 frames x (6 images, pcd, boxes)
   const Dataset ds = Dataset::open(a);
   ds.validate_all(false);
   ASSERT_EQ(ds.clips().size(), 2u);
