@@ -1,4 +1,5 @@
-// Helpers of the tests that run the built `hocc` binary as a user would (tests/eval, tests/robustness).
+// Helpers of the tests that run the built `hocc` binary as a user would (tests/eval, tests/robustness),
+// and their one-clip dataset (also the report's dataset page test).
 #pragma once
 
 #include <sys/wait.h>
@@ -39,14 +40,15 @@ inline std::filesystem::path cli_temp(const std::string& tag) {
   return d;
 }
 
-/// A dataset of one clip "c0" (split val) of 2 frames, the humanoid rig at 1/16 scale, one LiDAR
-/// point per frame, no boxes and no labels.
-inline std::filesystem::path tiny_cli_dataset(const std::filesystem::path& root) {
+/// A dataset of one clip "c0" (split val) of 2 frames, the humanoid rig at 1/16 scale, images of
+/// one BGR colour, one LiDAR point per frame (two with `second_point`), no boxes and no labels.
+inline std::filesystem::path tiny_cli_dataset(const std::filesystem::path& root, const std::string& name = "cli",
+                                              const cv::Scalar& colour = {1, 2, 3}, bool second_point = false) {
   const std::filesystem::path cfg = std::filesystem::path(HOCC_SOURCE_DIR) / "configs";
   Rig rig = Rig::load(cfg / "rig" / "humanoid_head.yaml");
   for (auto& c : rig.cameras) c.model = c.model.scaled(0.0625);
   DatasetMeta meta;
-  meta.name = "cli";
+  meta.name = name;
   meta.clips = {"c0"};
   meta.splits = {{"val", {"c0"}}};
   DatasetWriter w(root, meta, cfg / "classes" / "home.yaml", GridSpec::humanoid(), rig);
@@ -58,9 +60,10 @@ inline std::filesystem::path tiny_cli_dataset(const std::filesystem::path& root)
     fi.timestamp_s = 0.1 * f;
     c.frames.push_back(fi);
     for (const auto& cam : rig.cameras)
-      w.write_image("c0", fi.id, cam.name, cv::Mat(cam.model.height, cam.model.width, CV_8UC3, cv::Scalar(1, 2, 3)));
+      w.write_image("c0", fi.id, cam.name, cv::Mat(cam.model.height, cam.model.width, CV_8UC3, colour));
     LidarSweep s;
     s.push_back({1, 0, -1.4f}, 0.3f, 2, -0.05f, 5, 0);
+    if (second_point) s.push_back({2, 1, -1.0f}, 0.6f, 3, -0.02f, 9, 0);
     w.write_lidar("c0", fi.id, s);
     w.write_boxes("c0", fi.id, {});
   }

@@ -20,6 +20,7 @@
 #include "render/report.h"
 #include "common/scored_results.h"
 #ifdef HOCC_RENDER_HAS_DATA
+#include "common/cli_util.h"
 #include "core/rig.h"
 #include "data/dataset.h"
 #endif
@@ -492,35 +493,8 @@ TEST(Report, PageMatchesTheGoldenFile) {
 // run, the clip's animation), pinned like the page above: a one-clip dataset with tiny images.
 TEST(Report, DatasetPageMatchesTheGoldenFile) {
   TempDir dir;
-  const fs::path root = dir.path / "ds";
-  const fs::path cfg = fs::path(HOCC_SOURCE_DIR) / "configs";
-  Rig rig = Rig::load(cfg / "rig" / "humanoid_head.yaml");
-  for (auto& c : rig.cameras) c.model = c.model.scaled(0.0625);
-  DatasetMeta meta;
-  meta.name = "tiny";
-  meta.clips = {"c0"};
-  meta.splits = {{"val", {"c0"}}};
+  const fs::path root = test::tiny_cli_dataset(dir.path / "ds", "tiny", {40, 80, 120}, /*second_point=*/true);
   const GridSpec g = GridSpec::humanoid();
-  {
-    DatasetWriter w(root, meta, cfg / "classes" / "home.yaml", g, rig);
-    ClipInfo c;
-    c.name = "c0";
-    for (int f = 0; f < 2; ++f) {
-      FrameInfo fi;
-      fi.id = "00000" + std::to_string(f);
-      fi.timestamp_s = 0.1 * f;
-      c.frames.push_back(fi);
-      for (const auto& cam : rig.cameras)
-        w.write_image("c0", fi.id, cam.name,
-                      cv::Mat(cam.model.height, cam.model.width, CV_8UC3, cv::Scalar(40, 80, 120)));
-      LidarSweep s;
-      s.push_back({1, 0, -1.4f}, 0.3f, 2, -0.05f, 5, 0);
-      s.push_back({2, 1, -1.0f}, 0.6f, 3, -0.02f, 9, 0);
-      w.write_lidar("c0", fi.id, s);
-      w.write_boxes("c0", fi.id, {});
-    }
-    w.write_clip(c);
-  }
   const Dataset ds = Dataset::open(root);
   for (int f = 0; f < 2; ++f) {
     const std::string id = "00000" + std::to_string(f);
