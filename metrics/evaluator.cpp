@@ -34,9 +34,13 @@ RayPattern pattern_from_spec(const nlohmann::json& spec, const std::string& wher
     for (double x : spec.at("azimuths_deg").get<std::vector<double>>()) a.push_back(x * d2r);
     return RayPattern::from_angles("angles", p, a);
   }
-  if (spec.contains("elevations_deg"))
-    return RayPattern::lidar_beams("lidar_beams", spec.at("elevations_deg").get<std::vector<double>>(),
-                                   spec.at("azimuth_step_deg").get<double>());
+  if (spec.contains("elevations_deg")) {
+    const double step = spec.at("azimuth_step_deg").get<double>();
+    // At most 3600 azimuths: a smaller step is a typo that would cost minutes per frame.
+    if (!(step >= 0.1 && step <= 360))
+      throw InputError(where_what(where, "azimuth_step_deg must be in [0.1, 360], got " + std::to_string(step)));
+    return RayPattern::lidar_beams("lidar_beams", spec.at("elevations_deg").get<std::vector<double>>(), step);
+  }
   throw InputError(
       where_what(where, "ray pattern needs pitches_deg + azimuths_deg or elevations_deg + azimuth_step_deg"));
 }
@@ -136,6 +140,8 @@ MetricConfig MetricConfig::load(const std::filesystem::path& yaml) {
         for (double t : rv.thresholds_m)
           if (!(t > 0)) v.fail_key("thresholds_m", "thresholds must be > 0");
         v.finish();
+        for (const auto& other : c.ray_variants)  // the name is the key of the variant's figures in RESULT.json
+          if (other.name == rv.name) v.fail_key("name", "ray variant '" + rv.name + "' is given twice");
         c.ray_variants.push_back(rv);
       }
       if (c.ray_variants.empty()) r.fail_key("variants", "needs at least one variant");

@@ -89,9 +89,14 @@ PredictResult predict(const PredictOptions& opt) {
       std::fprintf(stderr, "hocc predict: %s has no model.pt (training unfinished); using checkpoint.pt\n",
                    opt.run.c_str());
       torch::serialize::InputArchive a, am;
-      a.load_from(w.string());
-      a.read("model", am);
-      model->load(am);
+      try {
+        a.load_from(w.string());
+        a.read("model", am);
+        model->load(am);
+      } catch (const c10::Error& e) {
+        throw InputError(where_what(
+            w.string(), std::string("cannot load the weights into the config's model: ") + e.what_without_backtrace()));
+      }
     } else {
       std::shared_ptr<torch::nn::Module> m = model;
       try {

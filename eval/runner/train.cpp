@@ -277,34 +277,41 @@ TrainResult train(const TrainOptions& opt) {
   bool resumed_inexact = false;
   std::vector<double> totals;  // total loss per step (for the summary)
   if (opt.resume) {
-    torch::serialize::InputArchive a;
-    a.load_from(ckpt_path.string());
-    c10::IValue meta_iv;
-    a.read("meta", meta_iv);
-    const auto meta = nlohmann::json::parse(meta_iv.toStringRef());
-    nlohmann::json expected = sig;
-    if (!meta.at("signature").contains("dataset")) expected.erase("dataset");  // written before the key existed
-    if (meta.at("signature") != expected)
-      throw InputError(where_what(ckpt_path.string(), "was written for another dataset, split or schedule (" +
-                                                          meta.at("signature").dump() + ")"));
-    torch::serialize::InputArchive am, ao;
-    a.read("model", am);
-    model->load(am);
-    a.read("optimizer", ao);
-    optim.load(ao);
-    if (ema) {
-      torch::serialize::InputArchive ae;
-      if (!a.try_read("ema", ae))
-        throw InputError(
-            where_what(ckpt_path.string(), "has no weight average (train.ema_decay was off when it was written)"));
-      ema->load(ae);
+    try {  // a truncated or foreign file: one line naming it, not libtorch's trace
+      torch::serialize::InputArchive a;
+      a.load_from(ckpt_path.string());
+      c10::IValue meta_iv;
+      a.read("meta", meta_iv);
+      const auto meta = nlohmann::json::parse(meta_iv.toStringRef());
+      nlohmann::json expected = sig;
+      if (!meta.at("signature").contains("dataset")) expected.erase("dataset");  // written before the key existed
+      if (meta.at("signature") != expected)
+        throw InputError(where_what(ckpt_path.string(), "was written for another dataset, split or schedule (" +
+                                                            meta.at("signature").dump() + ")"));
+      torch::serialize::InputArchive am, ao;
+      a.read("model", am);
+      model->load(am);
+      a.read("optimizer", ao);
+      optim.load(ao);
+      if (ema) {
+        torch::serialize::InputArchive ae;
+        if (!a.try_read("ema", ae))
+          throw InputError(
+              where_what(ckpt_path.string(), "has no weight average (train.ema_decay was off when it was written)"));
+        ema->load(ae);
+      }
+      torch::Tensor rng;
+      a.read("rng", rng);
+      set_rng_state(rng);
+      step = meta.at("step").get<int64_t>();
+      seconds_before = meta.at("seconds").get<double>();
+      resumed_inexact = !meta.at("history_exact").get<bool>();
+    } catch (const c10::Error& e) {
+      throw InputError(
+          where_what(ckpt_path.string(), std::string("cannot resume from it: ") + e.what_without_backtrace()));
+    } catch (const nlohmann::json::exception& e) {
+      throw InputError(where_what(ckpt_path.string(), std::string("has a malformed meta record: ") + e.what()));
     }
-    torch::Tensor rng;
-    a.read("rng", rng);
-    set_rng_state(rng);
-    step = meta.at("step").get<int64_t>();
-    seconds_before = meta.at("seconds").get<double>();
-    resumed_inexact = !meta.at("history_exact").get<bool>();
     // Keep the loss rows up to the checkpoint.
     std::string kept = std::string(kCsvHeader) + "\n";
     if (fs::exists(csv_path)) {

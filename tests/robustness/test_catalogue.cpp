@@ -241,6 +241,21 @@ std::vector<Case> catalogue() {
                                           "classes: {names: [free, a, b], free_id: 0, evaluated: [1, 2, 1]}"));
            }),
       {"DIR/mc.yaml: classes: evaluated id 1 is listed twice"}, {"r.json"});
+  add(c, "eval/two ray variants of one name",
+      eval("--metric-config MC",
+           [](const fs::path& d) {
+             std::string s = read_file(kConfigs / "metrics" / "humanoid.yaml");
+             put(d / "mc.yaml", s.replace(s.find("{name: RayIoU-fine,"), 19, "{name: RayIoU,"));
+           }),
+      {"DIR/mc.yaml: rays.variants[1].name: ray variant 'RayIoU' is given twice"}, {"r.json"});
+  add(c, "eval/azimuth step 0",
+      eval("--metric-config MC",
+           [](const fs::path& d) {
+             std::string s = read_file(kConfigs / "metrics" / "humanoid.yaml");
+             put(d / "mc.yaml", s.replace(s.find("pattern: sparseocc"), 18,
+                                          "pattern: {elevations_deg: [0, 10], azimuth_step_deg: 0}"));
+           }),
+      {"DIR/mc.yaml: rays.pattern", "azimuth_step_deg must be in [0.1, 360]"}, {"r.json"});
   add(c, "merge/not JSON",
       [](const fs::path& d) {
         put(d / "a.json", "{");
@@ -310,6 +325,14 @@ std::vector<Case> catalogue() {
         return "train --config " + model + " --data " + q(d) + " --out " + q(d / "run") + " --max-steps 0";
       },
       {"--max-steps"}, {"run"});
+  add(c, "train/--resume from a truncated checkpoint",
+      [model](const fs::path& d) {
+        const fs::path ds = dataset(d);
+        for (const char* f : {"000000", "000001"}) labels(ds / "c0" / f / "labels.npz");
+        put(d / "run" / "checkpoint.pt", "PK\x03\x04 not a checkpoint");
+        return "train --config " + model + " --data " + q(ds) + " --split val --out " + q(d / "run") + " --resume";
+      },
+      {"DIR/run/checkpoint.pt: cannot resume from it"}, {"run/model.pt"}, {"run/checkpoint.pt"});
   add(c, "predict/not a run",
       [](const fs::path& d) {
         fs::create_directories(d / "run");
