@@ -26,12 +26,21 @@ fs::path temp_sibling(const fs::path& path) {
 }
 }  // namespace
 
+void check_file_target(const fs::path& path) {
+  if (fs::is_directory(path)) throw InputError(path.string() + ": is a folder; name a file to write");
+}
+
 void write_atomically(const fs::path& path, const std::function<void(const fs::path&)>& write) {
-  if (path.has_parent_path()) fs::create_directories(path.parent_path());
+  check_file_target(path);
   const fs::path tmp = temp_sibling(path);
   try {
+    if (path.has_parent_path()) fs::create_directories(path.parent_path());
     write(tmp);
     fs::rename(tmp, path);
+  } catch (const fs::filesystem_error& e) {  // read-only or full disk, a file where a folder must be
+    std::error_code ec;
+    fs::remove(tmp, ec);
+    throw InputError(path.string() + ": cannot write: " + e.code().message());
   } catch (...) {
     std::error_code ec;
     fs::remove(tmp, ec);

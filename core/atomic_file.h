@@ -15,6 +15,10 @@ namespace hocc {
 void write_atomically(const std::filesystem::path& path,
                       const std::function<void(const std::filesystem::path& tmp_path)>& write);
 
+/// Throws InputError "<path>: is a folder; ..." when `path` cannot be a file's target. Called by
+/// write_atomically, and by commands before long work whose result goes to `path`.
+void check_file_target(const std::filesystem::path& path);
+
 /// Writes `bytes` to `path` atomically. Throws InputError naming the path on failure.
 void write_file_atomically(const std::filesystem::path& path, const std::string& bytes);
 

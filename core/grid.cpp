@@ -11,6 +11,11 @@ GridSpec GridSpec::humanoid() { return GridSpec{}; }
 
 GridSpec GridSpec::occ3d() { return from_range({-40, -40, -1.0}, {40, 40, 5.4}, 0.4, "occ3d grid"); }
 
+namespace {
+constexpr int kMaxAxisVoxels = 4096;
+constexpr int64_t kMaxVoxels = int64_t(1) << 28;
+}  // namespace
+
 GridSpec GridSpec::from_range(const Eigen::Vector3d& min_m, const Eigen::Vector3d& max_m, double voxel_m,
                               const std::string& where) {
   if (!(voxel_m > 0) || !std::isfinite(voxel_m)) throw InputError(where + ": voxel_m must be a positive number");
@@ -25,8 +30,16 @@ GridSpec GridSpec::from_range(const Eigen::Vector3d& min_m, const Eigen::Vector3
       throw InputError(where + ": range along axis " + "xyz"[a] + " [" + std::to_string(min_m[a]) + ", " +
                        std::to_string(max_m[a]) + "] is not a positive whole number of " + std::to_string(voxel_m) +
                        " m voxels");
+    // Bounded up front: a typo in voxel_m would otherwise be accepted here and fail (or take all
+    // memory) only in the stage that allocates the grid.
+    if (r > kMaxAxisVoxels)
+      throw InputError(where + ": " + std::to_string(static_cast<long long>(r)) + " voxels along axis " + "xyz"[a] +
+                       " (at most " + std::to_string(kMaxAxisVoxels) + "; is voxel_m in metres?)");
     g.dims[a] = static_cast<int>(r);
   }
+  if (int64_t(g.dims[0]) * g.dims[1] * g.dims[2] > kMaxVoxels)
+    throw InputError(where + ": a grid of " + std::to_string(g.dims[0]) + " x " + std::to_string(g.dims[1]) + " x " +
+                     std::to_string(g.dims[2]) + " voxels is more than " + std::to_string(kMaxVoxels) + " voxels");
   return g;
 }
 

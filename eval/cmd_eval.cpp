@@ -26,6 +26,7 @@ struct EvalArgs {
 };
 
 void run_eval(const EvalArgs& a, CommandContext& ctx) {
+  check_file_target(a.out);  // before the evaluation, not after it
   evaluate::EvaluateOptions o;
   o.gt = a.gt;
   o.pred = a.pred;

@@ -229,6 +229,16 @@ std::vector<Case> catalogue() {
   add(c, "eval/--shard 0/-2", eval("--preset humanoid --shard 0/-2"), {"--shard"}, {"r.json"});
   add(c, "eval/--shard 2/2", eval("--preset humanoid --shard 2/2"), {"--shard"}, {"r.json"});
   add(c, "eval/--threads 99999", eval("--preset humanoid --threads 99999"), {"--threads"}, {"r.json"});
+  add(c, "eval/--out names a folder",
+      eval("--preset humanoid", [](const fs::path& d) { fs::create_directories(d / "r.json"); }),
+      {"DIR/r.json: is a folder"}, {}, {"r.json"});
+  add(c, "eval/grid of a million voxels per axis",
+      eval("--metric-config MC",
+           [](const fs::path& d) {
+             std::string s = read_file(kConfigs / "metrics" / "humanoid.yaml");
+             put(d / "mc.yaml", s.replace(s.find("voxel_m: 0.1}"), 13, "voxel_m: 0.00001}"));
+           }),
+      {"DIR/mc.yaml: grid", "voxels along axis x (at most 4096"}, {"r.json"});
   add(c, "eval/unknown preset", eval("--preset nope"), {"nope"}, {"r.json"});
   add(c, "eval/corrupt prediction",
       eval("--preset humanoid", [](const fs::path& d) { put(d / "pred" / "c0" / "000000" / "labels.npz", "PK"); }),
