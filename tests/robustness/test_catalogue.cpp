@@ -226,45 +226,32 @@ std::vector<Case> catalogue() {
       return "eval --gt " + q(gt) + " --pred " + q(d / "pred") + " --out " + q(d / "r.json") + " " + opts;
     };
   };
+  // The humanoid preset with one piece of text replaced, as --metric-config.
+  auto metric_config = [eval](const std::string& from, const std::string& to) {
+    return eval("--metric-config MC", [from, to](const fs::path& d) {
+      std::string s = read_file(kConfigs / "metrics" / "humanoid.yaml");
+      put(d / "mc.yaml", s.replace(s.find(from), from.size(), to));
+    });
+  };
   add(c, "eval/--shard 0/-2", eval("--preset humanoid --shard 0/-2"), {"--shard"}, {"r.json"});
   add(c, "eval/--shard 2/2", eval("--preset humanoid --shard 2/2"), {"--shard"}, {"r.json"});
   add(c, "eval/--threads 99999", eval("--preset humanoid --threads 99999"), {"--threads"}, {"r.json"});
   add(c, "eval/--out names a folder",
       eval("--preset humanoid", [](const fs::path& d) { fs::create_directories(d / "r.json"); }),
       {"DIR/r.json: is a folder"}, {}, {"r.json"});
-  add(c, "eval/grid of a million voxels per axis",
-      eval("--metric-config MC",
-           [](const fs::path& d) {
-             std::string s = read_file(kConfigs / "metrics" / "humanoid.yaml");
-             put(d / "mc.yaml", s.replace(s.find("voxel_m: 0.1}"), 13, "voxel_m: 0.00001}"));
-           }),
+  add(c, "eval/grid of a million voxels per axis", metric_config("voxel_m: 0.1}", "voxel_m: 0.00001}"),
       {"DIR/mc.yaml: grid", "voxels along axis x (at most 4096"}, {"r.json"});
   add(c, "eval/unknown preset", eval("--preset nope"), {"nope"}, {"r.json"});
   add(c, "eval/corrupt prediction",
       eval("--preset humanoid", [](const fs::path& d) { put(d / "pred" / "c0" / "000000" / "labels.npz", "PK"); }),
       {"DIR/pred/c0/000000/labels.npz"}, {"r.json"});
   add(c, "eval/metric config lists an id twice",
-      eval("--metric-config MC",
-           [](const fs::path& d) {
-             std::string s = read_file(kConfigs / "metrics" / "humanoid.yaml");
-             put(d / "mc.yaml", s.replace(s.find("classes: home"), 13,
-                                          "classes: {names: [free, a, b], free_id: 0, evaluated: [1, 2, 1]}"));
-           }),
+      metric_config("classes: home", "classes: {names: [free, a, b], free_id: 0, evaluated: [1, 2, 1]}"),
       {"DIR/mc.yaml: classes: evaluated id 1 is listed twice"}, {"r.json"});
-  add(c, "eval/two ray variants of one name",
-      eval("--metric-config MC",
-           [](const fs::path& d) {
-             std::string s = read_file(kConfigs / "metrics" / "humanoid.yaml");
-             put(d / "mc.yaml", s.replace(s.find("{name: RayIoU-fine,"), 19, "{name: RayIoU,"));
-           }),
+  add(c, "eval/two ray variants of one name", metric_config("{name: RayIoU-fine,", "{name: RayIoU,"),
       {"DIR/mc.yaml: rays.variants[1].name: ray variant 'RayIoU' is given twice"}, {"r.json"});
   add(c, "eval/azimuth step 0",
-      eval("--metric-config MC",
-           [](const fs::path& d) {
-             std::string s = read_file(kConfigs / "metrics" / "humanoid.yaml");
-             put(d / "mc.yaml", s.replace(s.find("pattern: sparseocc"), 18,
-                                          "pattern: {elevations_deg: [0, 10], azimuth_step_deg: 0}"));
-           }),
+      metric_config("pattern: sparseocc", "pattern: {elevations_deg: [0, 10], azimuth_step_deg: 0}"),
       {"DIR/mc.yaml: rays.pattern", "azimuth_step_deg must be in [0.1, 360]"}, {"r.json"});
   add(c, "merge/not JSON",
       [](const fs::path& d) {
