@@ -86,6 +86,18 @@ const std::string& LocalExecutor::build() {
   return opt_.build_id;
 }
 
+bool LocalExecutor::resumes(const Stage& g) {
+  if (opt_.force || g.resume_from.empty() || !fs::exists(g.resume_from)) return false;
+  // Continuing another build's half-run would mix two builds' code in one model.
+  const json started = read_json_or_null(started_marker(g));
+  if ((started.is_object() && started.value("build", "") == build()) || opt_.reuse_stale) return true;
+  std::fprintf(stderr,
+               "hocc run: %-8s was interrupted in another hocc build: starting it over "
+               "(--reuse-stale-cache continues it)\n",
+               g.name.c_str());
+  return false;
+}
+
 RunResult LocalExecutor::run(const Plan& plan) {
   // One run per out dir at a time: a second would run every stage again over the first's outputs.
   const DirLock lock(plan.out_dir, "hocc run, pid " + std::to_string(::getpid()));
@@ -119,13 +131,20 @@ RunResult LocalExecutor::run(const Plan& plan) {
       last_output = g.out;
       continue;
     }
-    std::fprintf(stderr, "hocc run: %-8s running: hocc", g.name.c_str());
-    for (const auto& a : g.args) std::fprintf(stderr, " %s", a.c_str());
+    const bool resume = resumes(g);
+    Stage launched = g;
+    if (resume) launched.args.insert(launched.args.end(), g.resume_args.begin(), g.resume_args.end());
+    std::fprintf(stderr, "hocc run: %-8s %s: hocc", g.name.c_str(), resume ? "resuming" : "running");
+    for (const auto& a : launched.args) std::fprintf(stderr, " %s", a.c_str());
     std::fprintf(stderr, "\n");
-    if (!g.keep_output && fs::exists(g.out)) fs::remove_all(g.out);
+    if (!resume && !g.keep_output && fs::exists(g.out)) fs::remove_all(g.out);
+    if (!resume && !g.resume_from.empty()) {
+      fs::create_directories(g.out);
+      write_file_atomically(started_marker(g), json({{"stage", g.name}, {"build", build()}}).dump() + "\n");
+    }
     if (g.needs_manifest) write_manifest(plan, timings);
     const auto t0 = std::chrono::steady_clock::now();
-    const int rc = opt_.launch ? opt_.launch(g) : run_child(g.args, g.cwd);
+    const int rc = opt_.launch ? opt_.launch(launched) : run_child(launched.args, launched.cwd);
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (g.exit1_is_verdict && rc == 1) {
       // A regression, not an error: no marker (the gate runs again next time), the report still

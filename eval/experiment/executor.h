@@ -8,6 +8,10 @@
 //    reuse_stale), else run again; `force` runs every stage;
 //  - before a stage runs, its old output is removed (unless keep_output) and, for the report,
 //    the manifest is written; after it succeeds, its marker records the build and seconds;
+//  - a stage with `resume_from` (train) that was interrupted is continued, not restarted: when that
+//    file exists in its output and started_marker(stage) names this build (or with reuse_stale),
+//    the output is kept and `resume_args` are appended; otherwise the marker is written (build)
+//    before the stage starts from scratch;
 //  - a failed stage ends the chain with its exit status; a gate's exit 1 (a regression) does not:
 //    the stages after it still run and the run's status is 1.
 #pragma once
@@ -28,6 +32,9 @@ struct RunResult {
   bool gate_failed = false;
   std::filesystem::path output;  ///< absolute: the last stage's index.html when it has one, else its output
 };
+
+/// The marker a resumable stage's output gets when it starts: JSON {stage, build}.
+inline std::filesystem::path started_marker(const Stage& s) { return s.out / ".started"; }
 
 class Executor {
  public:
@@ -58,6 +65,7 @@ class LocalExecutor : public Executor {
 
  private:
   const std::string& build();
+  bool resumes(const Stage& stage);  ///< whether an interrupted run of `stage` is continued
   LocalOptions opt_;
 };
 

@@ -100,6 +100,10 @@ struct Stage {
   bool keep_output = false;         ///< not removed before a re-run (annotate writes into the dataset)
   bool exit1_is_verdict = false;    ///< gate: exit status 1 is a regression found, not a failure
   bool needs_manifest = false;      ///< report: Plan::manifest is written (manifest.h) just before it runs
+  /// A stage that can continue an interrupted run of itself (train): when `resume_from` exists
+  /// in its output, the output is kept and `resume_args` are appended (train: --resume).
+  std::filesystem::path resume_from;
+  std::vector<std::string> resume_args;
 };
 
 /// A file the plan needs before its first stage runs (a model config with an override).

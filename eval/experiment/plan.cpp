@@ -103,6 +103,9 @@ Plan plan_experiment(const ExperimentConfig& exp, const PlanOptions& opt) {
     t.out = pm.run_dir = out_dir / ("run-" + t.hash);
     t.args = {"train", "--config", pm.config.string(), "--data", dataset, "--out", t.out.string()};
     if (m.max_steps > 0) t.args.insert(t.args.end(), {"--max-steps", std::to_string(m.max_steps)});
+    // A training killed part-way (a session's end, a signal) continues from its last checkpoint.
+    t.resume_from = t.out / "checkpoint.pt";
+    t.resume_args = {"--resume"};
     t.inputs = {pm.config.string(), dataset};
     t.deps = data_deps;
     const size_t ti = add(&p, cwd, t);

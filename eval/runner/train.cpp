@@ -512,6 +512,9 @@ TrainResult train(const TrainOptions& opt) {
     if (res.interrupted_by)
       std::fprintf(stderr, "train: stopped by signal %d at step %lld/%lld; checkpoint %s (resume with --resume)\n",
                    res.interrupted_by, (long long)step, (long long)total, ckpt_path.c_str());
+    else if (step == start_step)  // resumed from a checkpoint of the finished schedule
+      std::fprintf(stderr, "train: no steps left (the checkpoint is at step %lld/%lld), %s\n", (long long)step,
+                   (long long)total, res.finished ? model_path.c_str() : ckpt_path.c_str());
     else
       std::fprintf(stderr, "train: %lld/%lld steps in %.1f s (%.1f s with loading), loss %.4f -> %.4f, %s\n",
                    (long long)(step - start_step), (long long)total, run_seconds, wall, res.first_loss, res.final_loss,

@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <map>
 
 #include "core/atomic_file.h"
@@ -21,8 +22,9 @@ namespace {
 struct Fixture {
   fs::path dir;
   Plan plan;
-  std::vector<std::string> launched;  // stage names, in launch order
-  std::map<std::string, int> status;  // exit status by stage kind (default 0)
+  std::vector<std::string> launched;                     // stage names, in launch order
+  std::map<std::string, int> status;                     // exit status by stage kind (default 0)
+  std::map<std::string, std::vector<std::string>> args;  // the arguments each stage was launched with
 
   Fixture(const std::string& tag, bool gate = true) {
     dir = fs::temp_directory_path() / ("hocc_executor_" + tag + "_" + std::to_string(::getpid()));
@@ -50,6 +52,7 @@ struct Fixture {
   // Pretends to run a stage: its output appears (a folder, or a file for .json outputs).
   int fake(const Stage& s) {
     launched.push_back(s.name);
+    args[s.name] = s.args;
     if (s.needs_manifest) {
       EXPECT_TRUE(fs::exists(plan.manifest)) << "the report ran before its manifest was written";
     }
@@ -58,6 +61,7 @@ struct Fixture {
     if (s.out.extension() == ".json") write_file_atomically(s.out, "{}\n");
     else fs::create_directories(s.out);
     if (s.kind == "report") write_file_atomically(s.out / "index.html", "<html></html>\n");
+    if (!s.resume_from.empty() && rc != 0) write_file_atomically(s.resume_from, "state\n");  // killed mid-way
     return rc;
   }
 
@@ -213,4 +217,48 @@ TEST(LocalExecutor, OneRunPerOutDirAndTemporariesOfKilledRunsAreRemoved) {
   EXPECT_EQ(f.run("build-a", false, false, &log).status, 0);
   EXPECT_FALSE(fs::exists(stale));
   EXPECT_NE(log.find("removed 1 temporaries of killed runs"), std::string::npos) << log;
+}
+
+TEST(LocalExecutor, AnInterruptedTrainingContinuesFromItsCheckpointInTheSameBuild) {
+  Fixture f("resume", /*gate=*/false);
+  const Stage& train = f.plan.stages[2];
+  ASSERT_EQ(train.kind, "train");
+  ASSERT_EQ(train.resume_from, train.out / "checkpoint.pt");
+  const auto has_resume = [&f] {
+    const auto& a = f.args["train"];
+    return std::find(a.begin(), a.end(), "--resume") != a.end();
+  };
+  f.status["train"] = 130;  // killed after a checkpoint
+  RunResult r = f.run("build-a");
+  EXPECT_EQ(r.status, 130);
+  EXPECT_FALSE(has_resume());
+  EXPECT_EQ(nlohmann::json::parse(read_file(started_marker(train)))["build"], "build-a");
+  write_file_atomically(train.out / "loss.csv", "step\n");  // what the half-run wrote
+
+  // Same build: continued, its output kept.
+  std::string log;
+  r = f.run("build-a", false, false, &log);
+  EXPECT_EQ(r.status, 130);
+  EXPECT_TRUE(has_resume());
+  EXPECT_TRUE(fs::exists(train.out / "loss.csv"));
+  EXPECT_NE(log.find("hocc run: train    resuming: hocc train --config "), std::string::npos) << log;
+
+  // Another build: started over from an empty folder; with --reuse-stale-cache: continued.
+  r = f.run("build-b", false, false, &log);
+  EXPECT_FALSE(has_resume());
+  EXPECT_FALSE(fs::exists(train.out / "loss.csv"));
+  EXPECT_NE(log.find("hocc run: train    was interrupted in another hocc build: starting it over"), std::string::npos)
+      << log;
+  EXPECT_EQ(nlohmann::json::parse(read_file(started_marker(train)))["build"], "build-b");
+  f.status.clear();
+  r = f.run("build-c", false, /*reuse_stale=*/true);
+  EXPECT_EQ(r.status, 0);
+  EXPECT_TRUE(has_resume());
+  EXPECT_TRUE(fs::exists(train.done));
+
+  // --force starts over even from a checkpoint of this build.
+  write_file_atomically(train.resume_from, "state\n");
+  EXPECT_EQ(f.run("build-c", /*force=*/true).status, 0);
+  EXPECT_FALSE(has_resume());
+  EXPECT_FALSE(fs::exists(train.resume_from));
 }

@@ -536,8 +536,12 @@ TEST(Train, ResumeGivesTheSameWeightsAsAnUninterruptedRun) {
   c.resume = true;
   const std::string other = error_of([&] { train(c); });
   EXPECT_NE(other.find("was written for another dataset"), std::string::npos) << other;
-  // Resuming a finished run does nothing; a changed config is refused.
+  // Resuming a finished run (hocc run after a kill between model.pt and its marker) changes
+  // nothing; a changed config is refused.
   EXPECT_TRUE(train(b).finished);
+  const auto wb2 = weights_of(b.out, t.root);
+  for (size_t i = 0; i < wa.size(); ++i) ASSERT_TRUE(torch::equal(wa[i], wb2[i])) << "tensor " << i;
+  EXPECT_EQ(nlohmann::json::parse(read_file(b.out / "train.json"))["steps"], 18);
   const fs::path cfg2 = write_config(dir / "other", tiny_config("  lr: 0.004\n  epochs: 3\n  label_mask: none\n"));
   b.config = cfg2;
   EXPECT_NE(error_of([&] { train(b); }).find("differs from"), std::string::npos);
