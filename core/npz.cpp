@@ -168,6 +168,15 @@ void to_c_order(NpyArray& a) {
   a.bytes.swap(out);
 }
 
+// libzip's text for an error code of zip_open (it takes the code, not a zip_t).
+std::string open_error(int code) {
+  zip_error_t ze;
+  zip_error_init_with_code(&ze, code);
+  std::string msg = zip_error_strerror(&ze);
+  zip_error_fini(&ze);
+  return msg;
+}
+
 }  // namespace
 
 NpyArray parse_npy(const uint8_t* data, size_t size, const std::string& where) {
@@ -239,13 +248,7 @@ Npz read_npz(const fs::path& path) {
   int err = 0;
   std::unique_ptr<zip_t, decltype(&zip_discard)> z(zip_open(path.c_str(), ZIP_RDONLY | ZIP_CHECKCONS, &err),
                                                    &zip_discard);
-  if (!z) {
-    zip_error_t ze;
-    zip_error_init_with_code(&ze, err);
-    std::string msg = zip_error_strerror(&ze);
-    zip_error_fini(&ze);
-    throw InputError(where + ": not a readable NPZ (zip) file: " + msg + " (truncated or corrupt?)");
-  }
+  if (!z) throw InputError(where + ": not a readable NPZ (zip) file: " + open_error(err) + " (truncated or corrupt?)");
   Npz out;
   const zip_int64_t n = zip_get_num_entries(z.get(), 0);
   for (zip_int64_t i = 0; i < n; ++i) {
@@ -272,7 +275,7 @@ void write_npz(const fs::path& path, const Npz& arrays, bool compress) {
   write_atomically(path, [&](const fs::path& tmp) {
     int err = 0;
     zip_t* z = zip_open(tmp.c_str(), ZIP_CREATE | ZIP_TRUNCATE, &err);
-    if (!z) throw InputError(path.string() + ": cannot create zip file");
+    if (!z) throw InputError(path.string() + ": cannot create zip file (" + open_error(err) + ")");
     // The serialised members must outlive zip_close, which is when libzip reads them.
     std::vector<std::string> payloads;
     payloads.reserve(arrays.size());

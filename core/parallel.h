@@ -14,6 +14,9 @@
 
 namespace hocc {
 
+/// The most worker threads a caller may ask for: more is a typo (each thread costs memory).
+inline constexpr int kMaxThreads = 1024;
+
 /// Worker count: `requested` if > 0, else the number of hardware threads (2 when unknown).
 inline int resolve_threads(int requested) {
   if (requested > 0) return requested;

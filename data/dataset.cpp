@@ -213,7 +213,9 @@ cv::Mat decode_image(const fs::path& p, int flags) {
     if (!ends(std::string("IEND\xae\x42\x60\x82", 8)))
       throw InputError(p.string() + ": PNG is truncated (no IEND chunk at its end)");
   } else if (starts("\xff\xd8")) {
-    if (bytes.rfind("\xff\xd9") == std::string::npos || bytes.rfind("\xff\xd9") + 16 < bytes.size())
+    // EOI within the last 16 bytes: some writers pad after it.
+    const size_t eoi = bytes.rfind("\xff\xd9");
+    if (eoi == std::string::npos || eoi + 16 < bytes.size())
       throw InputError(p.string() + ": JPEG is truncated (no end-of-image marker at its end)");
   } else {
     throw InputError(p.string() + ": not a PNG or JPEG file");

@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "core/parallel.h"
+
 namespace hocc::cli {
 
 /// The non-empty items of a comma-separated option value ("a,b,,c" -> a, b, c).
@@ -22,10 +24,10 @@ inline std::vector<std::string> split_comma_list(const std::string& s) {
   return out;
 }
 
-/// A --threads option: 0 = every core, at most 1024 (more is a typo, and each thread costs memory).
+/// A --threads option: 0 = every core, at most kMaxThreads.
 inline CLI::Option* add_threads_option(CLI::App* cmd, int& threads, const std::string& what) {
   return cmd->add_option("--threads", threads, what + " (0 = all cores)")
-      ->check(CLI::Range(0, 1024))
+      ->check(CLI::Range(0, kMaxThreads))
       ->capture_default_str();
 }
 

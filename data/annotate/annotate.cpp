@@ -208,7 +208,8 @@ void check_annotate_options(const AnnotateOptions& opt) {
     throw InputError("annotate: cell_fraction must be in (0, 1], got " + std::to_string(opt.cell_fraction));
   if (!(opt.box_margin_m >= 0 && opt.box_margin_m < 1)) throw InputError("annotate: box margin must be in [0, 1) m");
   if (opt.camera_stride < 1 || opt.camera_stride > 64) throw InputError("annotate: camera stride must be in 1..64");
-  if (opt.threads < 0 || opt.threads > 1024) throw InputError("annotate: threads must be in 0..1024");
+  if (opt.threads < 0 || opt.threads > kMaxThreads)
+    throw InputError("annotate: threads must be in 0.." + std::to_string(kMaxThreads));
 }
 
 ClipReport annotate_clip(const Dataset& ds, const std::string& clip_name, const AnnotateOptions& opt,

@@ -16,6 +16,7 @@
 
 #include <unistd.h>
 
+#include "common/test_util.h"
 #include "core/grid.h"
 #include "core/rig.h"
 #include "data/dataset.h"
@@ -23,12 +24,6 @@
 namespace hocc::test {
 
 namespace fs = std::filesystem;
-
-inline fs::path temp_dir(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("hocc_annotate_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(p);
-  return p;
-}
 
 inline fs::path home_classes() { return fs::path(HOCC_SOURCE_DIR) / "configs/classes/home.yaml"; }
 

@@ -12,6 +12,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "common/test_util.h"
 #include "data/dataset.h"
 
 namespace hocc::test {
@@ -33,12 +34,7 @@ inline CliResult sh(const std::string& cmd) {
 }
 
 /// A fresh (removed) folder under the temp dir, unique to this process.
-inline std::filesystem::path cli_temp(const std::string& tag) {
-  std::filesystem::path d =
-      std::filesystem::temp_directory_path() / ("hocc_cli_" + tag + "_" + std::to_string(::getpid()));
-  std::filesystem::remove_all(d);
-  return d;
-}
+inline std::filesystem::path cli_temp(const std::string& tag) { return temp_dir("cli_" + tag); }
 
 /// A dataset of one clip "c0" (split val) of 2 frames, the humanoid rig at 1/16 scale, images of
 /// one BGR colour, one LiDAR point per frame (two with `second_point`), no boxes and no labels.

@@ -1,6 +1,9 @@
 // Helpers shared by the tests of every module (the include root tests/ is on each test's path).
 #pragma once
 
+#include <unistd.h>
+
+#include <filesystem>
 #include <functional>
 #include <string>
 
@@ -18,5 +21,26 @@ inline std::string error_of(const std::function<void()>& f) {
   }
   return "(no error)";
 }
+
+/// A path of one test's own, <tmp>/hocc_<tag>_<pid> (the pid keeps parallel test processes
+/// apart), removed first: a killed earlier run may have left it. It does not exist on return.
+inline std::filesystem::path temp_dir(const std::string& tag) {
+  const std::filesystem::path p =
+      std::filesystem::temp_directory_path() / ("hocc_" + tag + "_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(p);
+  return p;
+}
+
+/// An empty folder at temp_dir(tag), removed again with the object.
+struct TempDir {
+  std::filesystem::path dir;
+  explicit TempDir(const std::string& tag) : dir(temp_dir(tag)) { std::filesystem::create_directories(dir); }
+  ~TempDir() {
+    std::error_code ec;  // never throw from a destructor
+    std::filesystem::remove_all(dir, ec);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+};
 
 }  // namespace hocc::test

@@ -12,15 +12,6 @@ using hocc::test::error_of;
 
 namespace {
 
-struct Root {
-  fs::path dir = fs::temp_directory_path() / ("hocc_staging_" + std::to_string(::getpid()));
-  Root() {
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-  }
-  ~Root() { fs::remove_all(dir); }
-};
-
 void make_output(const fs::path& out, const std::string& kind, const std::string& file) {
   StagingDir s(out, kind);
   write_file_atomically(s.path() / file, "x");
@@ -30,7 +21,7 @@ void make_output(const fs::path& out, const std::string& kind, const std::string
 }  // namespace
 
 TEST(StagingDir, CommitLeavesTheFolderWithItsMarkerAndNoTemporary) {
-  Root r;
+  const test::TempDir r("staging");
   make_output(r.dir / "pred", "predictions", "a.txt");
   EXPECT_TRUE(fs::exists(r.dir / "pred" / "a.txt"));
   EXPECT_EQ(read_file(r.dir / "pred" / StagingDir::kMarker), "predictions\n");
@@ -40,7 +31,7 @@ TEST(StagingDir, CommitLeavesTheFolderWithItsMarkerAndNoTemporary) {
 }
 
 TEST(StagingDir, ReplacesOnlyAnEmptyFolderOrAnOutputOfItsKind) {
-  Root r;
+  const test::TempDir r("staging");
   make_output(r.dir / "pred", "predictions", "old.txt");
   make_output(r.dir / "pred", "predictions", "new.txt");  // a hocc output of the same kind: replaced
   EXPECT_FALSE(fs::exists(r.dir / "pred" / "old.txt"));
@@ -66,7 +57,7 @@ TEST(StagingDir, ReplacesOnlyAnEmptyFolderOrAnOutputOfItsKind) {
 }
 
 TEST(StagingDir, ALongLegalNameStillHasATemporary) {
-  Root r;
+  const test::TempDir r("staging");
   const std::string name(250, 'o');
   make_output(r.dir / name, "render", "a.png");
   EXPECT_TRUE(fs::exists(r.dir / name / "a.png"));

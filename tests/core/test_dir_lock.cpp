@@ -12,21 +12,10 @@ namespace fs = std::filesystem;
 using namespace hocc;
 using hocc::test::error_of;
 
-namespace {
-
-struct Root {
-  fs::path dir = fs::temp_directory_path() / ("hocc_lock_" + std::to_string(::getpid()));
-  Root() {
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-  }
-  ~Root() { fs::remove_all(dir); }
-};
-
-}  // namespace
+namespace {}  // namespace
 
 TEST(DirLock, ASecondHolderIsRefusedWithTheFirstsDescription) {
-  Root r;
+  const test::TempDir r("lock");
   {
     const DirLock first(r.dir / "out", "hocc run --config a.yaml, pid 1");
     const std::string e = error_of([&] { DirLock second(r.dir / "out", "second"); });
@@ -36,7 +25,7 @@ TEST(DirLock, ASecondHolderIsRefusedWithTheFirstsDescription) {
 }
 
 TEST(DirLock, AKilledHolderReleasesTheLock) {
-  Root r;
+  const test::TempDir r("lock");
   int fds[2];
   ASSERT_EQ(::pipe(fds), 0);
   const pid_t child = ::fork();
@@ -60,7 +49,7 @@ TEST(DirLock, AKilledHolderReleasesTheLock) {
 }
 
 TEST(StaleTemporaries, OnlyThoseOfDeadProcessesAreRemoved) {
-  Root r;
+  const test::TempDir r("lock");
   const pid_t dead = ::fork();
   ASSERT_GE(dead, 0);
   if (dead == 0) _exit(0);

@@ -29,12 +29,7 @@ namespace {
 const fs::path kConfigs = fs::path(HOCC_SOURCE_DIR) / "configs";
 
 using test::error_of;
-
-fs::path temp_dir(const std::string& tag) {
-  const fs::path p = fs::temp_directory_path() / ("hocc_runner_" + tag + "_" + std::to_string(::getpid()));
-  fs::remove_all(p);
-  return p;
-}
+using test::temp_dir;
 
 // A 3.2 x 3.2 x 0.8 m grid (32 x 32 x 8 at 0.1 m) with a floor (class 1) and a box (class 2, 3
 // in the second frame of each clip); LiDAR points on the occupied voxels' surfaces; the humanoid

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <limits>
 
+#include "common/test_util.h"
 #include "core/atomic_file.h"
 #include "core/config.h"
 #include "core/error.h"
@@ -17,6 +18,7 @@
 namespace fs = std::filesystem;
 using namespace hocc;
 using namespace hocc::sim;
+using hocc::test::temp_dir;
 
 namespace {
 
@@ -25,12 +27,6 @@ std::string config(int frames, const std::string& extra = "", double scale = 0.1
          "grid: {range_m: [-10, -10, -1.5, 10, 10, 0.9], voxel_m: 0.1}\nimages: {scale: " +
          std::to_string(scale) +
          ", format: png}\nseed: 42\nclips: {train: 1, val: 0, frames: " + std::to_string(frames) + "}\n" + extra;
-}
-
-fs::path temp_dir(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("hocc_test_body_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(p);
-  return p;
 }
 
 /// Floor at z = -1.45 below the ego origin (the head height) and a wall 5 m ahead.

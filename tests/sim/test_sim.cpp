@@ -9,6 +9,7 @@
 #include <map>
 #include <set>
 
+#include "common/test_util.h"
 #include "core/atomic_file.h"
 #include "core/config.h"
 #include "core/error.h"
@@ -19,6 +20,7 @@
 namespace fs = std::filesystem;
 using namespace hocc;
 using namespace hocc::sim;
+using hocc::test::temp_dir;
 
 namespace {
 
@@ -28,12 +30,6 @@ std::string tiny_config(const std::string& type, int train, int val, int frames,
          ".yaml\ngrid: {range_m: [-10, -10, -1.5, 10, 10, 0.9], voxel_m: 0.1}\nimages: {scale: " +
          std::to_string(scale) + ", format: png}\nseed: 42\nclips: {train: " + std::to_string(train) +
          ", val: " + std::to_string(val) + ", frames: " + std::to_string(frames) + "}\n";
-}
-
-fs::path temp_dir(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("hocc_test_sim_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(p);
-  return p;
 }
 
 /// A scene of two planes: floor z = -1.62 and wall x = 5, large.
