@@ -1,16 +1,19 @@
 // hocc run --config EXPERIMENT.yaml: the whole loop (simulate, annotate, train, predict, eval,
 // gate, report) as a chain of hocc subcommands, each cached by a hash of its inputs
 // (docs/EXPERIMENTS.md). The experiment is read and planned by eval/experiment/experiment.h and
-// run by its local executor (eval/experiment/executor.h); this file is the command line.
+// run by its executor (eval/experiment/executor.h), with stages as child processes here or as
+// Slurm jobs (--executor slurm, eval/experiment/slurm.h); this file is the command line.
 //
 // Prints the path of the report (or of the last stage's output) last, on stdout. Exit status:
 // 0; 1 when the gate failed (the report is still written); a failed stage's own status; 2 for
 // bad input.
 #include <cstdio>
 
+#include "core/error.h"
 #include "eval/commands.h"
 #include "eval/experiment/executor.h"
 #include "eval/experiment/experiment.h"
+#include "eval/experiment/slurm.h"
 
 namespace hocc::cli {
 
@@ -24,6 +27,9 @@ void register_run(CLI::App& app, CommandContext& ctx) {
     std::string out_dir;
     bool force = false;
     bool reuse_stale = false;
+    std::string executor = "local";
+    std::string partition;
+    std::vector<std::string> slurm_opts;
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--config", o->config, "Experiment YAML (configs/experiments/*.yaml)")->required();
@@ -32,12 +38,17 @@ void register_run(CLI::App& app, CommandContext& ctx) {
       "--reuse-stale-cache", o->reuse_stale,
       "Reuse cached stages made by another hocc build (by default they are re-run: other code may give other output)");
   cmd->add_option("--out-dir", o->out_dir, "Override the experiment's out_dir");
+  cmd->add_option("--executor", o->executor, "Where stages run: local (child processes, one at a time) or slurm")
+      ->check(CLI::IsMember({"local", "slurm"}))
+      ->capture_default_str();
+  cmd->add_option("--partition", o->partition, "Slurm partition (--executor slurm; default: the cluster's)");
+  cmd->add_option("--slurm-opt", o->slurm_opts, "An sbatch option as KEY=VALUE, e.g. time=2:00:00 (repeatable)");
   CLI::App* root = &app;
   cmd->callback([o, &ctx, root]() {
     // Every error in the file is raised here, before anything is written.
     const experiment::Plan plan =
         experiment::plan_experiment(experiment::parse_experiment(o->config), {o->out_dir, {}});
-    experiment::LocalOptions lo;
+    experiment::RunOptions lo;
     lo.force = o->force;
     lo.reuse_stale = o->reuse_stale;
     // Stages whose subcommand this build leaves out (no runner without libtorch) end the chain.
@@ -46,7 +57,16 @@ void register_run(CLI::App& app, CommandContext& ctx) {
         if (s->get_name() == sub) return true;
       return false;
     };
-    const experiment::RunResult r = experiment::LocalExecutor(lo).run(plan);
+    std::shared_ptr<experiment::Launcher> launcher;
+    if (o->executor == "slurm") {
+      experiment::SlurmOptions so;
+      so.partition = o->partition;
+      so.sbatch = experiment::sbatch_options(o->slurm_opts);
+      launcher = std::make_shared<experiment::SlurmLauncher>(so);
+    } else if (!o->partition.empty() || !o->slurm_opts.empty()) {
+      throw InputError("--partition and --slurm-opt need --executor slurm");
+    }
+    const experiment::RunResult r = experiment::StageExecutor(lo, launcher).run(plan);
     ctx.exit_code = r.status;
     if (r.stage_failed) return;
     std::printf("%s\n", r.output.c_str());

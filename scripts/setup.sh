@@ -24,6 +24,8 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev python3-numpy python3-torch clang-format
   # the HTML report is checked in headless Chromium
   chromium
+  # scale-out: hocc run --executor slurm, tested on a single-node cluster the tests start
+  slurm-wlm munge
 )
 
 if [ "$(id -u)" -ne 0 ]; then

@@ -4,9 +4,11 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <deque>
 #include <fstream>
 #include <iomanip>
 #include <nlohmann/json.hpp>
@@ -79,14 +81,42 @@ int run_child(const std::vector<std::string>& args, const fs::path& cwd) {
   return 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
 }
 
-LocalExecutor::LocalExecutor(LocalOptions opt) : opt_(std::move(opt)) {}
+namespace {
 
-const std::string& LocalExecutor::build() {
+// Child processes here, one at a time: the stage has ended when submit() returns.
+class ChildLauncher : public Launcher {
+ public:
+  explicit ChildLauncher(std::function<int(const Stage&)> launch) : launch_(std::move(launch)) {}
+  bool asynchronous() const override { return false; }
+  std::string submit(const Stage& g, const std::vector<std::string>&) override {
+    const auto t0 = std::chrono::steady_clock::now();
+    Outcome o;
+    o.status = launch_ ? launch_(g) : run_child(g.args, g.cwd);
+    o.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    ended_.push_back(o);
+    return std::to_string(ended_.size() - 1);
+  }
+  Outcome wait(const std::string& id) override { return ended_.at(std::stoul(id)); }
+  void cancel(const std::vector<std::string>&) override {}
+
+ private:
+  std::function<int(const Stage&)> launch_;
+  std::vector<Outcome> ended_;
+};
+
+}  // namespace
+
+StageExecutor::StageExecutor(RunOptions opt, std::shared_ptr<Launcher> launcher)
+    : opt_(std::move(opt)), launcher_(std::move(launcher)) {
+  if (!launcher_) launcher_ = std::make_shared<ChildLauncher>(opt_.launch);
+}
+
+const std::string& StageExecutor::build() {
   if (opt_.build_id.empty()) opt_.build_id = build_id();
   return opt_.build_id;
 }
 
-bool LocalExecutor::resumes(const Stage& g) {
+bool StageExecutor::resumes(const Stage& g) {
   if (opt_.force || g.resume_from.empty() || !fs::exists(g.resume_from)) return false;
   // Continuing another build's half-run would mix two builds' code in one model.
   const json started = read_json_or_null(started_marker(g));
@@ -98,7 +128,7 @@ bool LocalExecutor::resumes(const Stage& g) {
   return false;
 }
 
-RunResult LocalExecutor::run(const Plan& plan) {
+RunResult StageExecutor::run(const Plan& plan) {
   // One run per out dir at a time: a second would run every stage again over the first's outputs.
   const DirLock lock(plan.out_dir, "hocc run, pid " + std::to_string(::getpid()));
   if (const size_t n = remove_stale_temporaries(plan.out_dir))
@@ -107,10 +137,59 @@ RunResult LocalExecutor::run(const Plan& plan) {
     if (!fs::exists(f.path) || read_file(f.path) != f.text) write_file_atomically(f.path, f.text);
   RunResult res;
   json timings = json::object();
-  fs::path last_output;
+  // The output of the last stage in plan order that is cached or has succeeded.
+  size_t reached = 0;
+  bool any = false;
+  auto reach = [&](size_t i) {
+    reached = any ? std::max(reached, i) : i;
+    any = true;
+  };
   const fs::path timings_file = plan.out_dir / "timings.json";
-  for (const Stage& g : plan.stages) {
+  std::vector<std::string> job(plan.stages.size());  // id of each submitted stage, "" otherwise
+  std::deque<size_t> pending;                        // submitted, not yet waited for, in plan order
+
+  // Waits for the pending stages in plan order; false when one failed (the rest are cancelled).
+  auto settle = [&]() {
+    while (!pending.empty()) {
+      const size_t i = pending.front();
+      pending.pop_front();
+      const Stage& g = plan.stages[i];
+      const Outcome o = launcher_->wait(job[i]);
+      const std::string where = o.where.empty() ? "" : " [" + o.where + "]";
+      if (g.exit1_is_verdict && o.status == 1) {
+        // A regression, not an error: no marker (the gate runs again next time), the report still
+        // shows it.
+        std::fprintf(stderr, "hocc run: gate     FAILED in %.1f s (%s)%s\n", o.seconds, g.out.c_str(), where.c_str());
+        res.gate_failed = true;
+        reach(i);
+        continue;
+      }
+      if (o.status != 0) {
+        std::fprintf(stderr, "hocc run: stage '%s' failed with exit status %d%s\n", g.name.c_str(), o.status,
+                     where.c_str());
+        if (!o.last_line.empty()) std::fprintf(stderr, "hocc run: its log ends: %s\n", o.last_line.c_str());
+        res.status = o.status;
+        res.stage_failed = true;
+        std::vector<std::string> rest;
+        for (const size_t k : pending) rest.push_back(job[k]);
+        launcher_->cancel(rest);
+        pending.clear();
+        return false;
+      }
+      timings[g.name] = {{"seconds", o.seconds}, {"output", g.out.string()}, {"hash", g.hash}};
+      write_file_atomically(g.done,
+                            json({{"stage", g.name}, {"seconds", o.seconds}, {"build", build()}}).dump() + "\n");
+      write_file_atomically(timings_file, timings.dump(1) + "\n");  // read by the report stage
+      std::fprintf(stderr, "hocc run: %-8s done in %.1f s%s\n", g.name.c_str(), o.seconds, where.c_str());
+      reach(i);
+    }
+    return true;
+  };
+
+  for (size_t i = 0; i < plan.stages.size(); ++i) {
+    const Stage& g = plan.stages[i];
     if (opt_.available && !opt_.available(g.kind)) {
+      if (!settle()) return res;
       std::fprintf(stderr, "hocc run: stage '%s' is not part of this build; stopping after the stages before it\n",
                    g.name.c_str());
       break;
@@ -128,9 +207,11 @@ RunResult LocalExecutor::run(const Plan& plan) {
       if (done.is_object() && done.contains("seconds") && done["seconds"].is_number())
         timings[g.name] = {
             {"seconds", done["seconds"]}, {"output", g.out.string()}, {"hash", g.hash}, {"cached", true}};
-      last_output = g.out;
+      reach(i);
       continue;
     }
+    // The report reads the manifest, which needs every stage before it settled.
+    if (g.needs_manifest && !settle()) return res;
     const bool resume = resumes(g);
     Stage launched = g;
     if (resume) launched.args.insert(launched.args.end(), g.resume_args.begin(), g.resume_args.end());
@@ -143,31 +224,17 @@ RunResult LocalExecutor::run(const Plan& plan) {
       write_file_atomically(started_marker(g), json({{"stage", g.name}, {"build", build()}}).dump() + "\n");
     }
     if (g.needs_manifest) write_manifest(plan, timings);
-    const auto t0 = std::chrono::steady_clock::now();
-    const int rc = opt_.launch ? opt_.launch(launched) : run_child(launched.args, launched.cwd);
-    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (g.exit1_is_verdict && rc == 1) {
-      // A regression, not an error: no marker (the gate runs again next time), the report still
-      // shows it.
-      std::fprintf(stderr, "hocc run: gate     FAILED in %.1f s (%s)\n", secs, g.out.c_str());
-      res.gate_failed = true;
-      last_output = g.out;
-      continue;
-    }
-    if (rc != 0) {
-      std::fprintf(stderr, "hocc run: stage '%s' failed with exit status %d\n", g.name.c_str(), rc);
-      res.status = rc;
-      res.stage_failed = true;
-      return res;
-    }
-    timings[g.name] = {{"seconds", secs}, {"output", g.out.string()}, {"hash", g.hash}};
-    write_file_atomically(g.done, json({{"stage", g.name}, {"seconds", secs}, {"build", build()}}).dump() + "\n");
-    write_file_atomically(timings_file, timings.dump(1) + "\n");  // read by the report stage
-    std::fprintf(stderr, "hocc run: %-8s done in %.1f s\n", g.name.c_str(), secs);
-    last_output = g.out;
+    std::vector<std::string> after;
+    for (const size_t d : g.deps)
+      if (!job[d].empty() && std::find(pending.begin(), pending.end(), d) != pending.end()) after.push_back(job[d]);
+    job[i] = launcher_->submit(launched, after);
+    pending.push_back(i);
+    if (!launcher_->asynchronous() && !settle()) return res;
   }
+  if (!settle()) return res;
   write_file_atomically(timings_file, timings.dump(1) + "\n");
-  if (last_output.empty()) throw InputError(plan.experiment + ": no stage could run in this build");
+  if (!any) throw InputError(plan.experiment + ": no stage could run in this build");
+  const fs::path& last_output = plan.stages[reached].out;
   const fs::path index = last_output / "index.html";
   res.output = fs::absolute(fs::exists(index) ? index : last_output);
   if (res.gate_failed) res.status = 1;

@@ -1,9 +1,10 @@
 // Running a plan (experiment.h): the stages in order, each skipped when its cached output is
 // complete (its `.done` marker exists) and was made by this build.
 //
-// An Executor runs a whole plan; LocalExecutor runs each stage as a child process of this same
-// executable, one after the other, as `hocc run` always has. A batch-system executor gets the same
-// self-contained stages (args, cwd, out, done, log, deps) and must keep the same contract:
+// An Executor runs a whole plan. StageExecutor keeps the contract below and hands each stage to a
+// Launcher: by default a child process of this same executable, one after the other; on a cluster
+// a Slurm job (slurm.h), submitted with its dependencies so that independent stages run at once.
+// Stages are self-contained (args, cwd, out, done, log, deps). The contract:
 //  - a stage whose marker exists is reused when the marker's build is this one (or with
 //    reuse_stale), else run again; `force` runs every stage;
 //  - before a stage runs, its old output is removed (unless keep_output) and, for the report,
@@ -18,6 +19,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -44,7 +46,32 @@ class Executor {
   virtual RunResult run(const Plan& plan) = 0;
 };
 
-struct LocalOptions {
+/// How a stage that ran ended.
+struct Outcome {
+  int status = 0;         ///< its exit status (128 + signal when killed; 130 when cancelled)
+  double seconds = 0;     ///< how long it ran
+  std::string where;      ///< for messages: "" here, "Slurm job 12, log ..." on a cluster
+  std::string last_line;  ///< on failure, the last line of its log when its output went to one
+};
+
+/// Where stages run. The executor decides what runs and keeps the cache; a launcher starts a
+/// stage and reports how it ended. A synchronous launcher (this machine) runs the stage inside
+/// submit(); an asynchronous one (a batch system) returns at once and lets the stage wait for
+/// the jobs named in `after` to succeed.
+class Launcher {
+ public:
+  virtual ~Launcher() = default;
+  virtual bool asynchronous() const = 0;
+  /// Starts `stage` (args with resume arguments added, if any) after the stages whose ids are
+  /// `after` succeed; returns its id.
+  virtual std::string submit(const Stage& stage, const std::vector<std::string>& after) = 0;
+  /// Waits for a submitted stage to end.
+  virtual Outcome wait(const std::string& id) = 0;
+  /// Stops submitted stages that have not ended (after a failure or Ctrl-C).
+  virtual void cancel(const std::vector<std::string>& ids) = 0;
+};
+
+struct RunOptions {
   bool force = false;        ///< run every stage, cached or not (--force)
   bool reuse_stale = false;  ///< reuse stages made by another build (--reuse-stale-cache)
   /// Identity recorded in markers and compared with theirs; empty: build_id() (computed on first need).
@@ -52,21 +79,24 @@ struct LocalOptions {
   /// Whether a subcommand is part of this build; the chain stops before the first that is not.
   /// Empty: every subcommand is.
   std::function<bool(const std::string& kind)> available;
-  /// Runs one stage and returns its exit status. Empty: run_child(stage.args, stage.cwd).
+  /// Runs one stage here and returns its exit status. Empty: run_child(stage.args, stage.cwd).
+  /// Used when no launcher is given.
   std::function<int(const Stage& stage)> launch;
 };
 
-/// Runs the stages here, one at a time, printing one line per stage on stderr ("hocc run: ...")
-/// and writing OUT_DIR/timings.json ({stage name: {seconds, output, hash[, cached]}}) as it goes.
-class LocalExecutor : public Executor {
+/// Runs the plan's stages that are not cached with a launcher (default: child processes here, one
+/// at a time), printing one line per stage on stderr ("hocc run: ...") and writing
+/// OUT_DIR/timings.json ({stage name: {seconds, output, hash[, cached]}}) as it goes.
+class StageExecutor : public Executor {
  public:
-  explicit LocalExecutor(LocalOptions opt = {});
+  explicit StageExecutor(RunOptions opt = {}, std::shared_ptr<Launcher> launcher = nullptr);
   RunResult run(const Plan& plan) override;
 
  private:
   const std::string& build();
   bool resumes(const Stage& stage);  ///< whether an interrupted run of `stage` is continued
-  LocalOptions opt_;
+  RunOptions opt_;
+  std::shared_ptr<Launcher> launcher_;
 };
 
 /// This executable (/proc/self/exe; when it was rebuilt during the run, the new file).

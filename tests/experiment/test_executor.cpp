@@ -66,14 +66,14 @@ struct Fixture {
   }
 
   RunResult run(const std::string& build, bool force = false, bool reuse_stale = false, std::string* log = nullptr) {
-    LocalOptions o;
+    RunOptions o;
     o.build_id = build;
     o.force = force;
     o.reuse_stale = reuse_stale;
     o.launch = [this](const Stage& s) { return fake(s); };
     launched.clear();
     testing::internal::CaptureStderr();
-    const RunResult r = LocalExecutor(o).run(plan);
+    const RunResult r = StageExecutor(o).run(plan);
     const std::string err = testing::internal::GetCapturedStderr();
     if (log) *log = err;
     return r;
@@ -170,12 +170,12 @@ TEST(LocalExecutor, AFailedStageEndsTheChainWithItsStatus) {
 
 TEST(LocalExecutor, StopsBeforeAStageThisBuildCannotRun) {
   Fixture f("missing", /*gate=*/false);
-  LocalOptions o;
+  RunOptions o;
   o.build_id = "b";
   o.available = [](const std::string& kind) { return kind != "train"; };
   o.launch = [&f](const Stage& s) { return f.fake(s); };
   testing::internal::CaptureStderr();
-  const RunResult r = LocalExecutor(o).run(f.plan);
+  const RunResult r = StageExecutor(o).run(f.plan);
   const std::string log = testing::internal::GetCapturedStderr();
   EXPECT_EQ(r.status, 0);
   EXPECT_EQ(f.launched, (std::vector<std::string>{"simulate", "annotate"}));
@@ -195,10 +195,10 @@ TEST(LocalExecutor, OneRunPerOutDirAndTemporariesOfKilledRunsAreRemoved) {
   {
     const DirLock other(f.plan.out_dir, "hocc run, pid 4242");
     try {
-      LocalOptions o;
+      RunOptions o;
       o.build_id = "build-a";
       o.launch = [&f](const Stage& s) { return f.fake(s); };
-      LocalExecutor(o).run(f.plan);
+      StageExecutor(o).run(f.plan);
       ADD_FAILURE() << "a second run in a locked out dir was accepted";
     } catch (const InputError& e) {
       EXPECT_NE(std::string(e.what()).find("in use by hocc run, pid 4242"), std::string::npos) << e.what();
@@ -261,4 +261,81 @@ TEST(LocalExecutor, AnInterruptedTrainingContinuesFromItsCheckpointInTheSameBuil
   EXPECT_EQ(f.run("build-c", /*force=*/true).status, 0);
   EXPECT_FALSE(has_resume());
   EXPECT_FALSE(fs::exists(train.resume_from));
+}
+
+namespace {
+
+// A batch system in miniature: submit() only records; wait() gives each stage kind's status.
+struct FakeQueue : Launcher {
+  Fixture* f;
+  std::vector<std::pair<std::string, std::vector<std::string>>> submitted;  // stage name, its `after`
+  std::vector<std::string> events;                                          // "submit:<name>" / "wait:<id>"
+  std::vector<std::string> cancelled;
+  std::map<std::string, Stage> stages;
+  explicit FakeQueue(Fixture* fx) : f(fx) {}
+  bool asynchronous() const override { return true; }
+  std::string submit(const Stage& s, const std::vector<std::string>& after) override {
+    const std::string id = std::to_string(100 + submitted.size());
+    submitted.push_back({s.name, after});
+    events.push_back("submit:" + s.name);
+    stages[id] = s;
+    return id;
+  }
+  Outcome wait(const std::string& id) override {
+    events.push_back("wait:" + stages[id].name);
+    Outcome o;
+    o.status = f->fake(stages[id]);
+    o.seconds = 1;
+    o.where = "job " + id;
+    return o;
+  }
+  void cancel(const std::vector<std::string>& ids) override { cancelled = ids; }
+};
+
+}  // namespace
+
+TEST(StageExecutor, AnAsynchronousLauncherGetsEachStagesDependenciesAndTheReportWaitsForAll) {
+  Fixture f("queue");
+  auto q = std::make_shared<FakeQueue>(&f);
+  RunOptions o;
+  o.build_id = "b";
+  testing::internal::CaptureStderr();
+  const RunResult r = StageExecutor(o, q).run(f.plan);
+  const std::string log = testing::internal::GetCapturedStderr();
+  EXPECT_EQ(r.status, 0) << log;
+  ASSERT_EQ(q->submitted.size(), f.plan.stages.size());
+  // Every dependency that was submitted is named by its job id; the report, submitted once
+  // everything before it has ended (its manifest needs their timings), waits for nothing.
+  for (size_t i = 0; i < f.plan.stages.size(); ++i) {
+    const Stage& s = f.plan.stages[i];
+    std::vector<std::string> want;
+    if (!s.needs_manifest)
+      for (const size_t d : s.deps) want.push_back(std::to_string(100 + d));
+    EXPECT_EQ(q->submitted[i].second, want) << s.name;
+  }
+  const auto first_wait = std::find(q->events.begin(), q->events.end(), "wait:simulate");
+  const auto report = std::find(q->events.begin(), q->events.end(), "submit:report");
+  EXPECT_LT(std::distance(q->events.begin(), report), std::distance(q->events.begin(), q->events.end()) - 1);
+  EXPECT_LT(first_wait, report) << "the stages before the report were not awaited first";
+  EXPECT_EQ(std::find(q->events.begin(), q->events.end(), "submit:gate") < first_wait, true)
+      << "the stages before the report were not all submitted at once";
+  EXPECT_NE(log.find("hocc run: train    done in 1.0 s [job 102]"), std::string::npos) << log;
+  for (const Stage& s : f.plan.stages) EXPECT_TRUE(fs::exists(s.done)) << s.name;
+}
+
+TEST(StageExecutor, AFailedJobCancelsTheJobsQueuedAfterIt) {
+  Fixture f("queue_fail");
+  f.status["train"] = 2;
+  auto q = std::make_shared<FakeQueue>(&f);
+  RunOptions o;
+  o.build_id = "b";
+  testing::internal::CaptureStderr();
+  const RunResult r = StageExecutor(o, q).run(f.plan);
+  const std::string log = testing::internal::GetCapturedStderr();
+  EXPECT_EQ(r.status, 2);
+  EXPECT_TRUE(r.stage_failed);
+  EXPECT_NE(log.find("hocc run: stage 'train' failed with exit status 2 [job 102]"), std::string::npos) << log;
+  EXPECT_EQ(q->cancelled, (std::vector<std::string>{"103", "104", "105"}));  // predict, eval, gate
+  for (const auto& [name, after] : q->submitted) EXPECT_NE(name, "report");
+  EXPECT_FALSE(fs::exists(f.plan.stages[2].done));
 }

@@ -1,0 +1,209 @@
+// Stages as Slurm jobs (slurm.h). Each job's shell writes "<exit status> <start> <end>" (seconds
+// since the epoch) to <log>.status when its stage ends, so the outcome is known even after Slurm
+// has forgotten the job (MinJobAge) and without accounting (sacct needs slurmdbd).
+#include "eval/experiment/slurm.h"
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cctype>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <sstream>
+#include <thread>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+
+namespace fs = std::filesystem;
+
+namespace hocc::experiment {
+
+namespace {
+
+volatile std::sig_atomic_t g_stop = 0;
+void on_stop(int) { g_stop = 1; }
+
+// Runs a program found on PATH with its stdout and stderr captured; returns {status, output}.
+std::pair<int, std::string> capture(const std::vector<std::string>& args) {
+  int fd[2];
+  if (::pipe(fd) != 0) throw std::runtime_error("pipe failed");
+  std::fflush(stdout);
+  std::fflush(stderr);
+  const pid_t pid = ::fork();
+  if (pid < 0) throw std::runtime_error("fork failed");
+  if (pid == 0) {
+    ::dup2(fd[1], 1);
+    ::dup2(fd[1], 2);
+    ::close(fd[0]);
+    ::close(fd[1]);
+    std::vector<char*> argv;
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    ::execvp(argv[0], argv.data());
+    _exit(127);
+  }
+  ::close(fd[1]);
+  std::string out;
+  char buf[4096];
+  for (ssize_t n; (n = ::read(fd[0], buf, sizeof buf)) != 0;) {
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      break;
+    }
+    out.append(buf, size_t(n));
+  }
+  ::close(fd[0]);
+  int st = 0;
+  while (::waitpid(pid, &st, 0) < 0 && errno == EINTR) {}
+  return {WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st), out};
+}
+
+std::string quote(const std::string& s) {  // for sh: one word, whatever it holds
+  std::string q = "'";
+  for (const char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+std::string trimmed(std::string s) {
+  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.pop_back();
+  return s;
+}
+
+// The value of `key=` in scontrol's one-line record, "" when absent.
+std::string field(const std::string& record, const std::string& key) {
+  const std::string k = key + "=";
+  size_t p = record.find(" " + k);
+  if (p == std::string::npos) {
+    if (record.compare(0, k.size(), k) != 0) return "";
+    p = 0;
+  } else {
+    ++p;
+  }
+  const size_t b = p + k.size(), e = record.find_first_of(" \n", b);
+  return record.substr(b, e == std::string::npos ? std::string::npos : e - b);
+}
+
+// The last non-empty line of a job's log (its error line when the stage failed on bad input).
+std::string last_line_of(const fs::path& log) {
+  if (!fs::exists(log)) return "";
+  std::istringstream in(read_file(log));
+  std::string line, last;
+  while (std::getline(in, line))
+    if (!trimmed(line).empty()) last = trimmed(line);
+  return last;
+}
+
+fs::path status_file(const fs::path& log) { return fs::path(log.string() + ".status"); }
+
+}  // namespace
+
+std::vector<std::string> sbatch_options(const std::vector<std::string>& key_values) {
+  std::vector<std::string> out;
+  for (const std::string& kv : key_values) {
+    const std::string key = kv.substr(0, kv.find('='));
+    bool ok = !key.empty();
+    for (const char c : key) ok = ok && (std::islower(static_cast<unsigned char>(c)) || c == '-');
+    if (!ok)
+      throw InputError("--slurm-opt " + kv + ": expected key=value with a key of a-z and '-' (an sbatch option)");
+    out.push_back("--" + kv);
+  }
+  return out;
+}
+
+SlurmLauncher::SlurmLauncher(SlurmOptions opt) : opt_(std::move(opt)) {
+  const auto [rc, out] = capture({"sbatch", "--version"});
+  if (rc != 0)
+    throw InputError("--executor slurm: sbatch is not on PATH or does not run (" + trimmed(out) +
+                     "); install Slurm's client (Debian: slurm-client) and set SLURM_CONF when needed");
+  g_stop = 0;
+  std::signal(SIGINT, on_stop);
+  std::signal(SIGTERM, on_stop);
+}
+
+SlurmLauncher::~SlurmLauncher() {
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
+}
+
+std::string SlurmLauncher::submit(const Stage& g, const std::vector<std::string>& after) {
+  fs::create_directories(g.log.parent_path());
+  const fs::path status = status_file(g.log);
+  fs::remove(status);
+  std::string script = "s=$(date +%s.%N); " + quote(self_exe().string());
+  for (const auto& a : g.args) script += " " + quote(a);
+  const std::string tmp = quote(status.string() + ".tmp");
+  script += "; rc=$?; e=$(date +%s.%N); printf '%s %s %s\\n' \"$rc\" \"$s\" \"$e\" > " + tmp + " && mv " + tmp + " " +
+            quote(status.string()) + "; exit $rc";
+  std::vector<std::string> args = {"sbatch", "--parsable", "--job-name=hocc-" + g.name, "--output=" + g.log.string(),
+                                   "--chdir=" + (g.cwd.empty() ? fs::current_path() : g.cwd).string()};
+  if (!opt_.partition.empty()) args.push_back("--partition=" + opt_.partition);
+  if (!after.empty()) {
+    std::string dep = "--dependency=afterok";
+    for (const auto& id : after) dep += ":" + id;
+    args.push_back(dep);
+  }
+  args.insert(args.end(), opt_.sbatch.begin(), opt_.sbatch.end());
+  args.insert(args.end(), {"--wrap", script});
+  const auto [rc, out] = capture(args);
+  // --parsable prints "id" or "id;cluster".
+  const std::string id = trimmed(out).substr(0, trimmed(out).find(';'));
+  if (rc != 0 || id.empty() || id.find_first_not_of("0123456789") != std::string::npos) {
+    cancel(submitted_);
+    throw InputError("sbatch refused stage '" + g.name + "' (exit status " + std::to_string(rc) + "): " + trimmed(out));
+  }
+  std::fprintf(stderr, "hocc run: %-8s submitted as Slurm job %s (log: %s)\n", g.name.c_str(), id.c_str(),
+               g.log.c_str());
+  submitted_.push_back(id);
+  logs_.push_back(g.log.string());
+  return id;
+}
+
+Outcome SlurmLauncher::wait(const std::string& id) {
+  std::string log;
+  for (size_t k = 0; k < submitted_.size(); ++k)
+    if (submitted_[k] == id) log = logs_[k];
+  Outcome o;
+  o.where = "Slurm job " + id + ", log " + log;
+  const fs::path status = status_file(log);
+  int final_polls = 0;
+  for (;;) {
+    if (fs::exists(status)) {
+      std::istringstream in(read_file(status));
+      double start = 0, end = 0;
+      in >> o.status >> start >> end;
+      o.seconds = end - start;
+      if (o.status != 0) o.last_line = last_line_of(log);
+      return o;
+    }
+    if (g_stop) {
+      std::fprintf(stderr, "hocc run: interrupted: cancelling %zu Slurm jobs\n", submitted_.size());
+      cancel(submitted_);
+      o.status = 130;
+      return o;
+    }
+    const auto [rc, rec] = capture({"scontrol", "show", "job", "-o", id});
+    const std::string state = rc == 0 ? field(rec, "JobState") : "";
+    const bool over = rc != 0 || (state != "PENDING" && state != "RUNNING" && state != "CONFIGURING" &&
+                                  state != "COMPLETING" && state != "SUSPENDED" && state != "REQUEUED");
+    // Ended without its status file: cancelled, timed out, killed, or its node failed. The file is
+    // written just before the job ends; give a shared filesystem a few polls to show it.
+    if (over && ++final_polls > 3) {
+      o.status = state == "CANCELLED" ? 130 : state == "TIMEOUT" ? 124 : state == "OUT_OF_MEMORY" ? 137 : 1;
+      o.where += ", " + (state.empty() ? std::string("no longer known to Slurm") : state);
+      o.last_line = last_line_of(log);
+      return o;
+    }
+    std::this_thread::sleep_for(std::chrono::duration<double>(over ? 0.5 : opt_.poll_seconds));
+  }
+}
+
+void SlurmLauncher::cancel(const std::vector<std::string>& ids) {
+  if (ids.empty()) return;
+  std::vector<std::string> args = {"scancel"};
+  args.insert(args.end(), ids.begin(), ids.end());
+  capture(args);  // jobs that have ended are not an error worth reporting
+}
+
+}  // namespace hocc::experiment

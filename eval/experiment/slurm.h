@@ -1,0 +1,48 @@
+// Stages as Slurm jobs (docs/SCALE_OUT.md): a Launcher (executor.h) that submits each stage with
+// sbatch, chained by --dependency=afterok on the jobs of the stages it needs, so that stages which
+// do not need each other (the models of an experiment) run at once. Slurm schedules; hocc
+// submits, follows the jobs with scontrol and cancels them with scancel. The cache, markers and
+// timings stay the executor's, so a run here and a run on the cluster share one out dir.
+//
+// The jobs run this same hocc executable in the stage's working folder: the cluster must see the
+// same filesystem paths (a shared filesystem), as Slurm's own batch jobs do.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "eval/experiment/executor.h"
+
+namespace hocc::experiment {
+
+struct SlurmOptions {
+  std::string partition;            ///< sbatch --partition; empty: the cluster's default
+  std::vector<std::string> sbatch;  ///< extra sbatch options, each "--key=value" (from --slurm-opt key=value)
+  double poll_seconds = 2;          ///< how often scontrol is asked about a running job
+};
+
+/// Parses --slurm-opt values: "key=value" (or "key") become "--key=value"; a key that is not
+/// [a-z-]+ throws InputError naming the option.
+std::vector<std::string> sbatch_options(const std::vector<std::string>& key_values);
+
+class SlurmLauncher : public Launcher {
+ public:
+  /// Checks that sbatch is on PATH (InputError when not).
+  explicit SlurmLauncher(SlurmOptions opt);
+  ~SlurmLauncher() override;
+  bool asynchronous() const override { return true; }
+  /// sbatch --parsable --job-name=hocc-<stage> --output=<stage log> --chdir=<cwd>
+  /// [--dependency=afterok:<ids>] ... --wrap "<hocc> <args>"; returns the job id.
+  std::string submit(const Stage& stage, const std::vector<std::string>& after) override;
+  /// Polls `scontrol show job -o` until the job is in a final state. Ctrl-C (SIGINT) or SIGTERM
+  /// while waiting cancels every job this launcher submitted and returns status 130.
+  Outcome wait(const std::string& id) override;
+  void cancel(const std::vector<std::string>& ids) override;
+
+ private:
+  SlurmOptions opt_;
+  std::vector<std::string> submitted_;
+  std::vector<std::string> logs_;  // by submission order, for messages
+};
+
+}  // namespace hocc::experiment

@@ -1,0 +1,155 @@
+// hocc run --executor slurm on a real single-node Slurm cluster (slurm_cluster.h): the smoke
+// experiment's results equal the local executor's byte for byte and a second run is all cached; a
+// failed job and a cancelled job stop the run with the job's id, its log and a non-zero status.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <filesystem>
+#include <map>
+#include <regex>
+#include <string>
+#include <thread>
+
+#include "common/cli_util.h"
+#include "core/atomic_file.h"
+#include "eval/slurm_cluster.h"
+
+namespace fs = std::filesystem;
+using namespace hocc;
+using test::sh;
+
+namespace {
+
+const std::string kSource = HOCC_SOURCE_DIR;
+
+std::string run_cmd(const std::string& exp, const fs::path& out, const std::string& extra) {
+  return "cd " + kSource + " && " + HOCC_EXE + " run --config " + exp + " --out-dir " + out.string() + " " + extra +
+         " 2>&1";
+}
+
+// The bytes of every result-*.json in `out`, by name.
+std::map<std::string, std::string> results(const fs::path& out) {
+  std::map<std::string, std::string> r;
+  for (const auto& e : fs::directory_iterator(out))
+    if (e.path().filename().string().rfind("result-", 0) == 0 && e.path().extension() == ".json")
+      r[e.path().filename().string()] = read_file(e.path());
+  return r;
+}
+
+// An experiment of the smoke dataset whose model config has an unknown key: its train job fails.
+fs::path bad_experiment(const fs::path& dir) {
+  fs::create_directories(dir);
+  write_file_atomically(dir / "bad.yaml",
+                        read_file(kSource + "/configs/models/humanoidocc_small.yaml") + "bogus_key: 1\n");
+  write_file_atomically(dir / "exp.yaml", "name: bad\nout_dir: " + (dir / "out").string() +
+                                              "\nstages:\n  simulate: {config: " + kSource +
+                                              "/configs/data/home_smoke.yaml}\n  annotate: {poses: gt}\n"
+                                              "  train: {config: " +
+                                              (dir / "bad.yaml").string() +
+                                              ", max_steps: 2}\n  predict: {split: val}\n"
+                                              "  eval: {preset: humanoid}\n");
+  return dir / "exp.yaml";
+}
+
+}  // namespace
+
+TEST(Slurm, TheSmokeExperimentGivesTheLocalResultsByteForByteThenIsCached) {
+  const test::LocalSlurm cluster;
+  ASSERT_TRUE(cluster.up()) << cluster.error();
+  const fs::path out = test::temp_dir("slurm_smoke");
+  const std::string exp = kSource + "/configs/experiments/smoke.yaml";
+  const auto local = sh(run_cmd(exp, out, ""));
+  ASSERT_EQ(local.status, 0) << local.output;
+  const auto local_results = results(out);
+  ASSERT_EQ(local_results.size(), 1u);
+
+  const auto slurm = sh(run_cmd(exp, out, "--executor slurm --force"));
+  ASSERT_EQ(slurm.status, 0) << slurm.output;
+  for (const char* st : {"simulate", "annotate", "train", "predict", "eval", "report"})
+    EXPECT_TRUE(std::regex_search(
+        slurm.output, std::regex(std::string("hocc run: ") + st + " +submitted as Slurm job [0-9]+ \\(log: ")))
+        << st << "\n"
+        << slurm.output;
+  EXPECT_EQ(results(out), local_results) << "the Slurm run's results differ from the local run's";
+  const std::string last = slurm.output.substr(slurm.output.rfind('\n', slurm.output.size() - 2) + 1);
+  EXPECT_NE(last.find("/index.html"), std::string::npos) << slurm.output;
+
+  const auto again = sh(run_cmd(exp, out, "--executor slurm"));
+  ASSERT_EQ(again.status, 0) << again.output;
+  EXPECT_EQ(again.output.find("submitted"), std::string::npos) << "a stage ran again:\n" << again.output;
+  fs::remove_all(out);
+}
+
+TEST(Slurm, AFailedJobStopsTheRunWithItsJobIdLogAndErrorAndCancelsTheRest) {
+  const test::LocalSlurm cluster;
+  ASSERT_TRUE(cluster.up()) << cluster.error();
+  const fs::path dir = test::temp_dir("slurm_bad");
+  const auto r = sh(run_cmd(bad_experiment(dir).string(), dir / "out", "--executor slurm"));
+  EXPECT_EQ(r.status, 2) << r.output;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(
+      r.output, m, std::regex("stage 'train' failed with exit status 2 \\[Slurm job ([0-9]+), log (\\S+)\\]")))
+      << r.output;
+  EXPECT_TRUE(fs::exists(m[2].str()));
+  EXPECT_NE(r.output.find("its log ends: hocc: error: " + (dir / "bad.yaml").string() + ": bogus_key: unknown key"),
+            std::string::npos)
+      << r.output;
+  EXPECT_EQ(sh("squeue -h 2>&1").output, "") << "the jobs after the failed one were left queued";
+  fs::remove_all(dir);
+}
+
+TEST(Slurm, ACancelledJobStopsTheRunWithStatus130) {
+  const test::LocalSlurm cluster;
+  ASSERT_TRUE(cluster.up()) << cluster.error();
+  const fs::path dir = test::temp_dir("slurm_cancel");
+  fs::create_directories(dir);
+  const std::string exp = kSource + "/configs/experiments/smoke.yaml";
+  const fs::path log = dir / "run.log", rc = dir / "rc";
+  sh("((" + run_cmd(exp, dir / "out", "--executor slurm") + ") > " + log.string() + "; echo $? > " + rc.string() +
+     ") > /dev/null 2>&1 &");
+  // Cancel the training job as soon as it is queued (it waits for simulate and annotate).
+  std::smatch m;
+  std::string text;
+  for (int i = 0; i < 600 && !std::regex_search(text, m, std::regex("train +submitted as Slurm job ([0-9]+)")); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    text = fs::exists(log) ? read_file(log) : "";
+  }
+  ASSERT_FALSE(m.empty()) << text;
+  EXPECT_EQ(sh("scancel " + m[1].str() + " 2>&1").status, 0);
+  for (int i = 0; i < 600 && !fs::exists(rc); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  ASSERT_TRUE(fs::exists(rc)) << "hocc run did not end after its job was cancelled";
+  text = read_file(log);
+  EXPECT_EQ(read_file(rc), "130\n") << text;
+  EXPECT_NE(text.find("stage 'train' failed with exit status 130 [Slurm job " + m[1].str()), std::string::npos) << text;
+  EXPECT_NE(text.find("CANCELLED"), std::string::npos) << text;
+  EXPECT_EQ(sh("squeue -h 2>&1").output, "");
+  fs::remove_all(dir);
+}
+
+TEST(Slurm, CtrlCWhileWaitingCancelsEveryJobItSubmitted) {
+  const test::LocalSlurm cluster;
+  ASSERT_TRUE(cluster.up()) << cluster.error();
+  const fs::path dir = test::temp_dir("slurm_sigint");
+  fs::create_directories(dir);
+  const std::string exp = kSource + "/configs/experiments/smoke.yaml";
+  const fs::path log = dir / "run.log", rc = dir / "rc", pid = dir / "pid";
+  sh("(cd " + kSource + " && " + HOCC_EXE + " run --config " + exp + " --out-dir " + (dir / "out").string() +
+     " --executor slurm > " + log.string() + " 2>&1 & echo $! > " + pid.string() + "; wait $!; echo $? > " +
+     rc.string() + ") > /dev/null 2>&1 &");
+  std::string text;
+  for (int i = 0;
+       i < 600 && text.find("report") == std::string::npos && text.find("eval     submitted") == std::string::npos;
+       ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    text = fs::exists(log) ? read_file(log) : "";
+  }
+  ASSERT_NE(text.find("eval     submitted as Slurm job"), std::string::npos) << text;
+  ASSERT_EQ(sh("kill -INT $(cat " + pid.string() + ")").status, 0);
+  for (int i = 0; i < 300 && !fs::exists(rc); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  ASSERT_TRUE(fs::exists(rc)) << "hocc run did not end after Ctrl-C";
+  text = read_file(log);
+  EXPECT_EQ(read_file(rc), "130\n") << text;
+  EXPECT_NE(text.find("hocc run: interrupted: cancelling 5 Slurm jobs"), std::string::npos) << text;
+  EXPECT_EQ(sh("squeue -h 2>&1").output, "") << "jobs were left queued after Ctrl-C";
+  fs::remove_all(dir);
+}
