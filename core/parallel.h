@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cstddef>
+#include <cstdlib>
 #include <exception>
 #include <mutex>
 #include <thread>
@@ -17,12 +18,20 @@ namespace hocc {
 /// The most worker threads a caller may ask for: more is a typo (each thread costs memory).
 inline constexpr int kMaxThreads = 1024;
 
-/// Worker count: `requested` if > 0, else the number of hardware threads (2 when unknown).
-inline int resolve_threads(int requested) {
-  if (requested > 0) return requested;
+/// The default worker count: HOCC_THREADS when it is set to 1..kMaxThreads (a batch job's
+/// allocation), else the number of hardware threads (2 when unknown).
+inline int default_threads() {
+  if (const char* env = std::getenv("HOCC_THREADS")) {
+    char* end = nullptr;
+    const long v = std::strtol(env, &end, 10);
+    if (end != env && *end == '\0' && v > 0 && v <= kMaxThreads) return int(v);
+  }
   const unsigned hw = std::thread::hardware_concurrency();
   return hw == 0 ? 2 : int(hw);
 }
+
+/// Worker count: `requested` if > 0, else default_threads().
+inline int resolve_threads(int requested) { return requested > 0 ? requested : default_threads(); }
 
 /// Runs body over [0, n) in chunks of at most `grain` indices on up to `threads` workers (0 = all hardware
 /// threads; never more workers than chunks), the calling thread being worker 0. body is called as

@@ -8,18 +8,13 @@
 #include <thread>
 
 #include "core/config.h"
+#include "core/parallel.h"
 #include "core/runtime.h"
 
 namespace hocc::models {
 
 void install_runtime() {
-  unsigned n = std::thread::hardware_concurrency();
-  if (const char* env = std::getenv("HOCC_THREADS")) {
-    char* end = nullptr;
-    const long v = std::strtol(env, &end, 10);
-    if (end != env && *end == '\0' && v > 0 && v <= 1024) n = unsigned(v);
-  }
-  torch::set_num_threads(n == 0 ? 2 : static_cast<int>(n));
+  torch::set_num_threads(default_threads());
   // Training must give the same bytes for a config and seed. Without this, the backward of
   // advanced indexing (index_put_ with accumulate) adds with parallel float atomics on CPU: two
   // trainings of 12 steps, four run side by side on the 2 cores, gave four different weight files

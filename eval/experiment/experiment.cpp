@@ -8,6 +8,7 @@
 
 #include "core/atomic_file.h"
 #include "core/config.h"
+#include "core/parallel.h"
 #include "core/config_base.h"
 #include "core/error.h"
 #include "core/names.h"
@@ -201,6 +202,42 @@ void read_ablations(const ConfigNode& cfg, ExperimentConfig* exp) {
 }
 
 // The report's findings: each a claim that run `better` scores above run `worse` on `metrics`.
+// `slurm:` {default|<stage kind>: {cpus, mem, time, gres, partition}} -> sbatch options.
+void read_slurm(const ConfigNode& cfg, ExperimentConfig* exp) {
+  const ConfigNode sl = cfg.child("slurm");
+  const std::vector<std::string> kinds = {"default", "simulate", "annotate", "train",
+                                          "predict", "eval",     "gate",     "report"};
+  // Letters, digits and the punctuation of Slurm's values (8G, 1-12:00:00, gpu:a100:2); no spaces.
+  auto word = [](const std::string& v, const std::string& extra) {
+    if (v.empty()) return false;
+    for (const char c : v)
+      if (!std::isalnum(static_cast<unsigned char>(c)) && extra.find(c) == std::string::npos) return false;
+    return true;
+  };
+  for (const auto& kind : sl.keys()) {
+    if (std::find(kinds.begin(), kinds.end(), kind) == kinds.end())
+      sl.fail_key(kind, "expected default or a stage kind (simulate, annotate, train, predict, eval, gate, report)");
+    const ConfigNode r = sl.child(kind);
+    std::vector<std::string>& opts = exp->slurm[kind];
+    if (r.has("cpus")) {
+      const int cpus = r.get<int>("cpus");
+      if (cpus < 1 || cpus > kMaxThreads) r.fail_key("cpus", "expected 1.." + std::to_string(kMaxThreads));
+      opts.push_back("--cpus-per-task=" + std::to_string(cpus));
+    }
+    const std::pair<const char*, const char*> text[] = {
+        {"mem", ""}, {"time", ":-"}, {"gres", ":_-"}, {"partition", "_-"}};
+    for (const auto& [key, extra] : text) {
+      if (!r.has(key)) continue;
+      const std::string v = r.get<std::string>(key);
+      if (!word(v, extra))
+        r.fail_key(key, "'" + v + "' is not a Slurm value (e.g. mem: 8G, time: 4:00:00, gres: gpu:1)");
+      opts.push_back(std::string("--") + key + "=" + v);
+    }
+    r.finish();
+  }
+  sl.finish();
+}
+
 void read_findings(const ConfigNode& cfg, ExperimentConfig* exp) {
   auto is_model = [&](const std::string& rn) {
     for (const auto& m : exp->models)
@@ -284,6 +321,7 @@ ExperimentConfig parse_experiment(const std::string& path) {
   if (stages.has("gate")) read_gate(stages, &exp);
   if (cfg.has("ablations")) read_ablations(cfg, &exp);
   if (cfg.has("findings")) read_findings(cfg, &exp);
+  if (cfg.has("slurm")) read_slurm(cfg, &exp);
   if (stages.has("report")) {
     stages.child("report").finish();
     exp.report = true;

@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -72,6 +73,9 @@ struct ExperimentConfig {
   /// `findings:` [{claim, better, worse, metrics, report}]: orderings the report checks (docs/REPORT.md)
   nlohmann::json findings = nlohmann::json::array();
   bool report = false;
+  /// `slurm:` resources of the jobs of --executor slurm, as sbatch options, by stage kind
+  /// ("default" for the kinds not named); e.g. train -> {"--cpus-per-task=8", "--mem=16G"}.
+  std::map<std::string, std::vector<std::string>> slurm;
 };
 
 /// Reads an experiment file strictly (hocc::ConfigNode): unknown stages and keys, a stage without
@@ -104,6 +108,8 @@ struct Stage {
   /// in its output, the output is kept and `resume_args` are appended (train: --resume).
   std::filesystem::path resume_from;
   std::vector<std::string> resume_args;
+  /// sbatch options for its job under --executor slurm (ExperimentConfig::slurm); not in the key.
+  std::vector<std::string> sbatch;
 };
 
 /// A file the plan needs before its first stage runs (a model config with an override).

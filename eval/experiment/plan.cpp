@@ -166,6 +166,16 @@ Plan plan_experiment(const ExperimentConfig& exp, const PlanOptions& opt) {
     g.needs_manifest = true;
     add(&p, cwd, g);
   }
+  // Each job's resources: its kind's options over the defaults, one per sbatch option.
+  for (Stage& g : p.stages) {
+    std::map<std::string, std::string> by_option;
+    for (const char* from : {"default", g.kind.c_str()}) {
+      const auto it = exp.slurm.find(from);
+      if (it == exp.slurm.end()) continue;
+      for (const std::string& o : it->second) by_option[o.substr(0, o.find('='))] = o;
+    }
+    for (const auto& [name, o] : by_option) g.sbatch.push_back(o);
+  }
   return p;
 }
 

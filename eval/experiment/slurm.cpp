@@ -85,15 +85,17 @@ std::string field(const std::string& record, const std::string& key) {
   return record.substr(b, e == std::string::npos ? std::string::npos : e - b);
 }
 
-// The last non-empty line of a job's log (its error line when the stage failed on bad input).
-std::string last_line_of(const fs::path& log) {
-  if (!fs::exists(log)) return "";
-  std::istringstream in(read_file(log));
+// The last non-empty line of a text (a tool's error, for one-line messages).
+std::string last_line(const std::string& text) {
+  std::istringstream in(text);
   std::string line, last;
   while (std::getline(in, line))
     if (!trimmed(line).empty()) last = trimmed(line);
   return last;
 }
+
+// The last non-empty line of a job's log (its error line when the stage failed on bad input).
+std::string last_line_of(const fs::path& log) { return fs::exists(log) ? last_line(read_file(log)) : ""; }
 
 fs::path status_file(const fs::path& log) { return fs::path(log.string() + ".status"); }
 
@@ -115,7 +117,7 @@ std::vector<std::string> sbatch_options(const std::vector<std::string>& key_valu
 SlurmLauncher::SlurmLauncher(SlurmOptions opt) : opt_(std::move(opt)) {
   const auto [rc, out] = capture({"sbatch", "--version"});
   if (rc != 0)
-    throw InputError("--executor slurm: sbatch is not on PATH or does not run (" + trimmed(out) +
+    throw InputError("--executor slurm: sbatch is not on PATH or cannot reach a cluster (" + last_line(out) +
                      "); install Slurm's client (Debian: slurm-client) and set SLURM_CONF when needed");
   g_stop = 0;
   std::signal(SIGINT, on_stop);
@@ -131,7 +133,10 @@ std::string SlurmLauncher::submit(const Stage& g, const std::vector<std::string>
   fs::create_directories(g.log.parent_path());
   const fs::path status = status_file(g.log);
   fs::remove(status);
-  std::string script = "s=$(date +%s.%N); " + quote(self_exe().string());
+  // A job's threads follow its allocation (HOCC_THREADS, core/parallel.h), not the node's cores.
+  std::string script =
+      "s=$(date +%s.%N); if [ -n \"${SLURM_CPUS_PER_TASK:-}\" ]; then export HOCC_THREADS=$SLURM_CPUS_PER_TASK; fi; " +
+      quote(self_exe().string());
   for (const auto& a : g.args) script += " " + quote(a);
   const std::string tmp = quote(status.string() + ".tmp");
   script += "; rc=$?; e=$(date +%s.%N); printf '%s %s %s\\n' \"$rc\" \"$s\" \"$e\" > " + tmp + " && mv " + tmp + " " +
@@ -144,6 +149,9 @@ std::string SlurmLauncher::submit(const Stage& g, const std::vector<std::string>
     for (const auto& id : after) dep += ":" + id;
     args.push_back(dep);
   }
+  // The experiment's resources for this stage, then the command line's options (sbatch takes the
+  // last of an option given twice).
+  args.insert(args.end(), g.sbatch.begin(), g.sbatch.end());
   args.insert(args.end(), opt_.sbatch.begin(), opt_.sbatch.end());
   args.insert(args.end(), {"--wrap", script});
   const auto [rc, out] = capture(args);
@@ -151,7 +159,8 @@ std::string SlurmLauncher::submit(const Stage& g, const std::vector<std::string>
   const std::string id = trimmed(out).substr(0, trimmed(out).find(';'));
   if (rc != 0 || id.empty() || id.find_first_not_of("0123456789") != std::string::npos) {
     cancel(submitted_);
-    throw InputError("sbatch refused stage '" + g.name + "' (exit status " + std::to_string(rc) + "): " + trimmed(out));
+    throw InputError("sbatch refused stage '" + g.name + "' (exit status " + std::to_string(rc) +
+                     "): " + last_line(out));
   }
   std::fprintf(stderr, "hocc run: %-8s submitted as Slurm job %s (log: %s)\n", g.name.c_str(), id.c_str(),
                g.log.c_str());

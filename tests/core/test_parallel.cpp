@@ -51,9 +51,19 @@ TEST(ParallelFor, RethrowsTheFirstExceptionAfterTheWorkersStop) {
   }
 }
 
-TEST(ParallelFor, ResolvesZeroToTheHardwareThreads) {
+TEST(ParallelFor, ResolvesZeroToHoccThreadsOrTheHardwareThreads) {
+  ::unsetenv("HOCC_THREADS");
   EXPECT_EQ(resolve_threads(3), 3);
-  EXPECT_GE(resolve_threads(0), 1);
+  const int hw = resolve_threads(0);
+  EXPECT_GE(hw, 1);
+  ::setenv("HOCC_THREADS", "7", 1);  // a batch job's allocation
+  EXPECT_EQ(resolve_threads(0), 7);
+  EXPECT_EQ(resolve_threads(3), 3);
+  for (const char* bad : {"0", "-2", "7x", "", "1025"}) {
+    ::setenv("HOCC_THREADS", bad, 1);
+    EXPECT_EQ(resolve_threads(0), hw) << bad;
+  }
+  ::unsetenv("HOCC_THREADS");
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <filesystem>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <regex>
 #include <string>
 #include <thread>
@@ -78,6 +79,28 @@ TEST(Slurm, TheSmokeExperimentGivesTheLocalResultsByteForByteThenIsCached) {
   ASSERT_EQ(again.status, 0) << again.output;
   EXPECT_EQ(again.output.find("submitted"), std::string::npos) << "a stage ran again:\n" << again.output;
   fs::remove_all(out);
+}
+
+TEST(Slurm, AJobGetsTheExperimentsResourcesAndItsThreadsFollowThem) {
+  const test::LocalSlurm cluster;
+  ASSERT_TRUE(cluster.up()) << cluster.error();
+  const fs::path dir = test::temp_dir("slurm_res");
+  fs::create_directories(dir);
+  write_file_atomically(dir / "exp.yaml", "name: res\nout_dir: " + (dir / "out").string() +
+                                              "\nstages:\n  simulate: {config: " + kSource +
+                                              "/configs/data/home_smoke.yaml}\n  annotate: {poses: gt}\n"
+                                              "  train: {config: " +
+                                              kSource +
+                                              "/configs/models/humanoidocc_small.yaml}\n"
+                                              "slurm:\n  train: {cpus: 1, time: '0:30:00'}\n");
+  const auto r = sh(run_cmd((dir / "exp.yaml").string(), dir / "out", "--executor slurm"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  fs::path train_json;
+  for (const auto& e : fs::directory_iterator(dir / "out"))
+    if (e.path().filename().string().rfind("run-", 0) == 0) train_json = e.path() / "train.json";
+  ASSERT_TRUE(fs::exists(train_json)) << r.output;
+  EXPECT_EQ(nlohmann::json::parse(read_file(train_json))["threads"], 1) << "the job's torch threads are not its 1 CPU";
+  fs::remove_all(dir);
 }
 
 TEST(Slurm, AFailedJobStopsTheRunWithItsJobIdLogAndErrorAndCancelsTheRest) {

@@ -302,6 +302,27 @@ TEST(Plan, ShippedExperiments) {
 // `seeds:` trains each model once per seed: the config's own seed keeps its text, and so the
 // cache of a run without `seeds:`; the others get the seed written in; an entry's own `seeds:`
 // replaces the list; the gate and the ablations name the entry and get its first seed.
+TEST(Plan, SlurmResourcesAreEachKindsOverTheDefaultsAndNotInTheKeys) {
+  const Files f("slurm");
+  const std::string body =
+      "name: s\nout_dir: DIR/out\nstages:\n  simulate: {config: DIR/data.yaml}\n"
+      "  train: {config: DIR/model.yaml}\n  predict: {}\n";
+  const Plan plain = plan_experiment(parse_experiment(f.experiment("plain", body)), {});
+  const Plan p = plan_experiment(
+      parse_experiment(f.experiment("res", body + "slurm:\n  default: {cpus: 2, mem: 4G, time: '1:00:00'}\n"
+                                                  "  train: {cpus: 8, mem: 16G, gres: 'gpu:1'}\n")),
+      {});
+  ASSERT_EQ(p.stages.size(), 3u);
+  EXPECT_EQ(p.stages[0].sbatch, (std::vector<std::string>{"--cpus-per-task=2", "--mem=4G", "--time=1:00:00"}));
+  EXPECT_EQ(p.stages[1].sbatch,
+            (std::vector<std::string>{"--cpus-per-task=8", "--gres=gpu:1", "--mem=16G", "--time=1:00:00"}));
+  EXPECT_EQ(p.stages[2].sbatch, p.stages[0].sbatch);
+  for (size_t i = 0; i < p.stages.size(); ++i) {
+    EXPECT_EQ(p.stages[i].hash, plain.stages[i].hash) << "resources changed the key of " << p.stages[i].name;
+    EXPECT_TRUE(plain.stages[i].sbatch.empty());
+  }
+}
+
 TEST(Plan, SeedsTrainEachModelOncePerSeed) {
   const Files f("seeds");
   const std::string plain = f.two_models();
@@ -401,6 +422,10 @@ TEST(Parse, ErrorsNameTheFileAndKey) {
        "findings[0].worse: 'nope' is not the name of a model"},
       {head + model + "findings:\n  - {claim: c, better: model, worse: model}\n",
        "findings[0].worse: a run is compared with itself"},
+      {head + "slurm:\n  trian: {cpus: 2}\n", "slurm.trian: expected default or a stage kind"},
+      {head + "slurm:\n  train: {cpus: 0}\n", "slurm.train.cpus: expected 1..1024"},
+      {head + "slurm:\n  train: {mem: '8 G'}\n", "slurm.train.mem: '8 G' is not a Slurm value"},
+      {head + "slurm:\n  default: {gpus: 1}\n", "slurm.default.gpus: unknown key"},
 
       {head + "extra: 1\n", "extra: unknown key"},
   };

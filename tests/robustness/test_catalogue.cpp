@@ -386,6 +386,14 @@ std::vector<Case> catalogue() {
       experiment("  annotate: {}\n  train: {config: " + (kConfigs / "models" / "humanoidocc_small.yaml").string() +
                  "}\nablations:\n  - {name: ../../x, variable: v, runs: [humanoidocc_small]}\n"),
       {"DIR/exp.yaml: ablations[0].name"}, {"out"});
+  add(c, "run/slurm resources", experiment("slurm:\n  train: {mem: '8 G'}\n"),
+      {"DIR/exp.yaml: slurm.train.mem: '8 G' is not a Slurm value"}, {"out"});
+  add(c, "run/slurm options without slurm",
+      [experiment](const fs::path& d) { return experiment("")(d) + " --partition gpu"; },
+      {"--partition and --slurm-opt need --executor slurm"}, {"out"});
+  add(c, "run/bad slurm option",
+      [experiment](const fs::path& d) { return experiment("")(d) + " --executor slurm --slurm-opt 'Time=1'"; },
+      {"--slurm-opt Time=1: expected key=value"}, {"out"});
 
   // --- the command line itself
   add(c, "cli/unknown command", [](const fs::path&) { return "simulat"; }, {"subcommand"});
