@@ -205,8 +205,8 @@ void read_ablations(const ConfigNode& cfg, ExperimentConfig* exp) {
 // `slurm:` {default|<stage kind>: {cpus, mem, time, gres, partition}} -> sbatch options.
 void read_slurm(const ConfigNode& cfg, ExperimentConfig* exp) {
   const ConfigNode sl = cfg.child("slurm");
-  const std::vector<std::string> kinds = {"default", "simulate", "annotate", "train",
-                                          "predict", "eval",     "gate",     "report"};
+  const std::vector<std::string> kinds = {"default", "simulate", "annotate", "train", "predict",
+                                          "eval",    "merge",    "gate",     "report"};
   // Letters, digits and the punctuation of Slurm's values (8G, 1-12:00:00, gpu:a100:2); no spaces.
   auto word = [](const std::string& v, const std::string& extra) {
     if (v.empty()) return false;
@@ -216,7 +216,8 @@ void read_slurm(const ConfigNode& cfg, ExperimentConfig* exp) {
   };
   for (const auto& kind : sl.keys()) {
     if (std::find(kinds.begin(), kinds.end(), kind) == kinds.end())
-      sl.fail_key(kind, "expected default or a stage kind (simulate, annotate, train, predict, eval, gate, report)");
+      sl.fail_key(kind,
+                  "expected default or a stage kind (simulate, annotate, train, predict, eval, merge, gate, report)");
     const ConfigNode r = sl.child(kind);
     std::vector<std::string>& opts = exp->slurm[kind];
     if (r.has("cpus")) {
@@ -312,6 +313,8 @@ ExperimentConfig parse_experiment(const std::string& path) {
   if (stages.has("eval")) {
     const ConfigNode s = stages.child("eval");
     exp.eval_preset = s.get<std::string>("preset", "humanoid");
+    exp.eval_shards = s.get<int>("shards", 1);
+    if (exp.eval_shards < 1 || exp.eval_shards > 256) s.fail_key("shards", "expected 1..256 shards");
     s.finish();
   }
   if (!exp.models.empty() && !exp.simulate) stages.fail("training needs a simulate stage (the dataset)");

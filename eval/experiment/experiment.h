@@ -66,6 +66,7 @@ struct ExperimentConfig {
   std::vector<ModelSpec> models;             ///< empty: no training
   std::optional<std::string> predict_split;  ///< set when there is a predict stage
   std::optional<std::string> eval_preset;    ///< set when there is an eval stage
+  int eval_shards = 1;                       ///< `eval: {shards: N}`: N `hocc eval --shard` stages and a merge
   std::vector<int> seeds;                    ///< `seeds:`: each model trained with each (empty: the configs' own)
   std::optional<GateSpec> gate;
   bool has_ablations = false;                          ///< an `ablations:` list is present (even empty)

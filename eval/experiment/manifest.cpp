@@ -65,7 +65,15 @@ json run_entry(const PlannedModel& mr, bool multi, const json& timings) {
   json t = json::object();
   for (const char* st : {"train", "predict", "eval"}) {
     const std::string key = multi ? std::string(st) + "[" + mr.name + "]" : std::string(st);
-    if (timings.contains(key)) t[st] = timings[key]["seconds"];
+    // A sharded evaluation is its shards and their merge.
+    double secs = 0;
+    bool found = false;
+    for (const auto& [name, v] : timings.items())
+      if ((name == key || name.rfind(key + ".shard", 0) == 0) && v.contains("seconds")) {
+        secs += v["seconds"].get<double>();
+        found = true;
+      }
+    if (found) t[st] = secs;
   }
   r["timings_s"] = t;
   return r;

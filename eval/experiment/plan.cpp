@@ -123,10 +123,34 @@ Plan plan_experiment(const ExperimentConfig& exp, const PlanOptions& opt) {
         Stage e = named(stage_name("eval", m), "eval");
         e.hash = eval_hash = key_hex(p.stages[pi].hash + "|eval" + *exp.eval_preset);
         e.out = pm.result = out_dir / ("result-" + e.hash + ".json");
-        e.args = {"eval", "--gt",     dataset,          "--pred", pm.pred_dir.string(), "--split",
-                  split,  "--preset", *exp.eval_preset, "--out",  e.out.string()};
+        const std::vector<std::string> eval_args = {
+            "eval", "--gt", dataset, "--pred", pm.pred_dir.string(), "--split", split, "--preset", *exp.eval_preset};
         e.inputs = {dataset, pm.pred_dir.string()};
         e.deps = {pi};
+        if (exp.eval_shards <= 1) {
+          e.args = eval_args;
+          e.args.insert(e.args.end(), {"--out", e.out.string()});
+        } else {
+          // Shards side by side (on a cluster), merged exactly into the same result file: the key
+          // is the unsharded one, since the metrics are equal (hocc merge).
+          const std::string n = std::to_string(exp.eval_shards);
+          e.kind = "merge";
+          e.args = {"merge"};
+          e.deps.clear();
+          for (int k = 0; k < exp.eval_shards; ++k) {
+            Stage sh = named(e.name + ".shard" + std::to_string(k), "eval");
+            sh.hash = key_hex(e.hash + "|shard" + std::to_string(k) + "/" + n);
+            sh.out = out_dir / ("result-" + e.hash + ".shard" + std::to_string(k) + "of" + n + ".json");
+            sh.args = eval_args;
+            sh.args.insert(sh.args.end(), {"--shard", std::to_string(k) + "/" + n, "--out", sh.out.string()});
+            sh.inputs = e.inputs;
+            sh.deps = {pi};
+            e.args.push_back(sh.out.string());
+            e.deps.push_back(add(&p, cwd, sh));
+          }
+          e.inputs.assign(e.args.begin() + 1, e.args.end());
+          e.args.insert(e.args.end(), {"--out", e.out.string()});
+        }
         report_deps.push_back(add(&p, cwd, e));
       }
     }

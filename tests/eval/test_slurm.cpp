@@ -1,6 +1,7 @@
 // hocc run --executor slurm on a real single-node Slurm cluster (slurm_cluster.h): the smoke
-// experiment's results equal the local executor's byte for byte and a second run is all cached; a
-// failed job and a cancelled job stop the run with the job's id, its log and a non-zero status.
+// experiment's results equal the local executor's byte for byte, a second run is all cached and a
+// sharded evaluation merges to the same metrics; a failed job, a cancelled job and Ctrl-C stop the
+// run with the job's id, its log and a non-zero status; a job's resources reach sbatch.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -54,7 +55,7 @@ fs::path bad_experiment(const fs::path& dir) {
 
 }  // namespace
 
-TEST(Slurm, TheSmokeExperimentGivesTheLocalResultsByteForByteThenIsCached) {
+TEST(Slurm, TheSmokeExperimentMatchesTheLocalRunByteForByteIsCachedAndEvaluatesInShardsExactly) {
   const test::LocalSlurm cluster;
   ASSERT_TRUE(cluster.up()) << cluster.error();
   const fs::path out = test::temp_dir("slurm_smoke");
@@ -78,6 +79,24 @@ TEST(Slurm, TheSmokeExperimentGivesTheLocalResultsByteForByteThenIsCached) {
   const auto again = sh(run_cmd(exp, out, "--executor slurm"));
   ASSERT_EQ(again.status, 0) << again.output;
   EXPECT_EQ(again.output.find("submitted"), std::string::npos) << "a stage ran again:\n" << again.output;
+
+  // The evaluation in 2 shards side by side and their merge: the same metrics, exactly.
+  std::string text = read_file(exp);
+  const std::string preset = "    preset: humanoid\n";
+  ASSERT_NE(text.find(preset), std::string::npos);
+  text.replace(text.find(preset), preset.size(), preset + "    shards: 2\n");
+  write_file_atomically(out / "sharded.yaml", text);
+  const std::string result = local_results.begin()->first;
+  fs::remove(out / (result + ".done"));
+  const auto sharded = sh(run_cmd((out / "sharded.yaml").string(), out, "--executor slurm"));
+  ASSERT_EQ(sharded.status, 0) << sharded.output;
+  for (const char* st : {"eval.shard0 submitted", "eval.shard1 submitted", "eval     submitted"})
+    EXPECT_NE(sharded.output.find(st), std::string::npos) << st << "\n" << sharded.output;
+  const auto a = nlohmann::json::parse(local_results.begin()->second);
+  const auto b = nlohmann::json::parse(read_file(out / result));
+  for (const char* k : {"mIoU", "RayIoU", "geometric_IoU", "IoU", "RayIoU_per_class", "counts", "ci95"})
+    EXPECT_EQ(a[k], b[k]) << k;
+  EXPECT_EQ(b["merged_from"].size(), 2u);
   fs::remove_all(out);
 }
 

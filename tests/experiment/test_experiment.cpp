@@ -8,6 +8,7 @@
 #include <set>
 
 #include "core/atomic_file.h"
+#include "common/test_util.h"
 #include "core/error.h"
 #include "eval/experiment/executor.h"
 #include "eval/experiment/experiment.h"
@@ -16,6 +17,7 @@
 namespace fs = std::filesystem;
 using namespace hocc;
 using namespace hocc::experiment;
+using hocc::test::error_of;
 
 namespace {
 
@@ -321,6 +323,38 @@ TEST(Plan, SlurmResourcesAreEachKindsOverTheDefaultsAndNotInTheKeys) {
     EXPECT_EQ(p.stages[i].hash, plain.stages[i].hash) << "resources changed the key of " << p.stages[i].name;
     EXPECT_TRUE(plain.stages[i].sbatch.empty());
   }
+}
+
+TEST(Plan, AShardedEvaluationIsItsShardsAndAMergeIntoTheSameResult) {
+  const Files f("shards");
+  const std::string body =
+      "name: s\nout_dir: DIR/out\nstages:\n  simulate: {config: DIR/data.yaml}\n"
+      "  train: {config: DIR/model.yaml}\n  predict: {}\n  eval: {preset: humanoid";
+  const Plan one = plan_experiment(parse_experiment(f.experiment("one", body + "}\n")), {});
+  const Plan three = plan_experiment(parse_experiment(f.experiment("three", body + ", shards: 3}\n")), {});
+  ASSERT_EQ(one.stages.size(), 4u);
+  ASSERT_EQ(three.stages.size(), 7u);
+  const Stage& merge = three.stages.back();
+  EXPECT_EQ(merge.kind, "merge");
+  EXPECT_EQ(merge.name, "eval");
+  EXPECT_EQ(merge.out, one.stages.back().out) << "the merged result is the unsharded result file";
+  EXPECT_EQ(merge.hash, one.stages.back().hash);
+  EXPECT_EQ(merge.deps, (std::vector<size_t>{3, 4, 5}));
+  for (int k = 0; k < 3; ++k) {
+    const Stage& s = three.stages[size_t(3 + k)];
+    EXPECT_EQ(s.kind, "eval");
+    EXPECT_EQ(s.name, "eval.shard" + std::to_string(k));
+    EXPECT_EQ(s.deps, (std::vector<size_t>{2}));
+    const auto at = std::find(s.args.begin(), s.args.end(), "--shard");
+    ASSERT_NE(at, s.args.end());
+    EXPECT_EQ(*(at + 1), std::to_string(k) + "/3");
+    EXPECT_EQ(merge.args[size_t(1 + k)], s.out.string());
+  }
+  EXPECT_EQ(merge.args.back(), merge.out.string());
+  EXPECT_NE(error_of([&] {
+              parse_experiment(f.experiment("zero", body + ", shards: 0}\n"));
+            }).find("stages.eval.shards: expected 1..256"),
+            std::string::npos);
 }
 
 TEST(Plan, SeedsTrainEachModelOncePerSeed) {
