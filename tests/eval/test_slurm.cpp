@@ -53,6 +53,33 @@ fs::path bad_experiment(const fs::path& dir) {
   return dir / "exp.yaml";
 }
 
+// `hocc run` of the smoke experiment through Slurm in the background, its output in a log.
+struct BackgroundRun {
+  fs::path dir, log, rc, pid;
+  explicit BackgroundRun(const fs::path& d) : dir(d), log(d / "run.log"), rc(d / "rc"), pid(d / "pid") {
+    fs::create_directories(dir);
+    sh("(cd " + kSource + " && " + HOCC_EXE + " run --config " + kSource +
+       "/configs/experiments/smoke.yaml --out-dir " + (dir / "out").string() + " --executor slurm > " + log.string() +
+       " 2>&1 & echo $! > " + pid.string() + "; wait $!; echo $? > " + rc.string() + ") > /dev/null 2>&1 &");
+  }
+  std::string text() const { return fs::exists(log) ? read_file(log) : ""; }
+  // Waits up to 60 s for a line matching `re`; its first group, "" when none came.
+  std::string wait_for(const std::string& re) const {
+    std::smatch m;
+    for (int i = 0; i < 600; ++i) {
+      const std::string t = text();
+      if (std::regex_search(t, m, std::regex(re))) return m.size() > 1 ? m[1].str() : m[0].str();
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    return "";
+  }
+  // Waits up to 60 s for hocc run to end; its exit status, -1 when it did not end.
+  int status() const {
+    for (int i = 0; i < 600 && !fs::exists(rc); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    return fs::exists(rc) ? std::stoi(read_file(rc)) : -1;
+  }
+};
+
 }  // namespace
 
 TEST(Slurm, TheSmokeExperimentMatchesTheLocalRunByteForByteIsCachedAndEvaluatesInShardsExactly) {
@@ -143,55 +170,27 @@ TEST(Slurm, AFailedJobStopsTheRunWithItsJobIdLogAndErrorAndCancelsTheRest) {
 TEST(Slurm, ACancelledJobStopsTheRunWithStatus130) {
   const test::LocalSlurm cluster;
   ASSERT_TRUE(cluster.up()) << cluster.error();
-  const fs::path dir = test::temp_dir("slurm_cancel");
-  fs::create_directories(dir);
-  const std::string exp = kSource + "/configs/experiments/smoke.yaml";
-  const fs::path log = dir / "run.log", rc = dir / "rc";
-  sh("((" + run_cmd(exp, dir / "out", "--executor slurm") + ") > " + log.string() + "; echo $? > " + rc.string() +
-     ") > /dev/null 2>&1 &");
+  const BackgroundRun run(test::temp_dir("slurm_cancel"));
   // Cancel the training job as soon as it is queued (it waits for simulate and annotate).
-  std::smatch m;
-  std::string text;
-  for (int i = 0; i < 600 && !std::regex_search(text, m, std::regex("train +submitted as Slurm job ([0-9]+)")); ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    text = fs::exists(log) ? read_file(log) : "";
-  }
-  ASSERT_FALSE(m.empty()) << text;
-  EXPECT_EQ(sh("scancel " + m[1].str() + " 2>&1").status, 0);
-  for (int i = 0; i < 600 && !fs::exists(rc); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  ASSERT_TRUE(fs::exists(rc)) << "hocc run did not end after its job was cancelled";
-  text = read_file(log);
-  EXPECT_EQ(read_file(rc), "130\n") << text;
-  EXPECT_NE(text.find("stage 'train' failed with exit status 130 [Slurm job " + m[1].str()), std::string::npos) << text;
+  const std::string job = run.wait_for("train +submitted as Slurm job ([0-9]+)");
+  ASSERT_FALSE(job.empty()) << run.text();
+  EXPECT_EQ(sh("scancel " + job + " 2>&1").status, 0);
+  EXPECT_EQ(run.status(), 130) << run.text();
+  const std::string text = run.text();
+  EXPECT_NE(text.find("stage 'train' failed with exit status 130 [Slurm job " + job), std::string::npos) << text;
   EXPECT_NE(text.find("CANCELLED"), std::string::npos) << text;
   EXPECT_EQ(sh("squeue -h 2>&1").output, "");
-  fs::remove_all(dir);
+  fs::remove_all(run.dir);
 }
 
 TEST(Slurm, CtrlCWhileWaitingCancelsEveryJobItSubmitted) {
   const test::LocalSlurm cluster;
   ASSERT_TRUE(cluster.up()) << cluster.error();
-  const fs::path dir = test::temp_dir("slurm_sigint");
-  fs::create_directories(dir);
-  const std::string exp = kSource + "/configs/experiments/smoke.yaml";
-  const fs::path log = dir / "run.log", rc = dir / "rc", pid = dir / "pid";
-  sh("(cd " + kSource + " && " + HOCC_EXE + " run --config " + exp + " --out-dir " + (dir / "out").string() +
-     " --executor slurm > " + log.string() + " 2>&1 & echo $! > " + pid.string() + "; wait $!; echo $? > " +
-     rc.string() + ") > /dev/null 2>&1 &");
-  std::string text;
-  for (int i = 0;
-       i < 600 && text.find("report") == std::string::npos && text.find("eval     submitted") == std::string::npos;
-       ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    text = fs::exists(log) ? read_file(log) : "";
-  }
-  ASSERT_NE(text.find("eval     submitted as Slurm job"), std::string::npos) << text;
-  ASSERT_EQ(sh("kill -INT $(cat " + pid.string() + ")").status, 0);
-  for (int i = 0; i < 300 && !fs::exists(rc); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  ASSERT_TRUE(fs::exists(rc)) << "hocc run did not end after Ctrl-C";
-  text = read_file(log);
-  EXPECT_EQ(read_file(rc), "130\n") << text;
-  EXPECT_NE(text.find("hocc run: interrupted: cancelling 5 Slurm jobs"), std::string::npos) << text;
+  const BackgroundRun run(test::temp_dir("slurm_sigint"));
+  ASSERT_FALSE(run.wait_for("eval +submitted as Slurm job").empty()) << run.text();
+  ASSERT_EQ(sh("kill -INT $(cat " + run.pid.string() + ")").status, 0);
+  EXPECT_EQ(run.status(), 130) << run.text();
+  EXPECT_NE(run.text().find("hocc run: interrupted: cancelling 5 Slurm jobs"), std::string::npos) << run.text();
   EXPECT_EQ(sh("squeue -h 2>&1").output, "") << "jobs were left queued after Ctrl-C";
-  fs::remove_all(dir);
+  fs::remove_all(run.dir);
 }

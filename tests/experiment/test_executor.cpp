@@ -292,16 +292,23 @@ struct FakeQueue : Launcher {
   void cancel(const std::vector<std::string>& ids) override { cancelled = ids; }
 };
 
+// Runs the fixture's plan through `q`; the executor's stderr in *log.
+RunResult run_queued(Fixture& f, const std::shared_ptr<FakeQueue>& q, std::string* log) {
+  RunOptions o;
+  o.build_id = "b";
+  testing::internal::CaptureStderr();
+  const RunResult r = StageExecutor(o, q).run(f.plan);
+  *log = testing::internal::GetCapturedStderr();
+  return r;
+}
+
 }  // namespace
 
 TEST(StageExecutor, AnAsynchronousLauncherGetsEachStagesDependenciesAndTheReportWaitsForAll) {
   Fixture f("queue");
   auto q = std::make_shared<FakeQueue>(&f);
-  RunOptions o;
-  o.build_id = "b";
-  testing::internal::CaptureStderr();
-  const RunResult r = StageExecutor(o, q).run(f.plan);
-  const std::string log = testing::internal::GetCapturedStderr();
+  std::string log;
+  const RunResult r = run_queued(f, q, &log);
   EXPECT_EQ(r.status, 0) << log;
   ASSERT_EQ(q->submitted.size(), f.plan.stages.size());
   // Every dependency that was submitted is named by its job id; the report, submitted once
@@ -327,11 +334,8 @@ TEST(StageExecutor, AFailedJobCancelsTheJobsQueuedAfterIt) {
   Fixture f("queue_fail");
   f.status["train"] = 2;
   auto q = std::make_shared<FakeQueue>(&f);
-  RunOptions o;
-  o.build_id = "b";
-  testing::internal::CaptureStderr();
-  const RunResult r = StageExecutor(o, q).run(f.plan);
-  const std::string log = testing::internal::GetCapturedStderr();
+  std::string log;
+  const RunResult r = run_queued(f, q, &log);
   EXPECT_EQ(r.status, 2);
   EXPECT_TRUE(r.stage_failed);
   EXPECT_NE(log.find("hocc run: stage 'train' failed with exit status 2 [job 102]"), std::string::npos) << log;
