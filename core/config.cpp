@@ -1,4 +1,5 @@
 #include "core/config.h"
+#include "core/names.h"
 
 #include <set>
 
@@ -128,7 +129,10 @@ void ConfigNode::finish() const {
   if (!node_.IsMap()) return;
   for (const auto& kv : node_) {
     const std::string k = kv.first.as<std::string>();
-    if (!used_->count(k)) fail_key(k, "unknown key (check its spelling; unknown keys are errors)");
+    if (used_->count(k)) continue;
+    const std::string near = closest_name(k, std::vector<std::string>(used_->begin(), used_->end()));
+    fail_key(k, "unknown key (" + (near.empty() ? std::string("check its spelling") : "did you mean '" + near + "'?") +
+                    "; unknown keys are errors)");
   }
 }
 

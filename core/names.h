@@ -4,6 +4,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 namespace hocc {
 
@@ -12,5 +13,9 @@ extern const char* const kSafeNameRule;
 
 /// True if `name` follows kSafeNameRule.
 bool is_safe_name(const std::string& name);
+
+/// The name of `known` nearest to a mistyped `word` (edit distance, at most a third of its length
+/// and at least 1), for "did you mean" in error messages; "" when none is that near.
+std::string closest_name(const std::string& word, const std::vector<std::string>& known);
 
 }  // namespace hocc

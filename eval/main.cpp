@@ -1,9 +1,11 @@
 // hocc: the command-line entry point. Parses the subcommand, runs it, and turns bad-input errors
 // into one clear line on stderr and exit status 2.
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 
 #include "core/error.h"
+#include "core/names.h"
 #include "core/runtime.h"
 #include "eval/commands.h"
 
@@ -32,6 +34,19 @@ int main(int argc, char** argv) {
   hocc::cli::register_gate(app, ctx);
   hocc::cli::register_compare(app, ctx);
 
+  // A mistyped command would otherwise be "A subcommand is required", which does not name it.
+  if (argc > 1 && argv[1][0] != '-') {
+    std::vector<std::string> names;
+    for (const CLI::App* sub : app.get_subcommands({})) names.push_back(sub->get_name());
+    if (std::find(names.begin(), names.end(), argv[1]) == names.end()) {
+      std::string list;
+      for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
+      const std::string near = hocc::closest_name(argv[1], names);
+      std::cerr << "hocc: error: unknown command '" << argv[1] << "'"
+                << (near.empty() ? "" : " (did you mean '" + near + "'?)") << "; commands: " << list << "\n";
+      return hocc::kExitInputError;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -396,7 +396,10 @@ std::vector<Case> catalogue() {
       {"--slurm-opt Time=1: expected key=value"}, {"out"});
 
   // --- the command line itself
-  add(c, "cli/unknown command", [](const fs::path&) { return "simulat"; }, {"subcommand"});
+  add(c, "cli/unknown command", [](const fs::path&) { return "simulat"; },
+      {"unknown command 'simulat' (did you mean 'simulate'?); commands: info, simulate"});
+  add(c, "config/misspelt key", experiment("  annotate: {posse: gt}\n"),
+      {"DIR/exp.yaml: stages.annotate.posse: unknown key (did you mean 'poses'?"}, {"out"});
   add(c, "cli/unknown option", [](const fs::path& d) { return "info " + q(d) + " --colour"; }, {"--colour"});
   add(c, "cli/missing option", [](const fs::path&) { return "train --config a.yaml"; }, {"--data"});
   return c;
