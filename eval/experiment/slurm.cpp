@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cctype>
 #include <chrono>
 #include <csignal>
@@ -15,6 +16,7 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/progress.h"
 
 namespace fs = std::filesystem;
 
@@ -166,16 +168,43 @@ std::string SlurmLauncher::submit(const Stage& g, const std::vector<std::string>
                g.log.c_str());
   submitted_.push_back(id);
   logs_.push_back(g.log.string());
+  names_.push_back(g.name);
   return id;
 }
 
+void SlurmLauncher::draw_status(const std::string& waiting_for) const {
+  std::string ids;
+  for (const auto& j : submitted_) ids += (ids.empty() ? "" : ",") + j;
+  const auto [rc, out] = capture({"squeue", "-h", "-o", "%T", "-j", ids});
+  if (rc != 0) return;
+  size_t queued = 0, running = 0;
+  std::istringstream in(out);
+  for (std::string st; std::getline(in, st);) {
+    if (st == "PENDING") ++queued;
+    else if (!trimmed(st).empty()) ++running;
+  }
+  const size_t ended = submitted_.size() - std::min(submitted_.size(), queued + running);
+  std::fprintf(stderr, "\r\033[Khocc run: Slurm jobs: %zu queued, %zu running, %zu ended; waiting for %s", queued,
+               running, ended, waiting_for.c_str());
+  std::fflush(stderr);
+}
+
 Outcome SlurmLauncher::wait(const std::string& id) {
-  std::string log;
+  std::string log, name;
   for (size_t k = 0; k < submitted_.size(); ++k)
-    if (submitted_[k] == id) log = logs_[k];
+    if (submitted_[k] == id) {
+      log = logs_[k];
+      name = names_[k];
+    }
   Outcome o;
   o.where = "Slurm job " + id + ", log " + log;
   const fs::path status = status_file(log);
+  const bool live = Progress::interactive();
+  bool drawn = false;
+  auto done = [&]() {
+    if (drawn) std::fprintf(stderr, "\r\033[K");  // the stage's own line follows
+    return o;
+  };
   int final_polls = 0;
   for (;;) {
     if (fs::exists(status)) {
@@ -184,13 +213,15 @@ Outcome SlurmLauncher::wait(const std::string& id) {
       in >> o.status >> start >> end;
       o.seconds = end - start;
       if (o.status != 0) o.last_line = last_line_of(log);
-      return o;
+      return done();
     }
     if (g_stop) {
+      if (drawn) std::fprintf(stderr, "\n");
+      drawn = false;
       std::fprintf(stderr, "hocc run: interrupted: cancelling %zu Slurm jobs\n", submitted_.size());
       cancel(submitted_);
       o.status = 130;
-      return o;
+      return done();
     }
     const auto [rc, rec] = capture({"scontrol", "show", "job", "-o", id});
     const std::string state = rc == 0 ? field(rec, "JobState") : "";
@@ -202,7 +233,11 @@ Outcome SlurmLauncher::wait(const std::string& id) {
       o.status = state == "CANCELLED" ? 130 : state == "TIMEOUT" ? 124 : state == "OUT_OF_MEMORY" ? 137 : 1;
       o.where += ", " + (state.empty() ? std::string("no longer known to Slurm") : state);
       o.last_line = last_line_of(log);
-      return o;
+      return done();
+    }
+    if (live && !over) {
+      draw_status(name);
+      drawn = true;
     }
     std::this_thread::sleep_for(std::chrono::duration<double>(over ? 0.5 : opt_.poll_seconds));
   }

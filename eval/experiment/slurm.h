@@ -34,15 +34,18 @@ class SlurmLauncher : public Launcher {
   /// sbatch --parsable --job-name=hocc-<stage> --output=<stage log> --chdir=<cwd>
   /// [--dependency=afterok:<ids>] ... --wrap "<hocc> <args>"; returns the job id.
   std::string submit(const Stage& stage, const std::vector<std::string>& after) override;
-  /// Polls `scontrol show job -o` until the job is in a final state. Ctrl-C (SIGINT) or SIGTERM
+  /// Polls `scontrol show job -o` until the job is in a final state, with a live count of the
+  /// jobs on a terminal (not in CI logs). Ctrl-C (SIGINT) or SIGTERM
   /// while waiting cancels every job this launcher submitted and returns status 130.
   Outcome wait(const std::string& id) override;
   void cancel(const std::vector<std::string>& ids) override;
 
  private:
+  /// On a terminal: "Slurm jobs: N queued, M running, K ended; waiting for <stage>", redrawn.
+  void draw_status(const std::string& waiting_for) const;
   SlurmOptions opt_;
   std::vector<std::string> submitted_;
-  std::vector<std::string> logs_;  // by submission order, for messages
+  std::vector<std::string> logs_, names_;  // by submission order, for messages
 };
 
 }  // namespace hocc::experiment

@@ -100,6 +100,7 @@ TEST(Slurm, TheSmokeExperimentMatchesTheLocalRunByteForByteIsCachedAndEvaluatesI
         << st << "\n"
         << slurm.output;
   EXPECT_EQ(results(out), local_results) << "the Slurm run's results differ from the local run's";
+  EXPECT_EQ(slurm.output.find("Slurm jobs:"), std::string::npos) << "a live count in a log";
   const std::string last = slurm.output.substr(slurm.output.rfind('\n', slurm.output.size() - 2) + 1);
   EXPECT_NE(last.find("/index.html"), std::string::npos) << slurm.output;
 
@@ -153,8 +154,11 @@ TEST(Slurm, AFailedJobStopsTheRunWithItsJobIdLogAndErrorAndCancelsTheRest) {
   const test::LocalSlurm cluster;
   ASSERT_TRUE(cluster.up()) << cluster.error();
   const fs::path dir = test::temp_dir("slurm_bad");
-  const auto r = sh(run_cmd(bad_experiment(dir).string(), dir / "out", "--executor slurm"));
+  // On a terminal (script(1) gives it one), with a live count of the jobs.
+  const std::string cmd = run_cmd(bad_experiment(dir).string(), dir / "out", "--executor slurm");
+  const auto r = sh("env -u CI script -qec \"" + cmd + "\" /dev/null");
   EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("\r\033[Khocc run: Slurm jobs: "), std::string::npos) << r.output;
   std::smatch m;
   ASSERT_TRUE(std::regex_search(
       r.output, m, std::regex("stage 'train' failed with exit status 2 \\[Slurm job ([0-9]+), log (\\S+)\\]")))
