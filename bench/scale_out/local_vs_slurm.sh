@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Wall time of one experiment run locally and through a single-node Slurm cluster on this
 # machine (scripts/local_slurm.sh), alternating, from an empty out dir each time; prints a Markdown
-# table (medians and their ratio) and the per-job overhead: (Slurm - local) / stages.
+# table (medians and their ratio) and (Slurm - local) / jobs: the cost per job of a chain, negative
+# when Slurm runs independent stages side by side.
 #   bash bench/scale_out/local_vs_slurm.sh [EXPERIMENT.yaml] [REPEATS]   (from the source folder)
 set -euo pipefail
 exp=${1:-configs/experiments/smoke.yaml}
@@ -31,7 +32,7 @@ exp, stages = sys.argv[1], int(sys.argv[2])
 loc = [float(x) for x in sys.argv[3].split()]
 slu = [float(x) for x in sys.argv[4].split()]
 ml, ms = statistics.median(loc), statistics.median(slu)
-print(f"| experiment | runs | local median (s) | Slurm median (s) | Slurm / local | jobs | overhead per job (s) |")
+print(f"| experiment | runs | local median (s) | Slurm median (s) | Slurm / local | jobs | (Slurm - local) / jobs (s) |")
 print(f"|---|---:|---:|---:|---:|---:|---:|")
 print(f"| `{exp}` | {len(loc)} + {len(slu)} | {ml:.1f} | {ms:.1f} | {ms / ml:.2f} | {stages} | {(ms - ml) / stages:.1f} |")
 print()
