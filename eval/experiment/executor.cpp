@@ -11,6 +11,7 @@
 #include <deque>
 #include <fstream>
 #include <iomanip>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -138,12 +139,8 @@ RunResult StageExecutor::run(const Plan& plan) {
   RunResult res;
   json timings = json::object();
   // The output of the last stage in plan order that is cached or has succeeded.
-  size_t reached = 0;
-  bool any = false;
-  auto reach = [&](size_t i) {
-    reached = any ? std::max(reached, i) : i;
-    any = true;
-  };
+  std::optional<size_t> reached;
+  auto reach = [&](size_t i) { reached = std::max(reached.value_or(i), i); };
   const fs::path timings_file = plan.out_dir / "timings.json";
   std::vector<std::string> job(plan.stages.size());  // id of each submitted stage, "" otherwise
   std::deque<size_t> pending;                        // submitted, not yet waited for, in plan order
@@ -233,8 +230,8 @@ RunResult StageExecutor::run(const Plan& plan) {
   }
   if (!settle()) return res;
   write_file_atomically(timings_file, timings.dump(1) + "\n");
-  if (!any) throw InputError(plan.experiment + ": no stage could run in this build");
-  const fs::path& last_output = plan.stages[reached].out;
+  if (!reached) throw InputError(plan.experiment + ": no stage could run in this build");
+  const fs::path& last_output = plan.stages[*reached].out;
   const fs::path index = last_output / "index.html";
   res.output = fs::absolute(fs::exists(index) ? index : last_output);
   if (res.gate_failed) res.status = 1;

@@ -158,7 +158,7 @@ std::string SlurmLauncher::submit(const Stage& g, const std::vector<std::string>
   args.insert(args.end(), {"--wrap", script});
   const auto [rc, out] = capture(args);
   // --parsable prints "id" or "id;cluster".
-  const std::string id = trimmed(out).substr(0, trimmed(out).find(';'));
+  const std::string printed = trimmed(out), id = printed.substr(0, printed.find(';'));
   if (rc != 0 || id.empty() || id.find_first_not_of("0123456789") != std::string::npos) {
     cancel(submitted_);
     throw InputError("sbatch refused stage '" + g.name + "' (exit status " + std::to_string(rc) +
@@ -167,8 +167,7 @@ std::string SlurmLauncher::submit(const Stage& g, const std::vector<std::string>
   std::fprintf(stderr, "hocc run: %-8s submitted as Slurm job %s (log: %s)\n", g.name.c_str(), id.c_str(),
                g.log.c_str());
   submitted_.push_back(id);
-  logs_.push_back(g.log.string());
-  names_.push_back(g.name);
+  jobs_[id] = {g.log.string(), g.name};
   return id;
 }
 
@@ -190,12 +189,7 @@ void SlurmLauncher::draw_status(const std::string& waiting_for) const {
 }
 
 Outcome SlurmLauncher::wait(const std::string& id) {
-  std::string log, name;
-  for (size_t k = 0; k < submitted_.size(); ++k)
-    if (submitted_[k] == id) {
-      log = logs_[k];
-      name = names_[k];
-    }
+  const auto& [log, name] = jobs_.at(id);
   Outcome o;
   o.where = "Slurm job " + id + ", log " + log;
   const fs::path status = status_file(log);

@@ -8,6 +8,7 @@
 // same filesystem paths (a shared filesystem), as Slurm's own batch jobs do.
 #pragma once
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -44,8 +45,11 @@ class SlurmLauncher : public Launcher {
   /// On a terminal: "Slurm jobs: N queued, M running, K ended; waiting for <stage>", redrawn.
   void draw_status(const std::string& waiting_for) const;
   SlurmOptions opt_;
-  std::vector<std::string> submitted_;
-  std::vector<std::string> logs_, names_;  // by submission order, for messages
+  struct Job {
+    std::string log, name;  // for messages
+  };
+  std::vector<std::string> submitted_;  // job ids, in submission order
+  std::map<std::string, Job> jobs_;     // by job id
 };
 
 }  // namespace hocc::experiment
