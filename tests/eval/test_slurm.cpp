@@ -53,6 +53,18 @@ fs::path bad_experiment(const fs::path& dir) {
   return dir / "exp.yaml";
 }
 
+// What squeue still lists once cancelled jobs have had up to 20 s to finish completing (state CG
+// right after scancel, longer on a loaded machine).
+std::string queue_after_cancel() {
+  std::string q;
+  for (int i = 0; i < 100; ++i) {
+    q = sh("squeue -h 2>&1").output;
+    if (q.empty()) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  }
+  return q;
+}
+
 // `hocc run` of the smoke experiment through Slurm in the background, its output in a log.
 struct BackgroundRun {
   fs::path dir, log, rc, pid;
@@ -167,7 +179,7 @@ TEST(Slurm, AFailedJobStopsTheRunWithItsJobIdLogAndErrorAndCancelsTheRest) {
   EXPECT_NE(r.output.find("its log ends: hocc: error: " + (dir / "bad.yaml").string() + ": bogus_key: unknown key"),
             std::string::npos)
       << r.output;
-  EXPECT_EQ(sh("squeue -h 2>&1").output, "") << "the jobs after the failed one were left queued";
+  EXPECT_EQ(queue_after_cancel(), "") << "the jobs after the failed one were left queued";
   fs::remove_all(dir);
 }
 
@@ -183,7 +195,7 @@ TEST(Slurm, ACancelledJobStopsTheRunWithStatus130) {
   const std::string text = run.text();
   EXPECT_NE(text.find("stage 'train' failed with exit status 130 [Slurm job " + job), std::string::npos) << text;
   EXPECT_NE(text.find("CANCELLED"), std::string::npos) << text;
-  EXPECT_EQ(sh("squeue -h 2>&1").output, "");
+  EXPECT_EQ(queue_after_cancel(), "");
   fs::remove_all(run.dir);
 }
 
@@ -195,6 +207,6 @@ TEST(Slurm, CtrlCWhileWaitingCancelsEveryJobItSubmitted) {
   ASSERT_EQ(sh("kill -INT $(cat " + run.pid.string() + ")").status, 0);
   EXPECT_EQ(run.status(), 130) << run.text();
   EXPECT_NE(run.text().find("hocc run: interrupted: cancelling 5 Slurm jobs"), std::string::npos) << run.text();
-  EXPECT_EQ(sh("squeue -h 2>&1").output, "") << "jobs were left queued after Ctrl-C";
+  EXPECT_EQ(queue_after_cancel(), "") << "jobs were left queued after Ctrl-C";
   fs::remove_all(run.dir);
 }
