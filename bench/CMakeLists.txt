@@ -1,5 +1,5 @@
 # One Google Benchmark executable per module: bench/<module>/*.cpp -> bench_<module>.
-foreach(mod core data sim annotate metrics render models baselines runner)
+foreach(mod core data sim annotate rig metrics render models baselines runner)
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${mod}/*.cpp)
   if(srcs AND TARGET hocc_${mod})
     add_executable(bench_${mod} ${srcs})

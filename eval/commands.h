@@ -36,19 +36,20 @@ struct CommandContext {
   bool verbose = false;
 };
 
-void register_info(CLI::App& app, CommandContext& ctx);        // hocc info DATASET
-void register_simulate(CLI::App& app, CommandContext& ctx);    // hocc simulate --config C --out DIR
-void register_annotate(CLI::App& app, CommandContext& ctx);    // hocc annotate --data DATASET
-void register_eval(CLI::App& app, CommandContext& ctx);        // hocc eval --gt GT --pred PRED --out RESULT.json
-void register_merge(CLI::App& app, CommandContext& ctx);       // hocc merge RESULT... --out MERGED.json
-void register_run(CLI::App& app, CommandContext& ctx);         // hocc run --config EXPERIMENT
-void register_render(CLI::App& app, CommandContext& ctx);      // hocc render --labels|--dataset ... --out DIR
-void register_report(CLI::App& app, CommandContext& ctx);      // hocc report --results MANIFEST --out DIR
-void register_train(CLI::App& app, CommandContext& ctx);       // hocc train --config C --data DATASET --out RUN_DIR
-void register_predict(CLI::App& app, CommandContext& ctx);     // hocc predict --run RUN_DIR --data DATASET --out PRED
-void register_model_info(CLI::App& app, CommandContext& ctx);  // hocc model-info --config C
-void register_gate(CLI::App& app, CommandContext& ctx);        // hocc gate --result R --baseline B --config G
-void register_compare(CLI::App& app, CommandContext& ctx);     // hocc compare A B [--out COMPARE.json]
+void register_info(CLI::App& app, CommandContext& ctx);          // hocc info DATASET
+void register_simulate(CLI::App& app, CommandContext& ctx);      // hocc simulate --config C --out DIR
+void register_annotate(CLI::App& app, CommandContext& ctx);      // hocc annotate --data DATASET
+void register_eval(CLI::App& app, CommandContext& ctx);          // hocc eval --gt GT --pred PRED --out RESULT.json
+void register_merge(CLI::App& app, CommandContext& ctx);         // hocc merge RESULT... --out MERGED.json
+void register_run(CLI::App& app, CommandContext& ctx);           // hocc run --config EXPERIMENT
+void register_render(CLI::App& app, CommandContext& ctx);        // hocc render --labels|--dataset ... --out DIR
+void register_report(CLI::App& app, CommandContext& ctx);        // hocc report --results MANIFEST --out DIR
+void register_train(CLI::App& app, CommandContext& ctx);         // hocc train --config C --data DATASET --out RUN_DIR
+void register_predict(CLI::App& app, CommandContext& ctx);       // hocc predict --run RUN_DIR --data DATASET --out PRED
+void register_model_info(CLI::App& app, CommandContext& ctx);    // hocc model-info --config C
+void register_gate(CLI::App& app, CommandContext& ctx);          // hocc gate --result R --baseline B --config G
+void register_compare(CLI::App& app, CommandContext& ctx);       // hocc compare A B [--out COMPARE.json]
+void register_rig_coverage(CLI::App& app, CommandContext& ctx);  // hocc rig-coverage --rig R --out DIR
 // Further commands register themselves in main.cpp (one line each):
 //   register_simulate, register_annotate, register_eval, register_merge, register_render,
 //   register_report, register_train, register_predict, register_model_info, register_run, ...

@@ -33,6 +33,7 @@ int main(int argc, char** argv) {
   hocc::cli::register_model_info(app, ctx);
   hocc::cli::register_gate(app, ctx);
   hocc::cli::register_compare(app, ctx);
+  hocc::cli::register_rig_coverage(app, ctx);
 
   // A mistyped command would otherwise be "A subcommand is required", which does not name it.
   if (argc > 1 && argv[1][0] != '-') {

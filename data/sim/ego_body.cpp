@@ -11,6 +11,8 @@ namespace hocc::sim {
 namespace {
 constexpr double kYokeHeight = 0.12, kYokeDepth = 0.16;  // shoulder yoke, metres
 constexpr double kCarryArmDeg = 40;                      // upper arms forward while carrying
+constexpr double kReachArmDeg = 60;                      // upper arms forward over a table
+constexpr double kReachForearm = 0.30;                   // elbow to the hand's end, level
 constexpr double kNeckRadius = 0.05, kNeckTop = 0.10;    // neck from the shoulders to 10 cm below the head
 constexpr int kSegments = 10;
 
@@ -37,6 +39,7 @@ EgoBodyParams EgoBodyParams::from_config(const ConfigNode& n) {
   if (!(p.arm_swing_deg >= 0 && p.arm_swing_deg <= 60))
     n.fail_key("arm_swing_deg", "expected an amplitude in [0, 60] degrees");
   p.carry_box = n.get<bool>("carry_box", p.carry_box);
+  p.reach = n.get<bool>("reach", p.reach);
   if (n.has("box_size_m")) {
     const auto v = n.get<std::vector<double>>("box_size_m");
     if (v.size() != 3 || !(v[0] > 0.02 && v[1] > 0.02 && v[2] > 0.02 && v[0] <= 1.5 && v[1] <= 1.5 && v[2] <= 1.5))
@@ -46,10 +49,15 @@ EgoBodyParams EgoBodyParams::from_config(const ConfigNode& n) {
   len("box_forward_m", p.box_forward_m, 0.0, 1.5);
   len("box_drop_m", p.box_drop_m, 0.1, 1.5);
   n.finish();
+  if (p.carry_box && p.reach) n.fail_key("reach", "the arms cannot reach forward while they carry the box");
   if (2 * p.arm_radius_m >= p.shoulder_width_m) n.fail_key("arm_radius_m", "the arms do not fit the shoulder width");
   if (p.carry_box && p.box_drop_m - 0.5 * p.box_size_m.z() < 0.1)
     n.fail_key("box_drop_m", "the box's top must stay 0.1 m below the head (its sensors)");
   return p;
+}
+
+double reach_hands_forward_m(const EgoBodyParams& P) {
+  return P.arm_length_m * std::sin(kReachArmDeg * kPi / 180) + kReachForearm;
 }
 
 Mesh ego_body_mesh(const EgoBodyParams& P, double swing) {
@@ -68,13 +76,13 @@ Mesh ego_body_mesh(const EgoBodyParams& P, double swing) {
   const double amp = P.arm_swing_deg * kPi / 180;
   const double y = 0.5 * P.shoulder_width_m - P.arm_radius_m, z = top - 0.5 * kYokeHeight;
   for (int side : {+1, -1}) {
-    const double a = P.carry_box ? kCarryArmDeg * kPi / 180 : side * amp * swing;
+    const double a = P.carry_box ? kCarryArmDeg * kPi / 180 : P.reach ? kReachArmDeg * kPi / 180 : side * amp * swing;
     const Eigen::Vector3d joint(0, side * y, z);
     add_cylinder(m, P.arm_radius_m, P.arm_length_m, translation(joint) * hang(a), shell, kSegments);
-    if (!P.carry_box) continue;
-    // Forearms level from the elbows to the box's centre line, along its sides.
+    if (!P.carry_box && !P.reach) continue;
+    // Forearms level from the elbows: to the box's centre line along its sides, or forward.
     const Eigen::Vector3d elbow = joint + P.arm_length_m * Eigen::Vector3d(std::sin(a), 0, -std::cos(a));
-    const double reach = P.box_forward_m - elbow.x();
+    const double reach = P.reach ? kReachForearm : P.box_forward_m - elbow.x();
     if (reach > 0.01)
       add_cylinder(m, 0.8 * P.arm_radius_m, reach, translation(elbow) * hang(0.5 * kPi), shell, kSegments);
   }

@@ -10,6 +10,8 @@
 //
 // The `ego_body:` map of a data config (docs/SIMULATOR.md), all optional, off by default:
 //   ego_body: {enabled: true, carry_box: true, arm_swing_deg: 20, ...}
+// Arm poses: swinging with the gait (default), carrying a box (carry_box) or reaching forward over
+// a table (reach); the last two exclude each other.
 #pragma once
 
 #include <Eigen/Core>
@@ -31,8 +33,9 @@ struct EgoBodyParams {
   double torso_height_m = 0.60;    ///< from the shoulder top down
   double arm_length_m = 0.30;      ///< upper arm, shoulder joint to elbow
   double arm_radius_m = 0.05;
-  double arm_swing_deg = 20;                     ///< fore / aft amplitude at full walking speed
-  bool carry_box = false;                        ///< a box held in front with both hands (arms then do not swing)
+  double arm_swing_deg = 20;  ///< fore / aft amplitude at full walking speed
+  bool carry_box = false;     ///< a box held in front with both hands (arms then do not swing)
+  bool reach = false;  ///< arms held forward at table height, hands 0.5 m ahead (tabletop work; no swing, no box)
   Eigen::Vector3d box_size_m{0.30, 0.40, 0.25};  ///< depth (x), width (y), height (z)
   double box_forward_m = 0.42;                   ///< box centre ahead of the ego origin (x)
   double box_drop_m = 0.55;                      ///< box centre below the ego origin
@@ -43,5 +46,8 @@ struct EgoBodyParams {
 /// fully forward, the right one back). Every triangle has class kEgoBodyLabel, object -1 (no
 /// scene object) and casts shadows; the same topology for every swing (motion key frames).
 Mesh ego_body_mesh(const EgoBodyParams& params, double arm_swing);
+
+/// In the reach pose, how far ahead of the ego origin (x, metres) the forearms end.
+double reach_hands_forward_m(const EgoBodyParams& params);
 
 }  // namespace hocc::sim

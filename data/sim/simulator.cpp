@@ -121,7 +121,8 @@ SimClip::SimClip(const DataConfig& cfg, const ClassSet& classes, int index) : in
   scene_ = generate_scene(cfg.scene, classes, sub_seed(cfg.seed, cfg, index, 0));
   FreeMap fm = FreeMap::build(scene_);
   // A carried box reaches ahead of the head: the walk keeps it off static geometry (its clearance
-  // grows to the box's reach) and traffic keeps off it (a disc around it).
+  // grows to the box's reach) and traffic keeps off it (a disc around it). Arms reaching forward
+  // grow the walk's clearance alike.
   WalkParams walk_params = cfg.walk;
   TrafficParams traffic = cfg.traffic;
   double reach = traffic.ego_clearance_m;
@@ -132,6 +133,10 @@ SimClip::SimClip(const DataConfig& cfg, const ClassSet& classes, int index) : in
     traffic.carried_radius_m = 0.5 * std::hypot(b.box_size_m.x(), b.box_size_m.y()) + gap;
     reach = std::max(reach, std::hypot(b.box_forward_m + 0.5 * b.box_size_m.x(), 0.5 * b.box_size_m.y()));
     walk_params.clearance_m = std::max(walk_params.clearance_m, reach + 0.1);  // the motion keeps clearance_m - 0.1
+  } else if (cfg.ego_body.enabled && cfg.ego_body.reach) {                     // the hands reach ahead as a box would
+    const EgoBodyParams& b = cfg.ego_body;
+    reach = std::max(reach, std::hypot(reach_hands_forward_m(b), 0.5 * b.shoulder_width_m) + b.arm_radius_m);
+    walk_params.clearance_m = std::max(walk_params.clearance_m, reach + 0.1);
   }
   // Standing, sitting and parked objects are obstacles of the walk: grown so that the walk's own
   // margin to blocked cells (clearance_m - 0.1, one cell of slack) leaves the ego's reach.

@@ -304,3 +304,38 @@ TEST(Cli, AnnotateFidelityChecksProvenanceBeforeWriting) {
   EXPECT_TRUE(fs::exists(out / "f.json"));
   fs::remove_all(out);
 }
+
+// Two rigs side by side in one pose: the figures for both (and the bare rig as the reference),
+// the table a row per rig and pose, the images, and the same bytes when run again.
+TEST(Cli, RigCoverageComparesRigsAndWritesItsPage) {
+  const fs::path out = temp("rig_coverage");
+  fs::remove_all(out);
+  const std::string rigs = std::string(HOCC_SOURCE_DIR) + "/configs/rig/";
+  const std::string args = "rig-coverage --rig " + rigs + "humanoid_head.yaml --rig " + rigs +
+                           "humanoid_chest.yaml --poses carry --threads 2 --out " + (out / "cov").string();
+  const Result r = run(args);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find((out / "cov" / "index.html").string()), std::string::npos) << r.output;
+  const auto j = nlohmann::json::parse(read_file(out / "cov" / "coverage.json"));
+  ASSERT_EQ(j["rigs"].size(), 2u);
+  EXPECT_EQ(j["rigs"][1]["rig"], "humanoid_chest");
+  ASSERT_EQ(j["rigs"][1]["poses"].size(), 2u);
+  EXPECT_EQ(j["rigs"][1]["poses"][1]["pose"], "carry");
+  // On the chest the carried box hides a third of the front camera's image; on the head far less.
+  const auto front_body = [&](int rig) {
+    return j["rigs"][rig]["poses"][1]["cameras"][0]["body_pixels"].get<double>();
+  };
+  EXPECT_GT(front_body(1), 0.2);
+  EXPECT_LT(front_body(0), 0.05);
+  const std::string md = read_file(out / "cov" / "tables" / "coverage.md");
+  EXPECT_EQ(std::count(md.begin(), md.end(), '\n'), 2 + 2 + 4) << md;  // title, blank, header, rule, 4 rows
+  for (const char* f :
+       {"tables/overlaps.md", "tables/coverage.csv", "humanoid_chest/carry_floor.png", "humanoid_head/footprints.png"})
+    EXPECT_TRUE(fs::exists(out / "cov" / f)) << f;
+  EXPECT_NE(read_file(out / "cov" / "index.html").find("humanoid_chest/carry_floor.png"), std::string::npos);
+  EXPECT_EQ(run(args).status, 2);  // exists
+  const std::string before = read_file(out / "cov" / "coverage.json");
+  ASSERT_EQ(run(args + " --force").status, 0);
+  EXPECT_EQ(read_file(out / "cov" / "coverage.json"), before);
+  fs::remove_all(out);
+}

@@ -62,6 +62,12 @@ void add(std::vector<Case>& c, std::string name, std::function<std::string(const
 
 std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
 
+std::string replace_first(std::string s, const std::string& from, const std::string& to) {
+  const size_t at = s.find(from);
+  if (at == std::string::npos) throw std::runtime_error("no '" + from + "'");
+  return s.replace(at, from.size(), to);
+}
+
 std::string pcd_header(const std::string& points) {
   return "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH " + points +
          "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + points + "\nDATA binary\n";
@@ -396,6 +402,36 @@ std::vector<Case> catalogue() {
       {"--slurm-opt Time=1: expected key=value"}, {"out"});
 
   // --- the command line itself
+  // --- hocc rig-coverage: rigs, bodies, poses, radii, the output folder
+  const std::string head = q(kConfigs / "rig" / "humanoid_head.yaml");
+  add(c, "rig-coverage/misspelt rig key",
+      [](const fs::path& d) {
+        put(d / "rig.yaml",
+            replace_first(read_file(kConfigs / "rig" / "humanoid_head.yaml"), "min_range_m", "min_rnage_m"));
+        return "rig-coverage --rig " + q(d / "rig.yaml") + " --out " + q(d / "out");
+      },
+      {"DIR/rig.yaml: lidar.min_rnage_m: unknown key"}, {"out"});
+  add(c, "rig-coverage/two rigs of one name",
+      [head](const fs::path& d) { return "rig-coverage --rig " + head + " --rig " + head + " --out " + q(d / "out"); },
+      {"humanoid_head.yaml: name: 'humanoid_head' is the name of another --rig"}, {"out"});
+  add(c, "rig-coverage/unknown pose",
+      [head](const fs::path& d) { return "rig-coverage --rig " + head + " --poses walk,cary --out " + q(d / "out"); },
+      {"--poses: unknown pose 'cary' (did you mean 'carry'?)"}, {"out"});
+  add(c, "rig-coverage/misspelt body key",
+      [head](const fs::path& d) {
+        put(d / "body.yaml", "name: b\nshape: {torso_widht_m: 0.3}\n");
+        return "rig-coverage --rig " + head + " --body " + q(d / "body.yaml") + " --out " + q(d / "out");
+      },
+      {"DIR/body.yaml: shape.torso_widht_m: unknown key"}, {"out"});
+  add(c, "rig-coverage/bad radius",
+      [head](const fs::path& d) { return "rig-coverage --rig " + head + " --radii 0.5,x --out " + q(d / "out"); },
+      {"--radii: 'x' is not a radius"}, {"out"});
+  add(c, "rig-coverage/out is the user's folder",
+      [head](const fs::path& d) {
+        put(d / "mine" / "notes.txt", "mine");
+        return "rig-coverage --rig " + head + " --force --out " + q(d / "mine");
+      },
+      {"DIR/mine"}, {}, {"mine/notes.txt"});
   add(c, "cli/unknown command", [](const fs::path&) { return "simulat"; },
       {"unknown command 'simulat' (did you mean 'simulate'?); commands: info, simulate"});
   add(c, "config/misspelt key", experiment("  annotate: {posse: gt}\n"),

@@ -209,6 +209,30 @@ TEST(EgoBody, ArmsSwingWithTheGait) {
   EXPECT_LE(sign_changes, int(4.0 * cfg.walk.step_hz) + 1);
 }
 
+// Reaching forward over a table: both forearms level and ahead, ending reach_hands_forward_m in
+// front of the head, whatever the gait's swing; not together with a carried box.
+TEST(EgoBody, ReachHoldsBothArmsForward) {
+  EgoBodyParams P = body_on();
+  P.reach = true;
+  for (double swing : {-1.0, 0.0, 1.0}) {
+    const Mesh m = ego_body_mesh(P, swing);
+    double front_left = -1e9, front_right = -1e9;
+    for (const auto& v : m.vertices) {
+      if (v.y() > 0.1) front_left = std::max(front_left, double(v.x()));
+      if (v.y() < -0.1) front_right = std::max(front_right, double(v.x()));
+    }
+    EXPECT_NEAR(front_left, reach_hands_forward_m(P), 0.05) << swing;
+    EXPECT_NEAR(front_right, front_left, 1e-5) << swing;
+  }
+  EXPECT_GT(reach_hands_forward_m(P), 0.5);
+  try {
+    DataConfig::parse(config(2, "ego_body: {enabled: true, carry_box: true, reach: true}\n"), "cfg.yaml");
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("ego_body.reach"), std::string::npos) << e.what();
+  }
+}
+
 TEST(EgoBody, SelfMasksAtTheBottomOfTheCamerasAndTheBoxInFront) {
   const ClassSet cls = ClassSet::builtin("home");
   const Scene s = floor_scene(cls);
