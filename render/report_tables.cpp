@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/json_fields.h"
 #include "core/stats.h"
@@ -319,69 +320,93 @@ void ablations_section(const Manifest& m, Page& page) {
   page.body << "</section>\n";
 }
 
+namespace {
+
+// One row of the fidelity table: a clip's (or all clips') figures of `hocc annotate --fidelity`.
+std::vector<TableCell> fidelity_row(const std::string& name, const json& c) {
+  const auto at = [&](std::initializer_list<const char*> path) {
+    const json* j = &c;
+    for (const char* k : path)
+      if (!(j = jptr(*j, k))) return kNaN;
+    return json_num(j);
+  };
+  const double frames = at({"frames"});
+  return {text_cell(name),
+          num_cell(frames, 0),
+          pct_cell(at({"all_voxels", "miou"})),
+          pct_cell(at({"all_voxels", "geometric_iou"})),
+          pct_cell(at({"mask_camera", "miou"})),
+          pct_cell(at({"mask_camera", "geometric_iou"})),
+          pct_cell(at({"never_observed"})),
+          pct_cell(at({"visibility", "mask_camera", "recall"})),
+          pct_cell(at({"visibility", "mask_camera", "precision"})),
+          pct_cell(at({"visibility", "mask_lidar", "recall"})),
+          pct_cell(at({"visibility", "mask_lidar", "precision"}))};
+}
+
+}  // namespace
+
 void fidelity_section(const Manifest& m, Page& page) {
   if (m.fidelity.empty()) return;
+  const std::string W = m.fidelity.string();
   const json f = read_json_file(m.fidelity, m.path.string() + ": fidelity");
+  const json* all = jptr(f, "all");
+  if (!all || !all->is_object())
+    throw InputError(W + ": all: missing (expected the output of hocc annotate --fidelity, docs/ANNOTATION.md)");
+  // The raw file beside the page, for whoever wants every count.
+  write_file_atomically(page.out / "provenance" / "fidelity.json", f.dump(1) + "\n");
+  const auto setting = [&](const char* k) {
+    const json* v = jptr(f, k);
+    return v ? setting_text(*v) : std::string("-");
+  };
   Table t;
   t.id = "fidelity";
   t.title = "Annotation fidelity";
-  t.caption = "from " + m.fidelity.filename().string() + " (values as written).";
-  t.header = {"Measure", "Value"};
-  t.best = {0, 0};
-  std::vector<Table> matrices;  // objects of like records (e.g. per-class tp/fp/fn/iou) as their own tables
-  auto value_cell = [](const json& e) {
-    if (e.is_number_integer() || e.is_number_unsigned()) return num_cell(e.get<double>(), 0);
-    if (e.is_number()) return num_cell(e.get<double>(), 4);
-    return text_cell(e.is_string() ? e.get<std::string>() : e.dump());
-  };
-  auto is_matrix = [](const json& j) {
-    if (!j.is_object() || j.size() < 2) return false;
-    std::vector<std::string> keys;
-    for (auto it = j.begin(); it != j.end(); ++it) {
-      if (!it->is_object() || it->empty()) return false;
-      std::vector<std::string> k;
-      for (auto c = it->begin(); c != it->end(); ++c) {
-        if (!c->is_primitive()) return false;
-        k.push_back(c.key());
-      }
-      if (keys.empty()) keys = k;
-      else if (k != keys) return false;
+  t.caption = "the ground truth against the simulator's true surfaces, in %: dataset " + setting("dataset") +
+              ", poses " + setting("poses") + ", every " + setting("frame_stride") + "th frame, surfaces sampled at " +
+              fmt(json_num(jptr(f, "sample_spacing_m")), 3) +
+              " m. Never observed: share of the true occupied voxels that the ground truth leaves free. Mask "
+              "recall / precision: each visibility mask against the voxels the true sensor rays observe.";
+  t.header = {"Clips",
+              "frames",
+              "mIoU, all voxels",
+              "geometric IoU, all voxels",
+              "mIoU, camera mask",
+              "geometric IoU, camera mask",
+              "never observed",
+              "mask_camera recall",
+              "mask_camera precision",
+              "mask_lidar recall",
+              "mask_lidar precision"};
+  t.best.assign(t.header.size(), 0);
+  t.rows.push_back(fidelity_row("all", *all));
+  if (const json* clips = jptr(f, "clips"))
+    for (auto it = clips->begin(); it != clips->end(); ++it) t.rows.push_back(fidelity_row(it.key(), *it));
+  // Per-class IoU over all clips, folded away: the summary row says whether to look.
+  Table pc;
+  pc.id = "fidelity_classes";
+  pc.title = "Annotation fidelity per class";
+  pc.caption = "IoU in % of each class of the ground truth against the true surfaces, all clips.";
+  pc.header = {"Class", "IoU, all voxels", "IoU, camera mask"};
+  pc.best = {0, 0, 0};
+  if (const json* cls = jptr(*all, "all_voxels"); cls && jptr(*cls, "classes")) {
+    const json& a = *jptr(*cls, "classes");
+    const json* in_mask = jptr(*all, "mask_camera");
+    const json* mc = in_mask ? jptr(*in_mask, "classes") : nullptr;
+    for (auto it = a.begin(); it != a.end(); ++it) {
+      const json* b = mc ? jptr(*mc, it.key()) : nullptr;
+      pc.rows.push_back(
+          {text_cell(it.key()), pct_cell(json_num(jptr(*it, "iou"))), pct_cell(b ? json_num(jptr(*b, "iou")) : kNaN)});
     }
-    return true;
-  };
-  std::function<void(const json&, const std::string&)> walk = [&](const json& j, const std::string& key) {
-    if (is_matrix(j)) {
-      Table mt;
-      mt.id = "fidelity_" + std::to_string(matrices.size() + 1);
-      mt.title = "Annotation fidelity: " + key;
-      mt.header = {""};
-      for (auto c = j.begin()->begin(); c != j.begin()->end(); ++c) mt.header.push_back(c.key());
-      mt.best.assign(mt.header.size(), 0);
-      for (auto it = j.begin(); it != j.end(); ++it) {
-        std::vector<TableCell> row{text_cell(it.key())};
-        for (auto c = it->begin(); c != it->end(); ++c) row.push_back(value_cell(*c));
-        mt.rows.push_back(row);
-      }
-      matrices.push_back(mt);
-    } else if (j.is_object()) {
-      for (auto it = j.begin(); it != j.end(); ++it) walk(*it, key.empty() ? it.key() : key + "." + it.key());
-    } else if (j.is_array() && j.size() <= 16 &&
-               std::all_of(j.begin(), j.end(), [](const json& e) { return e.is_primitive(); })) {
-      std::string s;
-      for (const auto& e : j)
-        s += (s.empty() ? "" : ", ") + (e.is_number() ? fmt(e.get<double>(), 4) : setting_text(e));
-      t.rows.push_back({text_cell(key), text_cell(s)});
-    } else if (j.is_array()) {
-      for (size_t i = 0; i < j.size(); ++i) walk(j[i], key + "[" + std::to_string(i) + "]");
-    } else {
-      t.rows.push_back({text_cell(key), value_cell(j)});
-    }
-  };
-  walk(f, "");
-  if (t.rows.empty() && matrices.empty()) throw InputError(m.fidelity.string() + ": fidelity JSON holds no values");
+  }
   page.body << "<section id=\"fidelity\"><h2>Annotation fidelity</h2>\n";
-  if (!t.rows.empty()) page.add_table(t);
-  for (auto& mt : matrices) page.add_table(mt);
+  page.add_table(t);
+  if (!pc.rows.empty()) {
+    page.body << "<details><summary>per class</summary>\n";
+    page.add_table(pc);
+    page.body << "</details>\n";
+  }
+  page.body << "<p class=\"files\">Every count: <a href=\"provenance/fidelity.json\">fidelity.json</a>.</p>\n";
   page.body << "</section>\n";
 }
 

@@ -127,7 +127,27 @@ struct Fixture {
     mruns[3]["loss_log"] = "humanoidocc/loss.csv";
     write_file_atomically(d / "configs" / "humanoidocc.yaml", "model: humanoidocc\nbackbone: resnet18\n");
     mruns[3]["config"] = "configs/humanoidocc.yaml";
-    write_json(d / "fidelity.json", {{"static_points_in_occupied_voxel", 0.981}, {"dynamic", {{"box_iou", 0.87}}}});
+    // Fidelity as `hocc annotate --fidelity` writes it (two clips, two classes, fewer counts).
+    const auto fid = [](double miou, double geo, double in_mask) {
+      return json{
+          {"frames", 2},
+          {"all_voxels",
+           {{"miou", miou},
+            {"geometric_iou", geo},
+            {"classes", {{"floor", {{"iou", 0.9}}}, {"wall", {{"iou", 0.25}}}}}}},
+          {"mask_camera", {{"miou", in_mask}, {"geometric_iou", 0.5}, {"classes", {{"floor", {{"iou", 0.95}}}}}}},
+          {"never_observed", 0.8},
+          {"visibility",
+           {{"mask_camera", {{"recall", 0.75}, {"precision", 0.92}}},
+            {"mask_lidar", {{"recall", 0.97}, {"precision", 0.96}}}}}};
+    };
+    write_json(d / "fidelity.json",
+               {{"dataset", "home_quick"},
+                {"poses", "gt"},
+                {"frame_stride", 24},
+                {"sample_spacing_m", 0.02},
+                {"all", fid(0.185, 0.149, 0.615)},
+                {"clips", {{"train_0000", fid(0.142, 0.103, 0.598)}, {"val_0000", fid(0.2, 0.2, 0.6)}}}});
     // A bare ground truth / prediction pair on the humanoid grid for the gallery.
     const GridSpec g = GridSpec::humanoid();
     OccupancyFrame gt = OccupancyFrame::empty(g, 0), pr;
@@ -228,7 +248,14 @@ TEST(Report, TablesHoldTheResultNumbers) {
     EXPECT_TRUE(fs::exists(out / "tables" / (std::string(t) + ".md"))) << t;
     EXPECT_TRUE(fs::exists(out / "tables" / (std::string(t) + ".csv"))) << t;
   }
-  EXPECT_NE(slurp(out / "tables" / "fidelity.csv").find("dynamic.box_iou,0.8700"), std::string::npos);
+  // Fidelity: one compact table (all clips, then each), the classes folded away, the raw file linked.
+  const std::string fid_csv = slurp(out / "tables" / "fidelity.csv");
+  EXPECT_NE(fid_csv.find("all,2,18.50,14.90,61.50,50.00,80.00,75.00,92.00,97.00,96.00"), std::string::npos) << fid_csv;
+  EXPECT_NE(fid_csv.find("train_0000,2,14.20,10.30,59.80"), std::string::npos) << fid_csv;
+  EXPECT_EQ(std::count(fid_csv.begin(), fid_csv.end(), '\n'), 4) << fid_csv;  // header, all, two clips
+  EXPECT_NE(slurp(out / "tables" / "fidelity_classes.csv").find("wall,25.00,\r\n"), std::string::npos);
+  EXPECT_NE(html.find("<details><summary>per class</summary>"), std::string::npos);
+  EXPECT_TRUE(fs::exists(out / "provenance" / "fidelity.json"));
   EXPECT_NE(slurp(out / "tables" / "provenance.csv").find("0123abcd"), std::string::npos);
   EXPECT_TRUE(fs::exists(out / "assets" / "vega-lite.min.js"));
   EXPECT_TRUE(fs::exists(out / "provenance" / "manifest.json"));
@@ -572,6 +599,12 @@ TEST(Report, MissingOrMalformedResultsGiveAClearErrorAndNoReport) {
   write_json(f.dir.path / "m6.json", m6);
   expect_error_and_nothing_written(f.dir.path / "m6.json", out, "none.npz");
   expect_error_and_nothing_written(f.dir.path / "absent.json", out, "absent.json: file missing");
+  // A fidelity file that `hocc annotate --fidelity` did not write.
+  write_json(f.dir.path / "fid.json", {{"box_iou", 0.87}});
+  json m7 = m;
+  m7["fidelity"] = "fid.json";
+  write_json(f.dir.path / "m7.json", m7);
+  expect_error_and_nothing_written(f.dir.path / "m7.json", out, "fid.json: all: missing");
 }
 
 // ---- headless Chromium ----
