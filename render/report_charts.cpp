@@ -143,6 +143,11 @@ json ablation_spec(const std::string& title, const std::string& variable, bool n
 }
 
 json class_frequency_spec(const json& rows) {
+  // On a log scale a bar from 0 has no length (log 0): bars rise from the power of ten below the
+  // smallest share instead, which is also where the axis starts.
+  double smallest = 100;
+  for (const auto& r : rows) smallest = std::min(smallest, r.value("share", 100.0));
+  const double base = std::pow(10.0, std::floor(std::log10(std::max(smallest, 1e-6))));
   json s = vl_base("Class frequencies");
   s["data"] = {{"values", rows}};
   s["width"] = 420;
@@ -152,8 +157,9 @@ json class_frequency_spec(const json& rows) {
                    {"y",
                     {{"field", "share"},
                      {"type", "quantitative"},
-                     {"scale", {{"type", "log"}}},
+                     {"scale", {{"type", "log"}, {"domainMin", base}}},
                      {"title", "share of occupied voxels (%)"}}},
+                   {"y2", {{"datum", base}}},
                    {"color", {{"field", "color"}, {"type", "nominal"}, {"scale", nullptr}, {"legend", nullptr}}}};
   return s;
 }

@@ -518,8 +518,12 @@ TEST(Report, PageMatchesTheGoldenFile) {
 #ifdef HOCC_RENDER_HAS_DATA
 // The dataset section and the dataset gallery (every view of a frame, the prediction of the gallery
 // run, the clip's animation), pinned like the page above: a one-clip dataset with tiny images.
-TEST(Report, DatasetPageMatchesTheGoldenFile) {
-  TempDir dir;
+// A report of a tiny dataset with labels and a prediction (dataset section, class frequencies,
+// dataset gallery), written to dir/report.
+fs::path dataset_report(const fs::path& dir_path) {
+  struct {
+    fs::path path;
+  } dir{dir_path};
   const fs::path root = test::tiny_cli_dataset(dir.path / "ds", "tiny", {40, 80, 120}, /*second_point=*/true);
   const GridSpec g = GridSpec::humanoid();
   const Dataset ds = Dataset::open(root);
@@ -546,6 +550,12 @@ TEST(Report, DatasetPageMatchesTheGoldenFile) {
   write_json(dir.path / "manifest.json", m);
   const fs::path out = dir.path / "report";
   write_report({dir.path / "manifest.json", out, false, 320, 180});
+  return out;
+}
+
+TEST(Report, DatasetPageMatchesTheGoldenFile) {
+  TempDir dir;
+  const fs::path out = dataset_report(dir.path);
   const std::string text = report_text(out, dir.path);
   expect_matches_golden(text, "report_dataset.txt");
 }
@@ -631,7 +641,7 @@ const char* kCheckScript = R"JS(<script>
         var g = c.getContext('2d'), px = g.getImageData(0, 0, c.width, c.height).data;
         for (var i = 0; i < px.length; i += 4) if (px[i + 3] > 0 && (px[i] < 235 || px[i + 1] < 235 || px[i + 2] < 235)) ink++;
       }
-      return {id: d.id, drawn: d.getAttribute('data-drawn') === '1', ink: ink};
+      return {id: d.id, drawn: d.getAttribute('data-drawn') === '1', ink: ink, marks: +(d.getAttribute('data-marks') || 0)};
     });
     var images = Array.prototype.map.call(document.images, function (im) {
       return {src: im.getAttribute('src'), ok: im.complete && im.naturalWidth > 0, w: im.naturalWidth};
@@ -663,17 +673,13 @@ std::string run_capture(const std::string& cmd) {
   return out;
 }
 
-TEST(ReportBrowser, OpensInHeadlessChromiumWithChartsImagesAndNoErrors) {
-  if (!fs::exists(kChromium)) GTEST_SKIP() << "chromium is not installed";
-  Fixture f;
-  const fs::path out = f.dir.path / "report";
-  write_report({f.manifest, out, false, 480, 270});
+// Opens a copy of out/index.html with kCheckScript in headless Chromium and returns its verdict.
+json browser_verdict(const fs::path& out, const fs::path& profile, std::string* dom_out = nullptr) {
   std::string html = slurp(out / "index.html");
   const size_t head = html.find("<head>");
-  ASSERT_NE(head, std::string::npos);
+  if (head == std::string::npos) throw std::runtime_error("no <head>");
   html.insert(head + 6, kCheckScript);
   write_file_atomically(out / "index_check.html", html);
-  const fs::path profile = f.dir.path / "chromium-profile";
   fs::create_directories(profile);
   const std::string cmd = std::string(kChromium) +
                           " --headless --no-sandbox --disable-gpu --disable-quic --no-first-run"
@@ -682,26 +688,53 @@ TEST(ReportBrowser, OpensInHeadlessChromiumWithChartsImagesAndNoErrors) {
                           profile.string() + "' --dump-dom 'file://" + (out / "index_check.html").string() +
                           "' 2>/dev/null";
   const std::string dom = run_capture(cmd);
+  if (dom_out) *dom_out = dom;
   const size_t a = dom.find("<pre id=\"hocc-check\">");
-  ASSERT_NE(a, std::string::npos) << "no verdict in the DOM; got " << dom.substr(0, 500);
+  if (a == std::string::npos) throw std::runtime_error("no verdict in the DOM; got " + dom.substr(0, 500));
   const size_t b = dom.find("</pre>", a);
   std::string text = dom.substr(a + 21, b - a - 21);
   for (const auto& [esc, ch] : std::vector<std::pair<std::string, std::string>>{
            {"&quot;", "\""}, {"&lt;", "<"}, {"&gt;", ">"}, {"&amp;", "&"}}) {
     for (size_t p = 0; (p = text.find(esc, p)) != std::string::npos; p += ch.size()) text.replace(p, esc.size(), ch);
   }
-  const json v = json::parse(text);
+  return json::parse(text);
+}
+
+TEST(ReportBrowser, OpensInHeadlessChromiumWithChartsImagesAndNoErrors) {
+  if (!fs::exists(kChromium)) GTEST_SKIP() << "chromium is not installed";
+  Fixture f;
+  const fs::path out = f.dir.path / "report";
+  write_report({f.manifest, out, false, 480, 270});
+  std::string dom;
+  const json v = browser_verdict(out, f.dir.path / "chromium-profile", &dom);
   EXPECT_TRUE(v["errors"].empty()) << v["errors"].dump(2);
   ASSERT_GE(v["charts"].size(), 5u);
   for (const auto& c : v["charts"]) {
     EXPECT_TRUE(c["drawn"].get<bool>()) << c.dump();
     EXPECT_GT(c["ink"].get<int>(), 500) << c.dump();
+    EXPECT_GT(c["marks"].get<int>(), 0) << "a chart that draws none of its data: " << c.dump();
   }
   ASSERT_GE(v["images"].size(), 2u);
   for (const auto& im : v["images"]) EXPECT_TRUE(im["ok"].get<bool>()) << im.dump();
   // The tables in the rendered DOM hold the numbers of the results.
   for (size_t i = 0; i < 4; ++i)
     EXPECT_NE(dom.find(">" + format_percent(f.results[i]["mIoU"].get<double>()) + "</td>"), std::string::npos);
+}
+
+// The dataset section's charts (class frequencies among them) draw their data too.
+TEST(ReportBrowser, DatasetPageChartsDrawTheirData) {
+  if (!fs::exists(kChromium)) GTEST_SKIP() << "chromium is not installed";
+  TempDir dir;
+  const json v = browser_verdict(dataset_report(dir.path), dir.path / "chromium-profile");
+  EXPECT_TRUE(v["errors"].empty()) << v["errors"].dump(2);
+  ASSERT_GE(v["charts"].size(), 1u);
+  bool classes = false;
+  for (const auto& c : v["charts"]) {
+    classes |= c["id"] == "chart-class_freq";
+    EXPECT_TRUE(c["drawn"].get<bool>()) << c.dump();
+    EXPECT_GT(c["marks"].get<int>(), 0) << "a chart that draws none of its data: " << c.dump();
+  }
+  EXPECT_TRUE(classes) << v["charts"].dump();
 }
 
 }  // namespace
