@@ -37,13 +37,8 @@ std::vector<NamedImage> frame_views(Renderer& renderer, const Dataset& ds, const
         throw InputError(where + ": prediction has " + std::to_string(pred->semantics.size()) +
                          " voxels, the ground truth " + std::to_string(gt.semantics.size()));
       ComparisonPanel p = comparison_panel(renderer, grid, cs, gt.semantics, pred->semantics, cam, opt.render,
-                                           gt.mask_camera.empty() ? nullptr : &gt.mask_camera);
-      const auto& c = p.counts.count;
-      out.push_back({"comparison",
-                     where + ": ground truth | prediction | error (TP " + std::to_string(c[1]) + ", FP " +
-                         std::to_string(c[2]) + ", FN " + std::to_string(c[3]) + ", wrong class " +
-                         std::to_string(c[4]) + (gt.mask_camera.empty() ? "" : ", camera mask") + ")",
-                     p.image});
+                                           &gt.mask_camera, &gt.mask_lidar);
+      out.push_back({"comparison", where + ": ground truth | prediction; " + p.summary(), p.image});
     }
   } else if (pred) {
     throw InputError(ds.labels_path(clip, frame).string() + ": no ground truth to compare the prediction with");

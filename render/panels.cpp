@@ -128,26 +128,77 @@ std::vector<std::pair<Rgb, std::string>> class_legend(const ClassSet& cs,
   return out;
 }
 
+namespace {
+std::string count_text(const ErrorCounts& c) {
+  return "TP " + std::to_string(c.count[1]) + ", FP " + std::to_string(c.count[2]) + ", FN " +
+         std::to_string(c.count[3]) + ", wrong class " + std::to_string(c.count[4]);
+}
+std::vector<std::pair<Rgb, std::string>> error_legend(const ErrorCounts& c, const std::string& view) {
+  const VoxelPalette ep = error_palette();
+  std::vector<std::pair<Rgb, std::string>> e;
+  for (int k = 1; k < kNumErrorKinds; ++k)
+    e.emplace_back(ep.color[k], std::string(error_kind_name(ErrorKind(k))) + " (" + std::to_string(c.count[k]) + ")");
+  e.front().second = view + ": " + e.front().second;
+  return e;
+}
+}  // namespace
+
+std::string ComparisonPanel::summary() const {
+  std::string s = observed_voxels ? "errors over the observed voxels (" + std::to_string(observed_voxels) +
+                                        ", in the LiDAR or camera mask): "
+                                  : "errors over every voxel: ";
+  s += count_text(counts);
+  if (!in_camera) return s;
+  s += "; inside the camera mask (" + std::to_string(camera_voxels) + " voxels): " + count_text(*in_camera);
+  if (camera_voxels < 10 || camera_voxels * 1000 < grid_voxels)
+    s += ". The camera mask is nearly empty: the cameras saw almost nothing of this frame (something covers "
+         "them), so the in-mask view and the metrics say little about it";
+  return s;
+}
+
 ComparisonPanel comparison_panel(Renderer& renderer, const GridSpec& grid, const ClassSet& cs,
                                  const std::vector<uint8_t>& gt, const std::vector<uint8_t>& pred,
                                  const ViewCamera& camera, const RenderOptions& options,
-                                 const std::vector<uint8_t>* mask) {
+                                 const std::vector<uint8_t>* mask_camera, const std::vector<uint8_t>* mask_lidar) {
   ComparisonPanel out;
+  out.grid_voxels = gt.size();
   const VoxelPalette pal = VoxelPalette::from_classes(cs);
-  const std::vector<uint8_t> err = classify_errors(gt, pred, cs, mask, &out.counts);
+  const bool has_cam = mask_camera && !mask_camera->empty(), has_lidar = mask_lidar && !mask_lidar->empty();
+  std::vector<uint8_t> observed;
+  for (const auto* m : {has_cam ? mask_camera : nullptr, has_lidar ? mask_lidar : nullptr}) {
+    if (!m) continue;
+    if (m->size() != gt.size())
+      throw InputError("error view: mask has " + std::to_string(m->size()) + " voxels, ground truth " +
+                       std::to_string(gt.size()));
+    if (observed.empty()) observed.assign(gt.size(), 0);
+    for (size_t v = 0; v < gt.size(); ++v) observed[v] |= (*m)[v] != 0;
+  }
+  for (uint8_t v : observed) out.observed_voxels += v;
+  const std::vector<uint8_t> err = classify_errors(gt, pred, cs, observed.empty() ? nullptr : &observed, &out.counts);
+  const std::string first = observed.empty() ? "errors, every voxel" : "errors, observed voxels (LiDAR or camera)";
   const cv::Mat a = with_title(render_grid(renderer, grid, gt, pal, camera, options), "ground truth");
   const cv::Mat b = with_title(render_grid(renderer, grid, pred, pal, camera, options), "prediction");
-  const cv::Mat c = with_title(render_grid(renderer, grid, err, error_palette(), camera, options), "error view");
-  cv::Mat row;
-  cv::hconcat(std::vector<cv::Mat>{a, b, c}, row);
-  std::vector<std::pair<Rgb, std::string>> err_entries;
-  const VoxelPalette ep = error_palette();
-  for (int k = 1; k < kNumErrorKinds; ++k)
-    err_entries.emplace_back(
-        ep.color[k], std::string(error_kind_name(ErrorKind(k))) + " (" + std::to_string(out.counts.count[k]) + ")");
-  const cv::Mat l1 = legend_strip(class_legend(cs, {&gt, &pred}), row.cols);
-  const cv::Mat l2 = legend_strip(err_entries, row.cols);
-  cv::vconcat(std::vector<cv::Mat>{row, l1, l2}, out.image);
+  const cv::Mat c = with_title(render_grid(renderer, grid, err, error_palette(), camera, options), first);
+  cv::Mat body;
+  if (has_cam) {
+    ErrorCounts in;
+    const std::vector<uint8_t> err_in = classify_errors(gt, pred, cs, mask_camera, &in);
+    out.in_camera = in;
+    for (uint8_t v : *mask_camera) out.camera_voxels += v != 0;
+    const cv::Mat d = with_title(render_grid(renderer, grid, err_in, error_palette(), camera, options),
+                                 "errors, inside the camera mask (" + std::to_string(out.camera_voxels) + " voxels)");
+    cv::Mat top, bottom;
+    cv::hconcat(std::vector<cv::Mat>{a, b}, top);
+    cv::hconcat(std::vector<cv::Mat>{c, d}, bottom);
+    cv::vconcat(std::vector<cv::Mat>{top, bottom}, body);
+  } else {
+    cv::hconcat(std::vector<cv::Mat>{a, b, c}, body);
+  }
+  std::vector<cv::Mat> rows{
+      body, legend_strip(class_legend(cs, {&gt, &pred}), body.cols),
+      legend_strip(error_legend(out.counts, observed.empty() ? "every voxel" : "observed"), body.cols)};
+  if (out.in_camera) rows.push_back(legend_strip(error_legend(*out.in_camera, "camera mask"), body.cols));
+  cv::vconcat(rows, out.image);
   return out;
 }
 

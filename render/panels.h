@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <optional>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -64,15 +65,29 @@ std::vector<std::pair<Rgb, std::string>> class_legend(const ClassSet& classes,
                                                       const std::vector<const std::vector<uint8_t>*>& label_arrays);
 
 struct ComparisonPanel {
-  cv::Mat image;       ///< GT | prediction | error, with titles and a legend below
-  ErrorCounts counts;  ///< what the error view shows
+  /// GT | prediction | error view; with masks, a 2 x 2 grid of GT | prediction above the error
+  /// views over the observed voxels | inside the camera mask. Titled, with class and error legends
+  /// (the counts of each error view in its own legend row).
+  cv::Mat image;
+  ErrorCounts counts;                    ///< the error view over the observed voxels (every voxel without masks)
+  std::optional<ErrorCounts> in_camera;  ///< the error view inside the camera mask, when given
+  size_t observed_voxels = 0;            ///< voxels in the LiDAR or the camera mask (0: no masks given)
+  size_t camera_voxels = 0;              ///< voxels in the camera mask
+  size_t grid_voxels = 0;
+  /// The counts as a caption: both views, labelled, and a warning when the camera mask holds fewer
+  /// than 10 voxels or 0.1 % of the grid (every camera ray stopped next to the sensors: the in-mask
+  /// view and the metrics say little about the frame).
+  std::string summary() const;
 };
-/// Renders GT, prediction and the error view through the same camera, each options.width x
-/// options.height, side by side, titled, with class and error legends (error counts in the legend).
+/// Renders GT, prediction and the error views through the same camera, each panel options.width x
+/// options.height. The masks (optional, 0/1 per voxel, empty = absent): with either, the first
+/// error view covers the voxels in their union (observed by a sensor), and with mask_camera a
+/// second one covers the voxels inside it.
 ComparisonPanel comparison_panel(Renderer& renderer, const GridSpec& grid, const ClassSet& classes,
                                  const std::vector<uint8_t>& gt, const std::vector<uint8_t>& pred,
                                  const ViewCamera& camera, const RenderOptions& options,
-                                 const std::vector<uint8_t>* mask = nullptr);
+                                 const std::vector<uint8_t>* mask_camera = nullptr,
+                                 const std::vector<uint8_t>* mask_lidar = nullptr);
 
 // ---- camera images ----
 

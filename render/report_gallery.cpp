@@ -41,13 +41,10 @@ void bare_gallery(const Manifest& m, Page& page) {
     page.body << "<div class=\"frame\"><h3>" << html_escape(it.title) << "</h3>\n";
     if (!it.pred.empty()) {
       const OccupancyFrame pr = read_occupancy(it.pred, gt.dims, false);
-      const auto p = comparison_panel(renderer, g, cs, gt.semantics, pr.semantics, cam, ro,
-                                      gt.mask_camera.empty() ? nullptr : &gt.mask_camera);
+      const auto p =
+          comparison_panel(renderer, g, cs, gt.semantics, pr.semantics, cam, ro, &gt.mask_camera, &gt.mask_lidar);
       page.write_img(stem + "_comparison.png", p.image);
-      page.body << figure("img/" + stem + "_comparison.png",
-                          "ground truth | prediction | error view (TP " + std::to_string(p.counts.count[1]) + ", FP " +
-                              std::to_string(p.counts.count[2]) + ", FN " + std::to_string(p.counts.count[3]) +
-                              ", wrong class " + std::to_string(p.counts.count[4]) + ")");
+      page.body << figure("img/" + stem + "_comparison.png", "ground truth | prediction; " + p.summary());
     } else {
       page.write_img(stem + "_occupancy.png",
                      render_grid(renderer, g, gt.semantics, VoxelPalette::from_classes(cs), cam, ro));

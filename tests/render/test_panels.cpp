@@ -118,6 +118,37 @@ TEST(ComparisonPanel, ErrorViewShowsEachKindWhereItsVoxelProjects) {
     cv::inRange(legend, cv::Scalar(c[2], c[1], c[0]), cv::Scalar(c[2], c[1], c[0]), m);
     EXPECT_GT(cv::countNonZero(m), 100);
   }
+  // With masks: the error view over the observed voxels (LiDAR or camera mask: all but the FP
+  // voxel) and the one inside the camera mask (the TP and the FN voxel only: 2 voxels, nearly empty,
+  // which the caption says), both counted and drawn.
+  std::vector<uint8_t> cam_mask(g.num_voxels(), 0), lidar_mask(g.num_voxels(), 0);
+  cam_mask[g.flat(3, 3, 1)] = cam_mask[g.flat(3, 12, 1)] = 1;
+  lidar_mask[g.flat(3, 12, 1)] = lidar_mask[g.flat(12, 12, 1)] = 1;
+  const ComparisonPanel q = comparison_panel(r, g, cs, gt, pr, cam, o, &cam_mask, &lidar_mask);
+  ASSERT_TRUE(q.in_camera.has_value());
+  EXPECT_EQ(q.observed_voxels, 3u);
+  EXPECT_EQ(q.camera_voxels, 2u);
+  const std::array<size_t, kNumErrorKinds> observed{0, 1, 0, 1, 1}, in_camera{0, 1, 0, 1, 0};
+  for (int k = 1; k < kNumErrorKinds; ++k) {
+    EXPECT_EQ(q.counts.count[k], observed[k]) << k;
+    EXPECT_EQ(q.in_camera->count[k], in_camera[k]) << k;
+  }
+  ASSERT_EQ(q.image.cols, 2 * 320);  // 2 x 2: GT | prediction over the two error views
+  const int row2 = 240 + title + title;
+  for (int n = 0; n < 4; ++n) {
+    const auto uv = cam.project(g.center(cells[n][0], cells[n][1], cells[n][2]), 320, 240);
+    EXPECT_EQ(at(q.image, uv->x(), row2 + uv->y()), (observed[n + 1] ? ep.color[n + 1] : Rgb{255, 255, 255}))
+        << "observed voxels, kind " << n + 1;
+    EXPECT_EQ(at(q.image, 320 + uv->x(), row2 + uv->y()), (in_camera[n + 1] ? ep.color[n + 1] : Rgb{255, 255, 255}))
+        << "inside the camera mask, kind " << n + 1;
+  }
+  const std::string cap = q.summary();
+  EXPECT_NE(cap.find("observed voxels (3, in the LiDAR or camera mask): TP 1, FP 0, FN 1, wrong class 1"),
+            std::string::npos)
+      << cap;
+  EXPECT_NE(cap.find("inside the camera mask (2 voxels): TP 1, FP 0, FN 1, wrong class 0"), std::string::npos) << cap;
+  EXPECT_NE(cap.find("nearly empty"), std::string::npos) << cap;
+  EXPECT_EQ(p.summary(), "errors over every voxel: TP 1, FP 1, FN 1, wrong class 1");
 }
 
 TEST(CameraImages, MosaicInRigOrderAndPanoramaByYaw) {
