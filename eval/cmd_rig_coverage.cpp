@@ -3,9 +3,9 @@
 //   hocc rig-coverage --rig RIG.yaml [--rig RIG2.yaml ...] [--body BODY.yaml] [--scene DATA.yaml
 //                     [--clip N] [--frame F]] [--poses none,walk,carry,reach] [--radii 0.5,1,2] --out DIR
 //
-// DIR gets coverage.json (every figure of every rig and pose), tables/coverage.md / .csv (the figures
-// side by side, a row per rig and pose), tables/overlaps.md / .csv, one folder of images per rig and index.html
-// showing them. Filled under a temporary name and renamed into place when complete.
+// DIR gets coverage.json (every figure of every rig and pose), tables/rig_coverage.md / .csv (the
+// figures side by side, a row per rig and pose), tables/rig_overlaps.md / .csv, one folder of images per rig and
+// index.html showing them. Filled under a temporary name and renamed into place when complete.
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -13,6 +13,7 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/names.h"
 #include "core/progress.h"
 #include "core/rig.h"
 #include "data/rig/coverage.h"
@@ -20,6 +21,7 @@
 #include "data/sim/simulator.h"
 #include "eval/commands.h"
 #include "render/report.h"
+#include "render/rig_tables.h"
 
 namespace fs = std::filesystem;
 
@@ -50,90 +52,6 @@ std::vector<double> parse_radii(const std::string& s) {
   }
   if (out.empty()) throw InputError("--radii: no radius given");
   return out;
-}
-
-std::string pct(double f) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.2f", 100 * f);
-  return b;
-}
-
-render::TableCell pct_cell(double f) { return {pct(f), 100 * f}; }
-render::TableCell m_cell(double v) {
-  if (!std::isfinite(v)) return {"-", v};
-  char b[32];
-  std::snprintf(b, sizeof b, "%.2f", v);
-  return {b, v};
-}
-
-render::Table figures_table(const std::vector<rig::RigCoverage>& all, const rig::CoverageOptions& opt) {
-  render::Table t;
-  t.id = "coverage";
-  t.title = "Rig coverage";
-  t.caption =
-      "Shares in %: grid voxels seen, floor cells (0.1 m) seen within each radius of the point below the head; "
-      "nearest floor seen, horizontal m; lost = seen without the body, not with it.";
-  t.header = {"rig", "pose", "grid cameras", "grid >= 2 cameras", "grid LiDAR", "grid both"};
-  t.best = {0, 0, 1, 1, 1, 1};
-  for (double r : opt.floor_radii_m) {
-    char b[48];
-    std::snprintf(b, sizeof b, "floor <= %.1f m cameras", r);
-    t.header.push_back(b);
-    std::snprintf(b, sizeof b, "floor <= %.1f m LiDAR", r);
-    t.header.push_back(b);
-    t.best.insert(t.best.end(), {1, 1});
-  }
-  t.header.insert(t.header.end(), {"nearest floor cameras", "nearest floor LiDAR", "grid lost to body (cameras)",
-                                   "most body pixels (camera)", "beams on body"});
-  t.best.insert(t.best.end(), {-1, -1, -1, -1, -1});
-  for (const rig::RigCoverage& rc : all)
-    for (const rig::PoseCoverage& p : rc.poses) {
-      std::vector<render::TableCell> row{{rc.rig},
-                                         {p.pose},
-                                         pct_cell(p.grid_camera),
-                                         pct_cell(p.grid_camera2),
-                                         pct_cell(p.grid_lidar),
-                                         pct_cell(p.grid_both)};
-      for (const rig::FloorDisc& d : p.floor) {
-        row.push_back(pct_cell(d.camera));
-        row.push_back(pct_cell(d.lidar));
-      }
-      double body = 0;
-      std::string worst = "-";
-      for (const rig::CameraCoverage& c : p.cameras)
-        if (c.body_pixels > body) body = c.body_pixels, worst = c.name;
-      row.push_back(m_cell(p.camera_floor_min_m));
-      row.push_back(m_cell(p.lidar_floor_min_m));
-      row.push_back(pct_cell(p.grid_lost_camera));
-      row.push_back({pct(body) + (body > 0 ? " (" + worst + ")" : ""), 100 * body});
-      row.push_back(pct_cell(p.lidar_beams_on_body));
-      t.rows.push_back(row);
-    }
-  t.mark_best();
-  return t;
-}
-
-render::Table overlaps_table(const std::vector<rig::RigCoverage>& all) {
-  render::Table t;
-  t.id = "overlaps";
-  t.title = "Overlap of neighbouring cameras";
-  t.caption =
-      "At infinity: azimuth both image at the horizon (deg), share of a's image that b also images (%), "
-      "pixels of a's centre row (native size) that b also images.";
-  t.header = {"rig", "a", "b", "horizon (deg)", "share of a (%)", "centre row (px)"};
-  t.best = {0, 0, 0, 0, 0, 0};
-  for (const rig::RigCoverage& rc : all)
-    for (const rig::CameraOverlap& o : rc.overlaps) {
-      char b[32];
-      std::snprintf(b, sizeof b, "%.1f", o.horizon_deg);
-      t.rows.push_back({{rc.rig},
-                        {o.a},
-                        {o.b},
-                        {b, o.horizon_deg},
-                        pct_cell(o.share_a),
-                        {std::to_string(o.center_row_px), double(o.center_row_px)}});
-    }
-  return t;
 }
 
 std::string html_page(const std::vector<rig::RigCoverage>& all, const std::vector<std::vector<std::string>>& images,
@@ -184,6 +102,9 @@ void register_rig_coverage(CLI::App& app, CommandContext& ctx) {
     std::set<std::string> names;
     for (const std::string& path : a->rigs) {
       rigs.push_back(Rig::load(path));
+      if (!is_safe_name(rigs.back().name))
+        throw InputError(path + ": name: '" + rigs.back().name + "' names a folder of the output: expected " +
+                         kSafeNameRule);
       if (!names.insert(rigs.back().name).second)
         throw InputError(path + ": name: '" + rigs.back().name + "' is the name of another --rig (names must differ)");
     }
@@ -205,7 +126,8 @@ void register_rig_coverage(CLI::App& app, CommandContext& ctx) {
       progress.advance();
     }
     progress.finish();
-    const render::Table figures = figures_table(all, opt), overlaps = overlaps_table(all);
+    const render::Table figures = render::rig_coverage_table(j, "coverage.json"),
+                        overlaps = render::rig_overlaps_table(j, "coverage.json");
     write_file_atomically(staging.path() / "coverage.json", j.dump(1) + "\n");
     for (const render::Table* t : {&figures, &overlaps}) {
       write_file_atomically(staging.path() / "tables" / (t->id + ".md"), t->markdown());

@@ -63,6 +63,7 @@ ReportSummary write_report(const ReportOptions& opt) {
   const Dataset* dataset = nullptr;
 #endif
   fidelity_section(m, page);
+  rig_coverage_section(m, page);
   gallery_section(m, page, dataset);
   provenance_section(m, page);
   for (const auto& t : page.tables) {

@@ -260,6 +260,7 @@ Manifest read_manifest(const fs::path& path) {
   }
   if (auto v = o.opt_str("fidelity")) m.fidelity = m.resolve(*v);
   if (auto v = o.opt_str("gate")) m.gate = m.resolve(*v);
+  if (auto v = o.opt_str("rig_coverage")) m.rig_coverage = m.resolve(*v);
   if (const json* g = o.opt("gallery")) read_gallery(m, *g, names);
   if (const json* p = o.opt("provenance")) {
     if (!p->is_object()) throw InputError(W + ": 'provenance' must be an object");
@@ -269,6 +270,8 @@ Manifest read_manifest(const fs::path& path) {
   if (!m.fidelity.empty() && !fs::exists(m.fidelity))
     throw InputError(W + ": fidelity " + m.fidelity.string() + ": file missing");
   if (!m.gate.empty() && !fs::exists(m.gate)) throw InputError(W + ": gate " + m.gate.string() + ": file missing");
+  if (!m.rig_coverage.empty() && !fs::exists(m.rig_coverage / "coverage.json"))
+    throw InputError(W + ": rig_coverage " + (m.rig_coverage / "coverage.json").string() + ": file missing");
   return m;
 }
 

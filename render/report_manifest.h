@@ -68,10 +68,11 @@ struct Manifest {
   std::vector<Finding> findings;
   std::filesystem::path dataset;  ///< empty: no dataset section
   std::string split = "all";
-  int dataset_max_frames = 200;    ///< labelled frames counted for the class frequencies
-  std::filesystem::path fidelity;  ///< annotation fidelity JSON, empty when none
-  std::filesystem::path gate;      ///< `hocc gate --out` JSON (hocc-gate/1), empty when none
-  std::string gallery_run;         ///< run whose predictions the gallery shows; empty: ground truth only
+  int dataset_max_frames = 200;        ///< labelled frames counted for the class frequencies
+  std::filesystem::path fidelity;      ///< annotation fidelity JSON, empty when none
+  std::filesystem::path gate;          ///< `hocc gate --out` JSON (hocc-gate/1), empty when none
+  std::filesystem::path rig_coverage;  ///< a `hocc rig-coverage` output folder, empty when none
+  std::string gallery_run;             ///< run whose predictions the gallery shows; empty: ground truth only
   std::string gallery_view = "chase";
   int gallery_max = 3;  ///< frames picked from the split when the gallery lists none
   bool gallery_animate = true;

@@ -46,6 +46,7 @@ std::string page_html(const Manifest& m, const Page& page) {
     << (m.findings.empty() ? "" : "<a href=\"#findings\">Findings</a>")
     << (m.dataset.empty() ? "" : "<a href=\"#dataset\">Dataset</a>")
     << (m.fidelity.empty() ? "" : "<a href=\"#fidelity\">Fidelity</a>")
+    << (m.rig_coverage.empty() ? "" : "<a href=\"#rig\">Sensor coverage</a>")
     << (m.has_gallery || !m.dataset.empty() ? "<a href=\"#gallery\">Gallery</a>" : "")
     << "<a href=\"#provenance\">Provenance</a></nav>\n";
   o << page.body.str();

@@ -57,8 +57,11 @@ std::string findings_count(const std::vector<FindingCheck>& checks);
 /// holds, is reversed or is unresolved. Nothing when the manifest has none.
 void findings_section(const Manifest& m, Page& page);
 #endif
-/// The annotation fidelity JSON as tables of its leaves.
+/// The annotation fidelity JSON as one table (all clips, then each), per-class IoU folded away.
 void fidelity_section(const Manifest& m, Page& page);
+/// A `hocc rig-coverage` output: its two tables and, per rig, each pose's floor map and the
+/// camera footprints (copied under img/). Nothing when the manifest names none.
+void rig_coverage_section(const Manifest& m, Page& page);
 /// Rendered views of the gallery frames (PNG and animated WebP under img/); `ds` is the opened
 /// dataset, nullptr when there is none (frames by clip / frame then are an error).
 void gallery_section(const Manifest& m, Page& page, const Dataset* ds);

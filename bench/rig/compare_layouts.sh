@@ -16,7 +16,7 @@ out=results/rig
 mkdir -p $out/img
 for w in flat home; do
   cp "$work/$w/coverage.json" "$out/${w}_coverage.json"
-  for f in coverage.md overlaps.md; do cp "$work/$w/tables/$f" "$out/${w}_$f"; done
+  for f in coverage overlaps; do cp "$work/$w/tables/rig_$f.md" "$out/${w}_$f.md"; done
 done
 for f in humanoid_head/carry_floor humanoid_chest/carry_floor humanoid_head/footprints \
          humanoid_head_pitched/footprints humanoid_chest/carry_topview humanoid_head_lidar_tilt/walk_floor; do

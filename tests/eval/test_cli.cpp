@@ -327,10 +327,10 @@ TEST(Cli, RigCoverageComparesRigsAndWritesItsPage) {
   };
   EXPECT_GT(front_body(1), 0.2);
   EXPECT_LT(front_body(0), 0.05);
-  const std::string md = read_file(out / "cov" / "tables" / "coverage.md");
+  const std::string md = read_file(out / "cov" / "tables" / "rig_coverage.md");
   EXPECT_EQ(std::count(md.begin(), md.end(), '\n'), 2 + 2 + 4) << md;  // title, blank, header, rule, 4 rows
-  for (const char* f :
-       {"tables/overlaps.md", "tables/coverage.csv", "humanoid_chest/carry_floor.png", "humanoid_head/footprints.png"})
+  for (const char* f : {"tables/rig_overlaps.md", "tables/rig_coverage.csv", "humanoid_chest/carry_floor.png",
+                        "humanoid_head/footprints.png"})
     EXPECT_TRUE(fs::exists(out / "cov" / f)) << f;
   EXPECT_NE(read_file(out / "cov" / "index.html").find("humanoid_chest/carry_floor.png"), std::string::npos);
   EXPECT_EQ(run(args).status, 2);  // exists

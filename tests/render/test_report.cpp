@@ -17,6 +17,7 @@
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/occupancy.h"
+#include "render/panels.h"
 #include "render/report.h"
 #include "common/scored_results.h"
 #ifdef HOCC_RENDER_HAS_DATA
@@ -148,6 +149,40 @@ struct Fixture {
                 {"sample_spacing_m", 0.02},
                 {"all", fid(0.185, 0.149, 0.615)},
                 {"clips", {{"train_0000", fid(0.142, 0.103, 0.598)}, {"val_0000", fid(0.2, 0.2, 0.6)}}}});
+    // A `hocc rig-coverage` output of one rig in one pose (its JSON's layout, two small images).
+    const json pose = {
+        {"pose", "none"},
+        {"grid",
+         {{"camera", 0.995},
+          {"camera2", 0.95},
+          {"lidar", 0.56},
+          {"both", 0.55},
+          {"lost_camera", 0.0},
+          {"lost_lidar", 0.0}}},
+        {"floor",
+         {{{"radius_m", 2.0},
+           {"camera", 0.43},
+           {"lidar", 0.66},
+           {"both", 0.3},
+           {"either", 0.8},
+           {"lost_camera", 0.0}}}},
+        {"camera_floor_min_m", 1.49},
+        {"lidar_floor_min_m", 1.23},
+        {"lidar_beams_on_body", 0.0},
+        {"cameras",
+         {{{"name", "front"}, {"grid", 0.3}, {"floor", 0.1}, {"body_pixels", 0.0}, {"floor_min_m", nullptr}}}}};
+    write_json(
+        d / "cov" / "coverage.json",
+        {{"body", "humanoid"},
+         {"world", "flat floor"},
+         {"rigs",
+          {{{"rig", "r1"},
+            {"world", "flat floor"},
+            {"poses", {pose}},
+            {"overlaps",
+             {{{"a", "front"}, {"b", "left"}, {"horizon_deg", 58.0}, {"share_a", 0.505}, {"center_row_px", 472}}}}}}}});
+    for (const char* f : {"none_floor.png", "footprints.png"})
+      write_png(d / "cov" / "r1" / f, cv::Mat(16, 16, CV_8UC3, cv::Scalar(30, 120, 200)));
     // A bare ground truth / prediction pair on the humanoid grid for the gallery.
     const GridSpec g = GridSpec::humanoid();
     OccupancyFrame gt = OccupancyFrame::empty(g, 0), pr;
@@ -176,6 +211,7 @@ struct Fixture {
            {"variable", "frames"},
            {"runs", {"hocc_f1", "hocc_f2", "humanoidocc"}}}}},
         {"fidelity", "fidelity.json"},
+        {"rig_coverage", "cov"},
         {"gallery", {{"frames", {{{"title", "bare pair"}, {"gt", "gallery/gt.npz"}, {"pred", "gallery/pred.npz"}}}}}},
         {"provenance",
          {{"git_commit", "0123abcd"},
@@ -256,6 +292,13 @@ TEST(Report, TablesHoldTheResultNumbers) {
   EXPECT_NE(slurp(out / "tables" / "fidelity_classes.csv").find("wall,25.00,\r\n"), std::string::npos);
   EXPECT_NE(html.find("<details><summary>per class</summary>"), std::string::npos);
   EXPECT_TRUE(fs::exists(out / "provenance" / "fidelity.json"));
+  // Sensor coverage: its two tables and the rig's images beside the page.
+  EXPECT_NE(slurp(out / "tables" / "rig_coverage.csv").find("r1,none,99.50,95.00,56.00,55.00,43.00,66.00,1.49,1.23"),
+            std::string::npos)
+      << slurp(out / "tables" / "rig_coverage.csv");
+  EXPECT_NE(slurp(out / "tables" / "rig_overlaps.csv").find("r1,front,left,58.0,50.50,472"), std::string::npos);
+  EXPECT_TRUE(fs::exists(out / "img" / "rig_r1_footprints.png"));
+  EXPECT_NE(html.find("<a href=\"#rig\">Sensor coverage</a>"), std::string::npos);
   EXPECT_NE(slurp(out / "tables" / "provenance.csv").find("0123abcd"), std::string::npos);
   EXPECT_TRUE(fs::exists(out / "assets" / "vega-lite.min.js"));
   EXPECT_TRUE(fs::exists(out / "provenance" / "manifest.json"));
@@ -615,6 +658,19 @@ TEST(Report, MissingOrMalformedResultsGiveAClearErrorAndNoReport) {
   m7["fidelity"] = "fid.json";
   write_json(f.dir.path / "m7.json", m7);
   expect_error_and_nothing_written(f.dir.path / "m7.json", out, "fid.json: all: missing");
+  // A rig-coverage folder without its JSON, and one whose JSON lacks a field.
+  json m8 = m;
+  m8["rig_coverage"] = "nowhere";
+  write_json(f.dir.path / "m8.json", m8);
+  expect_error_and_nothing_written(f.dir.path / "m8.json", out, "rig_coverage " + (f.dir.path / "nowhere").string());
+  json cov = json::parse(slurp(f.dir.path / "cov" / "coverage.json"));
+  cov["rigs"][0]["poses"][0].erase("lidar_floor_min_m");
+  write_json(f.dir.path / "cov2" / "coverage.json", cov);
+  json m9 = m;
+  m9["rig_coverage"] = "cov2";
+  write_json(f.dir.path / "m9.json", m9);
+  expect_error_and_nothing_written(f.dir.path / "m9.json", out,
+                                   "coverage.json: rigs[0].poses[0]: lidar_floor_min_m: missing");
 }
 
 // ---- headless Chromium ----

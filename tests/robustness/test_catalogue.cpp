@@ -411,6 +411,13 @@ std::vector<Case> catalogue() {
         return "rig-coverage --rig " + q(d / "rig.yaml") + " --out " + q(d / "out");
       },
       {"DIR/rig.yaml: lidar.min_rnage_m: unknown key"}, {"out"});
+  add(c, "rig-coverage/rig name that is a path",
+      [](const fs::path& d) {
+        put(d / "rig.yaml", replace_first(read_file(kConfigs / "rig" / "humanoid_head.yaml"), "name: humanoid_head",
+                                          "name: ../../escaped"));
+        return "rig-coverage --rig " + q(d / "rig.yaml") + " --out " + q(d / "out" / "cov");
+      },
+      {"DIR/rig.yaml: name: '../../escaped' names a folder of the output"}, {"out", "escaped"});
   add(c, "rig-coverage/two rigs of one name",
       [head](const fs::path& d) { return "rig-coverage --rig " + head + " --rig " + head + " --out " + q(d / "out"); },
       {"humanoid_head.yaml: name: 'humanoid_head' is the name of another --rig"}, {"out"});
