@@ -28,8 +28,8 @@ bool on_floor(const sim::Hit& h, const Eigen::Vector3f& p, double floor_z) {
   return !h.body && h.normal.z() > 0.9f && std::abs(p.z() - floor_z) < kFloorTol;
 }
 
-/// Casts the rays o[i] -> targets[i]; seen[i] = 1 when nothing lies nearer than |target - o| - tol.
-/// blocked_by_body[i] (optional) = 1 when the first surface in the way is the body.
+/// Casts the rays o -> targets[i]; seen[i] = 1 when no surface (world or body) lies nearer than
+/// |targets[i] - o| - tol.
 void lines_of_sight(const sim::RayCaster& caster, const Eigen::Vector3f& o, const std::vector<Eigen::Vector3f>& targets,
                     float tol, int threads, std::vector<uint8_t>* seen) {
   const size_t n = targets.size();
