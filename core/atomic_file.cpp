@@ -9,6 +9,8 @@
 #include <sstream>
 #include <vector>
 
+#include <opencv2/imgcodecs.hpp>
+
 #include "core/error.h"
 
 namespace fs = std::filesystem;
@@ -121,6 +123,16 @@ void StagingDir::commit() {
   if (fs::exists(final_)) fs::remove_all(final_);
   fs::rename(staging_, final_);
   committed_ = true;
+}
+
+}  // namespace hocc
+
+namespace hocc {
+
+void write_png(const std::filesystem::path& path, const cv::Mat& image) {
+  std::vector<uchar> buf;
+  if (image.empty() || !cv::imencode(".png", image, buf)) throw InputError(path.string() + ": could not encode PNG");
+  write_file_atomically(path, std::string(buf.begin(), buf.end()));
 }
 
 }  // namespace hocc

@@ -8,6 +8,8 @@
 #include <functional>
 #include <string>
 
+#include <opencv2/core.hpp>
+
 namespace hocc {
 
 /// Calls write(tmp_path) and renames tmp_path to `path` when it returns; removes tmp_path when
@@ -21,6 +23,10 @@ void check_file_target(const std::filesystem::path& path);
 
 /// Writes `bytes` to `path` atomically. Throws InputError naming the path on failure.
 void write_file_atomically(const std::filesystem::path& path, const std::string& bytes);
+
+/// Encodes a BGR (or grey) 8-bit image as PNG and writes it atomically. Throws InputError naming
+/// the path when the image is empty or cannot be encoded.
+void write_png(const std::filesystem::path& path, const cv::Mat& image);
 
 /// Reads a whole file. Throws InputError naming the path when it is missing or unreadable.
 std::string read_file(const std::filesystem::path& path);

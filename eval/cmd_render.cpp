@@ -99,12 +99,12 @@ void render_label_files(const RenderArgs& a, const fs::path& out) {
     if (!a.pred.empty()) pred = read_occupancy(a.pred, gt.dims, false);
     for (const std::string& v : a.views) {
       const render::ViewCamera cam = render::view_by_name(v, grid, double(ro.width) / ro.height);
-      render::write_png(out / (stem + "_" + view_stem(v) + ".png"),
+      write_png(out / (stem + "_" + view_stem(v) + ".png"),
                         render::render_grid(renderer, grid, gt.semantics, pal, cam, ro));
       if (pred) {
         const auto panel = render::comparison_panel(renderer, grid, cs, gt.semantics, pred->semantics, cam, ro,
                                                     gt.mask_camera.empty() ? nullptr : &gt.mask_camera);
-        render::write_png(out / (stem + "_comparison_" + view_stem(v) + ".png"), panel.image);
+        write_png(out / (stem + "_comparison_" + view_stem(v) + ".png"), panel.image);
       }
     }
     if (a.turntable > 0) {
@@ -170,7 +170,7 @@ void render_dataset(const RenderArgs& a, const fs::path& out) {
           const bool per_view = img.name == "occupancy" || img.name == "comparison";
           if (!per_view && v != a.views.front()) continue;  // camera and LiDAR views do not depend on --view
           const std::string name = per_view && a.views.size() > 1 ? img.name + "_" + view_stem(v) : img.name;
-          render::write_png(out / clip / f / (name + ".png"), img.image);
+          write_png(out / clip / f / (name + ".png"), img.image);
           if (a.animate && v == a.views.front() && img.name == (pred ? "comparison" : "occupancy"))
             seq.push_back(img.image);
         }

@@ -13,12 +13,6 @@
 
 namespace hocc::render {
 
-void write_png(const std::filesystem::path& path, const cv::Mat& bgr) {
-  std::vector<uint8_t> buf;
-  if (bgr.empty() || !cv::imencode(".png", bgr, buf)) throw InputError(path.string() + ": could not encode PNG");
-  write_file_atomically(path, std::string(buf.begin(), buf.end()));
-}
-
 // ---------------------------------------------------------------- error view
 
 std::vector<uint8_t> classify_errors(const std::vector<uint8_t>& gt, const std::vector<uint8_t>& pred,

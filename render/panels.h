@@ -15,6 +15,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "core/atomic_file.h"
 #include "core/classset.h"
 #include "core/grid.h"
 #include "core/rig.h"
@@ -23,8 +24,7 @@
 
 namespace hocc::render {
 
-/// Writes a BGR image as PNG atomically (temporary file + rename); InputError naming the path on failure.
-void write_png(const std::filesystem::path& path, const cv::Mat& bgr);
+// write_png (core/atomic_file.h) writes the panels.
 
 // ---- error view ----
 

@@ -16,12 +16,6 @@ namespace {
 
 nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
-void write_png(const std::filesystem::path& path, const cv::Mat& img) {
-  std::vector<uchar> buf;
-  if (!cv::imencode(".png", img, buf)) throw InputError(path.string() + ": could not encode PNG");
-  write_file_atomically(path, std::string(buf.begin(), buf.end()));
-}
-
 // Colours (BGR) of the floor map's classes.
 const cv::Scalar kBoth(80, 175, 76), kCameras(229, 136, 30), kLidar(0, 152, 255), kNeither(48, 48, 48),
     kLost(54, 67, 244), kText(235, 235, 235);
