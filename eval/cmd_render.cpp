@@ -100,7 +100,7 @@ void render_label_files(const RenderArgs& a, const fs::path& out) {
     for (const std::string& v : a.views) {
       const render::ViewCamera cam = render::view_by_name(v, grid, double(ro.width) / ro.height);
       write_png(out / (stem + "_" + view_stem(v) + ".png"),
-                        render::render_grid(renderer, grid, gt.semantics, pal, cam, ro));
+                render::render_grid(renderer, grid, gt.semantics, pal, cam, ro));
       if (pred) {
         const auto panel = render::comparison_panel(renderer, grid, cs, gt.semantics, pred->semantics, cam, ro,
                                                     gt.mask_camera.empty() ? nullptr : &gt.mask_camera);
