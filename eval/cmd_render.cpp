@@ -97,14 +97,17 @@ void render_label_files(const RenderArgs& a, const fs::path& out) {
     const std::string stem = fs::path(file).stem().string();
     std::optional<OccupancyFrame> pred;
     if (!a.pred.empty()) pred = read_occupancy(a.pred, gt.dims, false);
+    std::string errors;  // the counts do not depend on the view: one summary per file
     for (const std::string& v : a.views) {
       const render::ViewCamera cam = render::view_by_name(v, grid, double(ro.width) / ro.height);
       write_png(out / (stem + "_" + view_stem(v) + ".png"),
                 render::render_grid(renderer, grid, gt.semantics, pal, cam, ro));
       if (pred) {
         const auto panel = render::comparison_panel(renderer, grid, cs, gt.semantics, pred->semantics, cam, ro,
-                                                    gt.mask_camera.empty() ? nullptr : &gt.mask_camera);
+                                                    gt.mask_camera.empty() ? nullptr : &gt.mask_camera,
+                                                    gt.mask_lidar.empty() ? nullptr : &gt.mask_lidar);
         write_png(out / (stem + "_comparison_" + view_stem(v) + ".png"), panel.image);
+        errors = panel.summary();
       }
     }
     if (a.turntable > 0) {
@@ -120,6 +123,7 @@ void render_label_files(const RenderArgs& a, const fs::path& out) {
       render::write_vti(out / (stem + ".vti"), grid, layers, &cs);
     }
     std::cout << file << ": " << grid.describe() << ", class set " << cs.name << "\n";
+    if (!errors.empty()) std::cout << a.pred << " against " << file << ": " << errors << "\n";
   }
 }
 

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/atomic_file.h"
+#include "core/occupancy.h"
 #include "common/cli_util.h"
 #include "data/dataset.h"
 
@@ -338,4 +339,38 @@ TEST(Cli, RigCoverageComparesRigsAndWritesItsPage) {
   ASSERT_EQ(run(args + " --force").status, 0);
   EXPECT_EQ(read_file(out / "cov" / "coverage.json"), before);
   fs::remove_all(out);
+}
+
+// Bare label files against a prediction: the error views count over the LiDAR and camera masks
+// (a frame whose camera mask is empty is still scored over what the LiDAR saw) and say so.
+TEST(Cli, RenderLabelsAgainstPredCountsOverBothMasks) {
+  const fs::path dir = temp("render_pred");
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const GridSpec grid = GridSpec::humanoid();
+  OccupancyFrame gt = OccupancyFrame::empty(grid, 0);
+  OccupancyFrame pred = gt;
+  pred.mask_camera.clear();
+  pred.mask_lidar.clear();
+  int n = 0;
+  for (int x = 100; x < 110; ++x)
+    for (int y = 100; y < 110; ++y, ++n) {
+      const size_t v = grid.flat(x, y, 0);
+      gt.semantics[v] = 5;                // floor
+      gt.mask_lidar[v] = 1;               // seen by the LiDAR only: the camera mask stays empty
+      pred.semantics[v] = n % 2 ? 5 : 6;  // half floor, half wall
+    }
+  write_occupancy(dir / "gt.npz", gt);
+  write_occupancy(dir / "pred.npz", pred);
+  const Result r = run("render --labels " + (dir / "gt.npz").string() + " --pred " + (dir / "pred.npz").string() +
+                       " --view bev --width 64 --height 48 --out " + (dir / "img").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("errors over the observed voxels (100, in the LiDAR or camera mask): TP 50, FP 0, FN 0, "
+                          "wrong class 50"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("inside the camera mask (0 voxels)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("nearly empty"), std::string::npos) << r.output;
+  EXPECT_TRUE(fs::exists(dir / "img" / "gt_comparison_bev.png"));
+  fs::remove_all(dir);
 }
