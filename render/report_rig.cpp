@@ -5,6 +5,7 @@
 #include "core/error.h"
 #include "core/json_fields.h"
 #include "core/names.h"
+#include "data/rig/coverage_files.h"
 #include "render/report_page.h"
 #include "render/report_sections.h"
 #include "render/rig_tables.h"
@@ -31,8 +32,8 @@ void rig_coverage_section(const Manifest& m, Page& page) {
     if (!is_safe_name(rig))
       throw InputError(where + ": rig '" + rig + "' names image files: expected " + kSafeNameRule);
     std::vector<std::string> files;
-    for (const json& p : r["poses"]) files.push_back(p["pose"].get<std::string>() + "_floor.png");
-    files.push_back("footprints.png");
+    for (const json& p : r["poses"]) files.push_back(rig::floor_map_file(p["pose"].get<std::string>()));
+    files.push_back(rig::kFootprintsFile);
     page.body << "<div class=\"frame\"><h3>" << html_escape(rig) << "</h3>\n";
     for (const std::string& f : files) {
       const fs::path src = m.rig_coverage / rig / f;

@@ -379,11 +379,11 @@ RigCoverage measure_rig_coverage(const Rig& rig, const std::vector<BodyPose>& po
   rc.poses.push_back(m.measure(std_poses.front(), nullptr));  // "none": the reference of the lost shares
   for (const BodyPose& p : poses)
     if (p.body) rc.poses.push_back(m.measure(p, &rc.poses.front()));
-  rc.overlaps = camera_overlaps(rig);
+  rc.overlaps = camera_overlaps(rig, opt.pixel_width);
   return rc;
 }
 
-std::vector<CameraOverlap> camera_overlaps(const Rig& rig) {
+std::vector<CameraOverlap> camera_overlaps(const Rig& rig, int pixel_width) {
   const size_t n = rig.cameras.size();
   std::vector<size_t> order(n);
   for (size_t i = 0; i < n; ++i) order[i] = i;
@@ -406,8 +406,8 @@ std::vector<CameraOverlap> camera_overlaps(const Rig& rig) {
       both += images(a, d) && images(b, d);
     }
     ov.horizon_deg = both * kStepDeg;
-    // Pixels of a (scaled to 240 wide) whose directions b images; a's centre row at native size.
-    const double s = std::min(1.0, 240.0 / a.model.width);
+    // Pixels of a (scaled to pixel_width) whose directions b images; a's centre row at native size.
+    const double s = std::min(1.0, double(pixel_width) / a.model.width);
     const RayTable table = RayTable::build(s < 1.0 ? a.model.scaled(s) : a.model);
     size_t valid = 0, shared = 0;
     for (size_t p = 0; p < table.rays.size(); ++p) {

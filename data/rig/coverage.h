@@ -138,7 +138,8 @@ RigCoverage measure_rig_coverage(const Rig& rig, const std::vector<BodyPose>& po
                                  const CoverageOptions& options);
 
 /// Overlaps of the cameras ordered by the azimuth of their optical axes, neighbours cyclically
-/// (one pair for 2 cameras, none for fewer).
-std::vector<CameraOverlap> camera_overlaps(const Rig& rig);
+/// (one pair for 2 cameras, none for fewer). `pixel_width`: the share of each image is counted on
+/// the camera scaled to this width (native if smaller), as CoverageOptions::pixel_width.
+std::vector<CameraOverlap> camera_overlaps(const Rig& rig, int pixel_width = 240);
 
 }  // namespace hocc::rig

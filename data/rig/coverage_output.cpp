@@ -9,6 +9,7 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "data/rig/coverage_files.h"
 
 namespace hocc::rig {
 
@@ -206,14 +207,14 @@ std::vector<std::string> write_coverage_images(const RigCoverage& rc, const Cove
   if (rc.poses.empty() || rc.poses.front().pose != "none") throw std::logic_error("coverage without the none pose");
   const PoseCoverage& none = rc.poses.front();
   for (const PoseCoverage& p : rc.poses) {
-    files.push_back(p.pose + "_floor.png");
+    files.push_back(floor_map_file(p.pose));
     write_png(dir / files.back(), floor_map(rc, p, none, opt));
-    files.push_back(p.pose + "_topview.png");
+    files.push_back(top_view_file(p.pose));
     write_png(dir / files.back(), top_view(rc, p, opt));
   }
   std::vector<std::string> names;
   for (const CameraCoverage& c : none.cameras) names.push_back(c.name);
-  files.push_back("footprints.png");
+  files.push_back(kFootprintsFile);
   write_png(dir / files.back(), footprints(rc, none, opt, names));
   return files;
 }

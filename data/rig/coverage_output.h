@@ -19,7 +19,8 @@ nlohmann::json coverage_json(const RigCoverage& rc, const CoverageOptions& optio
 /// the feet (floor cells seen by cameras and LiDAR, cameras only, LiDAR only, neither, lost to the
 /// body; the body's footprint; circles at the floor radii) and P_topview.png, the share of each grid
 /// column's voxels the cameras see; and footprints.png, each camera's floor footprint (pose
-/// "none"). Returns the file names written, in that order. Deterministic.
+/// "none"); the names are those of data/rig/coverage_files.h. Returns the file names written, in
+/// that order. Deterministic.
 std::vector<std::string> write_coverage_images(const RigCoverage& rc, const CoverageOptions& options,
                                                const std::filesystem::path& dir);
 
