@@ -29,6 +29,7 @@ LssCameraConfig LssCameraConfig::from_config(const ConfigNode& node, double dept
     c.depth_loss_weight = dn.get<double>("loss_weight", c.depth_loss_weight);
     if (!(c.depth_loss_weight >= 0 && std::isfinite(c.depth_loss_weight))) dn.fail_key("loss_weight", "must be >= 0");
     c.depth_target_occupancy = models::get_choice(dn, "target", "lidar", {"lidar", "occupancy"}) == "occupancy";
+    c.depth_ray_input = dn.get<bool>("ray_input", false);
     if (!(c.depth_min_m > 0 && c.depth_max_m > c.depth_min_m && std::isfinite(c.depth_max_m)))
       dn.fail("expected 0 < min_m < max_m (metres along the ray)");
     dn.finish();
@@ -106,6 +107,14 @@ torch::Tensor lift_points(const torch::Tensor& rays, const torch::Tensor& T_ego_
   return pts;
 }
 
+torch::Tensor ego_ray_channels(const Frustum& frustum, const torch::Tensor& T_ego_from_cam, int64_t fH, int64_t fW) {
+  const int64_t B = frustum.rays.size(0), N = frustum.rays.size(1);
+  torch::Tensor R = T_ego_from_cam.to(torch::kDouble).slice(2, 0, 3).slice(3, 0, 3);  // [B, N, 3, 3]
+  torch::Tensor dirs = torch::matmul(frustum.rays, R.transpose(2, 3));                // [B, N, P, 3]
+  dirs = dirs * frustum.valid.unsqueeze(3).to(torch::kDouble);                        // no ray: 0
+  return dirs.permute({0, 1, 3, 2}).reshape({B * N, 3, fH, fW}).to(torch::kFloat);
+}
+
 torch::Tensor lss_pool_3d(const torch::Tensor& depth, const torch::Tensor& context, const torch::Tensor& points_ego,
                           const torch::Tensor& valid, const models::BevGrid& bev, double z_min_m, double z_max_m,
                           int64_t nz) {
@@ -155,7 +164,7 @@ LssCamera::LssCamera(torch::nn::Module& owner, const LssCameraConfig& cfg, int64
   std::vector<int64_t> chans;
   for (auto st : cfg.backbone.out_stages) chans.push_back(cfg.backbone.stage_channels(st));
   fpn_ = owner.register_module("image_neck", models::FPN(chans, cfg.fpn));
-  int64_t in = cfg.fpn.out_channels;
+  int64_t in = cfg.fpn.out_channels + (cfg.depth_ray_input ? 3 : 0);
   if (cfg.encoder_convs > 0) {
     torch::nn::Sequential enc;
     for (int64_t k = 0; k < cfg.encoder_convs; ++k, in = cfg.encoder_channels)
@@ -200,11 +209,13 @@ LssCamera::Lifted LssCamera::lift(const models::FrameBatch& in, bool training, c
     feats = fpn_->forward(feats);
   }
   torch::Tensor x = feats[0];
+  const int64_t D = cfg_.depth_bins, fH = x.size(2), fW = x.size(3);
+  Frustum fr = frustum_rays(in.cameras, in.img_aug, B, cfg_.image_w, cfg_.image_h, fW, fH, cfg_.projection);
+  if (cfg_.depth_ray_input) x = torch::cat({x, ego_ray_channels(fr, in.T_ego_from_cam, fH, fW).to(x.dtype())}, 1);
   if (depth_encoder_) {
     models::MacScope sc("depth_encoder");
     x = depth_encoder_->forward(x);
   }
-  const int64_t D = cfg_.depth_bins, fH = x.size(2), fW = x.size(3);
   Lifted out;
   {
     models::MacScope sc("depth_net");
@@ -220,7 +231,6 @@ LssCamera::Lifted LssCamera::lift(const models::FrameBatch& in, bool training, c
   }
 
   // Lift: every (bin, pixel) point in the ego frame; BEV augmentation (lidar_aug) applied forward.
-  Frustum fr = frustum_rays(in.cameras, in.img_aug, B, cfg_.image_w, cfg_.image_h, fW, fH, cfg_.projection);
   out.points_ego = lift_points(fr.rays, in.T_ego_from_cam, bins_, in.lidar_aug);
   out.valid = fr.valid;
   const models::DepthBins bins{cfg_.depth_min_m, (cfg_.depth_max_m - cfg_.depth_min_m) / double(D), D};

@@ -14,10 +14,16 @@
 //   projection: distortion_aware | pinhole      image_size: [W, H]
 //   image_backbone: ResNetConfig (required)     fpn: FPNConfig (its finest output is lifted)
 //   depth: {min_m, max_m, bins, loss_weight,    distance range along the ray (metres), number of
-//           target}                             bins D, weight of the depth loss (0 = off), its
+//           target, ray_input}                  bins D, weight of the depth loss (0 = off), its
 //                                               target: lidar (BEVDepth: the cells LiDAR points
 //                                               fall in) or occupancy (every cell, from the
-//                                               ground truth's first occupied voxel on its ray)
+//                                               ground truth's first occupied voxel on its ray);
+//                                               ray_input (default false): the depth net (and the
+//                                               depth encoder) also read each feature pixel's unit
+//                                               ray in the ego frame, 3 channels (CAM-Convs' idea:
+//                                               a convolution cannot tell where in the image it is,
+//                                               and on a fixed rig the ray's elevation gives the
+//                                               floor's distance)
 //   context_channels (C)
 //   depth_encoder: {channels, convs (1..16)}     optional Conv3x3-BN-ReLU blocks before the 1x1
 //                                               depth / context conv (BEVFusion's DepthLSS: 2 x 256)
@@ -49,6 +55,7 @@ struct LssCameraConfig {
   int64_t depth_bins = 50;
   double depth_loss_weight = 1.0;       ///< BEVDepth's depth BCE (models.md 3.5); 0 = no depth supervision
   bool depth_target_occupancy = false;  ///< depth.target: occupancy (FrameBatch::labels), not LiDAR points
+  bool depth_ray_input = false;         ///< depth.ray_input: the ego-frame rays as 3 more input channels
   int64_t context_channels = 64;
   int64_t encoder_channels = 0, encoder_convs = 0;  ///< depth_encoder; 0 convs = the 1x1 conv alone
   DepthNetConfig depth_net;                         ///< the plain 1x1 conv unless depth_net.cm
@@ -79,6 +86,11 @@ Frustum frustum_rays(const std::vector<CameraModel>& cams, const torch::Tensor& 
 /// Returns [B, N, D, P, 3] double, ego frame, metres.
 torch::Tensor lift_points(const torch::Tensor& rays, const torch::Tensor& T_ego_from_cam, const torch::Tensor& bins_m,
                           const torch::Tensor& lidar_aug);
+
+/// The frustum's unit rays rotated into the ego frame (T_ego_from_cam [B, N, 4, 4]; no BEV
+/// augmentation: a ray's elevation is what matters), as image channels [B N, 3, fH, fW] float
+/// (x, y, z; 0 where a pixel has no ray). The depth net's input with depth.ray_input.
+torch::Tensor ego_ray_channels(const Frustum& frustum, const torch::Tensor& T_ego_from_cam, int64_t fH, int64_t fW);
 
 /// LSS voxel pooling (models.md 3.4, the index_add variant) into nz height slabs of equal
 /// thickness (z_max_m - z_min_m) / nz:

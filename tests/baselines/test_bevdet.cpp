@@ -306,6 +306,38 @@ TEST(BevDet, ImageSemanticAuxTrainsTheContextOnPointLabels) {
             std::string::npos);
 }
 
+// depth.ray_input: the depth net reads each feature pixel's ego-frame ray as 3 more channels, so
+// pitching the cameras (same images) changes the predicted depth; without it it cannot.
+TEST(BevDet, RayInputFeedsTheEgoRaysToTheDepthNet) {
+  const FrameBatch b = ring_batch(*tiny_model(), 1, 0, 5);
+  FrameBatch pitched = b;
+  const double a = 0.3;  // rad, about the ego x axis
+  torch::Tensor R = torch::eye(4, torch::kDouble);
+  R[1][1] = std::cos(a), R[1][2] = -std::sin(a), R[2][1] = std::sin(a), R[2][2] = std::cos(a);
+  pitched.T_ego_from_cam = torch::matmul(R, b.T_ego_from_cam);
+  for (bool rays : {false, true}) {
+    std::string y = tiny_yaml();
+    if (rays) y.replace(y.find("bins: 12"), 8, "bins: 12, ray_input: true");
+    const LssCameraConfig cfg = LssCameraConfig::from_config(ConfigNode::parse(y, "m.yaml").child("network"), 1.0);
+    EXPECT_EQ(cfg.depth_ray_input, rays);
+    torch::nn::Module owner;
+    LssCamera cam(owner, cfg, 4);
+    EXPECT_EQ(owner.named_parameters()["depth_net.weight"].size(1), 16 + (rays ? 3 : 0));
+    owner.eval();
+    torch::NoGradGuard ng;
+    const double change =
+        (cam.lift(b, false, "t").depth - cam.lift(pitched, false, "t").depth).abs().max().item<double>();
+    if (rays) EXPECT_GT(change, 1e-4);
+    else EXPECT_EQ(change, 0.0);
+  }
+  const Frustum fr = frustum_rays(b.cameras, b.img_aug, 1, 64, 48, 8, 6, models::ProjectionMode::kDistortionAware);
+  const torch::Tensor ch = ego_ray_channels(fr, b.T_ego_from_cam, 6, 8);
+  ASSERT_EQ(ch.sizes(), (std::vector<int64_t>{3, 3, 6, 8}));
+  // Unit rays where the camera model gives one, zeros elsewhere.
+  const torch::Tensor norm = ch.pow(2).sum(1).sqrt();
+  EXPECT_NEAR(norm.max().item<double>(), 1.0, 1e-5);
+}
+
 TEST(BevDet, OverfitsTwoFrames) {
   auto m = tiny_model("", 1);
   std::vector<FrameBatch> frames;
