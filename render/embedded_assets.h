@@ -11,5 +11,7 @@ namespace hocc::render::embedded {
 std::string_view report_css();
 /// render/assets/page/report.js: draws every chart spec of the page with vega-embed (inlined in <script>).
 std::string_view report_js();
+/// render/assets/page/viewer.js: the gallery's 3D viewer (inlined when the page has one; report_viewer.h).
+std::string_view viewer_js();
 
 }  // namespace hocc::render::embedded

@@ -32,9 +32,9 @@ ReportSummary write_report(const ReportOptions& opt) {
   using namespace report;
   if (fs::exists(opt.out) && !opt.force) throw InputError(opt.out.string() + ": exists (pass --force to replace it)");
   const Manifest m = read_manifest(opt.manifest);  // every result is read and checked before anything is written
-  for (const char* f : {"vega.min.js", "vega-lite.min.js", "vega-embed.min.js"})
+  for (const char* f : {"vega.min.js", "vega-lite.min.js", "vega-embed.min.js", "three.min.js", "OrbitControls.js"})
     if (!fs::exists(report_asset_dir() / f))
-      throw InputError(report_asset_dir().string() + ": bundled chart library " + f +
+      throw InputError(report_asset_dir().string() + ": bundled library " + f +
                        " missing (set HOCC_RENDER_ASSETS to the render/assets folder)");
   StagingDir staging(opt.out, "report");
   Page page;

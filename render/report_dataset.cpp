@@ -16,6 +16,7 @@
 #include "render/report_charts.h"
 #include "render/report_page.h"
 #include "render/report_sections.h"
+#include "render/report_viewer.h"
 #include "render/voxel_renderer.h"
 
 namespace fs = std::filesystem;
@@ -141,6 +142,9 @@ void dataset_gallery(const Manifest& m, Page& page, const Dataset& ds) {
         seq[it.clip].push_back(small);
       }
     }
+    if (ds.has_labels(it.clip, it.frame))
+      page.body << viewer_frame(page, it.clip + "_" + it.frame, ds.grid(), ds.classes(),
+                                ds.read_labels(it.clip, it.frame), pred ? &*pred : nullptr);
     page.body << "</div>\n";
   }
   if (m.gallery_animate)

@@ -12,6 +12,7 @@
 #include "render/panels.h"
 #include "render/report_page.h"
 #include "render/report_sections.h"
+#include "render/report_viewer.h"
 #include "render/voxel_renderer.h"
 
 namespace hocc::render::report {
@@ -45,10 +46,12 @@ void bare_gallery(const Manifest& m, Page& page) {
           comparison_panel(renderer, g, cs, gt.semantics, pr.semantics, cam, ro, &gt.mask_camera, &gt.mask_lidar);
       page.write_img(stem + "_comparison.png", p.image);
       page.body << figure("img/" + stem + "_comparison.png", "ground truth | prediction; " + p.summary());
+      page.body << viewer_frame(page, stem, g, cs, gt, &pr);
     } else {
       page.write_img(stem + "_occupancy.png",
                      render_grid(renderer, g, gt.semantics, VoxelPalette::from_classes(cs), cam, ro));
       page.body << figure("img/" + stem + "_occupancy.png", "ground truth");
+      page.body << viewer_frame(page, stem, g, cs, gt, nullptr);
     }
     if (m.gallery_animate) {
       RenderOptions small = ro;

@@ -57,7 +57,9 @@ std::string page_html(const Manifest& m, const Page& page) {
     o << "<script type=\"application/json\" class=\"vl-spec\" data-target=\"chart-" << html_escape(c.id) << "\">"
       << spec << "</script>\n";
   }
-  o << "<script>\n" << embedded::report_js() << "</script>\n</body></html>\n";
+  o << "<script>\n" << embedded::report_js() << "</script>\n";
+  if (page.viewer) o << "<script>\n" << embedded::viewer_js() << "</script>\n";
+  o << "</body></html>\n";
   return o.str();
 }
 

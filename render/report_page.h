@@ -40,6 +40,7 @@ struct Page {
   std::vector<Chart> charts;
   std::ostringstream body;  ///< the sections' HTML, in page order
   size_t images = 0;        ///< PNG and WebP files written under img/
+  bool viewer = false;      ///< a gallery frame has a 3D viewer (report_viewer.h): the page loads its script
 
   /// Marks the best cells, keeps the table and writes its HTML into the body.
   void add_table(Table t);

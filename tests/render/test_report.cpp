@@ -19,6 +19,7 @@
 #include "core/occupancy.h"
 #include "render/panels.h"
 #include "render/report.h"
+#include "render/report_viewer.h"
 #include "common/scored_results.h"
 #ifdef HOCC_RENDER_HAS_DATA
 #include "common/cli_util.h"
@@ -521,6 +522,16 @@ void expect_matches_golden(const std::string& text, const std::string& name) {
 // The same inputs give the same page as when the golden file was written: tables, chart specs,
 // gallery markup, provenance and the gate, byte for byte. After an intended change of the page,
 // HOCC_UPDATE_GOLDEN=1 rewrites tests/render/golden/report.txt (review its diff).
+// The 3D viewer's layer encoding: (value, count) byte pairs, runs split at 255, then base64 with
+// padding (worked by hand: 00 03 05 01 -> "AAMFAQ==", 00 FF 00 2D -> "AP8ALQ==").
+TEST(ReportViewer, RunLengthBase64) {
+  EXPECT_EQ(report::rle_base64({0, 0, 0, 5}), "AAMFAQ==");
+  EXPECT_EQ(report::rle_base64(std::vector<uint8_t>(300, 0)), "AP8ALQ==");
+  EXPECT_EQ(report::rle_base64({7}), "BwE=");
+  EXPECT_EQ(report::rle_base64({1, 2, 3}), "AQECAQMB");
+  EXPECT_EQ(report::rle_base64({}), "");
+}
+
 TEST(Report, PageMatchesTheGoldenFile) {
   Fixture f;
   json m = json::parse(slurp(f.manifest));
@@ -702,9 +713,31 @@ const char* kCheckScript = R"JS(<script>
     var images = Array.prototype.map.call(document.images, function (im) {
       return {src: im.getAttribute('src'), ok: im.complete && im.naturalWidth > 0, w: im.naturalWidth};
     });
+    // Each 3D viewer, through each of its layers: what it drew and the ink on its canvas.
+    var viewers = Array.prototype.map.call(document.querySelectorAll('div.viewer'), function (el) {
+      var sel = el.querySelector('select'), layers = [];
+      if (sel) for (var i = 0; i < sel.options.length; ++i) {
+        sel.value = String(i);
+        sel.dispatchEvent(new Event('change'));
+        var c = el.querySelector('canvas'), t = document.createElement('canvas'), ink = 0;
+        t.width = c.width; t.height = c.height;
+        var g = t.getContext('2d');
+        g.drawImage(c, 0, 0);
+        var px = g.getImageData(0, 0, t.width, t.height).data;
+        var sum = 0;
+        for (var q = 0; q < px.length; q += 4) {
+          if (px[q] < 235 || px[q + 1] < 235 || px[q + 2] < 235) ink++;
+          sum = (sum * 31 + px[q] + 7 * px[q + 1] + 13 * px[q + 2]) % 1000000007;
+        }
+        layers.push({name: el.getAttribute('data-layer'), voxels: +el.getAttribute('data-voxels'),
+                     instances: +el.getAttribute('data-instances'), ink: ink, checksum: sum,
+                     legend: el.querySelectorAll('.viewer-legend input').length});
+      }
+      return {id: el.id, drawn: el.getAttribute('data-drawn') === '1', layers: layers};
+    });
     var pre = document.createElement('pre');
     pre.id = 'hocc-check';
-    pre.textContent = JSON.stringify({errors: errors, charts: charts, images: images});
+    pre.textContent = JSON.stringify({errors: errors, charts: charts, images: images, viewers: viewers});
     document.body.appendChild(pre);
   }
   var tries = 0;
@@ -712,9 +745,15 @@ const char* kCheckScript = R"JS(<script>
     var all = document.querySelectorAll('div.chart'), done = 0;
     all.forEach(function (d) { if (d.getAttribute('data-drawn') === '1' || d.textContent.indexOf('chart failed') >= 0) done++; });
     var imgs = Array.prototype.every.call(document.images, function (im) { return im.complete; });
-    if ((done === all.length && imgs) || ++tries > 200) verdict(); else setTimeout(poll, 50);
+    var views = Array.prototype.every.call(document.querySelectorAll('div.viewer'), function (el) {
+      return el.getAttribute('data-drawn') === '1' || el.textContent.indexOf('3D view failed') >= 0;
+    });
+    if ((done === all.length && imgs && views) || ++tries > 400) verdict(); else setTimeout(poll, 50);
   }
-  window.addEventListener('load', function () { setTimeout(poll, 50); });
+  window.addEventListener('load', function () {
+    document.querySelectorAll('div.viewer button').forEach(function (b) { b.click(); });  // a reader opening each
+    setTimeout(poll, 50);
+  });
 })();
 </script>)JS";
 
@@ -738,7 +777,8 @@ json browser_verdict(const fs::path& out, const fs::path& profile, std::string* 
   write_file_atomically(out / "index_check.html", html);
   fs::create_directories(profile);
   const std::string cmd = std::string(kChromium) +
-                          " --headless --no-sandbox --disable-gpu --disable-quic --no-first-run"
+                          " --headless --no-sandbox --disable-gpu --use-angle=swiftshader --enable-unsafe-swiftshader"
+                          " --disable-quic --no-first-run"
                           " --disable-background-networking --disable-component-update --disable-sync"
                           " --virtual-time-budget=30000 --user-data-dir='" +
                           profile.string() + "' --dump-dom 'file://" + (out / "index_check.html").string() +
@@ -772,6 +812,29 @@ TEST(ReportBrowser, OpensInHeadlessChromiumWithChartsImagesAndNoErrors) {
   }
   ASSERT_GE(v["images"].size(), 2u);
   for (const auto& im : v["images"]) EXPECT_TRUE(im["ok"].get<bool>()) << im.dump();
+  // The gallery pair's 3D viewer: every layer draws, with the voxel counts of the files (a floor of
+  // 200 x 200 and a 30 x 30 x 7 block; the prediction's block 4 voxels longer, those of another
+  // class where the ground truth is free: 840 false positives).
+  ASSERT_EQ(v["viewers"].size(), 1u) << v.dump(2);
+  const json& vw = v["viewers"][0];
+  EXPECT_TRUE(vw["drawn"].get<bool>()) << vw.dump();
+  ASSERT_EQ(vw["layers"].size(), 4u) << vw.dump();
+  const std::vector<std::pair<std::string, int>> want = {{"ground truth", 46300},
+                                                         {"prediction", 200 * 200 + 34 * 30 * 7},
+                                                         {"errors, observed voxels", 200 * 200 + 34 * 30 * 7},
+                                                         {"errors, inside the camera mask", 200 * 200 + 34 * 30 * 7}};
+  for (size_t i = 0; i < want.size(); ++i) {
+    const json& l = vw["layers"][i];
+    EXPECT_EQ(l["name"], want[i].first) << l.dump();
+    EXPECT_EQ(l["voxels"].get<int>(), want[i].second) << l.dump();
+    EXPECT_GT(l["instances"].get<int>(), 0) << l.dump();
+    EXPECT_LT(l["instances"].get<int>(), l["voxels"].get<int>()) << "hidden voxels are not drawn: " << l.dump();
+    EXPECT_GT(l["ink"].get<int>(), 5000) << "the canvas draws: " << l.dump();
+  }
+  EXPECT_EQ(vw["layers"][0]["legend"].get<int>(), 2);  // floor's and the block's classes
+  // Each layer draws its own picture (the error view in the error palette).
+  EXPECT_NE(vw["layers"][0]["checksum"], vw["layers"][1]["checksum"]);
+  EXPECT_NE(vw["layers"][0]["checksum"], vw["layers"][2]["checksum"]);
   // The tables in the rendered DOM hold the numbers of the results.
   for (size_t i = 0; i < 4; ++i)
     EXPECT_NE(dom.find(">" + format_percent(f.results[i]["mIoU"].get<double>()) + "</td>"), std::string::npos);
