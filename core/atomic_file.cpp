@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstring>
 
 #include <fstream>
 #include <sstream>
@@ -54,9 +55,11 @@ void write_file_atomically(const fs::path& path, const std::string& bytes) {
   write_atomically(path, [&](const fs::path& tmp) {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) throw InputError(path.string() + ": cannot open for writing");
+    errno = 0;  // streams keep no error code: the system call's errno says why (a full disk: ENOSPC)
     out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
     out.close();
-    if (!out) throw InputError(path.string() + ": write failed");
+    if (!out)
+      throw InputError(path.string() + ": write failed" + (errno ? std::string(": ") + std::strerror(errno) : ""));
   });
 }
 

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <sstream>
 #include <fstream>
 #include <iterator>
 
@@ -119,20 +120,21 @@ void write_pcd(const fs::path& path, const LidarSweep& s) {
     std::memcpy(p + 20, &s.time_s[i], 4);
     std::memcpy(p + 24, &s.instance[i], 4);
   }
-  write_atomically(path, [&](const fs::path& tmp) {
-    pcl::PCDWriter w;
-    if (s.size() == 0) {
-      // PCL refuses to write an empty binary cloud; an empty sweep is still a valid frame.
-      write_file_atomically(
-          tmp,
-          "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z intensity ring label time "
-          "instance\nSIZE 4 4 4 4 2 1 4 4\nTYPE F F F F U U F I\nCOUNT 1 1 1 1 1 1 1 1\nWIDTH 0\nHEIGHT "
-          "1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 0\nDATA binary\n");
-      return;
-    }
-    // LZF-compressed binary: about half the size of plain binary, read by PCL and Open3D alike.
-    if (w.writeBinaryCompressed(tmp.string(), cloud) != 0) throw InputError(path.string() + ": writing PCD failed");
-  });
+  if (s.size() == 0) {
+    // PCL refuses to write an empty binary cloud; an empty sweep is still a valid frame.
+    write_file_atomically(path,
+                          "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z intensity ring label "
+                          "time instance\nSIZE 4 4 4 4 2 1 4 4\nTYPE F F F F U U F I\nCOUNT 1 1 1 1 1 1 1 1\nWIDTH "
+                          "0\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 0\nDATA binary\n");
+    return;
+  }
+  // LZF-compressed binary: about half the size of plain binary, read by PCL and Open3D alike. Into
+  // memory, then written like every other file: PCL's file writer maps the file into memory, and a
+  // full disk then kills the process with SIGBUS instead of failing a write.
+  std::ostringstream bytes(std::ios::binary);
+  if (pcl::PCDWriter().writeBinaryCompressed(bytes, cloud) != 0)
+    throw InputError(path.string() + ": writing PCD failed");
+  write_file_atomically(path, bytes.str());
 }
 
 }  // namespace hocc

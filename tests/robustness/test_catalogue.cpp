@@ -499,3 +499,52 @@ TEST(Robustness, ASecondRunInALockedOutDirIsRefused) {
   EXPECT_FALSE(fs::exists(dir / "out" / "manifest.json"));
   fs::remove_all(dir);
 }
+
+// A full disk (a 3 MB tmpfs in a private mount namespace, `unshare -rm`, so no root is needed):
+// writing a dataset there, or a result file onto a disk already full, is exit 2 with one line
+// naming the file and the reason, and leaves no temporary behind. PCL's own PCD writer maps its
+// file into memory, and a full disk then killed `hocc simulate` with SIGBUS (data/pcd.cpp).
+TEST(Robustness, AFullDiskIsExit2WithOneLineAndNoTemporary) {
+  if (test::sh("unshare -rm true 2>&1").status != 0)
+    GTEST_SKIP() << "unshare -rm (user and mount namespaces) is not available here";
+  const fs::path dir = test::cli_temp("robustness_full");
+  fs::remove_all(dir);
+  fs::create_directories(dir / "disk");
+  const fs::path gt = dataset(dir);
+  for (const char* f : {"000000", "000001"}) {
+    labels(gt / "c0" / f / "labels.npz");
+    labels(dir / "pred" / "c0" / f / "labels.npz");
+  }
+  const std::string hocc = HOCC_EXE;
+  const std::string disk = q(dir / "disk");
+  struct Run {
+    std::string name, fill, args, expect;
+  };
+  const std::vector<Run> runs = {
+      {"simulate", "",
+       "simulate --config " + q(kConfigs / "data" / "home_smoke.yaml") + " --out " + q(dir / "disk" / "ds"),
+       "No space left on device"},
+      {"eval", "head -c 4M /dev/zero > " + q(dir / "disk" / "fill") + " 2>/dev/null; ",
+       "eval --gt " + q(gt) + " --pred " + q(dir / "pred") + " --out " + q(dir / "disk" / "r.json"),
+       (dir / "disk" / "r.json").string()},
+  };
+  for (const Run& r : runs) {
+    SCOPED_TRACE(r.name);
+    const std::string script = "mount -t tmpfs -o size=3m tmpfs " + disk + " && " + r.fill + hocc + " " + r.args +
+                               " 2>" + q(dir / "err.txt") + " >/dev/null; echo $? > " + q(dir / "status.txt") +
+                               "; ls -A " + disk + " > " + q(dir / "listing.txt");
+    const auto sh = test::sh("unshare -rm sh -c " + q(script) + " 2>&1");
+    ASSERT_EQ(sh.status, 0) << sh.output;
+    const std::string e = read_file(dir / "err.txt");
+    EXPECT_EQ(std::stoi(read_file(dir / "status.txt")), 2) << e;
+    // One error line, the last (a stage's summary of the work done before the write may precede it).
+    const size_t last = e.rfind('\n', e.size() >= 2 ? e.size() - 2 : 0);
+    const std::string line = e.substr(last == std::string::npos ? 0 : last + 1);
+    EXPECT_EQ(line.rfind("hocc: error: ", 0), 0u) << e;
+    EXPECT_EQ(e.find("hocc: error: "), e.rfind("hocc: error: ")) << e;
+    EXPECT_NE(line.find(r.expect), std::string::npos) << e;
+    const std::string listing = read_file(dir / "listing.txt");
+    EXPECT_EQ(listing, r.fill.empty() ? "" : "fill\n") << "left on the disk: " << listing;
+  }
+  fs::remove_all(dir);
+}
