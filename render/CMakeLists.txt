@@ -16,7 +16,7 @@ if(NOT TARGET hocc_metrics)
 endif()
 # The report page's style and script (render/assets/page/) are compiled in: see embedded_assets.h.
 set(HOCC_RENDER_EMBEDDED "")
-foreach(file report.css report.js viewer.js)
+foreach(file report.css report.js viewer.js leaderboard.js)
   string(MAKE_C_IDENTIFIER ${file} name)  # report.css -> report_css()
   set(gen ${CMAKE_CURRENT_BINARY_DIR}/embedded/${name}.cpp)
   add_custom_command(OUTPUT ${gen}

@@ -13,5 +13,7 @@ std::string_view report_css();
 std::string_view report_js();
 /// render/assets/page/viewer.js: the gallery's 3D viewer (inlined when the page has one; report_viewer.h).
 std::string_view viewer_js();
+/// render/assets/page/leaderboard.js: sorting, filtering and links of `hocc report --index` (report_index.h).
+std::string_view leaderboard_js();
 
 }  // namespace hocc::render::embedded

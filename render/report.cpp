@@ -9,6 +9,7 @@
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "render/report_manifest.h"
+#include "render/report_index.h"
 #include "render/report_page.h"
 #include "render/report_sections.h"
 #ifdef HOCC_RENDER_HAS_DATA
@@ -58,9 +59,11 @@ ReportSummary write_report(const ReportOptions& opt) {
   std::optional<Dataset> ds;
   dataset_section(m, page, ds);
   const Dataset* dataset = ds ? &*ds : nullptr;
+  const std::string data_profile = ds ? ds->meta().name : "";
 #else
   if (!m.dataset.empty()) throw InputError(opt.manifest.string() + ": dataset summaries need hocc_data in this build");
   const Dataset* dataset = nullptr;
+  const std::string data_profile;
 #endif
   fidelity_section(m, page);
   rig_coverage_section(m, page);
@@ -71,6 +74,7 @@ ReportSummary write_report(const ReportOptions& opt) {
     write_file_atomically(page.out / "tables" / (t.id + ".csv"), t.csv());
   }
   write_file_atomically(page.out / "index.html", page_html(m, page));
+  write_file_atomically(page.out / "runs.json", runs_json(m, data_profile).dump(1) + "\n");  // hocc report --index
   staging.commit();
   return {m.runs.size(), page.tables.size(), page.charts.size(), page.images};
 }

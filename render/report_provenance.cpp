@@ -67,6 +67,14 @@ std::string machine_here() {
 
 }  // namespace
 
+std::string report_commit(const Manifest& m, bool* from_manifest) {
+  const json* v = jptr(m.provenance, "git_commit");
+  std::string commit = v ? setting_text(*v) : "";
+  if (from_manifest) *from_manifest = !commit.empty();
+  if (commit.empty()) commit = run_cmd("git -C '" + std::string(HOCC_SOURCE_DIR) + "' rev-parse HEAD 2>/dev/null");
+  return commit;
+}
+
 void provenance_section(const Manifest& m, Page& page) {
   const json& p = m.provenance;
   Table t;
@@ -78,12 +86,9 @@ void provenance_section(const Manifest& m, Page& page) {
     const json* v = jptr(p, k);
     return v ? setting_text(*v) : "";
   };
-  std::string commit = pstr("git_commit");
-  std::string commit_note = "from the manifest";
-  if (commit.empty()) {
-    commit = run_cmd("git -C '" + std::string(HOCC_SOURCE_DIR) + "' rev-parse HEAD 2>/dev/null");
-    commit_note = "of the source tree that wrote the report";
-  }
+  bool from_manifest = false;
+  const std::string commit = report_commit(m, &from_manifest);
+  const std::string commit_note = from_manifest ? "from the manifest" : "of the source tree that wrote the report";
   t.rows.push_back(
       {text_cell("git commit"), text_cell(commit.empty() ? "unknown" : commit + " (" + commit_note + ")")});
   for (const char* k : {"seed", "command", "date", "profile"})

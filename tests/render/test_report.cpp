@@ -19,6 +19,7 @@
 #include "core/occupancy.h"
 #include "render/panels.h"
 #include "render/report.h"
+#include "render/report_index.h"
 #include "render/report_viewer.h"
 #include "common/scored_results.h"
 #ifdef HOCC_RENDER_HAS_DATA
@@ -532,6 +533,48 @@ TEST(ReportViewer, RunLengthBase64) {
   EXPECT_EQ(report::rle_base64({}), "");
 }
 
+// Two reports under one folder (one of them two levels down) and an old report without runs.json:
+// the leaderboard lists every run of both with its figures and a link; a malformed runs.json is an
+// error naming the file and field, and then nothing is written.
+TEST(ReportIndex, ListsEveryRunOfEveryReportAndChecksItsInput) {
+  Fixture f;
+  const fs::path dir = f.dir.path / "all";
+  write_report({f.manifest, dir / "a", false, 160, 90});
+  write_report({f.manifest, dir / "b" / "c" / "report", false, 160, 90});
+  write_file_atomically(dir / "old" / "index.html", "<html></html>");
+  json runs = json::parse(slurp(dir / "a" / "runs.json"));
+  ASSERT_EQ(runs["format"], "hocc-report-runs/1");
+  ASSERT_EQ(runs["runs"].size(), 6u);  // the main table's 4 and the ablation's 2 more
+  EXPECT_EQ(runs["runs"][4]["main"], false);
+  EXPECT_DOUBLE_EQ(runs["runs"][0]["mIoU"].get<double>(), f.results[0]["mIoU"].get<double>());
+  EXPECT_DOUBLE_EQ(runs["runs"][0]["predict_s_per_frame"].get<double>(),
+                   4.5 / f.results[0]["frames"]["evaluated"].get<double>());
+  const IndexSummary s = write_report_index(dir);
+  EXPECT_EQ(s.reports, 2u);
+  EXPECT_EQ(s.runs, 12u);
+  EXPECT_EQ(s.without_runs, 1u);
+  const std::string md = slurp(dir / "leaderboard.md");
+  EXPECT_EQ(std::count(md.begin(), md.end(), '\n'), 2 + 2 + 12) << md;  // title, blank, header, rule, rows
+  EXPECT_NE(md.find("| " + format_percent(f.results[2]["mIoU"].get<double>()) + " |"), std::string::npos) << md;
+  EXPECT_NE(md.find("b/c/report/index.html"), std::string::npos) << md;
+  EXPECT_TRUE(fs::exists(dir / "leaderboard.csv"));
+  EXPECT_NE(slurp(dir / "leaderboard.html").find("href=\"leaderboard.csv\""), std::string::npos);
+  // A malformed runs.json: the error names it and the field; the old pages stay as they were.
+  const std::string before = slurp(dir / "leaderboard.html");
+  runs["runs"][1]["mIoU"] = "high";
+  write_json(dir / "a" / "runs.json", runs);
+  try {
+    write_report_index(dir);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find((dir / "a" / "runs.json").string() + ": runs[1]: mIoU: not a number"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(slurp(dir / "leaderboard.html"), before);
+  EXPECT_THROW(write_report_index(f.dir.path / "configs"), InputError);  // no report there
+}
+
 TEST(Report, PageMatchesTheGoldenFile) {
   Fixture f;
   json m = json::parse(slurp(f.manifest));
@@ -768,12 +811,14 @@ std::string run_capture(const std::string& cmd) {
   return out;
 }
 
-// Opens a copy of out/index.html with kCheckScript in headless Chromium and returns its verdict.
-json browser_verdict(const fs::path& out, const fs::path& profile, std::string* dom_out = nullptr) {
-  std::string html = slurp(out / "index.html");
+// Opens a copy of out/<page> with `script` (kCheckScript by default) in headless Chromium and
+// returns its verdict, the JSON it writes into <pre id="hocc-check">.
+json browser_verdict(const fs::path& out, const fs::path& profile, std::string* dom_out = nullptr,
+                     const std::string& page = "index.html", const char* script = kCheckScript) {
+  std::string html = slurp(out / page);
   const size_t head = html.find("<head>");
   if (head == std::string::npos) throw std::runtime_error("no <head>");
-  html.insert(head + 6, kCheckScript);
+  html.insert(head + 6, script);
   write_file_atomically(out / "index_check.html", html);
   fs::create_directories(profile);
   const std::string cmd = std::string(kChromium) +
@@ -854,6 +899,47 @@ TEST(ReportBrowser, DatasetPageChartsDrawTheirData) {
     EXPECT_GT(c["marks"].get<int>(), 0) << "a chart that draws none of its data: " << c.dump();
   }
   EXPECT_TRUE(classes) << v["charts"].dump();
+}
+
+// The leaderboard as a reader uses it: a click on mIoU puts the best run first, the data-profile
+// menu keeps only that profile's rows, and every row links to its report.
+const char* kLeaderboardScript = R"JS(<script>
+window.addEventListener('load', function () {
+  var t = document.getElementById('table-leaderboard'), head = t.tHead.rows[0].cells, mi = -1, out = {};
+  for (var i = 0; i < head.length; ++i) if (head[i].textContent === 'mIoU') mi = i;
+  head[mi].click();
+  var v = Array.prototype.map.call(t.tBodies[0].rows, function (r) { return parseFloat(r.cells[mi].textContent); });
+  out.sorted = t.getAttribute('data-sorted');
+  out.first = v[0];
+  out.max = Math.max.apply(null, v);
+  var menu = document.getElementById('profile');
+  menu.value = 'home_quick';
+  menu.dispatchEvent(new Event('change'));
+  out.shown = +t.getAttribute('data-shown');
+  out.links = Array.prototype.map.call(t.querySelectorAll('tbody a'), function (a) { return a.getAttribute('href'); });
+  var pre = document.createElement('pre');
+  pre.id = 'hocc-check';
+  pre.textContent = JSON.stringify(out);
+  document.body.appendChild(pre);
+});
+</script>)JS";
+
+TEST(ReportBrowser, LeaderboardSortsFiltersAndLinks) {
+  if (!fs::exists(kChromium)) GTEST_SKIP() << "chromium is not installed";
+  Fixture f;
+  const fs::path dir = f.dir.path / "all";
+  write_report({f.manifest, dir / "a", false, 160, 90});
+  write_report({f.manifest, dir / "b", false, 160, 90});
+  json runs = json::parse(slurp(dir / "b" / "runs.json"));
+  runs["data"] = "home_quick";
+  write_json(dir / "b" / "runs.json", runs);
+  write_report_index(dir);
+  const json v = browser_verdict(dir, f.dir.path / "chromium-profile", nullptr, "leaderboard.html", kLeaderboardScript);
+  EXPECT_EQ(v["sorted"], "mIoU descending") << v.dump();
+  EXPECT_DOUBLE_EQ(v["first"].get<double>(), v["max"].get<double>()) << v.dump();
+  EXPECT_EQ(v["shown"].get<int>(), 6) << v.dump();  // the runs of report b
+  ASSERT_EQ(v["links"].size(), 12u) << v.dump();
+  for (const auto& l : v["links"]) EXPECT_TRUE(fs::exists(dir / l.get<std::string>())) << l;
 }
 
 }  // namespace

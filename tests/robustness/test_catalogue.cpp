@@ -305,6 +305,22 @@ std::vector<Case> catalogue() {
   add(c, "report/missing manifest",
       [](const fs::path& d) { return "report --results " + q(d / "m.json") + " --out " + q(d / "rep"); },
       {"DIR/m.json"}, {"rep"});
+  add(c, "report/--index without reports",
+      [](const fs::path& d) {
+        put(d / "old" / "index.html", "<html></html>");
+        return "report --index " + q(d);
+      },
+      {"DIR: no report with runs.json found"}, {"leaderboard.html", "leaderboard.md"});
+  add(c, "report/--index malformed runs.json",
+      [](const fs::path& d) {
+        put(d / "r" / "index.html", "<html></html>");
+        put(d / "r" / "runs.json", "{\"format\": \"hocc-report-runs/1\", \"runs\": [{\"name\": 3}]}");
+        return "report --index " + q(d);
+      },
+      {"DIR/r/runs.json: runs[0]: name"}, {"leaderboard.html"});
+  add(c, "report/--index with --results",
+      [](const fs::path& d) { return "report --index " + q(d) + " --results " + q(d / "m.json"); }, {"--index"},
+      {"leaderboard.html"});
 
   // --- hocc train, predict, model-info
   add(c, "train/missing config",
