@@ -21,7 +21,12 @@ void check_unique_keys(const YAML::Node& n, const std::string& file, const std::
   if (n.IsMap()) {
     std::set<std::string> keys;
     for (const auto& kv : n) {
-      const std::string k = kv.first.IsScalar() ? kv.first.Scalar() : YAML::Dump(kv.first);
+      // A key must be a name: a list or map as a key (`[a]: 1`, `? {b: 2}`) would fail later
+      // inside yaml-cpp's conversion, as a bug rather than an error naming the file.
+      if (!kv.first.IsScalar())
+        throw InputError(file + ": " + (path.empty() ? std::string("top level") : path) + ": a key that is a " +
+                         yaml_type_name(kv.first) + " (keys are names)");
+      const std::string k = kv.first.Scalar();
       const std::string here = path.empty() ? k : path + "." + k;
       if (!keys.insert(k).second) throw InputError(file + ": " + here + ": key given twice");
       check_unique_keys(kv.second, file, here);

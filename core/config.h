@@ -75,7 +75,8 @@ class ConfigNode {
 namespace detail {
 std::string yaml_type_name(const YAML::Node& n);
 /// Throws InputError "<file>: <path>: key '<k>' is given twice" for a map anywhere in `doc` that
-/// repeats a key (yaml-cpp keeps both and `node[key]` would silently take the first).
+/// repeats a key (yaml-cpp keeps both and `node[key]` would silently take the first), and one
+/// naming the map for a key that is a list or a map instead of a name.
 void check_unique_keys(const YAML::Node& doc, const std::string& file, const std::string& path = "");
 }  // namespace detail
 

@@ -74,6 +74,7 @@ std::string resolve_config_text(const fs::path& path) {
   } catch (const YAML::Exception& e) {
     throw InputError(detail::yaml_error(path.string(), e));
   }
+  detail::check_unique_keys(doc, path.string());  // before the merge reads its keys
   if (!has_base(doc)) return text;
   std::vector<std::string> chain;
   const YAML::Node merged = resolve_base(doc, path, &chain);

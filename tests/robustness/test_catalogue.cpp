@@ -194,6 +194,12 @@ std::vector<Case> catalogue() {
         return "simulate --config " + q(d / "data.yaml") + " --out " + q(d / "out");
       },
       {"DIR/data.yaml", "colour: unknown key"}, {"out"});
+  add(c, "simulate/a key that is a list",  // found by Fuzz.DataConfig: it was yaml-cpp's "bad conversion", exit 1
+      [](const fs::path& d) {
+        put(d / "data.yaml", "base: " + (kConfigs / "data" / "home_smoke.yaml").string() + "\nscene:\n  [a]: 1\n");
+        return "simulate --config " + q(d / "data.yaml") + " --out " + q(d / "out");
+      },
+      {"DIR/data.yaml: scene: a key that is a list"}, {"out"});
   add(c, "simulate/--out is the user's folder",
       [](const fs::path& d) {
         put(d / "mine" / "thesis.tex", "precious");
