@@ -45,13 +45,24 @@ json layer(const std::string& name, const std::vector<uint8_t>& ids, const std::
   return {{"name", name}, {"ids", rle_base64(ids)}, {"palette", palette}, {"voxels", count}};
 }
 
-std::vector<json> class_palette(const ClassSet& cs) {
+// The class set's drawn classes, and any other id in `ids` as "unknown id N" in the renderer's
+// colour for unknown ids (magenta): bad labels are seen, as in the OSMesa views.
+std::vector<json> class_palette(const ClassSet& cs, const std::vector<uint8_t>& ids) {
   const VoxelPalette pal = VoxelPalette::from_classes(cs);
   std::vector<json> out;
-  for (const ClassInfo& c : cs.classes)
+  std::vector<bool> known(256, false), present(256, false);
+  for (const ClassInfo& c : cs.classes) {
+    known[c.id] = true;
     if (pal.drawn[c.id]) {
       const Rgb& rgb = pal.color[c.id];
       out.push_back(json::array({c.id, c.name, {rgb[0], rgb[1], rgb[2]}}));
+    }
+  }
+  for (uint8_t v : ids) present[v] = true;
+  for (int id = 0; id < 256; ++id)
+    if (present[id] && !known[id] && pal.drawn[id]) {
+      const Rgb& rgb = pal.color[id];
+      out.push_back(json::array({id, "unknown id " + std::to_string(id), {rgb[0], rgb[1], rgb[2]}}));
     }
   return out;
 }
@@ -73,10 +84,9 @@ std::string viewer_frame(Page& page, const std::string& stem, const GridSpec& gr
   if (gt.semantics.size() != grid.num_voxels())
     throw InputError("3D viewer " + stem + ": ground truth has " + std::to_string(gt.semantics.size()) +
                      " voxels, the grid " + std::to_string(grid.num_voxels()));
-  const std::vector<json> classes = class_palette(cs);
-  json layers = json::array({layer("ground truth", gt.semantics, classes)});
+  json layers = json::array({layer("ground truth", gt.semantics, class_palette(cs, gt.semantics))});
   if (pred) {
-    layers.push_back(layer("prediction", pred->semantics, classes));
+    layers.push_back(layer("prediction", pred->semantics, class_palette(cs, pred->semantics)));
     std::vector<uint8_t> observed;
     for (const auto* m : {&gt.mask_camera, &gt.mask_lidar}) {
       if (m->empty()) continue;
