@@ -63,6 +63,12 @@ void write_file_atomically(const fs::path& path, const std::string& bytes) {
   });
 }
 
+void write_png(const fs::path& path, const cv::Mat& image) {
+  std::vector<uchar> buf;
+  if (image.empty() || !cv::imencode(".png", image, buf)) throw InputError(path.string() + ": could not encode PNG");
+  write_file_atomically(path, std::string(buf.begin(), buf.end()));
+}
+
 std::string read_file(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path.string() + ": cannot open (missing or unreadable)");
@@ -126,16 +132,6 @@ void StagingDir::commit() {
   if (fs::exists(final_)) fs::remove_all(final_);
   fs::rename(staging_, final_);
   committed_ = true;
-}
-
-}  // namespace hocc
-
-namespace hocc {
-
-void write_png(const std::filesystem::path& path, const cv::Mat& image) {
-  std::vector<uchar> buf;
-  if (image.empty() || !cv::imencode(".png", image, buf)) throw InputError(path.string() + ": could not encode PNG");
-  write_file_atomically(path, std::string(buf.begin(), buf.end()));
 }
 
 }  // namespace hocc

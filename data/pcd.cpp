@@ -6,9 +6,9 @@
 
 #include <cmath>
 #include <cstring>
-#include <sstream>
 #include <fstream>
 #include <iterator>
+#include <sstream>
 
 #include "core/atomic_file.h"
 #include "core/error.h"

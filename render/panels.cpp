@@ -150,6 +150,20 @@ std::string ComparisonPanel::summary() const {
   return s;
 }
 
+std::vector<uint8_t> observed_mask(size_t voxels, const std::vector<uint8_t>* mask_camera,
+                                   const std::vector<uint8_t>* mask_lidar) {
+  std::vector<uint8_t> observed;
+  for (const auto* m : {mask_camera, mask_lidar}) {
+    if (!m || m->empty()) continue;
+    if (m->size() != voxels)
+      throw InputError("error view: mask has " + std::to_string(m->size()) + " voxels, ground truth " +
+                       std::to_string(voxels));
+    if (observed.empty()) observed.assign(voxels, 0);
+    for (size_t v = 0; v < voxels; ++v) observed[v] |= (*m)[v] != 0;
+  }
+  return observed;
+}
+
 ComparisonPanel comparison_panel(Renderer& renderer, const GridSpec& grid, const ClassSet& cs,
                                  const std::vector<uint8_t>& gt, const std::vector<uint8_t>& pred,
                                  const ViewCamera& camera, const RenderOptions& options,
@@ -157,16 +171,8 @@ ComparisonPanel comparison_panel(Renderer& renderer, const GridSpec& grid, const
   ComparisonPanel out;
   out.grid_voxels = gt.size();
   const VoxelPalette pal = VoxelPalette::from_classes(cs);
-  const bool has_cam = mask_camera && !mask_camera->empty(), has_lidar = mask_lidar && !mask_lidar->empty();
-  std::vector<uint8_t> observed;
-  for (const auto* m : {has_cam ? mask_camera : nullptr, has_lidar ? mask_lidar : nullptr}) {
-    if (!m) continue;
-    if (m->size() != gt.size())
-      throw InputError("error view: mask has " + std::to_string(m->size()) + " voxels, ground truth " +
-                       std::to_string(gt.size()));
-    if (observed.empty()) observed.assign(gt.size(), 0);
-    for (size_t v = 0; v < gt.size(); ++v) observed[v] |= (*m)[v] != 0;
-  }
+  const bool has_cam = mask_camera && !mask_camera->empty();
+  const std::vector<uint8_t> observed = observed_mask(gt.size(), mask_camera, mask_lidar);
   for (uint8_t v : observed) out.observed_voxels += v;
   const std::vector<uint8_t> err = classify_errors(gt, pred, cs, observed.empty() ? nullptr : &observed, &out.counts);
   const std::string first = observed.empty() ? "errors, every voxel" : "errors, observed voxels (LiDAR or camera)";

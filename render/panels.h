@@ -49,6 +49,10 @@ struct ErrorCounts {
 std::vector<uint8_t> classify_errors(const std::vector<uint8_t>& gt, const std::vector<uint8_t>& pred,
                                      const ClassSet& classes, const std::vector<uint8_t>* mask = nullptr,
                                      ErrorCounts* counts = nullptr);
+/// The voxels a sensor observed: 1 where either mask (optional, 0/1, `voxels` long, empty = absent)
+/// is 1; empty when neither is given. Throws InputError for a mask of another size.
+std::vector<uint8_t> observed_mask(size_t voxels, const std::vector<uint8_t>* mask_camera,
+                                   const std::vector<uint8_t>* mask_lidar);
 /// Palette of the error view: TP green, FP vermillion, FN blue, wrong class purple (colour-blind safe
 /// Okabe-Ito hues), kNone not drawn.
 VoxelPalette error_palette();

@@ -68,13 +68,16 @@ ReportSummary write_report(const ReportOptions& opt) {
   fidelity_section(m, page);
   rig_coverage_section(m, page);
   gallery_section(m, page, dataset);
-  provenance_section(m, page);
+  bool commit_from_manifest = false;
+  const std::string commit = report_commit(m, &commit_from_manifest);  // one git call for both uses
+  provenance_section(m, page, commit, commit_from_manifest);
   for (const auto& t : page.tables) {
     write_file_atomically(page.out / "tables" / (t.id + ".md"), t.markdown());
     write_file_atomically(page.out / "tables" / (t.id + ".csv"), t.csv());
   }
   write_file_atomically(page.out / "index.html", page_html(m, page));
-  write_file_atomically(page.out / "runs.json", runs_json(m, data_profile).dump(1) + "\n");  // hocc report --index
+  write_file_atomically(page.out / "runs.json",
+                        runs_json(m, data_profile, commit).dump(1) + "\n");  // hocc report --index
   staging.commit();
   return {m.runs.size(), page.tables.size(), page.charts.size(), page.images};
 }

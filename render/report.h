@@ -34,6 +34,7 @@ struct Table {
   /// Per column: +1 highlight the largest value, -1 the smallest, 0 none.
   std::vector<int> best;
   std::vector<std::vector<TableCell>> rows;
+  std::string files_dir = "tables/";  ///< where the page links its Markdown and CSV (relative to the page)
 
   /// Sets TableCell::best on the best numeric cell(s) of each column with best != 0 (ties all marked).
   void mark_best();

@@ -20,32 +20,31 @@ namespace hocc::render {
 
 namespace report {
 
-json runs_json(const Manifest& m, const std::string& data_profile) {
+json runs_json(const Manifest& m, const std::string& data_profile, const std::string& commit) {
   auto num = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
   json runs = json::array();
-  for (const Run& run : m.runs) {
-    const Run* r = &run;
-    const auto ci = ci_of(*r, "mIoU");
+  for (const Run& r : m.runs) {
+    const auto ci = ci_of(r, "mIoU");
     double per_frame = kNaN;
-    if (const json* fr = jptr(r->result, "frames"))
-      per_frame = json_num(jptr(r->timings, "predict")) / json_num(jptr(*fr, "evaluated"));
-    runs.push_back({{"name", r->name},
-                    {"method", r->method},
-                    {"modality", r->modality},
-                    {"frames", num(r->frames)},
-                    {"params_m", num(r->params_m)},
-                    {"mIoU", num(result_metric(*r, "mIoU"))},
-                    {"RayIoU", num(result_metric(*r, "RayIoU"))},
-                    {"geometric_IoU", num(result_metric(*r, "geometric_IoU"))},
+    if (const json* fr = jptr(r.result, "frames"))
+      per_frame = json_num(jptr(r.timings, "predict")) / json_num(jptr(*fr, "evaluated"));
+    runs.push_back({{"name", r.name},
+                    {"method", r.method},
+                    {"modality", r.modality},
+                    {"frames", num(r.frames)},
+                    {"params_m", num(r.params_m)},
+                    {"mIoU", num(result_metric(r, "mIoU"))},
+                    {"RayIoU", num(result_metric(r, "RayIoU"))},
+                    {"geometric_IoU", num(result_metric(r, "geometric_IoU"))},
                     {"mIoU_ci95", std::isfinite(ci.first) ? json::array({ci.first, ci.second}) : json(nullptr)},
                     {"predict_s_per_frame", num(per_frame)},
-                    {"seeds", r->seed_results.empty() ? size_t(1) : r->seed_results.size()},
-                    {"reference", r->reference},
-                    {"main", r->in_main}});
+                    {"seeds", r.seed_results.empty() ? size_t(1) : r.seed_results.size()},
+                    {"reference", r.reference},
+                    {"main", r.in_main}});
   }
   const json* exp = jptr(m.provenance, "profile");
-  return {{"format", "hocc-report-runs/1"}, {"title", m.title},           {"experiment", exp ? setting_text(*exp) : ""},
-          {"data", data_profile},           {"commit", report_commit(m)}, {"runs", runs}};
+  return {{"format", "hocc-report-runs/1"}, {"title", m.title}, {"experiment", exp ? setting_text(*exp) : ""},
+          {"data", data_profile},           {"commit", commit}, {"runs", runs}};
 }
 
 }  // namespace report
@@ -139,13 +138,9 @@ IndexSummary write_report_index(const fs::path& dir) {
                         report::text_cell(commit.substr(0, 10)), report::text_cell((l.rel / "index.html").string())});
     }
   }
+  t.files_dir = "";  // the Markdown and CSV sit beside the page, not under tables/ as in a report
   t.mark_best();
-  std::string table = t.html();
-  // The Markdown and CSV sit beside the page, not under tables/ as in a report.
-  for (const char* ext : {".md", ".csv"}) {
-    const std::string from = "tables/leaderboard" + std::string(ext);
-    for (size_t p = 0; (p = table.find(from, p)) != std::string::npos;) table.replace(p, from.size(), from.substr(7));
-  }
+  const std::string table = t.html();
   std::vector<std::string> profiles;
   for (const Listed& l : listed) profiles.push_back(text_of(l.runs, "data"));
   std::sort(profiles.begin(), profiles.end());

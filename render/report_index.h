@@ -26,11 +26,11 @@ IndexSummary write_report_index(const std::filesystem::path& dir);
 namespace report {
 struct Manifest;
 /// runs.json of a report: title, experiment (provenance.profile), data profile (`data`: the
-/// dataset's name, or ""), commit, and per run (of the main table or only of an ablation: `main`):
+/// dataset's name, or ""), `commit` (report_commit), and per run (of the main table or only of an ablation: `main`):
 /// name, method, modality, frames, params_m, mIoU, RayIoU, geometric_IoU (fractions, null when
 /// absent), mIoU_ci95, predict_s_per_frame (the predict stage's wall time over the evaluated
 /// frames), seeds and reference.
-nlohmann::json runs_json(const Manifest& m, const std::string& data_profile);
+nlohmann::json runs_json(const Manifest& m, const std::string& data_profile, const std::string& commit);
 }  // namespace report
 
 }  // namespace hocc::render

@@ -75,7 +75,7 @@ std::string report_commit(const Manifest& m, bool* from_manifest) {
   return commit;
 }
 
-void provenance_section(const Manifest& m, Page& page) {
+void provenance_section(const Manifest& m, Page& page, const std::string& commit, bool commit_from_manifest) {
   const json& p = m.provenance;
   Table t;
   t.id = "provenance";
@@ -86,9 +86,8 @@ void provenance_section(const Manifest& m, Page& page) {
     const json* v = jptr(p, k);
     return v ? setting_text(*v) : "";
   };
-  bool from_manifest = false;
-  const std::string commit = report_commit(m, &from_manifest);
-  const std::string commit_note = from_manifest ? "from the manifest" : "of the source tree that wrote the report";
+  const std::string commit_note =
+      commit_from_manifest ? "from the manifest" : "of the source tree that wrote the report";
   t.rows.push_back(
       {text_cell("git commit"), text_cell(commit.empty() ? "unknown" : commit + " (" + commit_note + ")")});
   for (const char* k : {"seed", "command", "date", "profile"})

@@ -66,7 +66,8 @@ void rig_coverage_section(const Manifest& m, Page& page);
 /// dataset, nullptr when there is none (frames by clip / frame then are an error).
 void gallery_section(const Manifest& m, Page& page, const Dataset* ds);
 /// Commit, seed, machines, runs, stage timings and the configurations (copied to provenance/).
-void provenance_section(const Manifest& m, Page& page);
+/// `commit` and where it came from: report_commit.
+void provenance_section(const Manifest& m, Page& page, const std::string& commit, bool commit_from_manifest);
 /// The commit the numbers come from: the manifest's provenance.git_commit, else the source tree's
 /// HEAD (`from_manifest` says which); empty when neither is known.
 std::string report_commit(const Manifest& m, bool* from_manifest = nullptr);

@@ -111,9 +111,9 @@ std::string Table::html() const {
   std::ostringstream o;
   o << "<figure class=\"table\"><figcaption><b>" << html_escape(title) << "</b>";
   if (!caption.empty()) o << " " << html_escape(caption);
-  o << " <span class=\"files\">(<a href=\"tables/" << html_escape(id) << ".md\">Markdown</a>, <a href=\"tables/"
-    << html_escape(id) << ".csv\">CSV</a>)</span></figcaption>\n<table id=\"table-" << html_escape(id)
-    << "\"><thead><tr>";
+  const std::string files = html_escape(files_dir + id);
+  o << " <span class=\"files\">(<a href=\"" << files << ".md\">Markdown</a>, <a href=\"" << files
+    << ".csv\">CSV</a>)</span></figcaption>\n<table id=\"table-" << html_escape(id) << "\"><thead><tr>";
   for (const auto& h : header) o << "<th>" << html_escape(h) << "</th>";
   o << "</tr></thead><tbody>\n";
   for (const auto& r : rows) {

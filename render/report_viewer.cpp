@@ -87,12 +87,7 @@ std::string viewer_frame(Page& page, const std::string& stem, const GridSpec& gr
   json layers = json::array({layer("ground truth", gt.semantics, class_palette(cs, gt.semantics))});
   if (pred) {
     layers.push_back(layer("prediction", pred->semantics, class_palette(cs, pred->semantics)));
-    std::vector<uint8_t> observed;
-    for (const auto* m : {&gt.mask_camera, &gt.mask_lidar}) {
-      if (m->empty()) continue;
-      if (observed.empty()) observed.assign(m->size(), 0);
-      for (size_t v = 0; v < m->size() && v < observed.size(); ++v) observed[v] |= (*m)[v] != 0;
-    }
+    const std::vector<uint8_t> observed = observed_mask(gt.semantics.size(), &gt.mask_camera, &gt.mask_lidar);
     const std::vector<json> errors = error_palette_json();
     layers.push_back(layer(
         observed.empty() ? "errors, every voxel" : "errors, observed voxels",

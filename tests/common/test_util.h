@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <string>
 
@@ -20,6 +21,13 @@ inline std::string error_of(const std::function<void()>& f) {
     return e.what();
   }
   return "(no error)";
+}
+
+/// Writes `bytes` to `p` as they are (no atomic rename: a test's input, possibly malformed),
+/// creating its folder.
+inline void put(const std::filesystem::path& p, const std::string& bytes) {
+  std::filesystem::create_directories(p.parent_path());
+  std::ofstream(p, std::ios::binary | std::ios::trunc).write(bytes.data(), std::streamsize(bytes.size()));
 }
 
 /// A path of one test's own, <tmp>/hocc_<tag>_<pid> (the pid keeps parallel test processes

@@ -31,10 +31,7 @@ struct Case {
   std::vector<std::string> present;  ///< paths under dir that must still exist (the user's files)
 };
 
-void put(const fs::path& p, const std::string& bytes) {
-  fs::create_directories(p.parent_path());
-  std::ofstream(p, std::ios::binary | std::ios::trunc).write(bytes.data(), std::streamsize(bytes.size()));
-}
+using test::put;
 
 void edit(const fs::path& p, const std::string& from, const std::string& to) {
   std::string s = read_file(p);

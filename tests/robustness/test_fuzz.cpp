@@ -33,10 +33,7 @@ int fuzz_runs() {
   return env ? std::max(1, std::atoi(env)) : 300;
 }
 
-void put(const fs::path& p, const std::string& bytes) {
-  fs::create_directories(p.parent_path());
-  std::ofstream(p, std::ios::binary | std::ios::trunc).write(bytes.data(), std::streamsize(bytes.size()));
-}
+using test::put;
 
 // One mutant of `b`: flipped bytes, a truncation, a slice repeated or removed, a line deleted, or a
 // number replaced by an extreme value.
