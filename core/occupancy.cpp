@@ -1,5 +1,7 @@
 #include "core/occupancy.h"
 
+#include <algorithm>
+
 #include "core/npz.h"
 
 namespace hocc {
@@ -62,6 +64,18 @@ OccupancyFrame read_occupancy(const std::filesystem::path& path, const std::opti
       if (!o.ray_origins.back().allFinite()) throw InputError(where + ": 'ray_origins' holds NaN or Inf");
     }
   }
+  auto in = z.find("instances");
+  if (in != z.end()) {
+    if (in->second.dtype != DType::kI32)
+      throw InputError(where + ": 'instances' has dtype " + dtype_descr(in->second.dtype) + ", expected <i4 (int32)");
+    if (in->second.shape != s.shape)
+      throw InputError(where + ": 'instances' has shape " + in->second.shape_string() + ", expected " +
+                       s.shape_string());
+    const int32_t* v = in->second.data<int32_t>();
+    o.instances.assign(v, v + in->second.num_elements());
+    if (std::any_of(o.instances.begin(), o.instances.end(), [](int32_t x) { return x < 0; }))
+      throw InputError(where + ": 'instances' holds a negative id (0 = none, objects > 0)");
+  }
   return o;
 }
 
@@ -85,6 +99,11 @@ void write_occupancy(const std::filesystem::path& path, const OccupancyFrame& o)
     std::vector<double> v;
     for (const auto& p : o.ray_origins) v.insert(v.end(), {p.x(), p.y(), p.z()});
     z["ray_origins"] = NpyArray::from<double>(v, {o.ray_origins.size(), 3});
+  }
+  if (!o.instances.empty()) {
+    if (o.instances.size() != o.semantics.size())
+      throw std::invalid_argument("write_occupancy: instances size != dims");
+    z["instances"] = NpyArray::from<int32_t>(o.instances, shape);
   }
   write_npz(path, z, true);
 }

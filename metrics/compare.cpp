@@ -21,13 +21,23 @@ struct Run {
 };
 
 /// The headline metrics of a sum of clip counts: mIoU, (with rays) the first ray variant's
-/// RayIoU and geometric IoU, as the result document computes them.
-std::vector<double> headline(const ClipAccumulators& a, const MetricConfig& cfg) {
+/// RayIoU, geometric IoU and (with `ray_pq`) RayPQ, as the result document computes them.
+std::vector<double> headline(const ClipAccumulators& a, const MetricConfig& cfg, bool ray_pq) {
   const ConfusionResult c = a.confusion.compute(cfg.evaluated, cfg.nan_rule);
   std::vector<double> v{c.miou};
   if (cfg.rays) v.push_back(a.rays.front().compute(cfg.evaluated).ray_iou);
   v.push_back(c.geometric_iou);
+  if (ray_pq) v.push_back(a.ray_pq.compute(cfg.evaluated).ray_pq);
   return v;
+}
+
+/// True when every clip of every run had instances in all its frames (RayPQ is then defined for
+/// any resample of the clips).
+bool all_have_ray_pq(const std::vector<Run>& runs) {
+  for (const Run& r : runs)
+    for (const ClipAccumulators& c : r.clips)
+      if (c.rays.empty() || c.frames == 0 || c.ray_pq_frames != c.frames) return false;
+  return true;
 }
 
 /// The counts of clips idx[0], idx[1], ... of a run, summed.
@@ -105,6 +115,8 @@ Comparison compare_results(const CompareSide& a, const CompareSide& b, const Com
   std::vector<std::string> metric_names{"mIoU"};
   if (cfg.rays) metric_names.push_back(cfg.ray_variants.front().name);
   metric_names.push_back("geometric_IoU");
+  const bool ray_pq = all_have_ray_pq(ra) && all_have_ray_pq(rb);
+  if (ray_pq) metric_names.push_back("RayPQ");
   const size_t M = metric_names.size();
 
   std::vector<size_t> all(n);
@@ -115,10 +127,10 @@ Comparison compare_results(const CompareSide& a, const CompareSide& b, const Com
     whole->assign(M, {});
     per_clip->assign(M, std::vector<std::vector<double>>(n));
     for (const Run& r : runs) {
-      const std::vector<double> w = headline(summed(r, all), cfg);
+      const std::vector<double> w = headline(summed(r, all), cfg, ray_pq);
       for (size_t m = 0; m < M; ++m) (*whole)[m].push_back(w[m]);
       for (size_t k = 0; k < n; ++k) {
-        const std::vector<double> c = headline(r.clips[k], cfg);
+        const std::vector<double> c = headline(r.clips[k], cfg, ray_pq);
         for (size_t m = 0; m < M; ++m) (*per_clip)[m][k].push_back(c[m]);
       }
     }
@@ -138,11 +150,11 @@ Comparison compare_results(const CompareSide& a, const CompareSide& b, const Com
       for (size_t k = 0; k < n; ++k) idx[k] = size_t(rng() % n);
       std::vector<std::vector<double>> va(M), vb(M);
       for (const Run& r : ra) {
-        const std::vector<double> v = headline(summed(r, idx), cfg);
+        const std::vector<double> v = headline(summed(r, idx), cfg, ray_pq);
         for (size_t m = 0; m < M; ++m) va[m].push_back(v[m]);
       }
       for (const Run& r : rb) {
-        const std::vector<double> v = headline(summed(r, idx), cfg);
+        const std::vector<double> v = headline(summed(r, idx), cfg, ray_pq);
         for (size_t m = 0; m < M; ++m) vb[m].push_back(v[m]);
       }
       for (size_t m = 0; m < M; ++m) diffs[m].push_back(nan_mean(vb[m]) - nan_mean(va[m]));

@@ -31,7 +31,8 @@ struct CompareSide {
 
 /// The comparison of one metric (values are fractions, as in the result documents).
 struct MetricComparison {
-  std::string metric;        ///< "mIoU", "RayIoU" (the first ray variant's name), "geometric_IoU"
+  std::string
+      metric;  ///< "mIoU", "RayIoU" (the first ray variant's name), "geometric_IoU", "RayPQ" (when both sides have it)
   std::vector<double> a, b;  ///< per seed, on every clip
   double a_mean = 0, b_mean = 0;
   double a_sd = 0, b_sd = 0;    ///< sample standard deviation over seeds (NaN with one seed)

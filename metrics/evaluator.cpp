@@ -13,6 +13,7 @@
 #include "core/stats.h"
 #include "core/config.h"
 #include "core/error.h"
+#include "metrics/instances.h"
 
 namespace hocc::metrics {
 
@@ -152,6 +153,17 @@ MetricConfig MetricConfig::load(const std::filesystem::path& yaml) {
     else r.fail_key("origin_precision", "expected float64 or float32");
     c.origin_limit_m = r.get<double>("origin_limit_m", c.origin_limit_m);
     c.max_origins = static_cast<size_t>(r.get<int>("max_origins", int(c.max_origins)));
+    if (r.has("things")) {
+      for (const std::string& name : r.get<std::vector<std::string>>("things")) {
+        const auto it = std::find(c.class_names.begin(), c.class_names.end(), name);
+        if (it == c.class_names.end()) r.fail_key("things", "'" + name + "' is not a class name");
+        const int id = int(it - c.class_names.begin());
+        if (id == c.free_id) r.fail_key("things", "the free class cannot be a thing class");
+        if (std::find(c.thing_ids.begin(), c.thing_ids.end(), id) != c.thing_ids.end())
+          r.fail_key("things", "'" + name + "' is listed twice");
+        c.thing_ids.push_back(id);
+      }
+    }
     if (r.has("fixed_origins")) {
       for (const auto& o : r.list("fixed_origins")) {
         const auto v = o.as<std::vector<double>>();
@@ -194,6 +206,8 @@ nlohmann::json MetricConfig::to_json() const {
   for (const auto& v : ray_variants) vars.push_back({{"name", v.name}, {"thresholds_m", v.thresholds_m}});
   nlohmann::json fo = nlohmann::json::array();
   for (const auto& o : fixed_origins) fo.push_back({o.x(), o.y(), o.z()});
+  nlohmann::json things = nlohmann::json::array();
+  for (int id : thing_ids) things.push_back(class_names.at(size_t(id)));
   j["rays"] = {{"enabled", rays},
                {"pattern", pattern_spec},
                {"num_directions", pattern.dirs.size()},
@@ -201,7 +215,8 @@ nlohmann::json MetricConfig::to_json() const {
                {"origin_precision", origin_precision == OriginPrecision::kFloat64 ? "float64" : "float32"},
                {"origin_limit_m", origin_limit_m},
                {"max_origins", max_origins},
-               {"fixed_origins", fo}};
+               {"fixed_origins", fo},
+               {"things", things}};
   nlohmann::json bands_j = nlohmann::json::array();
   for (const auto& b : bands) bands_j.push_back({b.min_m, b.max_m});
   j["bands_m"] = bands_j;
@@ -234,6 +249,11 @@ MetricConfig MetricConfig::from_json(const nlohmann::json& j, const std::string&
     c.max_origins = rays.at("max_origins").get<size_t>();
     for (const auto& o : rays.at("fixed_origins"))
       c.fixed_origins.emplace_back(o.at(0).get<double>(), o.at(1).get<double>(), o.at(2).get<double>());
+    for (const auto& name : rays.value("things", nlohmann::json::array())) {  // absent before RayPQ
+      const auto it = std::find(c.class_names.begin(), c.class_names.end(), name.get<std::string>());
+      if (it == c.class_names.end()) throw InputError(where_what(where, "rays.things names an unknown class"));
+      c.thing_ids.push_back(int(it - c.class_names.begin()));
+    }
     for (const auto& b : j.at("bands_m")) c.bands.push_back({b.at(0).get<double>(), b.at(1).get<double>()});
     c.bootstrap_resamples = j.at("bootstrap").at("resamples").get<int>();
     c.bootstrap_seed = j.at("bootstrap").at("seed").get<uint64_t>();
@@ -250,6 +270,8 @@ void ClipAccumulators::merge(const ClipAccumulators& o) {
   for (size_t i = 0; i < rays.size(); ++i) rays[i].merge(o.rays[i]);
   for (size_t i = 0; i < band_confusion.size(); ++i) band_confusion[i].merge(o.band_confusion[i]);
   for (size_t i = 0; i < band_rays.size(); ++i) band_rays[i].merge(o.band_rays[i]);
+  if (o.ray_pq_frames > 0) ray_pq.merge(o.ray_pq);  // an empty tally may be unconfigured (older results)
+  ray_pq_frames += o.ray_pq_frames;
 }
 
 nlohmann::json ClipAccumulators::to_json() const {
@@ -262,6 +284,10 @@ nlohmann::json ClipAccumulators::to_json() const {
   for (const auto& c : band_confusion) j["band_confusion"].push_back(c.to_json());
   j["band_rays"] = nlohmann::json::array();
   for (const auto& r : band_rays) j["band_rays"].push_back(r.to_json());
+  if (ray_pq_frames > 0) {  // without instances the tally is empty: left out
+    j["ray_pq"] = ray_pq.to_json();
+    j["ray_pq_frames"] = ray_pq_frames;
+  }
   return j;
 }
 
@@ -273,6 +299,10 @@ ClipAccumulators ClipAccumulators::from_json(const nlohmann::json& j, const std:
     for (const auto& r : j.at("rays")) a.rays.push_back(RayTally::from_json(r, where));
     for (const auto& c : j.at("band_confusion")) a.band_confusion.push_back(ConfusionAccumulator::from_json(c, where));
     for (const auto& r : j.at("band_rays")) a.band_rays.push_back(RayTally::from_json(r, where));
+    if (j.contains("ray_pq")) {  // none: no frame had instances (or a result from before RayPQ)
+      a.ray_pq = RayPQTally::from_json(j.at("ray_pq"), where);
+      a.ray_pq_frames = j.at("ray_pq_frames").get<uint64_t>();
+    }
     return a;
   } catch (const nlohmann::json::exception& e) {
     throw InputError(where_what(where, std::string("malformed per-clip counts: ") + e.what()));
@@ -308,6 +338,8 @@ ClipAccumulators Evaluator::fresh() const {
     a.band_confusion.emplace_back(cfg_.num_ids(), cfg_.free_id);
     if (cfg_.rays) a.band_rays.emplace_back(cfg_.num_ids(), cfg_.free_id, cfg_.ray_variants.front().thresholds_m);
   }
+  if (cfg_.rays)
+    a.ray_pq = RayPQTally(cfg_.num_ids(), cfg_.free_id, cfg_.ray_variants.front().thresholds_m, cfg_.thing_ids);
   return a;
 }
 
@@ -351,6 +383,16 @@ void Evaluator::add_frame(const FrameInput& f, int threads) {
         a.band_rays[b].update(hg.data(), hp.data(), hg.size(), keep.data());
       }
     }
+    if (f.inst_gt) {
+      std::vector<int32_t> components;
+      const int32_t* inst_pred = f.inst_pred;
+      if (!inst_pred) {
+        components = connected_instances(f.pred, cfg_.grid.dims, cfg_.thing_ids);
+        inst_pred = components.data();
+      }
+      a.ray_pq.update(hg.data(), hp.data(), hg.size(), f.inst_gt, inst_pred);
+      a.ray_pq_frames++;
+    }
   }
   a.frames++;
 }
@@ -368,6 +410,12 @@ std::vector<int> all_ids(int n) {
   std::vector<int> v;
   for (int i = 0; i < n; ++i) v.push_back(i);
   return v;
+}
+
+// RayPQ is reported when every evaluated frame's ground truth had instances: a part of the frames
+// would be a different metric under the same name.
+bool has_ray_pq(const ClipAccumulators& total) {
+  return !total.rays.empty() && total.frames > 0 && total.ray_pq_frames == total.frames;
 }
 
 void ray_summary(nlohmann::json& out, const std::string& name, const RayTally& t, const MetricConfig& c) {
@@ -410,6 +458,19 @@ nlohmann::json Evaluator::result() const {
   if (cfg_.rays)
     for (size_t v = 0; v < cfg_.ray_variants.size(); ++v)
       ray_summary(j, cfg_.ray_variants[v].name, total.rays[v], cfg_);
+  j["frames"]["with_instances"] = total.ray_pq_frames;
+  const bool ray_pq = has_ray_pq(total);
+  if (ray_pq) {
+    const RayPQResult pq = total.ray_pq.compute(cfg_.evaluated);
+    j["RayPQ"] = num_or_null(pq.ray_pq);
+    nlohmann::json per = nlohmann::json::object();
+    for (size_t t = 0; t < cfg_.ray_variants.front().thresholds_m.size(); ++t) {
+      const std::string k = threshold_key(cfg_.ray_variants.front().thresholds_m[t]);
+      j["RayPQ@" + k] = num_or_null(pq.ray_pq_at[t]);
+      per[k] = by_name(pq.pq[t], cfg_.class_names, cfg_.evaluated);
+    }
+    j["RayPQ_per_class"] = per;
+  }
   if (!cfg_.bands.empty()) {
     nlohmann::json bands = nlohmann::json::object();
     for (size_t b = 0; b < cfg_.bands.size(); ++b) {
@@ -434,16 +495,18 @@ nlohmann::json Evaluator::result() const {
     ci["clips"] = cl.size();
     if (cl.size() >= 2 && cfg_.bootstrap_resamples > 0) {
       std::mt19937_64 rng(cfg_.bootstrap_seed);
-      std::vector<double> m, r;
+      std::vector<double> m, r, pq;
       for (int b = 0; b < cfg_.bootstrap_resamples; ++b) {
         ClipAccumulators s = fresh();
         for (size_t k = 0; k < cl.size(); ++k) s.merge(*cl[rng() % cl.size()]);
         m.push_back(s.confusion.compute(cfg_.evaluated, cfg_.nan_rule).miou);
         if (cfg_.rays) r.push_back(s.rays.front().compute(cfg_.evaluated).ray_iou);
+        if (ray_pq) pq.push_back(s.ray_pq.compute(cfg_.evaluated).ray_pq);
       }
       ci["mIoU"] = {num_or_null(percentile(m, 0.025)), num_or_null(percentile(m, 0.975))};
       if (cfg_.rays)
         ci[cfg_.ray_variants.front().name] = {num_or_null(percentile(r, 0.025)), num_or_null(percentile(r, 0.975))};
+      if (ray_pq) ci["RayPQ"] = {num_or_null(percentile(pq, 0.025)), num_or_null(percentile(pq, 0.975))};
     } else {
       ci["mIoU"] = nullptr;
       ci["note"] = "needs at least 2 clips";
@@ -567,6 +630,7 @@ std::string format_table(const nlohmann::json& r) {
   o << "\n";
   o << "mIoU " << f(r.at("mIoU")) << "   geometric IoU " << f(r.at("geometric_IoU"));
   for (const auto& v : variants) o << "   " << v << " " << f(r.at(v));
+  if (r.contains("RayPQ")) o << "   RayPQ " << f(r.at("RayPQ"));
   o << "\n";
   if (r.contains("bands"))
     for (const auto& [b, bj] : r.at("bands").items()) {
@@ -580,7 +644,7 @@ std::string format_table(const nlohmann::json& r) {
       << "]"
       << (variants.empty() ? ""
                            : "   " + variants[0] + " [" + f(ci[variants[0]][0]) + "," + f(ci[variants[0]][1]) + "]")
-      << "\n";
+      << (ci.contains("RayPQ") ? "   RayPQ [" + f(ci["RayPQ"][0]) + "," + f(ci["RayPQ"][1]) + "]" : "") << "\n";
   return o.str();
 }
 

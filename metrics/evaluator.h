@@ -49,6 +49,10 @@ struct MetricConfig {
   double origin_limit_m = 39.0;  ///< |x|, |y| < limit for pose-derived origins
   size_t max_origins = 8;
   std::vector<Eigen::Vector3d> fixed_origins;  ///< used when a frame has neither given nor pose origins
+  /// RayPQ's thing classes (rays.things, by name): their ground-truth instances are separate
+  /// segments; every other class is one segment per frame. RayPQ is computed on the frames whose
+  /// ground truth has `instances` (reported when all have), for any list, empty included.
+  std::vector<int> thing_ids;
   std::vector<DistanceBand> bands;
   int bootstrap_resamples = 1000;
   uint64_t bootstrap_seed = 0;
@@ -70,6 +74,11 @@ struct FrameInput {
   const uint8_t* pred = nullptr;
   const uint8_t* mask_camera = nullptr;
   const uint8_t* mask_lidar = nullptr;
+  /// Instance ids (X*Y*Z, 0 = none) for RayPQ: the ground truth's (null: the frame has none and
+  /// adds nothing to RayPQ) and the prediction's (null: the 6-connected components of each thing
+  /// class of `pred`, metrics/instances.h).
+  const int32_t* inst_gt = nullptr;
+  const int32_t* inst_pred = nullptr;
   std::vector<Eigen::Vector3d> origins;
 };
 
@@ -80,6 +89,8 @@ struct ClipAccumulators {
   std::vector<RayTally> rays;  ///< per ray variant
   std::vector<ConfusionAccumulator> band_confusion;
   std::vector<RayTally> band_rays;  ///< per band, thresholds of the first variant
+  RayPQTally ray_pq;                ///< thresholds of the first variant (when rays are on)
+  uint64_t ray_pq_frames = 0;       ///< frames whose ground truth had instances (added to ray_pq)
   void merge(const ClipAccumulators& o);
   nlohmann::json to_json() const;
   static ClipAccumulators from_json(const nlohmann::json& j, const std::string& where);

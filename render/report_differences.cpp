@@ -57,7 +57,8 @@ void differences_table(Page& page, const Run& ref, const std::vector<const Run*>
               "the clips. A difference is resolved "
               "when its interval excludes 0; the others are not differences that these clips can show.";
   t.header = {"Run"};
-  const char* metrics_shown[] = {"mIoU", "RayIoU", "geometric_IoU"};
+  std::vector<const char*> metrics_shown{"mIoU", "RayIoU", "geometric_IoU"};
+  if (ref.result.contains("RayPQ")) metrics_shown.push_back("RayPQ");  // ground truth with instances
   for (const char* k : metrics_shown)
     t.header.push_back(std::string("delta ") + k), t.header.push_back("P " + std::string(k));
   t.header.push_back("resolved");

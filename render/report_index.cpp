@@ -35,6 +35,7 @@ json runs_json(const Manifest& m, const std::string& data_profile, const std::st
                     {"params_m", num(r.params_m)},
                     {"mIoU", num(result_metric(r, "mIoU"))},
                     {"RayIoU", num(result_metric(r, "RayIoU"))},
+                    {"RayPQ", num(result_metric(r, "RayPQ"))},
                     {"geometric_IoU", num(result_metric(r, "geometric_IoU"))},
                     {"mIoU_ci95", std::isfinite(ci.first) ? json::array({ci.first, ci.second}) : json(nullptr)},
                     {"predict_s_per_frame", num(per_frame)},
@@ -74,7 +75,7 @@ json read_runs(const fs::path& file) {
     const json& r = j["runs"][i];
     const std::string at = where + ": runs[" + std::to_string(i) + "]";
     if (!r.is_object() || !r.contains("name") || !r["name"].is_string()) throw InputError(at + ": name: missing");
-    for (const char* k : {"mIoU", "RayIoU", "geometric_IoU", "params_m", "frames", "predict_s_per_frame"})
+    for (const char* k : {"mIoU", "RayIoU", "RayPQ", "geometric_IoU", "params_m", "frames", "predict_s_per_frame"})
       if (r.contains(k) && !r[k].is_null() && !r[k].is_number()) throw InputError(at + ": " + k + ": not a number");
   }
   return j;
@@ -118,6 +119,11 @@ IndexSummary write_report_index(const fs::path& dir) {
               "mIoU",   "mIoU 95% CI", "RayIoU",     "geometric IoU", "predict s/frame",
               "seeds",  "data",        "experiment", "commit",        "report"};
   t.best = {0, 0, 0, 0, 0, 1, 0, 1, 1, 0, 0, 0, 0, 0, 0};
+  // RayPQ only when a run has it (a ground truth with instances).
+  bool pq = false;
+  for (const Listed& l : listed)
+    for (const json& r : l.runs["runs"]) pq = pq || std::isfinite(num_of(r, "RayPQ"));
+  if (pq) t.header.insert(t.header.begin() + 8, "RayPQ"), t.best.insert(t.best.begin() + 8, 1);
   for (const Listed& l : listed) {
     ++s.reports;
     for (const json& r : l.runs["runs"]) {
@@ -136,6 +142,7 @@ IndexSummary write_report_index(const fs::path& dir) {
                         report::num_cell(num_of(r, "predict_s_per_frame"), 3), report::num_cell(num_of(r, "seeds"), 0),
                         report::text_cell(text_of(l.runs, "data")), report::text_cell(text_of(l.runs, "experiment")),
                         report::text_cell(commit.substr(0, 10)), report::text_cell((l.rel / "index.html").string())});
+      if (pq) t.rows.back().insert(t.rows.back().begin() + 8, report::pct_cell(num_of(r, "RayPQ")));
     }
   }
   t.files_dir = "";  // the Markdown and CSV sit beside the page, not under tables/ as in a report

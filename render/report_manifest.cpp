@@ -182,8 +182,8 @@ Finding read_finding(const json& entry, const std::string& where, const std::set
   const json& ml = fo.get("metrics");
   if (!ml.is_array() || ml.empty()) throw InputError(where + ": 'metrics' must be a non-empty list");
   for (const auto& k : ml) {
-    if (!k.is_string() || (k != "mIoU" && k != "RayIoU" && k != "geometric_IoU"))
-      throw InputError(where + ": metrics: " + k.dump() + " is not one of mIoU, RayIoU, geometric_IoU");
+    if (!k.is_string() || (k != "mIoU" && k != "RayIoU" && k != "geometric_IoU" && k != "RayPQ"))
+      throw InputError(where + ": metrics: " + k.dump() + " is not one of mIoU, RayIoU, geometric_IoU, RayPQ");
     f.metrics.push_back(k.get<std::string>());
   }
   f.report = fo.str("report", "");

@@ -47,7 +47,7 @@ struct Ablation {
 /// A claim of the paper the report checks: run `better` scores above run `worse` on each metric.
 struct Finding {
   std::string claim, better, worse;
-  std::vector<std::string> metrics;  ///< mIoU, RayIoU, geometric_IoU
+  std::vector<std::string> metrics;  ///< mIoU, RayIoU, geometric_IoU, RayPQ
   std::string report;                ///< the paper's numbers, as text
 };
 

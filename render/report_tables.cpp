@@ -120,18 +120,27 @@ void summary_section(const Manifest& m, Page& page) {
   t.caption =
       "in %, validation split; 95 % intervals over the validation clips (a row of several seeds: their mean, "
       "the seed spread in the benchmark table).";
+  // RayPQ only when a run has it (a ground truth with instances): a column of dashes says nothing.
+  const bool pq = std::any_of(runs.begin(), runs.end(), [](const Run* r) { return r->result.contains("RayPQ"); });
   t.header = {"Run", "Method", "mIoU", "mIoU 95% CI", "RayIoU", "RayIoU 95% CI", "geometric IoU", "seeds"};
   t.best = {0, 0, 1, 0, 1, 0, 1, 0};
+  if (pq) {
+    t.header.insert(t.header.begin() + 6, "RayPQ");
+    t.best.insert(t.best.begin() + 6, 1);
+    t.caption += " RayPQ: the thing classes' objects as panoptic segments along the rays (docs/METRICS.md).";
+  }
   auto ci_text = [](const Run& r, const char* k) {
     const auto ci = ci_of(r, k);
     return std::isfinite(ci.first) ? format_percent(ci.first) + " - " + format_percent(ci.second) : std::string();
   };
-  for (const Run* r : runs)
+  for (const Run* r : runs) {
     t.rows.push_back({text_cell(r->name + (r->reference ? " (reference)" : "")), text_cell(r->method),
                       pct_cell(result_metric(*r, "mIoU")), text_cell(ci_text(*r, "mIoU")),
                       pct_cell(result_metric(*r, "RayIoU")), text_cell(ci_text(*r, "RayIoU")),
                       pct_cell(result_metric(*r, "geometric_IoU")),
                       text_cell(std::to_string(r->seed_results.empty() ? 1 : r->seed_results.size()))});
+    if (pq) t.rows.back().insert(t.rows.back().begin() + 6, pct_cell(result_metric(*r, "RayPQ")));
+  }
   page.body << "<section id=\"summary\"><h2>Summary</h2>\n";
   page.add_table(t);
   std::string lines;

@@ -17,5 +17,6 @@ rays:
     - {name: RayIoU-fine, thresholds_m: [0.25, 0.5, 1.0]}
   origin_limit_m: 9
   max_origins: 8
+  things: [pedestrian, robot]  # RayPQ thing classes: the boxed, moving objects
 bands_m: [[0, 2], [2, 5], [5, 10]]
 bootstrap: {resamples: 1000, seed: 0}

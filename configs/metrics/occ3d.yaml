@@ -14,4 +14,5 @@ rays:
   origin_precision: float64
   origin_limit_m: 39
   max_origins: 8
+  things: [car, truck, construction_vehicle, bus, trailer, motorcycle, bicycle, pedestrian]  # RayPQ thing classes (SparseOcc ray_pq.py)
 bootstrap: {resamples: 1000, seed: 0}

@@ -201,6 +201,38 @@ void ordered_pipeline(size_t n, int threads, size_t window, Produce produce, Con
   if (error) std::rethrow_exception(error);
 }
 
+// The instance id of every voxel (labels.npz `instances`, what RayPQ reads): a voxel whose voted
+// label is the class of one of the frame's boxes gets that box's id when the box's object cells
+// put points of that class into it; of several such boxes, the one with the most points (ties: the
+// lower id). Every other voxel is 0. Static points never give an id: only boxed objects are
+// instances, as in Occ3D's ground truth.
+std::vector<int32_t> object_instances(const VoxelVoter& vv, const std::vector<uint8_t>& semantics,
+                                      const std::vector<Box>& boxes, const std::map<int, CellCloud>& objects,
+                                      const std::map<int, std::vector<Eigen::Vector3f>>& centroids) {
+  std::vector<int32_t> inst(semantics.size(), 0);
+  std::map<std::pair<int64_t, int>, uint64_t> points;  // (voxel, box id) -> points of the box's class
+  for (const Box& b : boxes) {
+    auto it = objects.find(b.id);
+    if (it == objects.end() || b.class_id < 0 || b.class_id >= it->second.num_slots()) continue;
+    const Eigen::Isometry3f ego_from_box = b.T_ego_from_box().cast<float>();
+    const auto& cs = centroids.at(b.id);
+    for (size_t i = 0; i < cs.size(); ++i) {
+      const uint32_t c = it->second.counts(i)[b.class_id];
+      const int64_t v = c ? vv.flat_of(ego_from_box * cs[i]) : -1;
+      if (v >= 0 && semantics[size_t(v)] == b.class_id) points[{v, b.id}] += c;
+    }
+  }
+  std::map<int64_t, uint64_t> best;      // voxel -> points of the box chosen so far
+  for (const auto& [key, n] : points) {  // ascending (voxel, id): a later id must have more points
+    auto [it, fresh] = best.emplace(key.first, n);
+    if (fresh || n > it->second) {
+      it->second = n;
+      inst[size_t(key.first)] = key.second;
+    }
+  }
+  return inst;
+}
+
 }  // namespace
 
 void check_annotate_options(const AnnotateOptions& opt) {
@@ -455,6 +487,7 @@ ClipReport annotate_clip(const Dataset& ds, const std::string& clip_name, const 
     OccupancyFrame occ;
     occ.dims = grid.dims;
     occupied += vv.finish(&occ.semantics);
+    occ.instances = object_instances(vv, occ.semantics, boxes[f], objects, object_c);
     occ.mask_camera.assign(grid.num_voxels(), 0);
     for (size_t c = 0; c < rig.cameras.size(); ++c) {
       const Transform T_ego_from_cam = P.ego_from_rig[f] * rig.cameras[c].T_ego_from_cam;

@@ -91,6 +91,8 @@ class VoxelVoter {
   /// Writes the labels of all voxels (resized to the grid) and returns the number of occupied ones.
   size_t finish(std::vector<uint8_t>* semantics) const;
   const GridSpec& grid() const { return grid_; }
+  /// Flat x-major index of the voxel an ego-frame point (metres) votes in, -1 outside the grid.
+  int64_t flat_of(const Eigen::Vector3f& p_ego_m) const;
 
  private:
   GridSpec grid_;
@@ -102,7 +104,6 @@ class VoxelVoter {
   std::vector<const uint32_t*> what_;  // per entry: the counts
   std::vector<uint32_t> touched_;      // voxels with at least one entry
   std::vector<uint32_t> unit_;         // identity histograms for add_point: row = slot
-  int64_t flat_of(const Eigen::Vector3f& p) const;
   void push(int64_t flat, const uint32_t* counts);
 };
 

@@ -148,6 +148,8 @@ nlohmann::json evaluate_predictions(const EvaluateOptions& a) {
       in.pred = p.semantics.data();
       in.mask_camera = g.occ.mask_camera.empty() ? nullptr : g.occ.mask_camera.data();
       in.mask_lidar = g.occ.mask_lidar.empty() ? nullptr : g.occ.mask_lidar.data();
+      in.inst_gt = g.occ.instances.empty() ? nullptr : g.occ.instances.data();
+      in.inst_pred = p.instances.empty() ? nullptr : p.instances.data();
       in.origins = g.origins;
       ev.add_frame(in, a.threads);
     } catch (const InputError& e) {

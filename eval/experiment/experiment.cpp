@@ -255,10 +255,10 @@ void read_findings(const ConfigNode& cfg, ExperimentConfig* exp) {
     }
     if (j["better"] == j["worse"]) f.fail_key("worse", "a run is compared with itself");
     const auto metrics = f.get<std::vector<std::string>>("metrics", {"mIoU", "RayIoU"});
-    if (metrics.empty()) f.fail_key("metrics", "expected mIoU, RayIoU or geometric_IoU");
+    if (metrics.empty()) f.fail_key("metrics", "expected mIoU, RayIoU, geometric_IoU or RayPQ");
     for (const auto& mt : metrics)
-      if (mt != "mIoU" && mt != "RayIoU" && mt != "geometric_IoU")
-        f.fail_key("metrics", "'" + mt + "' is not one of mIoU, RayIoU, geometric_IoU");
+      if (mt != "mIoU" && mt != "RayIoU" && mt != "geometric_IoU" && mt != "RayPQ")
+        f.fail_key("metrics", "'" + mt + "' is not one of mIoU, RayIoU, geometric_IoU, RayPQ");
     j["metrics"] = metrics;
     j["report"] = f.get<std::string>("report", "");
     f.finish();

@@ -93,6 +93,12 @@ TEST(Pipeline, MovingBoxPastStaticWall) {
     }
     EXPECT_EQ(outside, 0u) << "smear in frame " << f;
     EXPECT_EQ(other, 0u);
+    // Instances (RayPQ): every walker voxel carries its box id, every other voxel none.
+    const auto& inst = a.frames.at(f).instances;
+    ASSERT_EQ(inst.size(), sem.size());
+    size_t wrong = 0;
+    for (size_t v = 0; v < sem.size(); ++v) wrong += inst[v] != (sem[v] == kPed ? 7 : 0);
+    EXPECT_EQ(wrong, 0u) << "frame " << f;
     // More of the walker than one sweep shows: its accumulation over the clip is pasted.
     size_t own_sweep = 0;
     std::set<size_t> own;

@@ -90,6 +90,9 @@ json make_result(unsigned seed, bool with_ci) {
   } else {
     r["ci95"] = {{"mIoU", nullptr}, {"note", "needs at least 2 clips"}};
   }
+  if (with_ci)
+    r["RayPQ"] = 0.5 * r["mIoU"].get<double>();  // ground truth with instances (no draw: the
+                                                 // other numbers stay those of the goldens)
   return r;
 }
 
