@@ -2,18 +2,31 @@
 //
 //   hocc eval --gt GT_ROOT --pred PRED_ROOT [--preset occ3d|humanoid|... | --metric-config FILE]
 //             --out RESULT.json [--shard i/N] [--allow-missing] [--threads N]
+//   hocc eval ... --out RESULT.json --shards N --work-dir DIR [--executor local|slurm]
+//             [--partition P] [--slurm-opt KEY=VALUE ...]
+//
+// With --shards, the evaluation runs as N `hocc eval --shard i/N` stages (Slurm jobs side by side
+// with --executor slurm; child processes one after the other locally) and their exact `hocc
+// merge` into RESULT.json; the shards' results, the jobs' logs and markers go to DIR (on a
+// cluster: a folder every node sees), never beside RESULT.json. Every run evaluates anew: the
+// predictions may have changed in place.
 //
 // GT_ROOT is a hocc dataset (dataset.yaml; origins from the clip's poses) or an Occ3D-style tree
 // GT_ROOT/<clip>/<frame>/labels.npz. Predictions: PRED_ROOT/<clip>/<frame>/labels.npz or
 // PRED_ROOT/<clip>/<frame>.npz (key `semantics`). Bad input is an InputError naming the frame
 // (exit 2); with --allow-missing such frames are skipped and listed in the result. RESULT.json is
 // written atomically at the end, so a failed run leaves nothing behind.
+#include <filesystem>
 #include <iostream>
 #include <memory>
 
 #include "core/atomic_file.h"
+#include "core/error.h"
 #include "eval/commands.h"
 #include "eval/evaluate/evaluate.h"
+#include "eval/experiment/executor.h"
+#include "eval/experiment/slurm.h"
+#include "metrics/evaluator.h"
 
 namespace hocc::cli {
 
@@ -23,10 +36,51 @@ struct EvalArgs {
   std::string gt, pred, preset, metric_config, out, shard, split;
   bool allow_missing = false;
   int threads = 0;
+  int shards = 1;
+  std::string work_dir, executor = "local", partition;
+  std::vector<std::string> slurm_opts;
 };
+
+// --shards N: the plan of N shard stages and their merge, run by the executor of `hocc run`.
+void run_sharded(const EvalArgs& a, CommandContext& ctx) {
+  namespace fs = std::filesystem;
+  if (!a.shard.empty()) throw InputError("--shard and --shards: give one (--shards runs every shard)");
+  if (a.work_dir.empty()) throw InputError("--shards " + std::to_string(a.shards) + " needs --work-dir DIR");
+  if (a.executor != "slurm" && (!a.partition.empty() || !a.slurm_opts.empty()))
+    throw InputError("--partition and --slurm-opt need --executor slurm");
+  experiment::ShardedEval e;
+  const auto abs = [](const std::string& p) { return fs::absolute(p).lexically_normal().string(); };
+  e.eval_args = {"eval", "--gt", abs(a.gt), "--pred", abs(a.pred)};
+  if (!a.preset.empty()) e.eval_args.insert(e.eval_args.end(), {"--preset", a.preset});
+  if (!a.metric_config.empty()) e.eval_args.insert(e.eval_args.end(), {"--metric-config", abs(a.metric_config)});
+  if (!a.split.empty()) e.eval_args.insert(e.eval_args.end(), {"--split", a.split});
+  if (a.allow_missing) e.eval_args.push_back("--allow-missing");
+  if (a.threads > 0) e.eval_args.insert(e.eval_args.end(), {"--threads", std::to_string(a.threads)});
+  e.inputs = {abs(a.gt), abs(a.pred)};
+  e.out = abs(a.out);
+  e.work_dir = abs(a.work_dir);
+  e.shards = a.shards;
+  experiment::RunOptions ro;
+  ro.force = true;
+  ro.tag = "hocc eval";
+  std::shared_ptr<experiment::Launcher> launcher;
+  if (a.executor == "slurm") {
+    experiment::SlurmOptions so;
+    so.partition = a.partition;
+    so.sbatch = experiment::sbatch_options(a.slurm_opts);
+    so.tag = ro.tag;
+    launcher = std::make_shared<experiment::SlurmLauncher>(so);
+  }
+  const experiment::RunResult r = experiment::StageExecutor(ro, launcher).run(experiment::plan_sharded_eval(e));
+  ctx.exit_code = r.status;
+  if (r.stage_failed) return;
+  std::cout << metrics::format_table(metrics::read_result_file(e.out));
+  std::cout << "wrote " << a.out << "\n";
+}
 
 void run_eval(const EvalArgs& a, CommandContext& ctx) {
   check_file_target(a.out);  // before the evaluation, not after it
+  if (a.shards > 1 || a.executor != "local" || !a.work_dir.empty()) return run_sharded(a, ctx);
   evaluate::EvaluateOptions o;
   o.gt = a.gt;
   o.pred = a.pred;
@@ -63,6 +117,15 @@ void register_eval(CLI::App& app, CommandContext& ctx) {
   cmd->add_flag("--allow-missing", a->allow_missing,
                 "Skip frames with missing / malformed files (counted in the result)");
   add_threads_option(cmd, a->threads, "Ray casting threads");
+  cmd->add_option("--shards", a->shards, "Run the evaluation as N shards and merge them (with --work-dir)")
+      ->check(CLI::Range(1, 4096))
+      ->capture_default_str();
+  cmd->add_option("--work-dir", a->work_dir, "With --shards: folder for the shards' results, logs and markers");
+  cmd->add_option("--executor", a->executor, "Where the shards run: local (one after the other) or slurm")
+      ->check(CLI::IsMember({"local", "slurm"}))
+      ->capture_default_str();
+  cmd->add_option("--partition", a->partition, "Slurm partition (--executor slurm; default: the cluster's)");
+  cmd->add_option("--slurm-opt", a->slurm_opts, "An sbatch option as KEY=VALUE, e.g. time=1:00:00 (repeatable)");
   cmd->callback([a, &ctx]() { run_eval(*a, ctx); });
 }
 

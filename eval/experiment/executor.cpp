@@ -123,17 +123,17 @@ bool StageExecutor::resumes(const Stage& g) {
   const json started = read_json_or_null(started_marker(g));
   if ((started.is_object() && started.value("build", "") == build()) || opt_.reuse_stale) return true;
   std::fprintf(stderr,
-               "hocc run: %-8s was interrupted in another hocc build: starting it over "
+               "%s: %-8s was interrupted in another hocc build: starting it over "
                "(--reuse-stale-cache continues it)\n",
-               g.name.c_str());
+               opt_.tag.c_str(), g.name.c_str());
   return false;
 }
 
 RunResult StageExecutor::run(const Plan& plan) {
   // One run per out dir at a time: a second would run every stage again over the first's outputs.
-  const DirLock lock(plan.out_dir, "hocc run, pid " + std::to_string(::getpid()));
+  const DirLock lock(plan.out_dir, opt_.tag + ", pid " + std::to_string(::getpid()));
   if (const size_t n = remove_stale_temporaries(plan.out_dir))
-    std::fprintf(stderr, "hocc run: removed %zu temporaries of killed runs\n", n);
+    std::fprintf(stderr, "%s: removed %zu temporaries of killed runs\n", opt_.tag.c_str(), n);
   for (const PlannedFile& f : plan.files)
     if (!fs::exists(f.path) || read_file(f.path) != f.text) write_file_atomically(f.path, f.text);
   RunResult res;
@@ -156,15 +156,16 @@ RunResult StageExecutor::run(const Plan& plan) {
       if (g.exit1_is_verdict && o.status == 1) {
         // A regression, not an error: no marker (the gate runs again next time), the report still
         // shows it.
-        std::fprintf(stderr, "hocc run: gate     FAILED in %.1f s (%s)%s\n", o.seconds, g.out.c_str(), where.c_str());
+        std::fprintf(stderr, "%s: gate     FAILED in %.1f s (%s)%s\n", opt_.tag.c_str(), o.seconds, g.out.c_str(),
+                     where.c_str());
         res.gate_failed = true;
         reach(i);
         continue;
       }
       if (o.status != 0) {
-        std::fprintf(stderr, "hocc run: stage '%s' failed with exit status %d%s\n", g.name.c_str(), o.status,
-                     where.c_str());
-        if (!o.last_line.empty()) std::fprintf(stderr, "hocc run: its log ends: %s\n", o.last_line.c_str());
+        std::fprintf(stderr, "%s: stage '%s' failed with exit status %d%s\n", opt_.tag.c_str(), g.name.c_str(),
+                     o.status, where.c_str());
+        if (!o.last_line.empty()) std::fprintf(stderr, "%s: its log ends: %s\n", opt_.tag.c_str(), o.last_line.c_str());
         res.status = o.status;
         res.stage_failed = true;
         std::vector<std::string> rest;
@@ -177,7 +178,7 @@ RunResult StageExecutor::run(const Plan& plan) {
       write_file_atomically(g.done,
                             json({{"stage", g.name}, {"seconds", o.seconds}, {"build", build()}}).dump() + "\n");
       write_file_atomically(timings_file, timings.dump(1) + "\n");  // read by the report stage
-      std::fprintf(stderr, "hocc run: %-8s done in %.1f s%s\n", g.name.c_str(), o.seconds, where.c_str());
+      std::fprintf(stderr, "%s: %-8s done in %.1f s%s\n", opt_.tag.c_str(), g.name.c_str(), o.seconds, where.c_str());
       reach(i);
     }
     return true;
@@ -187,19 +188,18 @@ RunResult StageExecutor::run(const Plan& plan) {
     const Stage& g = plan.stages[i];
     if (opt_.available && !opt_.available(g.kind)) {
       if (!settle()) return res;
-      std::fprintf(stderr, "hocc run: stage '%s' is not part of this build; stopping after the stages before it\n",
-                   g.name.c_str());
+      std::fprintf(stderr, "%s: stage '%s' is not part of this build; stopping after the stages before it\n",
+                   opt_.tag.c_str(), g.name.c_str());
       break;
     }
     const bool marked = fs::exists(g.done);
     const json done = marked ? read_json_or_null(g.done) : json();
     const bool same_build = done.is_object() && done.value("build", "") == build();
     if (!opt_.force && marked && !same_build && !opt_.reuse_stale)
-      std::fprintf(stderr,
-                   "hocc run: %-8s made by another hocc build: running it again (--reuse-stale-cache keeps it)\n",
-                   g.name.c_str());
+      std::fprintf(stderr, "%s: %-8s made by another hocc build: running it again (--reuse-stale-cache keeps it)\n",
+                   opt_.tag.c_str(), g.name.c_str());
     if (!opt_.force && marked && (same_build || opt_.reuse_stale)) {
-      std::fprintf(stderr, "hocc run: %-8s cached (%s)\n", g.name.c_str(), g.out.c_str());
+      std::fprintf(stderr, "%s: %-8s cached (%s)\n", opt_.tag.c_str(), g.name.c_str(), g.out.c_str());
       // The time it took when it ran (the marker keeps it), so the report's timings stay whole.
       if (done.is_object() && done.contains("seconds") && done["seconds"].is_number())
         timings[g.name] = {
@@ -212,7 +212,7 @@ RunResult StageExecutor::run(const Plan& plan) {
     const bool resume = resumes(g);
     Stage launched = g;
     if (resume) launched.args.insert(launched.args.end(), g.resume_args.begin(), g.resume_args.end());
-    std::fprintf(stderr, "hocc run: %-8s %s: hocc", g.name.c_str(), resume ? "resuming" : "running");
+    std::fprintf(stderr, "%s: %-8s %s: hocc", opt_.tag.c_str(), g.name.c_str(), resume ? "resuming" : "running");
     for (const auto& a : launched.args) std::fprintf(stderr, " %s", a.c_str());
     std::fprintf(stderr, "\n");
     if (!resume && !g.keep_output && fs::exists(g.out)) fs::remove_all(g.out);

@@ -79,6 +79,8 @@ struct RunOptions {
   /// Whether a subcommand is part of this build; the chain stops before the first that is not.
   /// Empty: every subcommand is.
   std::function<bool(const std::string& kind)> available;
+  /// What the progress and error lines on stderr start with ("hocc run: train done in ...").
+  std::string tag = "hocc run";
   /// Runs one stage here and returns its exit status. Empty: run_child(stage.args, stage.cwd).
   /// Used when no launcher is given.
   std::function<int(const Stage& stage)> launch;

@@ -145,6 +145,19 @@ struct Plan {
   std::filesystem::path dataset, fidelity, gate, manifest;
 };
 
+/// A large evaluation alone (`hocc eval --shards N`): N `hocc eval --shard i/N` stages side by
+/// side and their `hocc merge` into `out`.
+struct ShardedEval {
+  std::vector<std::string> eval_args;  ///< "eval" and its options, without --shard and --out
+  std::vector<std::string> inputs;     ///< the ground truth and predictions, as in eval_args
+  std::filesystem::path out;           ///< the merged result file
+  std::filesystem::path work_dir;      ///< the shards' results, logs and markers
+  std::filesystem::path cwd;           ///< working folder of the stages; empty: this process's
+  int shards = 2;
+  std::vector<std::string> sbatch;  ///< sbatch options of every job
+};
+Plan plan_sharded_eval(const ShardedEval& s);
+
 /// Plans the stages of an experiment. Reads and writes no file; the same experiment and options
 /// always give the same plan (stage folders and keys are stable across versions: caches stay valid).
 Plan plan_experiment(const ExperimentConfig& exp, const PlanOptions& opt = {});

@@ -33,7 +33,56 @@ size_t add(Plan* p, const fs::path& cwd, Stage s) {
   return p->stages.size() - 1;
 }
 
+// Appends the evaluation `e` (name, hash, out and inputs set) of `eval_args` ("eval" and its
+// options but --shard and --out), after the stages `deps`: one eval stage, or with shards > 1 that
+// many eval stages side by side (on a cluster) and the exact merge of their results into e.out.
+// The key is the unsharded one, since the metrics are equal (hocc merge). Returns the index of the
+// stage that writes e.out.
+size_t add_eval(Plan* p, const fs::path& cwd, Stage e, const std::vector<std::string>& eval_args, int shards,
+                const std::vector<size_t>& deps) {
+  if (shards <= 1) {
+    e.args = eval_args;
+    e.args.insert(e.args.end(), {"--out", e.out.string()});
+    e.deps = deps;
+    return add(p, cwd, e);
+  }
+  const std::string n = std::to_string(shards);
+  e.kind = "merge";
+  e.args = {"merge"};
+  e.deps.clear();
+  for (int k = 0; k < shards; ++k) {
+    Stage sh = named(e.name + ".shard" + std::to_string(k), "eval");
+    sh.hash = key_hex(e.hash + "|shard" + std::to_string(k) + "/" + n);
+    sh.out = p->out_dir / ("result-" + e.hash + ".shard" + std::to_string(k) + "of" + n + ".json");
+    sh.args = eval_args;
+    sh.args.insert(sh.args.end(), {"--shard", std::to_string(k) + "/" + n, "--out", sh.out.string()});
+    sh.inputs = e.inputs;
+    sh.deps = deps;
+    e.args.push_back(sh.out.string());
+    e.deps.push_back(add(p, cwd, sh));
+  }
+  e.inputs.assign(e.args.begin() + 1, e.args.end());
+  e.args.insert(e.args.end(), {"--out", e.out.string()});
+  return add(p, cwd, e);
+}
+
 }  // namespace
+
+Plan plan_sharded_eval(const ShardedEval& s) {
+  Plan p;
+  p.name = "eval";
+  p.out_dir = s.work_dir;
+  std::string key = "hocc-eval";
+  for (const auto& a : s.eval_args) key += "|" + a;
+  Stage e = named("eval", "eval");
+  e.hash = key_hex(key + "|" + s.out.string());
+  e.out = s.out;
+  e.done = s.work_dir / ("result-" + e.hash + ".done");  // the user named one file: nothing else beside it
+  e.inputs = s.inputs;
+  add_eval(&p, s.cwd.empty() ? fs::current_path() : s.cwd, e, s.eval_args, s.shards, {});
+  for (Stage& g : p.stages) g.sbatch = s.sbatch;
+  return p;
+}
 
 Plan plan_experiment(const ExperimentConfig& exp, const PlanOptions& opt) {
   Plan p;
@@ -126,32 +175,7 @@ Plan plan_experiment(const ExperimentConfig& exp, const PlanOptions& opt) {
         const std::vector<std::string> eval_args = {
             "eval", "--gt", dataset, "--pred", pm.pred_dir.string(), "--split", split, "--preset", *exp.eval_preset};
         e.inputs = {dataset, pm.pred_dir.string()};
-        e.deps = {pi};
-        if (exp.eval_shards <= 1) {
-          e.args = eval_args;
-          e.args.insert(e.args.end(), {"--out", e.out.string()});
-        } else {
-          // Shards side by side (on a cluster), merged exactly into the same result file: the key
-          // is the unsharded one, since the metrics are equal (hocc merge).
-          const std::string n = std::to_string(exp.eval_shards);
-          e.kind = "merge";
-          e.args = {"merge"};
-          e.deps.clear();
-          for (int k = 0; k < exp.eval_shards; ++k) {
-            Stage sh = named(e.name + ".shard" + std::to_string(k), "eval");
-            sh.hash = key_hex(e.hash + "|shard" + std::to_string(k) + "/" + n);
-            sh.out = out_dir / ("result-" + e.hash + ".shard" + std::to_string(k) + "of" + n + ".json");
-            sh.args = eval_args;
-            sh.args.insert(sh.args.end(), {"--shard", std::to_string(k) + "/" + n, "--out", sh.out.string()});
-            sh.inputs = e.inputs;
-            sh.deps = {pi};
-            e.args.push_back(sh.out.string());
-            e.deps.push_back(add(&p, cwd, sh));
-          }
-          e.inputs.assign(e.args.begin() + 1, e.args.end());
-          e.args.insert(e.args.end(), {"--out", e.out.string()});
-        }
-        report_deps.push_back(add(&p, cwd, e));
+        report_deps.push_back(add_eval(&p, cwd, e, eval_args, exp.eval_shards, {pi}));
       }
     }
     model_last.push_back(p.stages.size() - 1);  // its eval when there is one (a gate needs one)

@@ -164,7 +164,7 @@ std::string SlurmLauncher::submit(const Stage& g, const std::vector<std::string>
     throw InputError("sbatch refused stage '" + g.name + "' (exit status " + std::to_string(rc) +
                      "): " + last_line(out));
   }
-  std::fprintf(stderr, "hocc run: %-8s submitted as Slurm job %s (log: %s)\n", g.name.c_str(), id.c_str(),
+  std::fprintf(stderr, "%s: %-8s submitted as Slurm job %s (log: %s)\n", opt_.tag.c_str(), g.name.c_str(), id.c_str(),
                g.log.c_str());
   submitted_.push_back(id);
   jobs_[id] = {g.log.string(), g.name};
@@ -183,8 +183,8 @@ void SlurmLauncher::draw_status(const std::string& waiting_for) const {
     else if (!trimmed(st).empty()) ++running;
   }
   const size_t ended = submitted_.size() - std::min(submitted_.size(), queued + running);
-  std::fprintf(stderr, "\r\033[Khocc run: Slurm jobs: %zu queued, %zu running, %zu ended; waiting for %s", queued,
-               running, ended, waiting_for.c_str());
+  std::fprintf(stderr, "\r\033[K%s: Slurm jobs: %zu queued, %zu running, %zu ended; waiting for %s", opt_.tag.c_str(),
+               queued, running, ended, waiting_for.c_str());
   std::fflush(stderr);
 }
 
@@ -212,7 +212,7 @@ Outcome SlurmLauncher::wait(const std::string& id) {
     if (g_stop) {
       if (drawn) std::fprintf(stderr, "\n");
       drawn = false;
-      std::fprintf(stderr, "hocc run: interrupted: cancelling %zu Slurm jobs\n", submitted_.size());
+      std::fprintf(stderr, "%s: interrupted: cancelling %zu Slurm jobs\n", opt_.tag.c_str(), submitted_.size());
       cancel(submitted_);
       o.status = 130;
       return done();

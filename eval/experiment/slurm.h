@@ -20,6 +20,7 @@ struct SlurmOptions {
   std::string partition;            ///< sbatch --partition; empty: the cluster's default
   std::vector<std::string> sbatch;  ///< extra sbatch options, each "--key=value" (from --slurm-opt key=value)
   double poll_seconds = 2;          ///< how often scontrol is asked about a running job
+  std::string tag = "hocc run";     ///< what its lines on stderr start with
 };
 
 /// Parses --slurm-opt values: "key=value" (or "key") become "--key=value"; a key that is not

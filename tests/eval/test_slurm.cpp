@@ -1,6 +1,7 @@
 // hocc run --executor slurm on a real single-node Slurm cluster (slurm_cluster.h): the smoke
 // experiment's results equal the local executor's byte for byte, a second run is all cached and a
-// sharded evaluation merges to the same metrics; a failed job, a cancelled job and Ctrl-C stop the
+// sharded evaluation merges to the same metrics, in an experiment and as `hocc eval --shards`
+// alone; a failed job, a cancelled job and Ctrl-C stop the
 // run with the job's id, its log and a non-zero status; a job's resources reach sbatch.
 #include <gtest/gtest.h>
 
@@ -137,6 +138,39 @@ TEST(Slurm, TheSmokeExperimentMatchesTheLocalRunByteForByteIsCachedAndEvaluatesI
   for (const char* k : {"mIoU", "RayIoU", "geometric_IoU", "IoU", "RayIoU_per_class", "counts", "ci95"})
     EXPECT_EQ(a[k], b[k]) << k;
   EXPECT_EQ(b["merged_from"].size(), 2u);
+
+  // `hocc eval --shards` alone, as Slurm jobs and locally: the same metrics again, and nothing
+  // written beside the result file (shards, logs and markers in --work-dir).
+  fs::path data, pred;
+  for (const auto& e : fs::directory_iterator(out)) {
+    const std::string n = e.path().filename().string();
+    if (n.rfind("data-", 0) == 0) data = e.path();
+    if (n.rfind("pred-", 0) == 0) pred = e.path();
+  }
+  ASSERT_FALSE(data.empty() || pred.empty());
+  for (const std::string executor : {"slurm", "local"}) {
+    const fs::path res = out / ("alone-" + executor) / "result.json";
+    fs::create_directories(res.parent_path());
+    const auto alone = sh(std::string(HOCC_EXE) + " eval --gt " + data.string() + " --pred " + pred.string() +
+                          " --split val --preset humanoid --out " + res.string() + " --shards 3 --work-dir " +
+                          (out / ("work-" + executor)).string() + " --executor " + executor + " 2>&1");
+    ASSERT_EQ(alone.status, 0) << alone.output;
+    EXPECT_NE(alone.output.find("hocc eval: eval.shard2"), std::string::npos) << alone.output;
+    EXPECT_EQ(alone.output.find("hocc run"), std::string::npos) << alone.output;
+    EXPECT_NE(alone.output.find("wrote " + res.string()), std::string::npos) << alone.output;
+    const auto c = nlohmann::json::parse(read_file(res));
+    for (const char* k : {"mIoU", "RayIoU", "geometric_IoU", "IoU", "RayIoU_per_class", "counts", "ci95"})
+      EXPECT_EQ(a[k], c[k]) << executor << ": " << k;
+    EXPECT_EQ(c["merged_from"].size(), 3u);
+    size_t beside = 0;
+    for (const auto& e : fs::directory_iterator(res.parent_path())) beside += e.path() != res;
+    EXPECT_EQ(beside, 0u) << executor;
+  }
+  const auto no_work = sh(std::string(HOCC_EXE) + " eval --gt " + data.string() + " --pred " + pred.string() +
+                          " --out " + (out / "x.json").string() + " --shards 2 2>&1");
+  EXPECT_EQ(no_work.status, 2) << no_work.output;
+  EXPECT_NE(no_work.output.find("--shards 2 needs --work-dir DIR"), std::string::npos) << no_work.output;
+  EXPECT_FALSE(fs::exists(out / "x.json"));
   fs::remove_all(out);
 }
 
