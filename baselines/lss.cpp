@@ -30,6 +30,7 @@ LssCameraConfig LssCameraConfig::from_config(const ConfigNode& node, double dept
     if (!(c.depth_loss_weight >= 0 && std::isfinite(c.depth_loss_weight))) dn.fail_key("loss_weight", "must be >= 0");
     c.depth_target_occupancy = models::get_choice(dn, "target", "lidar", {"lidar", "occupancy"}) == "occupancy";
     c.depth_ray_input = dn.get<bool>("ray_input", false);
+    c.depth_oracle = dn.get<bool>("lidar_oracle", false);
     if (!(c.depth_min_m > 0 && c.depth_max_m > c.depth_min_m && std::isfinite(c.depth_max_m)))
       dn.fail("expected 0 < min_m < max_m (metres along the ray)");
     dn.finish();
@@ -234,6 +235,16 @@ LssCamera::Lifted LssCamera::lift(const models::FrameBatch& in, bool training, c
   out.points_ego = lift_points(fr.rays, in.T_ego_from_cam, bins_, in.lidar_aug);
   out.valid = fr.valid;
   const models::DepthBins bins{cfg_.depth_min_m, (cfg_.depth_max_m - cfg_.depth_min_m) / double(D), D};
+  if (cfg_.depth_oracle) {
+    // A diagnostic of the lift, not a camera-only model: the true depth where the sweep has it.
+    TORCH_CHECK(int64_t(in.points.size()) == B, who, ": depth.lidar_oracle needs the frame's LiDAR points");
+    const torch::Tensor t = models::lidar_depth_bins(in.points, in.lidar_aug, in.cameras, in.T_ego_from_cam, in.img_aug,
+                                                     cfg_.image_w, cfg_.image_h, fW, fH, bins,
+                                                     cfg_.projection);  // [BN, fH, fW], 0 = no point
+    const torch::Tensor onehot =
+        torch::nn::functional::one_hot((t - 1).clamp_min(0), D).permute({0, 3, 1, 2}).to(out.depth.dtype());
+    out.depth = onehot * (t > 0).unsqueeze(1).to(out.depth.dtype());
+  }
   if (training && cfg_.depth_loss_weight > 0) {
     torch::Tensor target;  // stays undefined without labels (occupancy) or points (lidar)
     if (cfg_.depth_target_occupancy && in.labels.defined())

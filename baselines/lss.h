@@ -23,7 +23,12 @@
 //                                               ray in the ego frame, 3 channels (CAM-Convs' idea:
 //                                               a convolution cannot tell where in the image it is,
 //                                               and on a fixed rig the ray's elevation gives the
-//                                               floor's distance)
+//                                               floor's distance); lidar_oracle (default false;
+//                                               a diagnostic, not a camera-only model): every
+//                                               cell lifts its context at the bin of the nearest
+//                                               LiDAR point that falls in it, one-hot, and cells
+//                                               without a point lift nothing (training and
+//                                               inference)
 //   context_channels (C)
 //   depth_encoder: {channels, convs (1..16)}     optional Conv3x3-BN-ReLU blocks before the 1x1
 //                                               depth / context conv (BEVFusion's DepthLSS: 2 x 256)
@@ -56,6 +61,7 @@ struct LssCameraConfig {
   double depth_loss_weight = 1.0;       ///< BEVDepth's depth BCE (models.md 3.5); 0 = no depth supervision
   bool depth_target_occupancy = false;  ///< depth.target: occupancy (FrameBatch::labels), not LiDAR points
   bool depth_ray_input = false;         ///< depth.ray_input: the ego-frame rays as 3 more input channels
+  bool depth_oracle = false;            ///< depth.lidar_oracle: the sweep's depth replaces the softmax
   int64_t context_channels = 64;
   int64_t encoder_channels = 0, encoder_convs = 0;  ///< depth_encoder; 0 convs = the 1x1 conv alone
   DepthNetConfig depth_net;                         ///< the plain 1x1 conv unless depth_net.cm

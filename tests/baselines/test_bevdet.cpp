@@ -10,6 +10,7 @@
 #include "common/test_util.h"
 #include "core/config.h"
 #include "core/error.h"
+#include "models/depth_supervision.h"
 #include "models/losses.h"
 #include "models/test_util.h"
 
@@ -336,6 +337,34 @@ TEST(BevDet, RayInputFeedsTheEgoRaysToTheDepthNet) {
   // Unit rays where the camera model gives one, zeros elsewhere.
   const torch::Tensor norm = ch.pow(2).sum(1).sqrt();
   EXPECT_NEAR(norm.max().item<double>(), 1.0, 1e-5);
+}
+
+// depth.lidar_oracle: the lifted depth is the one-hot of the LiDAR target where a point falls and
+// zero elsewhere, in training and inference, whatever the depth net says.
+TEST(BevDet, LidarOracleLiftsEachCellAtItsPointsBinOnly) {
+  const FrameBatch b = ring_batch(*tiny_model(), 1, 400, 9);
+  std::string y = tiny_yaml();
+  y.replace(y.find("bins: 12"), 8, "bins: 12, lidar_oracle: true");
+  const LssCameraConfig cfg = LssCameraConfig::from_config(ConfigNode::parse(y, "m.yaml").child("network"), 1.0);
+  ASSERT_TRUE(cfg.depth_oracle);
+  torch::nn::Module owner;
+  LssCamera cam(owner, cfg, 4);
+  for (bool training : {true, false}) {
+    training ? owner.train() : owner.eval();
+    const LssCamera::Lifted l = cam.lift(b, training, "t");
+    const int64_t fH = l.depth.size(2), fW = l.depth.size(3);
+    const models::DepthBins bins{cfg.depth_min_m, (cfg.depth_max_m - cfg.depth_min_m) / double(cfg.depth_bins),
+                                 cfg.depth_bins};
+    const torch::Tensor t = models::lidar_depth_bins(b.points, b.lidar_aug, b.cameras, b.T_ego_from_cam, b.img_aug,
+                                                     cfg.image_w, cfg.image_h, fW, fH, bins, cfg.projection);
+    ASSERT_GT((t > 0).sum().item<int64_t>(), 0) << "no cell has a point";
+    const torch::Tensor sum = l.depth.sum(1);
+    EXPECT_TRUE(torch::equal(sum, (t > 0).to(sum.dtype())));
+    EXPECT_TRUE(torch::equal(l.depth.argmax(1).masked_select(t > 0), (t - 1).masked_select(t > 0)));
+  }
+  FrameBatch no_points = b;
+  no_points.points.clear();
+  EXPECT_THROW(cam.lift(no_points, false, "t"), c10::Error);
 }
 
 TEST(BevDet, OverfitsTwoFrames) {
