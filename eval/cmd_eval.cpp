@@ -24,8 +24,8 @@
 #include "core/error.h"
 #include "eval/commands.h"
 #include "eval/evaluate/evaluate.h"
+#include "eval/executor_options.h"
 #include "eval/experiment/executor.h"
-#include "eval/experiment/slurm.h"
 #include "metrics/evaluator.h"
 
 namespace hocc::cli {
@@ -37,8 +37,8 @@ struct EvalArgs {
   bool allow_missing = false;
   int threads = 0;
   int shards = 1;
-  std::string work_dir, executor = "local", partition;
-  std::vector<std::string> slurm_opts;
+  std::string work_dir;
+  ExecutorArgs where;
 };
 
 // --shards N: the plan of N shard stages and their merge, run by the executor of `hocc run`.
@@ -46,8 +46,9 @@ void run_sharded(const EvalArgs& a, CommandContext& ctx) {
   namespace fs = std::filesystem;
   if (!a.shard.empty()) throw InputError("--shard and --shards: give one (--shards runs every shard)");
   if (a.work_dir.empty()) throw InputError("--shards " + std::to_string(a.shards) + " needs --work-dir DIR");
-  if (a.executor != "slurm" && (!a.partition.empty() || !a.slurm_opts.empty()))
-    throw InputError("--partition and --slurm-opt need --executor slurm");
+  // What every shard would fail on, said once before any job is submitted.
+  if (!fs::is_directory(a.gt)) throw InputError(a.gt + ": ground-truth root is not a folder");
+  if (!fs::is_directory(a.pred)) throw InputError(a.pred + ": prediction root is not a folder");
   experiment::ShardedEval e;
   const auto abs = [](const std::string& p) { return fs::absolute(p).lexically_normal().string(); };
   e.eval_args = {"eval", "--gt", abs(a.gt), "--pred", abs(a.pred)};
@@ -63,14 +64,7 @@ void run_sharded(const EvalArgs& a, CommandContext& ctx) {
   experiment::RunOptions ro;
   ro.force = true;
   ro.tag = "hocc eval";
-  std::shared_ptr<experiment::Launcher> launcher;
-  if (a.executor == "slurm") {
-    experiment::SlurmOptions so;
-    so.partition = a.partition;
-    so.sbatch = experiment::sbatch_options(a.slurm_opts);
-    so.tag = ro.tag;
-    launcher = std::make_shared<experiment::SlurmLauncher>(so);
-  }
+  const std::shared_ptr<experiment::Launcher> launcher = make_launcher(a.where, ro.tag);
   const experiment::RunResult r = experiment::StageExecutor(ro, launcher).run(experiment::plan_sharded_eval(e));
   ctx.exit_code = r.status;
   if (r.stage_failed) return;
@@ -80,7 +74,7 @@ void run_sharded(const EvalArgs& a, CommandContext& ctx) {
 
 void run_eval(const EvalArgs& a, CommandContext& ctx) {
   check_file_target(a.out);  // before the evaluation, not after it
-  if (a.shards > 1 || a.executor != "local" || !a.work_dir.empty()) return run_sharded(a, ctx);
+  if (a.shards > 1 || a.where.executor != "local" || !a.work_dir.empty()) return run_sharded(a, ctx);
   evaluate::EvaluateOptions o;
   o.gt = a.gt;
   o.pred = a.pred;
@@ -121,11 +115,7 @@ void register_eval(CLI::App& app, CommandContext& ctx) {
       ->check(CLI::Range(1, 4096))
       ->capture_default_str();
   cmd->add_option("--work-dir", a->work_dir, "With --shards: folder for the shards' results, logs and markers");
-  cmd->add_option("--executor", a->executor, "Where the shards run: local (one after the other) or slurm")
-      ->check(CLI::IsMember({"local", "slurm"}))
-      ->capture_default_str();
-  cmd->add_option("--partition", a->partition, "Slurm partition (--executor slurm; default: the cluster's)");
-  cmd->add_option("--slurm-opt", a->slurm_opts, "An sbatch option as KEY=VALUE, e.g. time=1:00:00 (repeatable)");
+  add_executor_options(cmd, a->where, "the shards");
   cmd->callback([a, &ctx]() { run_eval(*a, ctx); });
 }
 

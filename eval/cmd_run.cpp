@@ -9,11 +9,10 @@
 // bad input.
 #include <cstdio>
 
-#include "core/error.h"
 #include "eval/commands.h"
+#include "eval/executor_options.h"
 #include "eval/experiment/executor.h"
 #include "eval/experiment/experiment.h"
-#include "eval/experiment/slurm.h"
 
 namespace hocc::cli {
 
@@ -27,9 +26,7 @@ void register_run(CLI::App& app, CommandContext& ctx) {
     std::string out_dir;
     bool force = false;
     bool reuse_stale = false;
-    std::string executor = "local";
-    std::string partition;
-    std::vector<std::string> slurm_opts;
+    ExecutorArgs where;
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--config", o->config, "Experiment YAML (configs/experiments/*.yaml)")->required();
@@ -38,11 +35,7 @@ void register_run(CLI::App& app, CommandContext& ctx) {
       "--reuse-stale-cache", o->reuse_stale,
       "Reuse cached stages made by another hocc build (by default they are re-run: other code may give other output)");
   cmd->add_option("--out-dir", o->out_dir, "Override the experiment's out_dir");
-  cmd->add_option("--executor", o->executor, "Where stages run: local (child processes, one at a time) or slurm")
-      ->check(CLI::IsMember({"local", "slurm"}))
-      ->capture_default_str();
-  cmd->add_option("--partition", o->partition, "Slurm partition (--executor slurm; default: the cluster's)");
-  cmd->add_option("--slurm-opt", o->slurm_opts, "An sbatch option as KEY=VALUE, e.g. time=2:00:00 (repeatable)");
+  add_executor_options(cmd, o->where, "stages");
   CLI::App* root = &app;
   cmd->callback([o, &ctx, root]() {
     // Every error in the file is raised here, before anything is written.
@@ -57,15 +50,7 @@ void register_run(CLI::App& app, CommandContext& ctx) {
         if (s->get_name() == sub) return true;
       return false;
     };
-    std::shared_ptr<experiment::Launcher> launcher;
-    if (o->executor == "slurm") {
-      experiment::SlurmOptions so;
-      so.partition = o->partition;
-      so.sbatch = experiment::sbatch_options(o->slurm_opts);
-      launcher = std::make_shared<experiment::SlurmLauncher>(so);
-    } else if (!o->partition.empty() || !o->slurm_opts.empty()) {
-      throw InputError("--partition and --slurm-opt need --executor slurm");
-    }
+    const std::shared_ptr<experiment::Launcher> launcher = make_launcher(o->where, lo.tag);
     const experiment::RunResult r = experiment::StageExecutor(lo, launcher).run(plan);
     ctx.exit_code = r.status;
     if (r.stage_failed) return;
