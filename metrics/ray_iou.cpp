@@ -267,6 +267,20 @@ void RayPQTally::update(const RayHit* gt, const RayHit* pred, size_t n, const in
     l1.push_back(std::abs(pred[k].depth_m - gt[k].depth_m));
   }
   const size_t m = sg.size();
+  // Ids from files can be any int32: compressed to ranks (order kept, 0 stays 0 for the ground
+  // truth), so that the tables below are bounded by the rows and no pred id reaches the combined
+  // key's offset. Only segment identity matters, so the result is the reference's.
+  auto compress = [](std::vector<int64_t>& ids, int64_t first) {
+    std::vector<int64_t> u;
+    for (int64_t v : ids)
+      if (v >= first) u.push_back(v);
+    std::sort(u.begin(), u.end());
+    u.erase(std::unique(u.begin(), u.end()), u.end());
+    for (int64_t& v : ids)
+      if (v >= first) v = first + (std::lower_bound(u.begin(), u.end(), v) - u.begin());
+  };
+  compress(ig, 1);
+  compress(ip, 0);
   // 1. class of each GT instance id (unique labels of its rows: exactly one -> it, else free)
   int64_t max_id = 0;
   for (int64_t v : ig) max_id = std::max(max_id, v);
@@ -308,7 +322,7 @@ void RayPQTally::update(const RayHit* gt, const RayHit* pred, size_t n, const in
     }
   }
   // 3. segments and matching per threshold and class (ids shifted by one: 0 stays "ignore")
-  const int64_t kOff = 65536;
+  const int64_t kOff = std::max<int64_t>(65536, int64_t(m) + 2);  // the reference's 65536 unless more rows
   for (size_t t = 0; t < thresholds_.size(); ++t) {
     const float thr = static_cast<float>(thresholds_[t]);
     for (int cl = 0; cl < num_ids_; ++cl) {

@@ -112,6 +112,36 @@ TEST(EvaluatorRayPQ, PerfectSemanticsScoreOneAMissingPersonLessAndShardsMergeExa
   EXPECT_FALSE(none["counts"]["total"].contains("ray_pq"));
 }
 
+// Ids are only names: any int32 gives the same RayPQ (no table sized by the largest id, no pred id
+// colliding in the reference's combined key at 65536).
+TEST(EvaluatorRayPQ, HugeInstanceIdsGiveTheSameResult) {
+  Scene s = scene();
+  std::vector<uint8_t> missing = s.sem;
+  for (size_t v = 0; v < missing.size(); ++v)
+    if (s.inst[v] == 9) missing[v] = 0;
+  const nlohmann::json small = evaluate(s, missing, true);
+  for (int32_t& id : s.inst)
+    if (id) id = id == 5 ? 2000000000 : 70000;
+  Evaluator e(s.cfg);
+  const std::vector<int32_t> pred_inst = connected_instances(missing.data(), s.cfg.grid.dims, s.cfg.thing_ids);
+  std::vector<int32_t> shifted = pred_inst;
+  for (int32_t& id : shifted)
+    if (id) id += 65535;  // pred ids past the reference's key offset
+  for (int f = 0; f < 4; ++f) {
+    FrameInput in;
+    in.clip = "clip" + std::to_string(f / 2);
+    in.frame = std::to_string(f);
+    in.gt = s.sem.data();
+    in.pred = missing.data();
+    in.inst_gt = s.inst.data();
+    in.inst_pred = shifted.data();
+    in.origins = {{0.1 * f, 0.05, 0.5}};
+    e.add_frame(in, 1);
+  }
+  const nlohmann::json huge = e.result();
+  for (const char* k : {"RayPQ", "RayPQ@1", "RayPQ_per_class"}) EXPECT_EQ(small[k], huge[k]) << k;
+}
+
 TEST(EvaluatorRayPQ, InstancesRoundTripThroughLabelsNpzAndBadOnesAreErrors) {
   const Scene s = scene();
   const test::TempDir tmp("raypq");
