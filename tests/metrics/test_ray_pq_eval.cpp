@@ -61,8 +61,10 @@ Scene scene() {
   return s;
 }
 
-nlohmann::json evaluate(const Scene& s, const std::vector<uint8_t>& pred, bool gt_instances, int shard = 0,
-                        int of = 1) {
+// Four frames of the scene with `pred`; the prediction's instances are `inst_pred` when given, else
+// its components.
+nlohmann::json evaluate(const Scene& s, const std::vector<uint8_t>& pred, bool gt_instances, int shard = 0, int of = 1,
+                        const int32_t* inst_pred = nullptr) {
   Evaluator e(s.cfg);
   if (of > 1) e.set_shard(std::to_string(shard) + "/" + std::to_string(of));
   for (int f = 0; f < 4; ++f) {
@@ -73,6 +75,7 @@ nlohmann::json evaluate(const Scene& s, const std::vector<uint8_t>& pred, bool g
     in.gt = s.sem.data();
     in.pred = pred.data();
     in.inst_gt = gt_instances ? s.inst.data() : nullptr;
+    in.inst_pred = inst_pred;
     in.origins = {{0.1 * f, 0.05, 0.5}};
     e.add_frame(in, 1);
   }
@@ -122,23 +125,10 @@ TEST(EvaluatorRayPQ, HugeInstanceIdsGiveTheSameResult) {
   const nlohmann::json small = evaluate(s, missing, true);
   for (int32_t& id : s.inst)
     if (id) id = id == 5 ? 2000000000 : 70000;
-  Evaluator e(s.cfg);
-  const std::vector<int32_t> pred_inst = connected_instances(missing.data(), s.cfg.grid.dims, s.cfg.thing_ids);
-  std::vector<int32_t> shifted = pred_inst;
+  std::vector<int32_t> shifted = connected_instances(missing.data(), s.cfg.grid.dims, s.cfg.thing_ids);
   for (int32_t& id : shifted)
     if (id) id += 65535;  // pred ids past the reference's key offset
-  for (int f = 0; f < 4; ++f) {
-    FrameInput in;
-    in.clip = "clip" + std::to_string(f / 2);
-    in.frame = std::to_string(f);
-    in.gt = s.sem.data();
-    in.pred = missing.data();
-    in.inst_gt = s.inst.data();
-    in.inst_pred = shifted.data();
-    in.origins = {{0.1 * f, 0.05, 0.5}};
-    e.add_frame(in, 1);
-  }
-  const nlohmann::json huge = e.result();
+  const nlohmann::json huge = evaluate(s, missing, true, 0, 1, shifted.data());
   for (const char* k : {"RayPQ", "RayPQ@1", "RayPQ_per_class"}) EXPECT_EQ(small[k], huge[k]) << k;
 }
 
