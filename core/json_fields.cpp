@@ -11,11 +11,14 @@ using json = nlohmann::json;
 
 json read_json_file(const std::filesystem::path& p, const std::string& what) {
   if (!std::filesystem::exists(p)) throw InputError(what + ": " + p.string() + ": file missing");
-  const std::string text = read_file(p);
+  return parse_json(read_file(p), what + ": " + p.string());
+}
+
+json parse_json(const std::string& text, const std::string& where) {
   try {
     return json::parse(text);
-  } catch (const json::parse_error& e) {
-    throw InputError(what + ": " + p.string() + ": invalid JSON: " + e.what());
+  } catch (const json::exception& e) {  // parse_error, and out_of_range for 1e999
+    throw InputError(where + ": invalid JSON: " + e.what());
   }
 }
 

@@ -16,6 +16,10 @@
 
 namespace hocc {
 
+/// Parses JSON text; any error of the parser (syntax, a number out of double's range) is an
+/// InputError "<where>: invalid JSON: ...". The one JSON parse of the files hocc reads.
+nlohmann::json parse_json(const std::string& text, const std::string& where);
+
 /// Parses a JSON file. Errors: "<what>: <path>: file missing" and "<what>: <path>: invalid JSON: ...".
 nlohmann::json read_json_file(const std::filesystem::path& path, const std::string& what);
 

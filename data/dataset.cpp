@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "core/atomic_file.h"
+#include "core/json_fields.h"
 #include "core/config_base.h"
 #include "core/config.h"
 #include "core/error.h"
@@ -52,14 +53,7 @@ void LidarSweep::push_back(const Eigen::Vector3f& p, float inten, uint16_t r, fl
 
 namespace {
 
-json read_json(const fs::path& p) {
-  const std::string text = read_file(p);
-  try {
-    return json::parse(text);
-  } catch (const json::parse_error& e) {
-    throw InputError(p.string() + ": invalid JSON: " + e.what());
-  }
-}
+json read_json(const fs::path& p) { return parse_json(read_file(p), p.string()); }
 
 const json& jget(const json& j, const std::string& key, const std::string& where) {
   if (!j.is_object() || !j.contains(key)) throw InputError(where + ": missing field '" + key + "'");

@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "core/atomic_file.h"
+#include "core/json_fields.h"
 #include "core/error.h"
 #include "eval/commands.h"
 #include "metrics/evaluator.h"
@@ -22,13 +23,7 @@ void register_merge(CLI::App& app, CommandContext& ctx) {
   cmd->callback([inputs, out, &ctx]() {
     (void)ctx;
     std::vector<nlohmann::json> rs;
-    for (const auto& p : *inputs) {
-      try {
-        rs.push_back(nlohmann::json::parse(read_file(p)));
-      } catch (const nlohmann::json::exception& e) {
-        throw InputError(p + ": not valid JSON: " + e.what());
-      }
-    }
+    for (const auto& p : *inputs) rs.push_back(parse_json(read_file(p), p));
     nlohmann::json merged;
     try {
       const metrics::Evaluator ev = metrics::Evaluator::merge_results(rs, *inputs);

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "core/atomic_file.h"
+#include "core/json_fields.h"
 #include "core/classset.h"
 #include "core/stats.h"
 #include "core/config.h"
@@ -580,12 +581,7 @@ std::pair<size_t, size_t> parse_shard(const std::string& s) {
 
 nlohmann::json read_result_file(const std::filesystem::path& path, const std::string& what) {
   if (!std::filesystem::exists(path)) throw InputError(path.string() + ": " + what + " not found");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(read_file(path));
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(path.string() + ": not valid JSON: " + e.what());
-  }
+  const nlohmann::json j = parse_json(read_file(path), path.string());
   if (!j.is_object() || j.value("format", "") != "hocc-metrics-result/1")
     throw InputError(path.string() +
                      ": format: expected an `hocc eval` result (\"format\": \"hocc-metrics-result/1\")");

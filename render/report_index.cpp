@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "core/atomic_file.h"
+#include "core/json_fields.h"
 #include "core/error.h"
 #include "render/embedded_assets.h"
 #include "render/report.h"
@@ -62,12 +63,7 @@ struct Listed {
 // Reads and checks one runs.json; errors name the file and the field.
 json read_runs(const fs::path& file) {
   const std::string where = file.string();
-  json j;
-  try {
-    j = json::parse(read_file(file));
-  } catch (const json::parse_error& e) {
-    throw InputError(where + ": not JSON (" + e.what() + ")");
-  }
+  const json j = parse_json(read_file(file), where);
   if (!j.is_object() || j.value("format", "") != "hocc-report-runs/1")
     throw InputError(where + ": format: expected \"hocc-report-runs/1\"");
   if (!j.contains("runs") || !j["runs"].is_array()) throw InputError(where + ": runs: expected a list");

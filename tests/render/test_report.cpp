@@ -689,6 +689,10 @@ TEST(Report, MissingOrMalformedResultsGiveAClearErrorAndNoReport) {
   m2["runs"][2]["result"] = "broken.json";
   write_json(f.dir.path / "m2.json", m2);
   expect_error_and_nothing_written(f.dir.path / "m2.json", out, "invalid JSON");
+  // A number past double's range (found by tests/robustness/test_fuzz.cpp): nlohmann's out_of_range
+  // escaped as an internal error.
+  write_file_atomically(f.dir.path / "m2b.json", slurp(f.manifest).replace(1, 0, "\"x\": 1e999, "));
+  expect_error_and_nothing_written(f.dir.path / "m2b.json", out, "m2b.json: invalid JSON");
   // A JSON that is not a result.
   write_json(f.dir.path / "notresult.json", {{"hello", 1}});
   json m3 = m;
