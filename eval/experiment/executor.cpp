@@ -215,7 +215,10 @@ RunResult StageExecutor::run(const Plan& plan) {
     std::fprintf(stderr, "%s: %-8s %s: hocc", opt_.tag.c_str(), g.name.c_str(), resume ? "resuming" : "running");
     for (const auto& a : launched.args) std::fprintf(stderr, " %s", a.c_str());
     std::fprintf(stderr, "\n");
-    if (!resume && !g.keep_output && fs::exists(g.out)) fs::remove_all(g.out);
+    // A folder output is cleared first (a stage that fails half-way must not leave a mix); a file
+    // output is replaced atomically by its command, so a failed re-run keeps the old one.
+    if (!resume && !g.keep_output && fs::is_directory(g.out)) fs::remove_all(g.out);
+    fs::remove(g.done);  // until it succeeds again: a forced re-run that fails is not a cache
     if (!resume && !g.resume_from.empty()) {
       fs::create_directories(g.out);
       write_file_atomically(started_marker(g), json({{"stage", g.name}, {"build", build()}}).dump() + "\n");

@@ -7,7 +7,8 @@
 // Stages are self-contained (args, cwd, out, done, log, deps). The contract:
 //  - a stage whose marker exists is reused when the marker's build is this one (or with
 //    reuse_stale), else run again; `force` runs every stage;
-//  - before a stage runs, its old output is removed (unless keep_output) and, for the report,
+//  - before a stage runs, its old output folder is removed (unless keep_output; a file output is
+//    replaced atomically by the stage itself, so a failed re-run keeps it) and, for the report,
 //    the manifest is written; after it succeeds, its marker records the build and seconds;
 //  - a stage with `resume_from` (train) that was interrupted is continued, not restarted: when that
 //    file exists in its output and started_marker(stage) names this build (or with reuse_stale),

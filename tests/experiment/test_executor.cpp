@@ -168,6 +168,29 @@ TEST(LocalExecutor, AFailedStageEndsTheChainWithItsStatus) {
   EXPECT_FALSE(fs::exists(f.plan.stages[3].done));
 }
 
+TEST(LocalExecutor, AFailedRerunKeepsTheFileItWouldHaveReplaced) {
+  // A file output (RESULT.json) is written atomically by its command, so the executor leaves the
+  // old one in place until then: `hocc eval --shards` whose merge fails keeps the user's result.
+  // Its marker goes, so that the next run does not take the old file for this run's.
+  Fixture f("keep_file", /*gate=*/false);
+  ASSERT_EQ(f.run("b").status, 0);
+  const auto eval =
+      std::find_if(f.plan.stages.begin(), f.plan.stages.end(), [](const Stage& s) { return s.kind == "eval"; });
+  ASSERT_NE(eval, f.plan.stages.end());
+  ASSERT_EQ(eval->out.extension(), ".json");
+  write_file_atomically(eval->out, "{\"old\": 1}\n");
+  RunOptions o;
+  o.build_id = "b";
+  o.force = true;
+  o.launch = [&](const Stage& s) { return s.kind == "eval" ? 3 : f.fake(s); };
+  testing::internal::CaptureStderr();
+  const RunResult r = StageExecutor(o).run(f.plan);
+  testing::internal::GetCapturedStderr();
+  EXPECT_EQ(r.status, 3);
+  EXPECT_EQ(read_file(eval->out), "{\"old\": 1}\n");
+  EXPECT_FALSE(fs::exists(eval->done));  // the next run evaluates again
+}
+
 TEST(LocalExecutor, StopsBeforeAStageThisBuildCannotRun) {
   Fixture f("missing", /*gate=*/false);
   RunOptions o;
