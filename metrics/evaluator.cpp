@@ -1,6 +1,7 @@
 #include "metrics/evaluator.h"
 
 #include <algorithm>
+#include <functional>
 #include <cmath>
 #include <cstdio>
 #include <iomanip>
@@ -63,6 +64,22 @@ nlohmann::json yaml_to_json(const YAML::Node& n) {
   const double v = std::strtod(s.c_str(), &end);
   if (!s.empty() && end && *end == 0) return v;
   return s;
+}
+
+// RayPQ's thing classes, by name, as class ids in the order given. `fail(message)` throws the
+// reader's own error (naming its file and key).
+std::vector<int> thing_ids_of(const std::vector<std::string>& names, const std::vector<std::string>& class_names,
+                              int free_id, const std::function<void(const std::string&)>& fail) {
+  std::vector<int> ids;
+  for (const std::string& name : names) {
+    const auto it = std::find(class_names.begin(), class_names.end(), name);
+    if (it == class_names.end()) fail("'" + name + "' is not a class name");
+    const int id = int(it - class_names.begin());
+    if (id == free_id) fail("the free class cannot be a thing class");
+    if (std::find(ids.begin(), ids.end(), id) != ids.end()) fail("'" + name + "' is listed twice");
+    ids.push_back(id);
+  }
+  return ids;
 }
 
 }  // namespace
@@ -154,17 +171,9 @@ MetricConfig MetricConfig::load(const std::filesystem::path& yaml) {
     else r.fail_key("origin_precision", "expected float64 or float32");
     c.origin_limit_m = r.get<double>("origin_limit_m", c.origin_limit_m);
     c.max_origins = static_cast<size_t>(r.get<int>("max_origins", int(c.max_origins)));
-    if (r.has("things")) {
-      for (const std::string& name : r.get<std::vector<std::string>>("things")) {
-        const auto it = std::find(c.class_names.begin(), c.class_names.end(), name);
-        if (it == c.class_names.end()) r.fail_key("things", "'" + name + "' is not a class name");
-        const int id = int(it - c.class_names.begin());
-        if (id == c.free_id) r.fail_key("things", "the free class cannot be a thing class");
-        if (std::find(c.thing_ids.begin(), c.thing_ids.end(), id) != c.thing_ids.end())
-          r.fail_key("things", "'" + name + "' is listed twice");
-        c.thing_ids.push_back(id);
-      }
-    }
+    if (r.has("things"))
+      c.thing_ids = thing_ids_of(r.get<std::vector<std::string>>("things"), c.class_names, c.free_id,
+                                 [&](const std::string& m) { r.fail_key("things", m); });
     if (r.has("fixed_origins")) {
       for (const auto& o : r.list("fixed_origins")) {
         const auto v = o.as<std::vector<double>>();
@@ -250,11 +259,8 @@ MetricConfig MetricConfig::from_json(const nlohmann::json& j, const std::string&
     c.max_origins = rays.at("max_origins").get<size_t>();
     for (const auto& o : rays.at("fixed_origins"))
       c.fixed_origins.emplace_back(o.at(0).get<double>(), o.at(1).get<double>(), o.at(2).get<double>());
-    for (const auto& name : rays.value("things", nlohmann::json::array())) {  // absent before RayPQ
-      const auto it = std::find(c.class_names.begin(), c.class_names.end(), name.get<std::string>());
-      if (it == c.class_names.end()) throw InputError(where_what(where, "rays.things names an unknown class"));
-      c.thing_ids.push_back(int(it - c.class_names.begin()));
-    }
+    c.thing_ids = thing_ids_of(rays.value("things", std::vector<std::string>{}), c.class_names, c.free_id,
+                               [&](const std::string& m) { throw InputError(where_what(where, "rays.things: " + m)); });
     for (const auto& b : j.at("bands_m")) c.bands.push_back({b.at(0).get<double>(), b.at(1).get<double>()});
     c.bootstrap_resamples = j.at("bootstrap").at("resamples").get<int>();
     c.bootstrap_seed = j.at("bootstrap").at("seed").get<uint64_t>();
