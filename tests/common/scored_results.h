@@ -27,27 +27,41 @@ inline metrics::MetricConfig tiny_metric_config() {
   return c;
 }
 
+/// The result of frames 0..frames-1 evaluated as shard `shard` of `of` (frame f in shard f % of):
+/// frame f is frame id "f" of clip prefix + f / per_clip, its ray origin (0.1, 0, 0.5) m unless
+/// `fill(f, in)` sets others; `fill` points `in` at the frame's arrays, which must outlive the call.
+inline nlohmann::json evaluate_frames(const metrics::MetricConfig& c, int frames, int per_clip,
+                                      const std::function<void(int, metrics::FrameInput&)>& fill, int shard = 0,
+                                      int of = 1, const std::string& prefix = "clip") {
+  metrics::Evaluator e(c);
+  if (of > 1) e.set_shard(std::to_string(shard) + "/" + std::to_string(of));
+  for (int f = 0; f < frames; ++f) {
+    if (f % of != shard) continue;
+    metrics::FrameInput in;
+    in.clip = prefix + std::to_string(f / per_clip);
+    in.frame = std::to_string(f);
+    in.origins = {{0.1, 0.0, 0.5}};
+    fill(f, in);
+    e.add_frame(in, 1);
+  }
+  return e.result();
+}
+
 /// The result of `clips` clips (named prefix + index) of 3 frames each against a fixed ground
 /// truth; a voxel's prediction is wrong (its class shifted by one) where wrong(voxel, frame) holds.
 inline nlohmann::json scored_result(const metrics::MetricConfig& c, int clips,
                                     const std::function<bool(size_t, int)>& wrong, const std::string& prefix = "val_") {
-  metrics::Evaluator e(c);
   const size_t n = c.grid.num_voxels();
-  for (int f = 0; f < 3 * clips; ++f) {
-    std::vector<uint8_t> g(n), p(n);
+  std::vector<uint8_t> g(n), p(n);
+  const auto fill = [&](int f, metrics::FrameInput& in) {
     for (size_t i = 0; i < n; ++i) {
       g[i] = (i * 7 + size_t(f)) % 5 < 2 ? uint8_t(1 + (i + size_t(f)) % 2) : 0;
       p[i] = wrong(i, f) ? uint8_t((g[i] + 1) % 3) : g[i];
     }
-    metrics::FrameInput in;
-    in.clip = prefix + std::to_string(f / 3);
-    in.frame = std::to_string(f);
     in.gt = g.data();
     in.pred = p.data();
-    in.origins = {{0.1, 0.0, 0.5}};
-    e.add_frame(in, 1);
-  }
-  return e.result();
+  };
+  return evaluate_frames(c, 3 * clips, 3, fill, 0, 1, prefix);
 }
 
 /// Wrong on (rate + frame) % of the voxels, the voxels chosen by `salt`: the error differs from

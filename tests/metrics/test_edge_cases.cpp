@@ -5,6 +5,7 @@
 #include <cstring>
 #include <fstream>
 
+#include "common/scored_results.h"
 #include "common/test_util.h"
 #include "core/error.h"
 #include "metrics/confusion.h"
@@ -269,20 +270,13 @@ TEST(EvaluatorEdge, ShardsMergeToSingleRunAndBootstrapIsSeeded) {
     preds.push_back(p);
   }
   auto run = [&](int shard, int of) {
-    Evaluator e(c);
-    if (of > 1) e.set_shard(std::to_string(shard) + "/" + std::to_string(of));
-    for (int f = 0; f < 6; ++f) {
-      if (f % of != shard) continue;
-      FrameInput in;
-      in.clip = "clip" + std::to_string(f / 2);
-      in.frame = std::to_string(f);
-      in.gt = gts[f].data();
-      in.pred = preds[f].data();
-      in.origins = {{0.1, 0.0, 0.5}};
-      e.add_frame(in, 1);
-    }
-    return e.result();
+    const auto fill = [&](int f, FrameInput& in) {
+      in.gt = gts[size_t(f)].data();
+      in.pred = preds[size_t(f)].data();
+    };
+    return test::evaluate_frames(c, 6, 2, fill, shard, of);
   };
+
   const auto single = run(0, 1);
   const auto merged = Evaluator::merge_results({run(0, 2), run(1, 2)}, {"a", "b"}).result();
   // Merges that would count frames twice or leave some out are refused, naming the file.

@@ -2,6 +2,7 @@
 // ground truth's instances from labels.npz, exact shard merging, and no RayPQ without instances.
 #include <gtest/gtest.h>
 
+#include "common/scored_results.h"
 #include "common/test_util.h"
 #include "core/occupancy.h"
 #include "metrics/evaluator.h"
@@ -65,21 +66,14 @@ Scene scene() {
 // its components.
 nlohmann::json evaluate(const Scene& s, const std::vector<uint8_t>& pred, bool gt_instances, int shard = 0, int of = 1,
                         const int32_t* inst_pred = nullptr) {
-  Evaluator e(s.cfg);
-  if (of > 1) e.set_shard(std::to_string(shard) + "/" + std::to_string(of));
-  for (int f = 0; f < 4; ++f) {
-    if (f % of != shard) continue;
-    FrameInput in;
-    in.clip = "clip" + std::to_string(f / 2);
-    in.frame = std::to_string(f);
+  const auto fill = [&](int f, FrameInput& in) {
     in.gt = s.sem.data();
     in.pred = pred.data();
     in.inst_gt = gt_instances ? s.inst.data() : nullptr;
     in.inst_pred = inst_pred;
     in.origins = {{0.1 * f, 0.05, 0.5}};
-    e.add_frame(in, 1);
-  }
-  return e.result();
+  };
+  return test::evaluate_frames(s.cfg, 4, 2, fill, shard, of);
 }
 
 }  // namespace
