@@ -2,7 +2,6 @@
 
 #include <cstring>
 #include <map>
-#include <sstream>
 
 #include "core/error.h"
 
@@ -16,10 +15,21 @@ constexpr uint64_t kMaxLzfExpansion = 100;
 constexpr size_t kMaxFields = 1024;
 constexpr uint32_t kMaxCount = 1u << 16;
 
+// The words of a header line split as PCL's reader splits them: at spaces, tabs and carriage
+// returns only (a vertical tab, say, is part of a word for PCL, which then read a DATA line of
+// one word past its end: std::out_of_range).
 std::vector<std::string> tokens_of(const std::string& line) {
-  std::istringstream in(line);
   std::vector<std::string> out;
-  for (std::string t; in >> t;) out.push_back(t);
+  std::string t;
+  for (char c : line) {
+    if (c == ' ' || c == '\t' || c == '\r') {
+      if (!t.empty()) out.push_back(t);
+      t.clear();
+    } else {
+      t += c;
+    }
+  }
+  if (!t.empty()) out.push_back(t);
   return out;
 }
 
@@ -59,6 +69,9 @@ PcdHeader check_pcd(const std::string& bytes, const std::string& where) {
     pos = end + 1;
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.find('\0') != std::string::npos) fail("header has a NUL byte (not a PCD file?)");
+    for (char c : line)
+      if ((static_cast<unsigned char>(c) < 0x20 && c != '\t' && c != '\r') || c == 0x7f)
+        fail("header line '" + line.substr(0, 40) + "' has a control character");
     std::vector<std::string> t = tokens_of(line);
     if (t.empty() || t[0][0] == '#') continue;
     static const char* kKnown[] = {"VERSION", "FIELDS", "SIZE",      "TYPE",   "COUNT",

@@ -1,14 +1,10 @@
 // The PCD reader on bad input: every corrupt header or body is an InputError naming the file and
-// the header field, never a crash inside PCL, and a mutation fuzz of valid files only ever gives a
-// sweep or an InputError.
+// the header field, never a crash inside PCL (its mutation fuzz: tests/robustness/test_fuzz.cpp).
 #include <gtest/gtest.h>
 #include <unistd.h>
 
-#include <algorithm>
-#include <cstdlib>
 #include <cstring>
 #include <fstream>
-#include <random>
 
 #include "common/test_util.h"
 #include "core/atomic_file.h"
@@ -74,6 +70,10 @@ TEST(Pcd, CorruptHeadersAndBodiesNameTheFileAndField) {
   const std::vector<Case> cases = {
       {"", "PCD file is empty"},
       {"VERSION 0.7\nFIELDS x y z\n", "no DATA line"},
+      // A vertical tab between DATA and its value (found by tests/robustness/test_fuzz.cpp): PCL
+      // splits at spaces and tabs only and read past the end of its one-word DATA line.
+      {header("2", "ascii").replace(header("2", "ascii").find("DATA "), 5, "DATA\v") + "1 2 3\n4 5 6\n",
+       "has a control character"},
       {header("-5", "binary", "5"), "POINTS must be one non-negative integer"},
       {header("3", "binary") + binary_body(2), "truncated"},
       {header("3", "binary", "4") + binary_body(3), "POINTS 3 is not WIDTH x HEIGHT"},
@@ -108,59 +108,4 @@ TEST(Pcd, ValidFilesOfEveryLayoutStillRead) {
   ASSERT_EQ(s.size(), 200u);
   EXPECT_EQ(s.ring[41], 1);
   EXPECT_EQ(s.instance[5], 2);
-}
-
-// Mutations of three valid files (compressed, binary, ascii): byte flips, truncations and header
-// numbers replaced by extreme values. Each read must give a sweep or an InputError; a crash inside
-// the reader ends the test binary (and ASan reports any read outside the file). HOCC_FUZZ_RUNS sets
-// a longer run (600 by default, about 0.3 s).
-TEST(Pcd, MutatedFilesGiveASweepOrAnInputError) {
-  const char* env = std::getenv("HOCC_FUZZ_RUNS");
-  const int runs = env ? std::max(1, std::atoi(env)) : 600;
-  TempPcd t;
-  const std::vector<std::string> seeds = {compressed_sweep(t), header("4", "binary") + binary_body(4),
-                                          header("2", "ascii") + "1 2 3\n4 5 6\n"};
-  const std::vector<std::string> numbers = {"0",   "1", "4294967295", "4294967296", "-1", "1e9", "99999999999",
-                                            "nan", ""};
-  std::mt19937 rng(7);
-  int errors = 0, reads = 0;
-  for (int run = 0; run < runs; ++run) {
-    std::string b = seeds[size_t(run) % seeds.size()];
-    switch (rng() % 4) {
-      case 0:  // flip a few bytes anywhere
-        for (int k = 0, m = 1 + int(rng() % 4); k < m; ++k) b[rng() % b.size()] = char(rng());
-        break;
-      case 1:  // truncate
-        b.resize(rng() % b.size());
-        break;
-      case 2: {  // a header number replaced
-        const size_t data = b.find("DATA");
-        size_t p = rng() % data;
-        while (p < data && !std::isdigit(static_cast<unsigned char>(b[p]))) ++p;
-        size_t q = p;
-        while (q < data && std::isdigit(static_cast<unsigned char>(b[q]))) ++q;
-        b.replace(p, q - p, numbers[rng() % numbers.size()]);
-        break;
-      }
-      default: {  // the compressed size words or a body byte overwritten
-        const size_t body = b.find('\n', b.find("DATA")) + 1;
-        if (body < b.size()) b[body + rng() % (b.size() - body)] = char(rng());
-        if (body + 4 <= b.size()) {
-          const uint32_t v = uint32_t(rng());
-          std::memcpy(b.data() + body, &v, 4);
-        }
-      }
-    }
-    t.write(b);
-    const std::string e = error_of([&] {
-      read_pcd(t.path);
-      ++reads;
-    });
-    if (e != "(no error)") {
-      ++errors;
-      EXPECT_NE(e.find(t.path.string()), std::string::npos) << e;
-    }
-  }
-  EXPECT_EQ(errors + reads, runs);
-  EXPECT_GT(errors, runs / 6);  // the mutations do reach the checks
 }
