@@ -19,6 +19,7 @@ option(HOCC_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(HOCC_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(HOCC_BUILD_BENCH "Build the Google Benchmark suites" ON)
 option(HOCC_WITH_TORCH "Build the libtorch networks (models/, baselines/)" ON)
+set(HOCC_TESTS "" CACHE STRING "Test executables to build, e.g. \"test_core;test_data\" (empty: all)")
 
 add_compile_options(-Wall -Wextra)
 if(HOCC_SANITIZE)

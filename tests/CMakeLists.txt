@@ -27,6 +27,9 @@ endif()
 if(TARGET hocc)
   add_subdirectory(robustness)
 endif()
+if(HOCC_TESTS)
+  return()  # a build of some suites only: the tree checks run in the full build
+endif()
 # Dependency rule between folders and a self-contained tree (tests/structure/check_layout.sh).
 add_test(NAME Structure.LayoutAndSelfContained COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/structure/check_layout.sh ${CMAKE_SOURCE_DIR})
 # The C++ sources follow .clang-format (tests/structure/check_format.sh).

@@ -1,6 +1,5 @@
-# The bad-input catalogue (docs/ROBUSTNESS.md): runs the built `hocc` binary on each bad input;
-# the readers of user files fuzzed in process (test_fuzz.cpp).
-file(GLOB HOCC_ROBUSTNESS_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-hocc_add_test(NAME test_robustness SOURCES ${HOCC_ROBUSTNESS_TESTS} LIBS hocc_data hocc_sim hocc_render)
-add_dependencies(test_robustness hocc)
-target_compile_definitions(test_robustness PRIVATE HOCC_EXE="$<TARGET_FILE:hocc>")
+# The bad-input catalogue (docs/ROBUSTNESS.md): runs the built `hocc` binary on each bad input.
+hocc_add_test(NAME test_robustness SOURCES test_catalogue.cpp LIBS hocc_data hocc_sim hocc_render RUNS_CLI)
+# The readers of user files fuzzed in process (test_fuzz.cpp): no binary needed, so that the
+# sanitizer build of scripts/test.sh runs it too.
+hocc_add_test(NAME test_fuzz SOURCES test_fuzz.cpp LIBS hocc_data hocc_sim hocc_render)

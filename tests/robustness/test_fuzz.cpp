@@ -1,13 +1,20 @@
 // Mutation fuzzing of the readers of user files (docs/ROBUSTNESS.md): labels.npz (libzip and the
-// NPY parser), a data config (YAML through the strict config reader), dataset.yaml and clip.json
-// (the dataset's checks) and the report manifest. Each mutant of a valid file must be read, or
-// rejected with an InputError naming the file. Any other exception (a library's own error that
-// escaped: exit 1 in the CLI, a bug) fails the test; a crash ends the test binary (ASan catches
-// reads outside a buffer). HOCC_FUZZ_RUNS sets the mutants per reader (300 by default).
+// NPY parser), lidar.pcd (the header check and PCL's reader), a data config (YAML through the
+// strict config reader), dataset.yaml and clip.json (the dataset's checks) and the report manifest.
+// Each mutant of a seed must be read, or rejected with an InputError naming the file. Any other
+// exception (a library's own error that escaped: exit 1 in the CLI, a bug) fails the test; a crash
+// ends the test binary (the sanitizer build of scripts/test.sh runs this file under ASan + UBSan).
+// The seeds: valid files written here and the corpus in tests/robustness/corpus/<reader>/.
+// Budget per reader: HOCC_FUZZ_SECONDS seconds when set (scripts/test.sh, the long runs of
+// results/robustness/), else HOCC_FUZZ_RUNS mutants (300 by default).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cctype>
+#include <chrono>
+#include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <functional>
 #include <random>
@@ -33,16 +40,32 @@ int fuzz_runs() {
   return env ? std::max(1, std::atoi(env)) : 300;
 }
 
+double fuzz_seconds() {
+  const char* env = std::getenv("HOCC_FUZZ_SECONDS");
+  return env ? std::max(0.0, std::atof(env)) : 0.0;
+}
+
+// The committed seeds of one reader (tests/robustness/corpus/<reader>/), sorted by name.
+std::vector<std::string> corpus(const std::string& reader) {
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(fs::path(HOCC_SOURCE_DIR) / "tests" / "robustness" / "corpus" / reader))
+    files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  std::vector<std::string> seeds;
+  for (const auto& f : files) seeds.push_back(read_file(f));
+  return seeds;
+}
+
 using test::put;
 
-// One mutant of `b`: flipped bytes, a truncation, a slice repeated or removed, a line deleted, or a
-// number replaced by an extreme value.
+// One mutant of `b`: flipped bytes, a truncation, a slice repeated or removed, a line deleted, a
+// 32-bit word overwritten, or a number replaced by an extreme value.
 std::string mutate(std::string b, std::mt19937& rng) {
   static const std::vector<std::string> numbers = {"0",   "-1",   "4294967296", "1e308", "-1e308", "nan",
                                                    "inf", "1e-9", "99999999",   "",      "\"x\"",  "[]",
                                                    "{}",  "null", "2147483648", "-0",    "1.5",    "true"};
   if (b.empty()) return b;
-  switch (rng() % 6) {
+  switch (rng() % 7) {
     case 0:
       for (int k = 0, m = 1 + int(rng() % 4); k < m; ++k) b[rng() % b.size()] = char(rng());
       break;
@@ -64,6 +87,13 @@ std::string mutate(std::string b, std::mt19937& rng) {
       b.erase(p, (q == std::string::npos ? b.size() : q) - p);
       break;
     }
+    case 5:  // a 32-bit word overwritten (sizes in binary headers: NPY's, PCD's compressed block)
+      if (b.size() >= 4) {
+        static const uint32_t words[] = {0, 1, 0x7fffffffu, 0x80000000u, 0xffffffffu};
+        const uint32_t v = rng() % 2 ? words[rng() % 5] : uint32_t(rng());
+        std::memcpy(b.data() + rng() % (b.size() - 3), &v, 4);
+      }
+      break;
     default: {
       size_t p = rng() % b.size();
       while (p < b.size() && !std::isdigit(static_cast<unsigned char>(b[p]))) ++p;
@@ -75,31 +105,44 @@ std::string mutate(std::string b, std::mt19937& rng) {
   return b;
 }
 
-// Writes `runs` mutants of `seed` to `file` and runs `read` on each: it must return or throw an
-// InputError that names `names` (the file; for a dataset, the dataset: a mutated dataset.yaml can
-// name another clip, whose missing clip.json the error then names). Returns the mutants rejected.
-int fuzz(const fs::path& file, const std::string& seed, const std::function<void()>& read, uint32_t rng_seed,
-         int runs = fuzz_runs(), std::string names = "") {
+struct Tally {
+  int runs = 0, rejected = 0;
+};
+
+// Writes mutants of the seeds (in turn) to `file` and runs `read` on each: it must return or throw
+// an InputError that names `names` (the file; for a dataset, the dataset: a mutated dataset.yaml
+// can name another clip, whose missing clip.json the error then names). `runs` mutants, or as many
+// as HOCC_FUZZ_SECONDS allows. The first seed is left in `file` at the end.
+Tally fuzz(const fs::path& file, const std::vector<std::string>& seeds, const std::function<void()>& read,
+           uint32_t rng_seed, int runs = fuzz_runs(), std::string names = "") {
   if (names.empty()) names = file.filename().string();
+  const double seconds = fuzz_seconds();
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto time_left = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < seconds;
+  };
   std::mt19937 rng(rng_seed);
-  int rejected = 0;
-  for (int run = 0; run < runs; ++run) {
-    const std::string m = mutate(seed, rng);
+  Tally t;
+  for (; seconds > 0 ? time_left() : t.runs < runs; ++t.runs) {
+    const std::string m = mutate(seeds[size_t(t.runs) % seeds.size()], rng);
     put(file, m);
     try {
       read();
     } catch (const InputError& e) {
-      ++rejected;
+      ++t.rejected;
       EXPECT_NE(std::string(e.what()).find(names), std::string::npos)
           << "the error does not name " << names << ": " << e.what();
     } catch (const std::exception& e) {
-      ADD_FAILURE() << "mutant " << run << " of " << file << ": not an InputError: " << e.what();
-      put(file.string() + ".failing", m);  // kept beside it for a look
-      return rejected;
+      ADD_FAILURE() << "mutant " << t.runs << " of " << file << ": not an InputError: " << e.what();
+      // Kept for a look in the working folder (ctest's: the build's tests/robustness/); the
+      // temporary folder goes with the test.
+      put(fs::current_path() / ("fuzz_failing_" + file.filename().string()), m);
+      return t;
     }
   }
-  put(file, seed);
-  return rejected;
+  std::printf("fuzz %s: %d mutants, %d rejected\n", file.filename().c_str(), t.runs, t.rejected);
+  put(file, seeds.front());
+  return t;
 }
 
 }  // namespace
@@ -110,19 +153,43 @@ TEST(Fuzz, LabelsNpz) {
   for (size_t v = 0; v < o.size(); v += 97) o.semantics[v] = uint8_t(v % 14), o.mask_camera[v] = 1;
   const fs::path f = dir.dir / "labels.npz";
   write_occupancy(f, o);
-  const std::string seed = read_file(f);
-  const int rejected = fuzz(
-      f, seed, [&] { read_occupancy(f, std::nullopt, false); }, 1);
-  EXPECT_GT(rejected, fuzz_runs() / 2);  // the mutants do reach the checks
+  const Tally t = fuzz(
+      f, {read_file(f)}, [&] { read_occupancy(f, std::nullopt, false); }, 1);
+  EXPECT_GT(t.rejected, t.runs / 2);  // the mutants do reach the checks
+}
+
+TEST(Fuzz, LidarPcd) {
+  test::TempDir dir("fuzz_pcd");
+  const fs::path f = dir.dir / "lidar.pcd";
+  LidarSweep s;  // as the simulator writes it: binary_compressed, every field
+  for (int i = 0; i < 64; ++i)
+    s.push_back({0.01f * float(i), 1.0f, -0.5f}, 0.25f, uint16_t(i % 40), 0.001f * float(i), uint8_t(i % 7), i % 3);
+  write_pcd(f, s);
+  std::vector<std::string> seeds{read_file(f)};
+  for (const std::string& c : corpus("pcd")) seeds.push_back(c);
+  for (const std::string& seed : seeds) {  // the seeds are valid
+    test::put(f, seed);
+    EXPECT_GT(read_pcd(f).size(), 0u);
+  }
+  const Tally t = fuzz(
+      f, seeds, [&] { read_pcd(f); }, 6);
+  EXPECT_GT(t.rejected, t.runs / 4);
 }
 
 TEST(Fuzz, DataConfig) {
   test::TempDir dir("fuzz_data_config");
   const fs::path f = dir.dir / "data.yaml";
-  const std::string seed = read_file(fs::path(HOCC_SOURCE_DIR) / "configs" / "data" / "home_body.yaml");
-  const int rejected = fuzz(
-      f, seed, [&] { sim::DataConfig::load(f); }, 2);
-  EXPECT_GT(rejected, fuzz_runs() / 4);
+  // Every shipped data config is a seed (configs/data/).
+  std::vector<fs::path> configs;
+  for (const auto& e : fs::directory_iterator(fs::path(HOCC_SOURCE_DIR) / "configs" / "data"))
+    if (e.path().extension() == ".yaml") configs.push_back(e.path());
+  std::sort(configs.begin(), configs.end());
+  std::vector<std::string> seeds;
+  for (const auto& c : configs) seeds.push_back(read_file(c));
+  ASSERT_GE(seeds.size(), 2u);
+  const Tally t = fuzz(
+      f, seeds, [&] { sim::DataConfig::load(f); }, 2);
+  EXPECT_GT(t.rejected, t.runs / 4);
 }
 
 TEST(Fuzz, DatasetYamlAndClipJson) {
@@ -134,33 +201,22 @@ TEST(Fuzz, DatasetYamlAndClipJson) {
   };
   open_all();                                     // the seeds are valid
   const int runs = std::max(1, fuzz_runs() / 2);  // opening a dataset takes about 0.1 s
-  int rejected = fuzz(root / "dataset.yaml", read_file(root / "dataset.yaml"), open_all, 3, runs, root.string());
-  EXPECT_GT(rejected, runs / 4);
-  rejected = fuzz(root / "c0" / "clip.json", read_file(root / "c0" / "clip.json"), open_all, 4, runs, root.string());
-  EXPECT_GT(rejected, runs / 4);
+  Tally t = fuzz(root / "dataset.yaml", {read_file(root / "dataset.yaml")}, open_all, 3, runs, root.string());
+  EXPECT_GT(t.rejected, t.runs / 4);
+  t = fuzz(root / "c0" / "clip.json", {read_file(root / "c0" / "clip.json")}, open_all, 4, runs, root.string());
+  EXPECT_GT(t.rejected, t.runs / 4);
 }
 
 TEST(Fuzz, ReportManifest) {
   test::TempDir dir("fuzz_manifest");
   put(dir.dir / "r" / "RESULT.json", nlohmann::json{{"mIoU", 0.3}, {"RayIoU", 0.4}, {"geometric_IoU", 0.6}}.dump());
-  const nlohmann::json m = {
-      {"format", "hocc-report-manifest/1"},
-      {"title", "t"},
-      {"runs",
-       {{{"name", "a"},
-         {"method", "HumanoidOcc"},
-         {"modality", "camera+lidar"},
-         {"frames", 2},
-         {"params_m", 1.5},
-         {"result", "r/RESULT.json"},
-         {"timings_s", {{"train", 10.0}}}},
-        {{"name", "b"}, {"method", "BEVDet"}, {"modality", "camera"}, {"result", "r/RESULT.json"}}}},
-      {"ablations", {{{"name", "f"}, {"variable", "frames"}, {"runs", {"a", "b"}}}}},
-      {"findings", {{{"claim", "a > b"}, {"better", "a"}, {"worse", "b"}, {"metrics", {"mIoU"}}}}}};
   const fs::path f = dir.dir / "manifest.json";
-  put(f, m.dump(1));
-  render::report::read_manifest(f);  // the seed is valid
-  const int rejected = fuzz(
-      f, m.dump(1), [&] { render::report::read_manifest(f); }, 5);
-  EXPECT_GT(rejected, fuzz_runs() / 4);
+  const std::vector<std::string> seeds = corpus("manifest");  // each names r/RESULT.json
+  for (const std::string& seed : seeds) {                     // the seeds are valid
+    put(f, seed);
+    render::report::read_manifest(f);
+  }
+  const Tally t = fuzz(
+      f, seeds, [&] { render::report::read_manifest(f); }, 5);
+  EXPECT_GT(t.rejected, t.runs / 4);
 }
