@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The test command: set-up, build, and every test (ctest prints its summary; non-zero on failure);
-# then the torch-free libraries' suites (core, data, metrics, render, gate, annotate, sim, rig and
-# the reader fuzzing, 30 s per reader) built again and run under AddressSanitizer + UBSan
-# (CMakePresets.json "asan": build/asan).
+# then the suites of the libraries without libtorch (core, data, metrics, render, gate, annotate,
+# sim, rig, the experiment runner and the reader fuzzing, 30 s per reader) built again and run
+# under AddressSanitizer + UBSan (CMakePresets.json "asan": build/asan).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/build.sh default
