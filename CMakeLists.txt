@@ -58,6 +58,15 @@ foreach(dir ${HOCC_MODULES})
   endif()
 endforeach()
 
+# The absolute paths that tests and benchmarks look things up by, compiled into one source of their
+# own (tests/common/paths.h) so that every other test source compiles the same in any checkout.
+if(HOCC_BUILD_TESTS OR HOCC_BUILD_BENCH)
+  add_library(hocc_test_paths STATIC tests/common/paths.cpp)
+  target_include_directories(hocc_test_paths PUBLIC ${CMAKE_SOURCE_DIR}/tests)
+  target_compile_definitions(hocc_test_paths PRIVATE HOCC_SOURCE_DIR="${HOCC_SOURCE_DIR}"
+    HOCC_REFERENCE_DIR="${HOCC_REFERENCE_DIR}" HOCC_BINARY_DIR="${CMAKE_BINARY_DIR}"
+    HOCC_EXE="$<$<TARGET_EXISTS:hocc>:$<TARGET_FILE:hocc>>")
+endif()
 if(HOCC_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)

@@ -30,7 +30,8 @@ endforeach()
 add_library(hocc_render ${HOCC_RENDER_SOURCES} ${HOCC_RENDER_EMBEDDED})
 target_link_libraries(hocc_render PUBLIC hocc_core PRIVATE PkgConfig::OSMESA PkgConfig::WEBPMUX
   VTK::CommonCore VTK::CommonDataModel VTK::IOXML Threads::Threads)
-target_compile_definitions(hocc_render PRIVATE HOCC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+# The source tree (assets, git commit of the provenance) on the two sources that read it only.
+set_source_files_properties(report.cpp report_provenance.cpp PROPERTIES COMPILE_DEFINITIONS HOCC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 if(TARGET hocc_metrics)
   target_link_libraries(hocc_render PRIVATE hocc_metrics)
   target_compile_definitions(hocc_render PRIVATE HOCC_RENDER_HAS_METRICS=1)

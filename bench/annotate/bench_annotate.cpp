@@ -26,6 +26,7 @@
 #include "data/annotate/visibility.h"
 #include "data/annotate/voxelize.h"
 #include "data/dataset.h"
+#include "common/paths.h"
 
 namespace fs = std::filesystem;
 using namespace hocc;
@@ -59,7 +60,7 @@ fs::path generate(int frames) {
   const fs::path root = fs::temp_directory_path() / ("hocc_bench_annotate_v2_" + std::to_string(frames));
   if (fs::exists(root / "c0" / "clip.json")) return root;
   fs::remove_all(root);
-  const Rig rig = Rig::load(fs::path(HOCC_SOURCE_DIR) / "configs/rig/humanoid_head.yaml");
+  const Rig rig = Rig::load(fs::path(hocc::test::source_dir()) / "configs/rig/humanoid_head.yaml");
   const GridSpec grid = GridSpec::humanoid();
   std::vector<Obj> objs;
   // Floor z = 0, walls of the 16 x 12 m room centred on (0, 0).
@@ -83,7 +84,7 @@ fs::path generate(int frames) {
   meta.scene_type = "home";
   meta.clips = {"c0"};
   meta.splits["all"] = {"c0"};
-  DatasetWriter w(root, meta, fs::path(HOCC_SOURCE_DIR) / "configs/classes/home.yaml", grid, rig);
+  DatasetWriter w(root, meta, fs::path(hocc::test::source_dir()) / "configs/classes/home.yaml", grid, rig);
   ClipInfo clip;
   clip.name = "c0";
   const int naz = rig.lidar.num_azimuths();
@@ -226,7 +227,7 @@ BENCHMARK(BM_AnnotateClipAligned)->Unit(benchmark::kSecond)->Iterations(1)->UseR
 
 // One camera's mask_camera on a frame-like occupancy (the inner loop of pass 2).
 void BM_CameraMask(benchmark::State& state) {
-  const Rig rig = Rig::load(fs::path(HOCC_SOURCE_DIR) / "configs/rig/humanoid_head.yaml");
+  const Rig rig = Rig::load(fs::path(hocc::test::source_dir()) / "configs/rig/humanoid_head.yaml");
   const GridSpec g = GridSpec::humanoid();
   std::vector<uint8_t> sem(g.num_voxels(), 0);
   for (int i = 0; i < g.dims.x(); ++i)  // floor and a ring of walls 5 m away

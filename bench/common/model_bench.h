@@ -16,6 +16,7 @@
 #include "core/transform.h"
 #include "models/losses.h"
 #include "models/model.h"
+#include "common/paths.h"
 
 namespace hocc::bench {
 
@@ -98,7 +99,7 @@ inline void register_model_benchmarks(const std::string& name, const std::string
   auto load = [=] {
     init_runtime();
     setup();
-    return models::load_model(std::string(HOCC_SOURCE_DIR) + "/configs/models/" + config, home_context());
+    return models::load_model(hocc::test::source_dir() + "/configs/models/" + config, home_context());
   };
   benchmark::RegisterBenchmark(("BM_" + name + "TrainStep").c_str(),
                                [=](benchmark::State& state) {

@@ -16,6 +16,7 @@
 #include "metrics/confusion.h"
 #include "metrics/ray_cast.h"
 #include "metrics/ray_iou.h"
+#include "common/paths.h"
 
 using namespace hocc;
 using namespace hocc::metrics;
@@ -38,7 +39,7 @@ std::vector<uint8_t> slice(const NpyArray& a, size_t s) {
 const RaySample& ray_sample() {
   static const RaySample s = [] {
     RaySample r;
-    const auto dir = std::filesystem::path(HOCC_REFERENCE_DIR) / "metrics" / "rayiou_occ3d_full";
+    const auto dir = std::filesystem::path(hocc::test::reference_dir()) / "metrics" / "rayiou_occ3d_full";
     const Npz in = read_npz(dir / "inputs.npz");
     r.gt = slice(in.at("sem_gt"), 1);
     r.pred = slice(in.at("sem_pred"), 1);
@@ -120,7 +121,7 @@ BENCHMARK(BM_RayIoUFast)
 
 void BM_MIoUCamera(benchmark::State& st) {
   static const auto in =
-      read_npz(std::filesystem::path(HOCC_REFERENCE_DIR) / "metrics" / "miou_occ3d_full" / "inputs.npz");
+      read_npz(std::filesystem::path(hocc::test::reference_dir()) / "metrics" / "miou_occ3d_full" / "inputs.npz");
   const auto g = slice(in.at("sem_gt"), 0), p = slice(in.at("sem_pred"), 0), mc = slice(in.at("mask_camera"), 0);
   for (auto _ : st) {
     ConfusionAccumulator acc(18, 17);

@@ -15,6 +15,7 @@
 #include "models/humanoidocc.h"
 #include "models/losses.h"
 #include "models/undistort.h"
+#include "common/paths.h"
 
 namespace hocc::models {
 namespace {
@@ -22,7 +23,7 @@ namespace {
 using bench::home_context;
 
 std::shared_ptr<OccupancyModel> load(const std::string& name) {
-  return load_model(std::string(HOCC_SOURCE_DIR) + "/configs/models/" + name, home_context());
+  return load_model(hocc::test::source_dir() + "/configs/models/" + name, home_context());
 }
 
 void report_info(benchmark::State& state, const char* config, OccupancyModel& m, const FrameBatch& b) {

@@ -9,6 +9,7 @@
 
 #include "core/rig.h"
 #include "data/rig/coverage.h"
+#include "common/paths.h"
 
 namespace fs = std::filesystem;
 using namespace hocc;
@@ -16,7 +17,7 @@ using namespace hocc;
 namespace {
 
 const Rig& head_rig() {
-  static const Rig rig = Rig::load(fs::path(HOCC_SOURCE_DIR) / "configs/rig/humanoid_head.yaml");
+  static const Rig rig = Rig::load(fs::path(hocc::test::source_dir()) / "configs/rig/humanoid_head.yaml");
   return rig;
 }
 

@@ -12,6 +12,7 @@
 #include "eval/runner/frames.h"
 #include "eval/runner/runner.h"
 #include "models/losses.h"
+#include "common/paths.h"
 
 namespace hocc::runner {
 namespace {
@@ -34,7 +35,7 @@ bool setup(benchmark::State& state, Setup* s) {
   }
   s->ds = std::make_unique<Dataset>(Dataset::open(d));
   s->ctx = {s->ds->grid(), s->ds->classes().num_ids(), s->ds->classes().free_id, s->ds->classes().ignore_id};
-  const std::string cfg = std::string(HOCC_SOURCE_DIR) + "/configs/models/humanoidocc_small.yaml";
+  const std::string cfg = hocc::test::source_dir() + "/configs/models/humanoidocc_small.yaml";
   const ConfigNode root = ConfigNode::load_file(cfg);
   s->model = models::create_model(root, s->ctx);
   if (root.has("train")) s->ts = TrainSettings::from_config(root.child("train"));

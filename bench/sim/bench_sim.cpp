@@ -15,6 +15,7 @@
 
 #include "core/parallel.h"
 #include "data/sim/simulator.h"
+#include "common/paths.h"
 
 using namespace hocc;
 using namespace hocc::sim;
@@ -24,7 +25,7 @@ namespace {
 enum class Body { kOff, kArms, kCarry };
 
 void run_frames(benchmark::State& state, const char* config, Body body = Body::kOff) {
-  DataConfig cfg = DataConfig::load(std::string(HOCC_SOURCE_DIR) + "/configs/data/" + config);
+  DataConfig cfg = DataConfig::load(hocc::test::source_dir() + "/configs/data/" + config);
   cfg.ego_body.enabled = body != Body::kOff;
   cfg.ego_body.carry_box = body == Body::kCarry;
   const ClassSet cls = ClassSet::load(cfg.classes_path);
@@ -72,7 +73,7 @@ void BM_FrameQuick240x192Body(benchmark::State& s) { run_frames(s, "home_quick.y
 void BM_FrameQuick240x192BodyNoBox(benchmark::State& s) { run_frames(s, "home_quick.yaml", Body::kArms); }
 
 void BM_SceneAndWalkHome(benchmark::State& state) {
-  const DataConfig cfg = DataConfig::load(std::string(HOCC_SOURCE_DIR) + "/configs/data/home_quick.yaml");
+  const DataConfig cfg = DataConfig::load(hocc::test::source_dir() + "/configs/data/home_quick.yaml");
   const ClassSet cls = ClassSet::load(cfg.classes_path);
   int i = 0;
   for (auto _ : state) {

@@ -20,12 +20,13 @@
 #include "core/grid.h"
 #include "core/rig.h"
 #include "data/dataset.h"
+#include "common/paths.h"
 
 namespace hocc::test {
 
 namespace fs = std::filesystem;
 
-inline fs::path home_classes() { return fs::path(HOCC_SOURCE_DIR) / "configs/classes/home.yaml"; }
+inline fs::path home_classes() { return fs::path(hocc::test::source_dir()) / "configs/classes/home.yaml"; }
 
 /// 8 x 8 x 2.4 m grid at 0.1 m around the ego.
 inline GridSpec small_grid() { return GridSpec::from_range({-4, -4, -1.5}, {4, 4, 0.9}, 0.1, "test grid"); }

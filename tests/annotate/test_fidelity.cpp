@@ -11,6 +11,7 @@
 
 #if HOCC_ANNOTATE_WITH_SIM
 #include "data/sim/simulator.h"
+#include "common/paths.h"
 #endif
 
 using namespace hocc;
@@ -69,7 +70,7 @@ TEST(Fidelity, UnavailableOnAHandMadeDataset) {
 
 #if HOCC_ANNOTATE_WITH_SIM
 TEST(Fidelity, SimulatedClipIsCloseToTheTrueSurfaces) {
-  std::string text = read_file(std::filesystem::path(HOCC_SOURCE_DIR) / "configs/data/home_quick.yaml");
+  std::string text = read_file(std::filesystem::path(hocc::test::source_dir()) / "configs/data/home_quick.yaml");
   const auto at = text.find("clips:");
   ASSERT_NE(at, std::string::npos);
   text.replace(at, text.find('\n', at) - at, "clips: {train: 1, val: 0, frames: 4}");

@@ -14,6 +14,7 @@
 
 #include "common/test_util.h"
 #include "data/dataset.h"
+#include "common/paths.h"
 
 namespace hocc::test {
 
@@ -40,7 +41,7 @@ inline std::filesystem::path cli_temp(const std::string& tag) { return temp_dir(
 /// one BGR colour, one LiDAR point per frame (two with `second_point`), no boxes and no labels.
 inline std::filesystem::path tiny_cli_dataset(const std::filesystem::path& root, const std::string& name = "cli",
                                               const cv::Scalar& colour = {1, 2, 3}, bool second_point = false) {
-  const std::filesystem::path cfg = std::filesystem::path(HOCC_SOURCE_DIR) / "configs";
+  const std::filesystem::path cfg = std::filesystem::path(hocc::test::source_dir()) / "configs";
   Rig rig = Rig::load(cfg / "rig" / "humanoid_head.yaml");
   for (auto& c : rig.cameras) c.model = c.model.scaled(0.0625);
   DatasetMeta meta;

@@ -10,6 +10,7 @@
 #include "core/atomic_file.h"
 #include "core/config.h"
 #include "core/config_base.h"
+#include "common/paths.h"
 
 namespace fs = std::filesystem;
 using hocc::ConfigNode;
@@ -33,7 +34,7 @@ class ConfigBase : public ::testing::Test {
   fs::path dir_;
 };
 
-std::string src(const std::string& rel) { return std::string(HOCC_SOURCE_DIR) + "/" + rel; }
+std::string src(const std::string& rel) { return hocc::test::source_dir() + "/" + rel; }
 
 }  // namespace
 

@@ -5,6 +5,7 @@
 #include <fstream>
 
 #include "core/npz.h"
+#include "common/paths.h"
 
 namespace fs = std::filesystem;
 using namespace hocc;
@@ -15,7 +16,7 @@ fs::path tmpdir() {
   fs::create_directories(d);
   return d;
 }
-const fs::path kRef = fs::path(HOCC_REFERENCE_DIR) / "metrics";
+const fs::path kRef = fs::path(hocc::test::reference_dir()) / "metrics";
 }  // namespace
 
 TEST(Npz, ReadsEveryReferenceFile) {

@@ -4,11 +4,12 @@
 #include "core/config.h"
 #include "core/grid.h"
 #include "core/rig.h"
+#include "common/paths.h"
 
 using namespace hocc;
 
 namespace {
-std::string rig_path(const std::string& n) { return std::string(HOCC_SOURCE_DIR) + "/configs/rig/" + n + ".yaml"; }
+std::string rig_path(const std::string& n) { return hocc::test::source_dir() + "/configs/rig/" + n + ".yaml"; }
 std::string expect_error(const std::function<void()>& f) {
   try {
     f();

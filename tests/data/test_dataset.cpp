@@ -8,13 +8,14 @@
 #include "core/atomic_file.h"
 #include "data/dataset.h"
 #include "common/test_util.h"
+#include "common/paths.h"
 
 namespace fs = std::filesystem;
 using namespace hocc;
 
 namespace {
 
-const fs::path kConfigs = fs::path(HOCC_SOURCE_DIR) / "configs";
+const fs::path kConfigs = fs::path(hocc::test::source_dir()) / "configs";
 
 // A small dataset: 2 clips x 3 frames, the humanoid rig scaled to 1/8 (120 x 96 images).
 struct TinyDataset {

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "common/cli_util.h"
+#include "common/paths.h"
 
 namespace hocc::test {
 
@@ -33,7 +34,7 @@ class LocalSlurm {
   const std::string& error() const { return error_; }  ///< why it did not start
 
  private:
-  static std::string script() { return std::string(HOCC_SOURCE_DIR) + "/scripts/local_slurm.sh"; }
+  static std::string script() { return hocc::test::source_dir() + "/scripts/local_slurm.sh"; }
   std::filesystem::path dir_;
   bool up_ = false;
   std::string error_;

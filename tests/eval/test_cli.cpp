@@ -15,6 +15,7 @@
 #include "core/occupancy.h"
 #include "common/cli_util.h"
 #include "data/dataset.h"
+#include "common/paths.h"
 
 namespace fs = std::filesystem;
 using namespace hocc;
@@ -24,7 +25,7 @@ namespace {
 using Result = test::CliResult;
 using test::sh;
 
-Result run(const std::string& args) { return sh(std::string(HOCC_EXE) + " " + args + " 2>&1"); }
+Result run(const std::string& args) { return sh(hocc::test::hocc_exe() + " " + args + " 2>&1"); }
 
 fs::path temp(const std::string& tag) { return test::cli_temp(tag); }
 
@@ -99,8 +100,8 @@ TEST(Cli, RunRejectsBadExperimentConfigs) {
 // run reuses every cached stage.
 TEST(Cli, RunSmokeExperimentEndToEndThenFromCache) {
   const fs::path out = temp("smoke");
-  const std::string cfg = std::string(HOCC_SOURCE_DIR) + "/configs/experiments/smoke.yaml";
-  const std::string cmd = "cd " + std::string(HOCC_SOURCE_DIR) + " && " + HOCC_EXE + " run --config " + cfg +
+  const std::string cfg = hocc::test::source_dir() + "/configs/experiments/smoke.yaml";
+  const std::string cmd = "cd " + hocc::test::source_dir() + " && " + hocc::test::hocc_exe() + " run --config " + cfg +
                           " --out-dir " + out.string() + " 2>&1";
   auto run_in_source = [&]() { return sh(cmd); };
   const Result first = run_in_source();
@@ -131,9 +132,9 @@ TEST(Cli, RunSmokeExperimentEndToEndThenFromCache) {
   for (const auto& e : fs::directory_iterator(out))
     if (e.path().filename().string().rfind("data-", 0) == 0) data = e.path();
   ASSERT_FALSE(data.empty());
-  const std::string model_cfg = std::string(HOCC_SOURCE_DIR) + "/configs/models/humanoidocc_small.yaml";
+  const std::string model_cfg = hocc::test::source_dir() + "/configs/models/humanoidocc_small.yaml";
   auto train_cmd = [&](int k) {
-    return std::string(HOCC_EXE) + " train --config " + model_cfg + " --data " + data.string() + " --out " +
+    return hocc::test::hocc_exe() + " train --config " + model_cfg + " --data " + data.string() + " --out " +
            (out / ("det" + std::to_string(k))).string() + " --max-steps 12";
   };
   const Result both = sh("(" + train_cmd(0) + ") 2>&1 & (" + train_cmd(1) + ") 2>&1 & wait %1 && wait %2");
@@ -150,7 +151,7 @@ TEST(Cli, RunSmokeExperimentEndToEndThenFromCache) {
   for (const auto& e : fs::directory_iterator(out))
     if (e.path().filename().string().rfind("result-", 0) == 0 && e.path().extension() == ".json") result = e.path();
   ASSERT_FALSE(result.empty());
-  const std::string src = HOCC_SOURCE_DIR;
+  const std::string src = hocc::test::source_dir();
   const fs::path gate_cfg = out / "gate.yaml";
   write_file_atomically(gate_cfg,
                         "checks:\n  - metric: mIoU\n    max_drop_pp: 1\n  - metric: IoU/*\n    max_drop_pp: 5\n");
@@ -200,7 +201,7 @@ TEST(Cli, RunSmokeExperimentEndToEndThenFromCache) {
     st.replace(st.find("BASELINE"), 8, baseline.string());
     e.replace(e.find("  report: {}"), 12, st);
     write_file_atomically(out / "gated.yaml", e);
-    return sh(std::string(HOCC_EXE) + " run --config " + (out / "gated.yaml").string() + " --out-dir " + out.string() +
+    return sh(hocc::test::hocc_exe() + " run --config " + (out / "gated.yaml").string() + " --out-dir " + out.string() +
               " 2>&1");
   };
   const Result failing = gated(out / "better.json");
@@ -238,8 +239,8 @@ TEST(Cli, RunSmokeExperimentEndToEndThenFromCache) {
     std::string e = models_exp;
     e.replace(e.find("RUNS"), 4, runs);
     write_file_atomically(out / "models.yaml", e);
-    return sh(std::string(HOCC_EXE) + " run --config " + (out / "models.yaml").string() + " --out-dir " + out.string() +
-              " 2>&1");
+    return sh(hocc::test::hocc_exe() + " run --config " + (out / "models.yaml").string() + " --out-dir " +
+              out.string() + " 2>&1");
   };
   const Result typo = run_models("lidar_only, humanoidocc_smal");
   EXPECT_EQ(typo.status, 2) << typo.output;
@@ -270,7 +271,7 @@ TEST(Cli, RunSmokeExperimentEndToEndThenFromCache) {
 TEST(Cli, AnnotateFidelityChecksProvenanceBeforeWriting) {
   const fs::path out = temp("provenance");
   const fs::path data = out / "data";
-  const std::string src = HOCC_SOURCE_DIR;
+  const std::string src = hocc::test::source_dir();
   Result s = run("simulate --config " + src + "/configs/data/home_smoke.yaml --out " + data.string());
   ASSERT_EQ(s.status, 0) << s.output;
   const std::string meta = read_file(data / "dataset.yaml");
@@ -311,7 +312,7 @@ TEST(Cli, AnnotateFidelityChecksProvenanceBeforeWriting) {
 TEST(Cli, RigCoverageComparesRigsAndWritesItsPage) {
   const fs::path out = temp("rig_coverage");
   fs::remove_all(out);
-  const std::string rigs = std::string(HOCC_SOURCE_DIR) + "/configs/rig/";
+  const std::string rigs = hocc::test::source_dir() + "/configs/rig/";
   const std::string args = "rig-coverage --rig " + rigs + "humanoid_head.yaml --rig " + rigs +
                            "humanoid_chest.yaml --poses carry --threads 2 --out " + (out / "cov").string();
   const Result r = run(args);

@@ -16,6 +16,7 @@
 #include "common/cli_util.h"
 #include "core/atomic_file.h"
 #include "eval/slurm_cluster.h"
+#include "common/paths.h"
 
 namespace fs = std::filesystem;
 using namespace hocc;
@@ -23,11 +24,11 @@ using test::sh;
 
 namespace {
 
-const std::string kSource = HOCC_SOURCE_DIR;
+const std::string kSource = hocc::test::source_dir();
 
 std::string run_cmd(const std::string& exp, const fs::path& out, const std::string& extra) {
-  return "cd " + kSource + " && " + HOCC_EXE + " run --config " + exp + " --out-dir " + out.string() + " " + extra +
-         " 2>&1";
+  return "cd " + kSource + " && " + hocc::test::hocc_exe() + " run --config " + exp + " --out-dir " + out.string() +
+         " " + extra + " 2>&1";
 }
 
 // The bytes of every result-*.json in `out`, by name.
@@ -71,7 +72,7 @@ struct BackgroundRun {
   fs::path dir, log, rc, pid;
   explicit BackgroundRun(const fs::path& d) : dir(d), log(d / "run.log"), rc(d / "rc"), pid(d / "pid") {
     fs::create_directories(dir);
-    sh("(cd " + kSource + " && " + HOCC_EXE + " run --config " + kSource +
+    sh("(cd " + kSource + " && " + hocc::test::hocc_exe() + " run --config " + kSource +
        "/configs/experiments/smoke.yaml --out-dir " + (dir / "out").string() + " --executor slurm > " + log.string() +
        " 2>&1 & echo $! > " + pid.string() + "; wait $!; echo $? > " + rc.string() + ") > /dev/null 2>&1 &");
   }
@@ -151,7 +152,7 @@ TEST(Slurm, TheSmokeExperimentMatchesTheLocalRunByteForByteIsCachedAndEvaluatesI
   for (const std::string executor : {"slurm", "local"}) {
     const fs::path res = out / ("alone-" + executor) / "result.json";
     fs::create_directories(res.parent_path());
-    const auto alone = sh(std::string(HOCC_EXE) + " eval --gt " + data.string() + " --pred " + pred.string() +
+    const auto alone = sh(hocc::test::hocc_exe() + " eval --gt " + data.string() + " --pred " + pred.string() +
                           " --split val --preset humanoid --out " + res.string() + " --shards 3 --work-dir " +
                           (out / ("work-" + executor)).string() + " --executor " + executor + " 2>&1");
     ASSERT_EQ(alone.status, 0) << alone.output;
@@ -166,7 +167,7 @@ TEST(Slurm, TheSmokeExperimentMatchesTheLocalRunByteForByteIsCachedAndEvaluatesI
     for (const auto& e : fs::directory_iterator(res.parent_path())) beside += e.path() != res;
     EXPECT_EQ(beside, 0u) << executor;
   }
-  const auto no_work = sh(std::string(HOCC_EXE) + " eval --gt " + data.string() + " --pred " + pred.string() +
+  const auto no_work = sh(hocc::test::hocc_exe() + " eval --gt " + data.string() + " --pred " + pred.string() +
                           " --out " + (out / "x.json").string() + " --shards 2 2>&1");
   EXPECT_EQ(no_work.status, 2) << no_work.output;
   EXPECT_NE(no_work.output.find("--shards 2 needs --work-dir DIR"), std::string::npos) << no_work.output;

@@ -13,6 +13,7 @@
 #include "eval/experiment/executor.h"
 #include "eval/experiment/experiment.h"
 #include "eval/experiment/manifest.h"
+#include "common/paths.h"
 
 namespace fs = std::filesystem;
 using namespace hocc;
@@ -255,7 +256,7 @@ TEST(Plan, ReadingAndPlanningWriteNothing) {
 TEST(Plan, ShippedExperiments) {
   std::map<std::string, Plan> plans;
   {
-    const CwdGuard in(HOCC_SOURCE_DIR);
+    const CwdGuard in(hocc::test::source_dir());
     for (const char* n : {"quick", "smoke", "main_quick", "ablation_modality", "ablation_distortion", "ablation_frames",
                           "ablation_frames_odo0", "ablation_frames_odo3", "bench_main", "bench_ablation_modality",
                           "bench_ablation_distortion", "bench_ablation_frames"})
@@ -264,7 +265,7 @@ TEST(Plan, ShippedExperiments) {
   EXPECT_EQ(names(plans["quick"]),
             (std::vector<std::string>{"simulate", "annotate", "train", "predict", "eval", "gate", "report"}));
   EXPECT_EQ(plans["quick"].stages[0].out.parent_path(), "out/quick");
-  EXPECT_EQ(plans["quick"].stages[0].cwd, fs::path(HOCC_SOURCE_DIR));
+  EXPECT_EQ(plans["quick"].stages[0].cwd, fs::path(hocc::test::source_dir()));
   EXPECT_EQ(plans["smoke"].stages[2].args.back(), "3");  // --max-steps 3
   EXPECT_EQ(plans["ablation_modality"].files.size(), 2u);
   EXPECT_EQ(plans["ablation_frames"].models.size(), 4u);

@@ -13,11 +13,12 @@
 #include <Eigen/Core>
 
 #include "core/npz.h"
+#include "common/paths.h"
 
 namespace hocc::test {
 
 inline const std::filesystem::path& ref_dir() {
-  static const std::filesystem::path p = std::filesystem::path(HOCC_REFERENCE_DIR) / "metrics";
+  static const std::filesystem::path p = std::filesystem::path(hocc::test::reference_dir()) / "metrics";
   return p;
 }
 

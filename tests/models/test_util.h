@@ -13,6 +13,7 @@
 #include "core/transform.h"
 #include "models/losses.h"
 #include "models/model.h"
+#include "common/paths.h"
 
 namespace hocc::models::testing {
 
@@ -35,7 +36,7 @@ inline ModelContext home_context() {
 
 /// Path of a shipped model config (configs/models/<name>).
 inline std::string model_config_path(const std::string& name) {
-  return std::string(HOCC_SOURCE_DIR) + "/configs/models/" + name;
+  return hocc::test::source_dir() + "/configs/models/" + name;
 }
 
 /// Expects building the model of `yaml` (a registered model) on `ctx` to fail with an InputError

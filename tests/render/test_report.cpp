@@ -26,6 +26,7 @@
 #include "common/cli_util.h"
 #include "core/rig.h"
 #include "data/dataset.h"
+#include "common/paths.h"
 #endif
 
 namespace fs = std::filesystem;
@@ -511,7 +512,7 @@ std::string report_text(const fs::path& out, const fs::path& tmp) {
 
 // Compares `text` with tests/render/golden/<name>; HOCC_UPDATE_GOLDEN=1 rewrites the file instead.
 void expect_matches_golden(const std::string& text, const std::string& name) {
-  const fs::path golden = fs::path(HOCC_SOURCE_DIR) / "tests" / "render" / "golden" / name;
+  const fs::path golden = fs::path(hocc::test::source_dir()) / "tests" / "render" / "golden" / name;
   if (std::getenv("HOCC_UPDATE_GOLDEN")) write_file_atomically(golden, text);
   ASSERT_TRUE(fs::exists(golden)) << golden << " missing (HOCC_UPDATE_GOLDEN=1 writes it)";
   const std::string want = slurp(golden);

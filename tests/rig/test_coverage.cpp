@@ -13,6 +13,7 @@
 #include "core/rig.h"
 #include "data/rig/coverage.h"
 #include "data/rig/coverage_output.h"
+#include "common/paths.h"
 
 namespace fs = std::filesystem;
 using namespace hocc;
@@ -20,7 +21,9 @@ using namespace hocc::rig;
 
 namespace {
 
-Rig shipped_rig(const std::string& name) { return Rig::load(fs::path(HOCC_SOURCE_DIR) / "configs/rig" / name); }
+Rig shipped_rig(const std::string& name) {
+  return Rig::load(fs::path(hocc::test::source_dir()) / "configs/rig" / name);
+}
 
 const PoseCoverage& pose(const RigCoverage& rc, const std::string& name) {
   for (const auto& p : rc.poses)
@@ -158,7 +161,7 @@ TEST(RigCoverage, BadPosesAndBodiesNameTheField) {
   }
   write_file_atomically(body, "name: b\nhead_height_m: 9\n");
   EXPECT_THROW(BodySpec::load(body.string()), InputError);
-  const BodySpec shipped = BodySpec::load((fs::path(HOCC_SOURCE_DIR) / "configs/body/humanoid.yaml").string());
+  const BodySpec shipped = BodySpec::load((fs::path(hocc::test::source_dir()) / "configs/body/humanoid.yaml").string());
   EXPECT_EQ(shipped.head_height_m, BodySpec{}.head_height_m);  // the shipped body is the default
   EXPECT_EQ(shipped.shape.shoulder_width_m, sim::EgoBodyParams{}.shoulder_width_m);
 }

@@ -14,13 +14,14 @@
 #include "core/dir_lock.h"
 #include "core/occupancy.h"
 #include "data/dataset.h"
+#include "common/paths.h"
 
 namespace fs = std::filesystem;
 using namespace hocc;
 
 namespace {
 
-const fs::path kConfigs = fs::path(HOCC_SOURCE_DIR) / "configs";
+const fs::path kConfigs = fs::path(hocc::test::source_dir()) / "configs";
 
 struct Case {
   std::string name;
@@ -485,7 +486,7 @@ TEST(Robustness, EveryBadInputIsExit2WithOneLineAndNoOutput) {
     std::string args = k.setup(dir);
     args = replace_all(args, "MC", q(dir / "mc.yaml"));
     const fs::path err = root / "stderr.txt";
-    const auto r = test::sh(std::string(HOCC_EXE) + " " + args + " 2>" + q(err) + " >/dev/null; echo $? >" +
+    const auto r = test::sh(hocc::test::hocc_exe() + " " + args + " 2>" + q(err) + " >/dev/null; echo $? >" +
                             q(root / "status.txt"));
     const int status = std::stoi(read_file(root / "status.txt"));
     const std::string e = read_file(err);
@@ -512,7 +513,7 @@ TEST(Robustness, ASecondRunInALockedOutDirIsRefused) {
   put(dir / "exp.yaml", "name: x\nout_dir: " + (dir / "out").string() + "\nstages:\n  simulate: {config: " +
                             (kConfigs / "data" / "home_smoke.yaml").string() + "}\n");
   const DirLock held(dir / "out", "hocc run, pid 4242");
-  const auto r = test::sh(std::string(HOCC_EXE) + " run --config " + q(dir / "exp.yaml") + " 2>&1");
+  const auto r = test::sh(hocc::test::hocc_exe() + " run --config " + q(dir / "exp.yaml") + " 2>&1");
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find((dir / "out").string() + ": in use by hocc run, pid 4242"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir / "out" / "manifest.json"));
@@ -534,7 +535,7 @@ TEST(Robustness, AFullDiskIsExit2WithOneLineAndNoTemporary) {
     labels(gt / "c0" / f / "labels.npz");
     labels(dir / "pred" / "c0" / f / "labels.npz");
   }
-  const std::string hocc = HOCC_EXE;
+  const std::string hocc = hocc::test::hocc_exe();
   const std::string disk = q(dir / "disk");
   struct Run {
     std::string name, fill, args, expect;

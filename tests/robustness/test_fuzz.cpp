@@ -29,6 +29,7 @@
 #include "data/dataset.h"
 #include "data/sim/simulator.h"
 #include "render/report_manifest.h"
+#include "common/paths.h"
 
 namespace fs = std::filesystem;
 using namespace hocc;
@@ -45,15 +46,21 @@ double fuzz_seconds() {
   return env ? std::max(0.0, std::atof(env)) : 0.0;
 }
 
-// The committed seeds of one reader (tests/robustness/corpus/<reader>/), sorted by name.
-std::vector<std::string> corpus(const std::string& reader) {
+// The contents of the files in `dir` (those ending in `ext`, or all when it is empty), sorted by
+// name so that the seeds, and so the mutants, are the same on every machine.
+std::vector<std::string> seeds_in(const fs::path& dir, const std::string& ext = "") {
   std::vector<fs::path> files;
-  for (const auto& e : fs::directory_iterator(fs::path(HOCC_SOURCE_DIR) / "tests" / "robustness" / "corpus" / reader))
-    files.push_back(e.path());
+  for (const auto& e : fs::directory_iterator(dir))
+    if (ext.empty() || e.path().extension() == ext) files.push_back(e.path());
   std::sort(files.begin(), files.end());
   std::vector<std::string> seeds;
   for (const auto& f : files) seeds.push_back(read_file(f));
   return seeds;
+}
+
+// The committed seeds of one reader (tests/robustness/corpus/<reader>/).
+std::vector<std::string> corpus(const std::string& reader) {
+  return seeds_in(fs::path(hocc::test::source_dir()) / "tests" / "robustness" / "corpus" / reader);
 }
 
 using test::put;
@@ -180,12 +187,7 @@ TEST(Fuzz, DataConfig) {
   test::TempDir dir("fuzz_data_config");
   const fs::path f = dir.dir / "data.yaml";
   // Every shipped data config is a seed (configs/data/).
-  std::vector<fs::path> configs;
-  for (const auto& e : fs::directory_iterator(fs::path(HOCC_SOURCE_DIR) / "configs" / "data"))
-    if (e.path().extension() == ".yaml") configs.push_back(e.path());
-  std::sort(configs.begin(), configs.end());
-  std::vector<std::string> seeds;
-  for (const auto& c : configs) seeds.push_back(read_file(c));
+  const std::vector<std::string> seeds = seeds_in(fs::path(hocc::test::source_dir()) / "configs" / "data", ".yaml");
   ASSERT_GE(seeds.size(), 2u);
   const Tally t = fuzz(
       f, seeds, [&] { sim::DataConfig::load(f); }, 2);

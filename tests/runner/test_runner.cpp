@@ -20,13 +20,14 @@
 #include "eval/runner/frames.h"
 #include "eval/runner/runner.h"
 #include "common/test_util.h"
+#include "common/paths.h"
 
 namespace fs = std::filesystem;
 
 namespace hocc::runner {
 namespace {
 
-const fs::path kConfigs = fs::path(HOCC_SOURCE_DIR) / "configs";
+const fs::path kConfigs = fs::path(hocc::test::source_dir()) / "configs";
 
 using test::error_of;
 using test::temp_dir;
@@ -724,7 +725,7 @@ TEST(Errors, BadInputNamesFileKeyOrFrame) {
 
 // The CLI: exit status 2 and one line naming the problem (when the hocc binary is built).
 TEST(Errors, CliExitStatusTwoOnBadInput) {
-  const fs::path exe = fs::path(HOCC_BINARY_DIR) / "bin" / "hocc";
+  const fs::path exe = fs::path(hocc::test::binary_dir()) / "bin" / "hocc";
   if (!fs::exists(exe)) GTEST_SKIP() << exe << " not built";
   auto run = [&](const std::string& args) {
     const int st = std::system((exe.string() + " " + args + " >/dev/null 2>&1").c_str());
