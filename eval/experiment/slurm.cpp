@@ -132,49 +132,111 @@ SlurmLauncher::~SlurmLauncher() {
 }
 
 std::string SlurmLauncher::submit(const Stage& g, const std::vector<std::string>& after) {
-  fs::create_directories(g.log.parent_path());
-  const fs::path status = status_file(g.log);
-  fs::remove(status);
-  // A job's threads follow its allocation (HOCC_THREADS, core/parallel.h), not the node's cores.
-  std::string script =
-      "s=$(date +%s.%N); if [ -n \"${SLURM_CPUS_PER_TASK:-}\" ]; then export HOCC_THREADS=$SLURM_CPUS_PER_TASK; fi; " +
-      quote(self_exe().string());
-  for (const auto& a : g.args) script += " " + quote(a);
-  const std::string tmp = quote(status.string() + ".tmp");
-  script += "; rc=$?; e=$(date +%s.%N); printf '%s %s %s\\n' \"$rc\" \"$s\" \"$e\" > " + tmp + " && mv " + tmp + " " +
-            quote(status.string()) + "; exit $rc";
-  std::vector<std::string> args = {"sbatch", "--parsable", "--job-name=hocc-" + g.name, "--output=" + g.log.string(),
-                                   "--chdir=" + (g.cwd.empty() ? fs::current_path() : g.cwd).string()};
+  fs::remove(status_file(g.log));
+  queued_.push_back({g, after, "q" + std::to_string(ids_.size() + queued_.size())});
+  return queued_.back().name;
+}
+
+const std::string& SlurmLauncher::slurm_id(const std::string& id) const {
+  const auto it = ids_.find(id);
+  return it == ids_.end() ? id : it->second;
+}
+
+void SlurmLauncher::flush() {
+  // Groups in order of their first stage: a stage's dependencies were queued before it, so they
+  // are in earlier groups (or submitted already), and submitting the groups in order resolves them.
+  std::vector<std::string> keys;
+  std::vector<std::vector<const Queued*>> groups;
+  for (const Queued& q : queued_) {
+    std::vector<std::string> after = q.after;
+    std::sort(after.begin(), after.end());
+    std::string key = q.stage.kind + '\n' + q.stage.cwd.string();
+    for (const auto& a : after) key += "\n@" + a;
+    for (const auto& o : q.stage.sbatch) key += "\n" + o;
+    const auto it = std::find(keys.begin(), keys.end(), key);
+    if (it == keys.end()) {
+      keys.push_back(key);
+      groups.push_back({&q});
+    } else {
+      groups[size_t(it - keys.begin())].push_back(&q);
+    }
+  }
+  for (const auto& group : groups) {
+    const std::vector<std::string> ids = submit_group(group);
+    for (size_t k = 0; k < group.size(); ++k) ids_[group[k]->name] = ids[k];
+  }
+  queued_.clear();
+}
+
+std::vector<std::string> SlurmLauncher::submit_group(const std::vector<const Queued*>& group) {
+  // One stage's shell: its threads follow the allocation (HOCC_THREADS, core/parallel.h), not the
+  // node's cores; its status file is written when it ends.
+  auto script_of = [&](const Stage& g) {
+    const fs::path status = status_file(g.log);
+    std::string script =
+        "s=$(date +%s.%N); if [ -n \"${SLURM_CPUS_PER_TASK:-}\" ]; then export HOCC_THREADS=$SLURM_CPUS_PER_TASK; "
+        "fi; " +
+        quote(self_exe().string());
+    for (const auto& a : g.args) script += " " + quote(a);
+    const std::string tmp = quote(status.string() + ".tmp");
+    script += "; rc=$?; e=$(date +%s.%N); printf '%s %s %s\\n' \"$rc\" \"$s\" \"$e\" > " + tmp + " && mv " + tmp + " " +
+              quote(status.string()) + "; exit $rc";
+    return script;
+  };
+  const Stage& first = group.front()->stage;
+  for (const Queued* q : group) fs::create_directories(q->stage.log.parent_path());
+  std::vector<std::string> args = {"sbatch", "--parsable",
+                                   "--chdir=" + (first.cwd.empty() ? fs::current_path() : first.cwd).string()};
+  std::string script;
+  if (group.size() == 1) {
+    args.insert(args.end(), {"--job-name=hocc-" + first.name, "--output=" + first.log.string()});
+    script = script_of(first);
+  } else {
+    // Each task sends its output to its own stage's log; Slurm's own file for the task is not kept.
+    args.insert(args.end(), {"--job-name=hocc-" + first.kind + "-array", "--output=/dev/null",
+                             "--array=0-" + std::to_string(group.size() - 1)});
+    script = "case \"$SLURM_ARRAY_TASK_ID\" in";
+    for (size_t k = 0; k < group.size(); ++k)
+      script += " " + std::to_string(k) + ") exec > " + quote(group[k]->stage.log.string()) + " 2>&1; " +
+                script_of(group[k]->stage) + ";;";
+    script += " esac";
+  }
   if (!opt_.partition.empty()) args.push_back("--partition=" + opt_.partition);
-  if (!after.empty()) {
+  if (!group.front()->after.empty()) {
     std::string dep = "--dependency=afterok";
-    for (const auto& id : after) dep += ":" + id;
+    for (const auto& id : group.front()->after) dep += ":" + slurm_id(id);
     args.push_back(dep);
   }
   // The experiment's resources for this stage, then the command line's options (sbatch takes the
   // last of an option given twice).
-  args.insert(args.end(), g.sbatch.begin(), g.sbatch.end());
+  args.insert(args.end(), first.sbatch.begin(), first.sbatch.end());
   args.insert(args.end(), opt_.sbatch.begin(), opt_.sbatch.end());
   args.insert(args.end(), {"--wrap", script});
   const auto [rc, out] = capture(args);
   // --parsable prints "id" or "id;cluster".
   const std::string printed = trimmed(out), id = printed.substr(0, printed.find(';'));
   if (rc != 0 || id.empty() || id.find_first_not_of("0123456789") != std::string::npos) {
+    queued_.clear();
     cancel(submitted_);
-    throw InputError("sbatch refused stage '" + g.name + "' (exit status " + std::to_string(rc) +
+    throw InputError("sbatch refused stage '" + first.name + "' (exit status " + std::to_string(rc) +
                      "): " + last_line(out));
   }
-  std::fprintf(stderr, "%s: %-8s submitted as Slurm job %s (log: %s)\n", opt_.tag.c_str(), g.name.c_str(), id.c_str(),
-               g.log.c_str());
-  submitted_.push_back(id);
-  jobs_[id] = {g.log.string(), g.name};
-  return id;
+  std::vector<std::string> ids;
+  for (size_t k = 0; k < group.size(); ++k) {
+    const Stage& g = group[k]->stage;
+    ids.push_back(group.size() == 1 ? id : id + "_" + std::to_string(k));
+    std::fprintf(stderr, "%s: %-8s submitted as Slurm job %s (log: %s)\n", opt_.tag.c_str(), g.name.c_str(),
+                 ids.back().c_str(), g.log.c_str());
+    submitted_.push_back(ids.back());
+    jobs_[ids.back()] = {g.log.string(), g.name};
+  }
+  return ids;
 }
 
 void SlurmLauncher::draw_status(const std::string& waiting_for) const {
   std::string ids;
   for (const auto& j : submitted_) ids += (ids.empty() ? "" : ",") + j;
-  const auto [rc, out] = capture({"squeue", "-h", "-o", "%T", "-j", ids});
+  const auto [rc, out] = capture({"squeue", "-h", "-r", "-o", "%T", "-j", ids});
   if (rc != 0) return;
   size_t queued = 0, running = 0;
   std::istringstream in(out);
@@ -188,7 +250,9 @@ void SlurmLauncher::draw_status(const std::string& waiting_for) const {
   std::fflush(stderr);
 }
 
-Outcome SlurmLauncher::wait(const std::string& id) {
+Outcome SlurmLauncher::wait(const std::string& name_or_id) {
+  flush();
+  const std::string id = slurm_id(name_or_id);
   const auto& [log, name] = jobs_.at(id);
   Outcome o;
   o.where = "Slurm job " + id + ", log " + log;
@@ -238,9 +302,11 @@ Outcome SlurmLauncher::wait(const std::string& id) {
 }
 
 void SlurmLauncher::cancel(const std::vector<std::string>& ids) {
-  if (ids.empty()) return;
+  queued_.clear();  // what was not submitted is not submitted now
   std::vector<std::string> args = {"scancel"};
-  args.insert(args.end(), ids.begin(), ids.end());
+  for (const auto& id : ids)
+    if (ids_.count(id) || jobs_.count(id)) args.push_back(slurm_id(id));
+  if (args.size() == 1) return;
   capture(args);  // jobs that have ended are not an error worth reporting
 }
 

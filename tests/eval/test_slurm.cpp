@@ -5,6 +5,7 @@
 // run with the job's id, its log and a non-zero status; a job's resources reach sbatch.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <map>
@@ -132,8 +133,14 @@ TEST(Slurm, TheSmokeExperimentMatchesTheLocalRunByteForByteIsCachedAndEvaluatesI
   fs::remove(out / (result + ".done"));
   const auto sharded = sh(run_cmd((out / "sharded.yaml").string(), out, "--executor slurm"));
   ASSERT_EQ(sharded.status, 0) << sharded.output;
-  for (const char* st : {"eval.shard0 submitted", "eval.shard1 submitted", "eval     submitted"})
-    EXPECT_NE(sharded.output.find(st), std::string::npos) << st << "\n" << sharded.output;
+  // The shards are one job array, the merge a job after it.
+  std::smatch shard;
+  EXPECT_TRUE(std::regex_search(sharded.output, shard,
+                                std::regex("eval.shard0 submitted as Slurm job ([0-9]+)_0 [^]*"
+                                           "eval.shard1 submitted as Slurm job ([0-9]+)_1 [^]*"
+                                           "eval     submitted as Slurm job [0-9]+ ")))
+      << sharded.output;
+  EXPECT_EQ(shard[1], shard[2]) << sharded.output;
   const auto a = nlohmann::json::parse(local_results.begin()->second);
   const auto b = nlohmann::json::parse(read_file(out / result));
   for (const char* k : {"mIoU", "RayIoU", "geometric_IoU", "IoU", "RayIoU_per_class", "counts", "ci95"})
@@ -175,25 +182,43 @@ TEST(Slurm, TheSmokeExperimentMatchesTheLocalRunByteForByteIsCachedAndEvaluatesI
   fs::remove_all(out);
 }
 
-TEST(Slurm, AJobGetsTheExperimentsResourcesAndItsThreadsFollowThem) {
+// Two models: their trainings are one job array of two tasks (1 CPU each, so both run at once on
+// the 2-CPU node), each with its own log and the torch threads of its allocation.
+TEST(Slurm, TheModelsTrainAsOneJobArrayWithTheExperimentsResourcesAndThreadsThatFollowThem) {
   const test::LocalSlurm cluster;
   ASSERT_TRUE(cluster.up()) << cluster.error();
   const fs::path dir = test::temp_dir("slurm_res");
   fs::create_directories(dir);
+  const std::string model = kSource + "/configs/models/humanoidocc_small.yaml";
   write_file_atomically(dir / "exp.yaml", "name: res\nout_dir: " + (dir / "out").string() +
                                               "\nstages:\n  simulate: {config: " + kSource +
                                               "/configs/data/home_smoke.yaml}\n  annotate: {poses: gt}\n"
-                                              "  train: {config: " +
-                                              kSource +
-                                              "/configs/models/humanoidocc_small.yaml}\n"
+                                              "  models:\n    - {name: a, config: " +
+                                              model + "}\n    - {name: b, config: " + model +
+                                              ", override: {seed: 1}}\n"
                                               "slurm:\n  train: {cpus: 1, time: '0:30:00'}\n");
   const auto r = sh(run_cmd((dir / "exp.yaml").string(), dir / "out", "--executor slurm"));
   ASSERT_EQ(r.status, 0) << r.output;
-  fs::path train_json;
+  std::smatch a, b;
+  ASSERT_TRUE(
+      std::regex_search(r.output, a, std::regex("train\\[a\\] submitted as Slurm job ([0-9]+)_0 \\(log: (\\S+)\\)")))
+      << r.output;
+  ASSERT_TRUE(
+      std::regex_search(r.output, b, std::regex("train\\[b\\] submitted as Slurm job ([0-9]+)_1 \\(log: (\\S+)\\)")))
+      << r.output;
+  EXPECT_EQ(a[1], b[1]) << "the trainings are not one array";
+  EXPECT_NE(a[2], b[2]);
+  for (const auto* m : {&a, &b})  // each task's own log, and its status beside it
+    EXPECT_EQ(read_file((*m)[2].str() + ".status").substr(0, 2), "0 ") << (*m)[2];
+  std::vector<int> seeds;
   for (const auto& e : fs::directory_iterator(dir / "out"))
-    if (e.path().filename().string().rfind("run-", 0) == 0) train_json = e.path() / "train.json";
-  ASSERT_TRUE(fs::exists(train_json)) << r.output;
-  EXPECT_EQ(nlohmann::json::parse(read_file(train_json))["threads"], 1) << "the job's torch threads are not its 1 CPU";
+    if (e.path().filename().string().rfind("run-", 0) == 0) {
+      const auto t = nlohmann::json::parse(read_file(e.path() / "train.json"));
+      EXPECT_EQ(t["threads"], 1) << "the job's torch threads are not its 1 CPU";
+      seeds.push_back(t["seed"].get<int>());
+    }
+  std::sort(seeds.begin(), seeds.end());
+  EXPECT_EQ(seeds, (std::vector<int>{0, 1})) << r.output;
   fs::remove_all(dir);
 }
 
