@@ -74,4 +74,38 @@ print("| " + " | ".join(["---"] * 2 + ["---:"] * (len(head) - 2)) + " |")
 for c in rows:
     print("| " + " | ".join(c) + " |")
 PY
+# The chest-trained model against the head-trained one on each ground truth, paired over the clips.
+for g in head chest; do
+  echo
+  echo "**On the $g rig's ground truth**, \`hocc compare\` (chest-trained minus head-trained):"
+  echo
+  echo '```'
+  "$hocc" compare "$work/result_head_on_$g.json" "$work/result_chest_on_$g.json" --name-a head --name-b chest
+  echo '```'
+done >> "$work/layout_accuracy.md"
+# How complete each rig's annotation is: occupied voxels of the val frames, and their overlap.
+python3 - "$work" >> "$work/layout_accuracy.md" <<'PY'
+import os, sys
+import numpy as np
+work = sys.argv[1]
+n = {"head": 0, "chest": 0, "both": 0, "head_in_chest_mask": 0, "chest_in_chest_mask": 0, "mask_head": 0, "mask_chest": 0}
+for clip in sorted(os.listdir(f"{work}/data_head")):
+    if not clip.startswith("val"):
+        continue
+    for f in sorted(x for x in os.listdir(f"{work}/data_head/{clip}") if x.isdigit()):
+        h = np.load(f"{work}/data_head/{clip}/{f}/labels.npz")
+        c = np.load(f"{work}/data_chest/{clip}/{f}/labels.npz")
+        ho = (h["semantics"] != 0) & (h["semantics"] != 255)
+        co = (c["semantics"] != 0) & (c["semantics"] != 255)
+        n["head"] += int(ho.sum()); n["chest"] += int(co.sum()); n["both"] += int((ho & co).sum())
+        n["head_in_chest_mask"] += int((ho & c["mask_camera"]).sum())
+        n["chest_in_chest_mask"] += int((co & c["mask_camera"]).sum())
+        n["mask_head"] += int(h["mask_camera"].sum()); n["mask_chest"] += int(c["mask_camera"].sum())
+print("\n**How complete each rig's annotation is** (voxels summed over the val frames):\n")
+print("| | head rig | chest rig |\n| --- | ---: | ---: |")
+print(f"| occupied voxels | {n['head']} | {n['chest']} ({100 * n['chest'] / n['head']:.1f} %) |")
+print(f"| of them occupied in the other rig's annotation | {100 * n['both'] / n['head']:.1f} % | {100 * n['both'] / n['chest']:.1f} % |")
+print(f"| voxels in the camera mask | {n['mask_head']} | {n['mask_chest']} |")
+print(f"| occupied in the head annotation, inside the chest's camera mask | | {n['head_in_chest_mask']} (chest annotation: {n['chest_in_chest_mask']}) |")
+PY
 echo "$work/layout_accuracy.md"
