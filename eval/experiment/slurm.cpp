@@ -216,10 +216,11 @@ std::vector<std::string> SlurmLauncher::submit_group(const std::vector<const Que
   // --parsable prints "id" or "id;cluster".
   const std::string printed = trimmed(out), id = printed.substr(0, printed.find(';'));
   if (rc != 0 || id.empty() || id.find_first_not_of("0123456789") != std::string::npos) {
-    queued_.clear();
+    const std::string msg =
+        "sbatch refused stage '" + first.name + "' (exit status " + std::to_string(rc) + "): " + last_line(out);
+    queued_.clear();  // `group` points into it: not used after this
     cancel(submitted_);
-    throw InputError("sbatch refused stage '" + first.name + "' (exit status " + std::to_string(rc) +
-                     "): " + last_line(out));
+    throw InputError(msg);
   }
   std::vector<std::string> ids;
   for (size_t k = 0; k < group.size(); ++k) {
