@@ -264,7 +264,10 @@ TEST(HumanoidOcc, OverfitsTwoFrames) {
     frames.push_back(b);
     targets.push_back(downsample_labels(lab, 2, 0, 255));
   }
-  const testing::OverfitResult r = testing::overfit(*m, frames, targets, 60, 4);
+  // 160 steps: at 60 the fit was still half-way (loss 5.1 of 15.8 and mIoU 0.46 on an AMD EPYC,
+  // above 0.6 on the machines before it: the BLAS kernels' float order decides); at 160 the loss
+  // is 0.41 and mIoU 0.77 there.
+  const testing::OverfitResult r = testing::overfit(*m, frames, targets, 160, 4);
   EXPECT_LT(r.last_loss, 0.35 * r.first_loss) << "first " << r.first_loss << " last " << r.last_loss;
   // mIoU over the occupied classes on the training frames, eval mode.
   EXPECT_GT(r.miou, 0.6);
