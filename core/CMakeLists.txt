@@ -2,8 +2,9 @@
 file(GLOB HOCC_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(hocc_core ${HOCC_CORE_SOURCES})
 target_include_directories(hocc_core PUBLIC ${CMAKE_SOURCE_DIR})
-# The source tree's configs/ as the last place to look for shipped configs; on one source only, so
-# that the others compile the same in any checkout.
+# The source tree's configs/ is where config_dir() finds the shipped configs unless HOCC_CONFIG_DIR
+# names another folder; the path is given to one source only, so the others compile the same in
+# any checkout (and a clone elsewhere is served from the compiler cache).
 set_source_files_properties(classset.cpp PROPERTIES COMPILE_DEFINITIONS HOCC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_link_libraries(hocc_core PUBLIC Eigen3::Eigen yaml-cpp nlohmann_json::nlohmann_json
   ${OpenCV_LIBS} PRIVATE PkgConfig::LIBZIP)

@@ -45,6 +45,9 @@ class SlurmLauncher : public Launcher {
   /// count of the jobs on a terminal (not in CI logs). Ctrl-C (SIGINT) or SIGTERM
   /// while waiting cancels every job this launcher submitted and returns status 130.
   Outcome wait(const std::string& id) override;
+  /// scancel for the named stages that were submitted. Every stage still queued (not yet given to
+  /// sbatch) is dropped too, named or not: the executor cancels only when the run ends (a failed
+  /// stage or Ctrl-C), so nothing queued would ever be waited for.
   void cancel(const std::vector<std::string>& ids) override;
 
  private:
