@@ -47,6 +47,9 @@ struct TrainSettings {
   std::string eval_split = "val";        ///< split of the in-training evaluation
   int64_t eval_frames_per_clip = 12;     ///< first frames of each clip of eval_split that are scored
   std::string eval_preset = "humanoid";  ///< metric preset (or metric-config .yaml) of that evaluation
+  std::string init_from;                 ///< RUN_DIR of a finished run whose matching tensors start this
+                                         ///  one (eval/runner/init_from.h); relative to the working folder
+  std::string init_from_where;           ///< "file: train.init_from", for its errors
 
   /// Reads the section; unknown keys and bad values are InputErrors naming file and key.
   static TrainSettings from_config(const ConfigNode& node);

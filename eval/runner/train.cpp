@@ -23,6 +23,7 @@
 #include "core/progress.h"
 #include "eval/runner/ema.h"
 #include "eval/runner/frames.h"
+#include "eval/runner/init_from.h"
 #include "eval/runner/val_eval.h"
 #include "eval/runner/runner.h"
 #include "baselines/baselines.h"
@@ -211,6 +212,30 @@ TrainResult train(const TrainOptions& opt) {
   FrameLoader loader(ds, clips, lo);
 
   if (!model->learned()) return fit_reference(opt, cfg_text, ds, clips, frames, *model, loader);
+
+  // train.init_from: before RUN_DIR is made, so that a bad source leaves nothing behind; a resumed
+  // run has the weights in its checkpoint.
+  nlohmann::json init_info;
+  if (!ts.init_from.empty()) {
+    init_info = {{"run", fs::absolute(ts.init_from).lexically_normal().string()}};
+    if (!opt.resume) {
+      const InitFromReport r = init_from_run(*model, ts.init_from, ctx, ts.init_from_where);
+      init_info.update({{"weights_fnv1a", r.weights_hash},
+                        {"tensors_copied", r.copied},
+                        {"tensors", r.tensors},
+                        {"elements_copied", r.elements},
+                        {"elements", r.total_elements},
+                        {"blocks_not_copied", r.kept}});
+      if (!opt.quiet) {
+        std::string kept;
+        for (const auto& k : r.kept) kept += (kept.empty() ? "" : ", ") + k;
+        std::fprintf(stderr, "train: init_from %s: %lld of %lld tensors (%.1f%% of the weights) copied%s%s\n",
+                     ts.init_from.c_str(), (long long)r.copied, (long long)r.tensors,
+                     100.0 * double(r.elements) / double(std::max<int64_t>(1, r.total_elements)),
+                     kept.empty() ? "" : "; initialised as new: ", kept.c_str());
+      }
+    }
+  }
 
   // The whole schedule up front: epochs x steps, each step B samples.
   std::vector<std::vector<std::vector<StepItem>>> sched;
@@ -492,6 +517,7 @@ TrainResult train(const TrainOptions& opt) {
                     {"lr", ts.lr},
                     {"ema_decay", ts.ema_decay},
                     {"history_from_epoch", ts.history_from_epoch},
+                    {"init_from", init_info},
                     {"final_loss", res.final_loss},
                     {"first_loss", totals.empty() ? 0.0 : totals.front()},
                     {"wall_seconds", seconds_before + run_seconds},

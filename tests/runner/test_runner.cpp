@@ -716,6 +716,28 @@ TEST(Errors, BadInputNamesFileKeyOrFrame) {
   o.stop_after_step = 1;
   train(o);
   EXPECT_NE(error_of([&] { train(o); }).find("--resume"), std::string::npos);
+  // train.init_from that is not a finished run: its key named, no RUN_DIR left behind.
+  o.config = write_config(
+      dir / "i", tiny_config("  epochs: 1\n  label_mask: none\n  init_from: " + (dir / "nosuch_run").string() + "\n"));
+  o.out = dir / "init";
+  e = error_of([&] { train(o); });
+  EXPECT_NE(e.find("train.init_from"), std::string::npos) << e;
+  EXPECT_FALSE(fs::exists(o.out));
+  // Started from the run above (stopped after a step: it has no model.pt yet) once it is finished.
+  o.config = write_config(
+      dir / "i", tiny_config("  epochs: 1\n  label_mask: none\n  init_from: " + (dir / "fresh").string() + "\n"));
+  EXPECT_NE(error_of([&] { train(o); }).find("model.pt"), std::string::npos);
+  TrainOptions f = o;
+  f.config = cfg;
+  f.out = dir / "fresh";
+  f.resume = true;
+  f.stop_after_step = 0;
+  ASSERT_TRUE(train(f).finished);
+  o.stop_after_step = 0;
+  ASSERT_TRUE(train(o).finished);
+  const auto info = nlohmann::json::parse(read_file(o.out / "train.json"))["init_from"];
+  EXPECT_EQ(info["tensors_copied"], info["tensors"]) << info.dump();  // the same model
+  EXPECT_EQ(info["weights_fnv1a"].get<std::string>().size(), 16u);
   // Predict from a folder that is not a run.
   PredictOptions p{dir, t.root, "val", dir / "pred", "", true};
   EXPECT_NE(error_of([&] { predict(p); }).find("config.yaml"), std::string::npos);
