@@ -50,6 +50,9 @@ struct TrainSettings {
   std::string init_from;                 ///< RUN_DIR of a finished run whose matching tensors start this
                                          ///  one (eval/runner/init_from.h); relative to the working folder
   std::string init_from_where;           ///< "file: train.init_from", for its errors
+  std::vector<std::string> freeze;       ///< top-level blocks (model-info's names) not trained: no
+                                         ///  gradient, BatchNorm statistics fixed (eval mode)
+  std::string freeze_where;              ///< "file: train.freeze", for its errors
 
   /// Reads the section; unknown keys and bad values are InputErrors naming file and key.
   static TrainSettings from_config(const ConfigNode& node);

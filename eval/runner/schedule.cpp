@@ -40,6 +40,8 @@ TrainSettings TrainSettings::from_config(const ConfigNode& n) {
   s.eval_preset = n.get<std::string>("eval_preset", s.eval_preset);
   s.init_from = n.get<std::string>("init_from", s.init_from);
   s.init_from_where = n.where("init_from");
+  s.freeze = n.get<std::vector<std::string>>("freeze", s.freeze);
+  s.freeze_where = n.where("freeze");
   if (!(s.lr > 0 && std::isfinite(s.lr))) n.fail_key("lr", "must be a positive number");
   if (!(s.weight_decay >= 0)) n.fail_key("weight_decay", "must be >= 0");
   if (s.epochs < 1) n.fail_key("epochs", "must be >= 1");

@@ -284,8 +284,30 @@ TrainResult train(const TrainOptions& opt) {
                                   "differs from " + (run / "config.yaml").string() + " of the run being resumed"));
   }
 
+  // train.freeze: the named blocks keep the weights they start with (e.g. an image branch of
+  // init_from) and their normalisation statistics; the optimizer sees the other parameters only.
+  std::vector<std::shared_ptr<torch::nn::Module>> frozen;
+  for (const auto& name : ts.freeze) {
+    std::shared_ptr<torch::nn::Module> block;
+    std::string names;
+    for (const auto& c : model->named_children()) {
+      if (c.key() == name) block = c.value();
+      names += (names.empty() ? "" : ", ") + c.key();
+    }
+    if (!block) throw InputError(where_what(ts.freeze_where, "the model has no block '" + name + "' (" + names + ")"));
+    for (auto& p : block->parameters()) p.set_requires_grad(false);
+    frozen.push_back(block);
+  }
+  std::vector<torch::Tensor> trained;
+  for (const auto& p : model->parameters())
+    if (p.requires_grad()) trained.push_back(p);
+  if (trained.empty()) throw InputError(where_what(ts.freeze_where, "leaves no parameter to train"));
+  auto training_mode = [&] {
+    model->train();
+    for (auto& f : frozen) f->eval();
+  };
   torch::optim::AdamW optim(
-      model->parameters(), torch::optim::AdamWOptions(ts.lr).betas({ts.beta1, ts.beta2}).weight_decay(ts.weight_decay));
+      trained, torch::optim::AdamWOptions(ts.lr).betas({ts.beta1, ts.beta2}).weight_decay(ts.weight_decay));
   torch::manual_seed(seed);  // dropout draws
   std::unique_ptr<WeightAverage> ema;
   if (ts.ema_decay > 0) ema = std::make_unique<WeightAverage>(*model, ts.ema_decay);
@@ -367,6 +389,7 @@ TrainResult train(const TrainOptions& opt) {
   auto evaluate_now = [&](int64_t at_step, bool history_after) {
     if (ema) ema->swap();  // score the averaged weights, then train on
     const ValPoint p = val->run(*model, at_step, history_after);
+    training_mode();  // the evaluation leaves every block in training mode
     if (ema) ema->swap();
     char row[160];
     std::snprintf(row, sizeof row, "%lld,%.6f,%.6f,%.6f,%lld,%.3f\n", (long long)at_step, p.miou, p.geometric_iou,
@@ -416,7 +439,7 @@ TrainResult train(const TrainOptions& opt) {
   const int64_t start_step = step;
   const int64_t stop_at = opt.stop_after_step > 0 ? std::min(total, opt.stop_after_step) : total;
   const int64_t E = ts.epochs;
-  model->train();
+  training_mode();
   int64_t cur_epoch = -1;
   double first_sum = 0;
   int first_n = 0;
@@ -518,6 +541,7 @@ TrainResult train(const TrainOptions& opt) {
                     {"ema_decay", ts.ema_decay},
                     {"history_from_epoch", ts.history_from_epoch},
                     {"init_from", init_info},
+                    {"freeze", ts.freeze},
                     {"final_loss", res.final_loss},
                     {"first_loss", totals.empty() ? 0.0 : totals.front()},
                     {"wall_seconds", seconds_before + run_seconds},

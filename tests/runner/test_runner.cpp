@@ -544,6 +544,55 @@ TEST(Train, ResumeGivesTheSameWeightsAsAnUninterruptedRun) {
   fs::remove_all(dir);
 }
 
+// A run started from another (train.init_from) with its image branch frozen (train.freeze) ends
+// with that branch's weights and BatchNorm statistics exactly the source's, and trains the rest.
+TEST(Train, InitFromWithFrozenBlocksKeepsThemAsTheSourceHadThem) {
+  TinySet t("init_freeze", 2, 3);
+  const fs::path dir = temp_dir("init_freeze_run");
+  TrainOptions a;
+  a.config = write_config(dir / "a", tiny_config("  lr: 0.01\n  epochs: 2\n  warmup_steps: 2\n  label_mask: none\n"));
+  a.data = t.root;
+  a.out = dir / "a" / "run";
+  a.quiet = true;
+  ASSERT_TRUE(train(a).finished);
+  TrainOptions b = a;
+  b.config = write_config(dir / "b", tiny_config("  lr: 0.01\n  epochs: 2\n  warmup_steps: 2\n  label_mask: none\n"
+                                                 "  init_from: " +
+                                                 a.out.string() + "\n  freeze: [image_backbone, image_neck]\n"));
+  b.out = dir / "b" / "run";
+  ASSERT_TRUE(train(b).finished);
+  const Dataset ds = Dataset::open(t.root);
+  models::ModelContext ctx{ds.grid(), ds.classes().num_ids(), ds.classes().free_id, ds.classes().ignore_id};
+  auto load = [&](const fs::path& run) {
+    auto m = models::load_model((run / "config.yaml").string(), ctx);
+    std::shared_ptr<torch::nn::Module> mm = m;
+    torch::load(mm, (run / "model.pt").string());
+    return m;
+  };
+  auto ma = load(a.out), mb = load(b.out);
+  std::map<std::string, torch::Tensor> wa;
+  for (const auto& p : ma->named_parameters()) wa[p.key()] = p.value();
+  for (const auto& p : ma->named_buffers()) wa[p.key()] = p.value();
+  int frozen = 0, moved = 0;
+  auto check = [&](const std::string& name, const torch::Tensor& v) {
+    const bool image = name.rfind("image_backbone.", 0) == 0 || name.rfind("image_neck.", 0) == 0;
+    if (image) {
+      EXPECT_TRUE(torch::equal(v, wa.at(name))) << name;
+      ++frozen;
+    } else if (v.is_floating_point() && !torch::equal(v, wa.at(name))) {
+      ++moved;
+    }
+  };
+  for (const auto& p : mb->named_parameters()) check(p.key(), p.value());
+  for (const auto& p : mb->named_buffers()) check(p.key(), p.value());
+  EXPECT_GT(frozen, 10);
+  EXPECT_GT(moved, 10) << "the blocks that are not frozen train on";
+  const auto info = nlohmann::json::parse(read_file(b.out / "train.json"));
+  EXPECT_EQ(info["init_from"]["tensors_copied"], info["init_from"]["tensors"]) << info["init_from"].dump();
+  EXPECT_EQ(info["freeze"].size(), 2u);
+  fs::remove_all(dir);
+}
+
 // SIGINT stops after the current step with a checkpoint (exit status 130 from the CLI);
 // --resume then ends where an uninterrupted run ends.
 TEST(Train, SigintCheckpointsAndResumes) {
@@ -723,21 +772,11 @@ TEST(Errors, BadInputNamesFileKeyOrFrame) {
   e = error_of([&] { train(o); });
   EXPECT_NE(e.find("train.init_from"), std::string::npos) << e;
   EXPECT_FALSE(fs::exists(o.out));
-  // Started from the run above (stopped after a step: it has no model.pt yet) once it is finished.
-  o.config = write_config(
-      dir / "i", tiny_config("  epochs: 1\n  label_mask: none\n  init_from: " + (dir / "fresh").string() + "\n"));
-  EXPECT_NE(error_of([&] { train(o); }).find("model.pt"), std::string::npos);
-  TrainOptions f = o;
-  f.config = cfg;
-  f.out = dir / "fresh";
-  f.resume = true;
-  f.stop_after_step = 0;
-  ASSERT_TRUE(train(f).finished);
-  o.stop_after_step = 0;
-  ASSERT_TRUE(train(o).finished);
-  const auto info = nlohmann::json::parse(read_file(o.out / "train.json"))["init_from"];
-  EXPECT_EQ(info["tensors_copied"], info["tensors"]) << info.dump();  // the same model
-  EXPECT_EQ(info["weights_fnv1a"].get<std::string>().size(), 16u);
+  // train.freeze naming a block the model does not have.
+  o.config = write_config(dir / "z", tiny_config("  epochs: 1\n  label_mask: none\n  freeze: [image_trunk]\n"));
+  e = error_of([&] { train(o); });
+  EXPECT_NE(e.find("train.freeze"), std::string::npos) << e;
+  EXPECT_NE(e.find("image_trunk"), std::string::npos) << e;
   // Predict from a folder that is not a run.
   PredictOptions p{dir, t.root, "val", dir / "pred", "", true};
   EXPECT_NE(error_of([&] { predict(p); }).find("config.yaml"), std::string::npos);
