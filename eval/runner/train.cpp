@@ -237,6 +237,26 @@ TrainResult train(const TrainOptions& opt) {
     }
   }
 
+  // train.freeze: the named blocks keep the weights they start with (e.g. an image branch of
+  // init_from) and their normalisation statistics; the optimizer sees the other parameters
+  // only. Resolved, like init_from, before RUN_DIR is made.
+  std::vector<std::shared_ptr<torch::nn::Module>> frozen;
+  for (const auto& name : ts.freeze) {
+    std::shared_ptr<torch::nn::Module> block;
+    std::string names;
+    for (const auto& c : model->named_children()) {
+      if (c.key() == name) block = c.value();
+      names += (names.empty() ? "" : ", ") + c.key();
+    }
+    if (!block) throw InputError(where_what(ts.freeze_where, "the model has no block '" + name + "' (" + names + ")"));
+    for (auto& p : block->parameters()) p.set_requires_grad(false);
+    frozen.push_back(block);
+  }
+  std::vector<torch::Tensor> trained;
+  for (const auto& p : model->parameters())
+    if (p.requires_grad()) trained.push_back(p);
+  if (trained.empty()) throw InputError(where_what(ts.freeze_where, "leaves no parameter to train"));
+
   // The whole schedule up front: epochs x steps, each step B samples.
   std::vector<std::vector<std::vector<StepItem>>> sched;
   std::vector<int64_t> epoch_first;
@@ -284,24 +304,6 @@ TrainResult train(const TrainOptions& opt) {
                                   "differs from " + (run / "config.yaml").string() + " of the run being resumed"));
   }
 
-  // train.freeze: the named blocks keep the weights they start with (e.g. an image branch of
-  // init_from) and their normalisation statistics; the optimizer sees the other parameters only.
-  std::vector<std::shared_ptr<torch::nn::Module>> frozen;
-  for (const auto& name : ts.freeze) {
-    std::shared_ptr<torch::nn::Module> block;
-    std::string names;
-    for (const auto& c : model->named_children()) {
-      if (c.key() == name) block = c.value();
-      names += (names.empty() ? "" : ", ") + c.key();
-    }
-    if (!block) throw InputError(where_what(ts.freeze_where, "the model has no block '" + name + "' (" + names + ")"));
-    for (auto& p : block->parameters()) p.set_requires_grad(false);
-    frozen.push_back(block);
-  }
-  std::vector<torch::Tensor> trained;
-  for (const auto& p : model->parameters())
-    if (p.requires_grad()) trained.push_back(p);
-  if (trained.empty()) throw InputError(where_what(ts.freeze_where, "leaves no parameter to train"));
   auto training_mode = [&] {
     model->train();
     for (auto& f : frozen) f->eval();

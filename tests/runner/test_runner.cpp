@@ -777,6 +777,7 @@ TEST(Errors, BadInputNamesFileKeyOrFrame) {
   e = error_of([&] { train(o); });
   EXPECT_NE(e.find("train.freeze"), std::string::npos) << e;
   EXPECT_NE(e.find("image_trunk"), std::string::npos) << e;
+  EXPECT_FALSE(fs::exists(o.out));
   // Predict from a folder that is not a run.
   PredictOptions p{dir, t.root, "val", dir / "pred", "", true};
   EXPECT_NE(error_of([&] { predict(p); }).find("config.yaml"), std::string::npos);
