@@ -44,7 +44,7 @@ score "$work/prior"
 pids=()
 for s in $seeds; do
   cfg=$work/bevdet_pretrained_s$s.yaml
-  printf 'base: %s\nseed: %s\ntrain:\n  init_from: %s\n  freeze: [image_backbone, image_neck, depth_net]\n' \
+  printf 'base: %s\nseed: %s\ntrain:\n  init_from: %s\n  freeze: [image_backbone, image_neck, depth_net]\n  init_blocks: [image_backbone, image_neck, depth_net]\n' \
     "$PWD/configs/models/bevdet_small.yaml" "$s" "$work/pretrain_run" > "$cfg"
   train "$cfg" "$work/quick" "$work/bevdet_pretrained_s$s" 1 &
   pids+=($!)

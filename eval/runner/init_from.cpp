@@ -6,34 +6,30 @@
 #include <map>
 #include <set>
 
-#include "baselines/baselines.h"
-#include "core/atomic_file.h"
-#include "core/config.h"
 #include "core/error.h"
-#include "core/hash.h"
+#include "eval/runner/run_model.h"
 
 namespace fs = std::filesystem;
 
 namespace hocc::runner {
 
-InitFromReport init_from_run(models::OccupancyModel& model, const fs::path& run_dir, const models::ModelContext& ctx,
-                             const std::string& key) {
-  const fs::path cfg = run_dir / "config.yaml", weights = run_dir / "model.pt";
-  for (const fs::path& p : {cfg, weights})
-    if (!fs::exists(p))
-      throw InputError(where_what(
-          key, "'" + run_dir.string() + "' is not a finished training run (no " + p.filename().string() + ")"));
-  baselines::register_baselines();
-  const ConfigNode root = ConfigNode::parse(read_file(cfg), cfg.string());
-  std::shared_ptr<models::OccupancyModel> source;
-  try {
-    source = models::create_model(root, ctx);
-    std::shared_ptr<torch::nn::Module> m = source;
-    torch::load(m, weights.string());
-  } catch (const c10::Error& e) {
-    throw InputError(where_what(weights.string(), std::string("cannot be loaded into the model of its config.yaml: ") +
-                                                      e.what_without_backtrace()));
+std::shared_ptr<torch::nn::Module> model_block(torch::nn::Module& model, const std::string& name,
+                                               const std::string& key) {
+  std::string names;
+  for (const auto& c : model.named_children()) {
+    if (c.key() == name) return c.value();
+    names += (names.empty() ? "" : ", ") + c.key();
   }
+  throw InputError(where_what(key, "the model has no block '" + name + "' (" + names + ")"));
+}
+
+InitFromReport init_from_run(models::OccupancyModel& model, const fs::path& run_dir, const models::ModelContext& ctx,
+                             const std::string& key, const std::vector<std::string>& blocks,
+                             const std::string& blocks_key) {
+  for (const auto& b : blocks) model_block(model, b, blocks_key);
+  const std::set<std::string> wanted(blocks.begin(), blocks.end());
+  const RunModel src = load_run_model(run_dir, ctx, RunWeights::kModel, key);
+  const std::shared_ptr<models::OccupancyModel>& source = src.model;
   std::map<std::string, torch::Tensor> from;
   for (const auto& p : source->named_parameters()) from[p.key()] = p.value();
   for (const auto& b : source->named_buffers()) from[b.key()] = b.value();
@@ -44,9 +40,11 @@ InitFromReport init_from_run(models::OccupancyModel& model, const fs::path& run_
   auto take = [&](const std::string& name, torch::Tensor& t) {
     ++r.tensors;
     r.total_elements += t.numel();
+    const std::string block = name.substr(0, name.find('.'));
     const auto it = from.find(name);
-    if (it == from.end() || !it->second.sizes().equals(t.sizes()) || it->second.dtype() != t.dtype()) {
-      kept.insert(name.substr(0, name.find('.')));
+    if ((!wanted.empty() && !wanted.count(block)) || it == from.end() || !it->second.sizes().equals(t.sizes()) ||
+        it->second.dtype() != t.dtype()) {
+      kept.insert(block);
       return;
     }
     t.copy_(it->second);
@@ -66,7 +64,7 @@ InitFromReport init_from_run(models::OccupancyModel& model, const fs::path& run_
   if (r.copied == 0)
     throw InputError(where_what(key, "no tensor of '" + run_dir.string() + "' matches the model by name and shape"));
   r.kept.assign(kept.begin(), kept.end());
-  r.weights_hash = fnv1a_hex(read_file(weights));
+  r.weights_hash = src.weights_hash;
   return r;
 }
 

@@ -24,11 +24,19 @@ struct InitFromReport {
   std::string weights_hash;       ///< FNV-1a of the source model.pt (train.json's provenance)
 };
 
-/// Copies into `model` every parameter and normalisation statistic of the finished run `run_dir` (its config.yaml
-/// builds the source model on `ctx`, the dataset's grid and classes; its model.pt holds the
-/// weights) whose name and shape match. `key` names the config entry in errors. InputError when
-/// the folder has no config.yaml or model.pt, when they do not load, or when nothing matches.
+/// The top-level block `name` of `model` (the names `hocc model-info` lists); InputError at `key`
+/// listing the model's blocks when it has none of that name.
+std::shared_ptr<torch::nn::Module> model_block(torch::nn::Module& model, const std::string& name,
+                                               const std::string& key);
+
+/// Copies into `model` every parameter and normalisation statistic of the finished run `run_dir`
+/// (its config.yaml builds the source model on `ctx`, the dataset's grid and classes; its model.pt
+/// holds the weights) whose name and shape match and whose top-level block is in `blocks` (empty:
+/// any block). `key` and `blocks_key` name the config entries in errors. InputError when the folder
+/// has no config.yaml or model.pt, when they do not load, when a name in `blocks` is not a block of
+/// `model`, or when nothing matches.
 InitFromReport init_from_run(models::OccupancyModel& model, const std::filesystem::path& run_dir,
-                             const models::ModelContext& ctx, const std::string& key);
+                             const models::ModelContext& ctx, const std::string& key,
+                             const std::vector<std::string>& blocks = {}, const std::string& blocks_key = "");
 
 }  // namespace hocc::runner

@@ -9,14 +9,13 @@
 #include <nlohmann/json.hpp>
 
 #include "core/atomic_file.h"
-#include "core/config_base.h"
 #include "core/config.h"
 #include "core/progress.h"
 #include "core/stats.h"
 #include "eval/runner/frames.h"
+#include "eval/runner/run_model.h"
 #include "eval/runner/runner.h"
 #include "baselines/baselines.h"
-#include "models/losses.h"
 
 namespace fs = std::filesystem;
 
@@ -48,26 +47,18 @@ torch::Tensor run_torchscript(torch::jit::script::Module& m, const models::Frame
 }  // namespace
 
 PredictResult predict(const PredictOptions& opt) {
-  const fs::path cfg_path = opt.run / "config.yaml";
-  if (!fs::exists(cfg_path))
-    throw InputError(where_what(opt.run.string(), "is not a training run (no config.yaml; run `hocc train` first)"));
   const Dataset ds = Dataset::open(opt.data);
   const std::vector<std::string> clips = ds.split(opt.split);
   if (clips.empty())
     throw InputError(where_what((ds.root() / "dataset.yaml").string(), "split '" + opt.split + "' has no clips"));
-  const std::string cfg_text = resolve_config_text(cfg_path);
-  const ConfigNode root = ConfigNode::parse(cfg_text, cfg_path.string());
   models::ModelContext ctx{ds.grid(), ds.classes().num_ids(), ds.classes().free_id, ds.classes().ignore_id};
-  baselines::register_baselines();
-  auto model = models::create_model(root, ctx);
-  if (root.has("loss")) models::LossConfig::from_config(root.child("loss"));
-  const TrainSettings ts = root.has("train") ? TrainSettings::from_config(root.child("train")) : TrainSettings{};
-  root.get<int64_t>("seed", 0);
-  root.finish();
+  const bool use_script = !opt.torchscript.empty();
+  RunModel run = load_run_model(opt.run, ctx, use_script ? RunWeights::kNone : RunWeights::kModelOrCheckpoint);
+  const std::shared_ptr<models::OccupancyModel> model = run.model;
+  const TrainSettings& ts = run.train;
 
   std::string source;
   torch::jit::script::Module script;
-  const bool use_script = !opt.torchscript.empty();
   if (use_script) {
     if (!fs::exists(opt.torchscript)) throw InputError(where_what(opt.torchscript.string(), "no such file"));
     try {
@@ -79,34 +70,7 @@ PredictResult predict(const PredictOptions& opt) {
     script.eval();
     source = "torchscript:" + fs::absolute(opt.torchscript).string();
   } else {
-    fs::path w = opt.run / "model.pt";
-    if (!fs::exists(w)) {
-      w = opt.run / "checkpoint.pt";
-      if (!fs::exists(w))
-        throw InputError(where_what(opt.run.string(),
-                                    "has neither model.pt nor checkpoint.pt (training did not "
-                                    "get to its first checkpoint)"));
-      std::fprintf(stderr, "hocc predict: %s has no model.pt (training unfinished); using checkpoint.pt\n",
-                   opt.run.c_str());
-      torch::serialize::InputArchive a, am;
-      try {
-        a.load_from(w.string());
-        a.read("model", am);
-        model->load(am);
-      } catch (const c10::Error& e) {
-        throw InputError(where_what(
-            w.string(), std::string("cannot load the weights into the config's model: ") + e.what_without_backtrace()));
-      }
-    } else {
-      std::shared_ptr<torch::nn::Module> m = model;
-      try {
-        torch::load(m, w.string());
-      } catch (const c10::Error& e) {
-        throw InputError(where_what(
-            w.string(), std::string("cannot load the weights into the config's model: ") + e.what_without_backtrace()));
-      }
-    }
-    source = fs::absolute(w).string();
+    source = fs::absolute(run.weights).string();
   }
   model->eval();
   model->set_history_enabled(true);
@@ -152,12 +116,12 @@ PredictResult predict(const PredictOptions& opt) {
       }
       if (logits.dim() != 5 || logits.size(0) != 1 || logits.size(1) != ctx.num_classes || logits.size(2) <= 0 ||
           dims.x() % logits.size(2) != 0)
-        throw InputError(where_what(use_script ? opt.torchscript.string() : cfg_path.string(),
+        throw InputError(where_what(use_script ? opt.torchscript.string() : (opt.run / "config.yaml").string(),
                                     "logits of shape " + c10::str(logits.sizes()) + " do not fit [1, " +
                                         std::to_string(ctx.num_classes) + ", X', Y', Z'] on the dataset grid"));
       const int64_t st = dims.x() / logits.size(2);
       if (logits.size(3) * st != dims.y() || logits.size(4) * st != dims.z())
-        throw InputError(where_what(use_script ? opt.torchscript.string() : cfg_path.string(),
+        throw InputError(where_what(use_script ? opt.torchscript.string() : (opt.run / "config.yaml").string(),
                                     "logits " + c10::str(logits.sizes()) +
                                         " are not the dataset grid coarsened by one "
                                         "stride on every axis"));

@@ -50,6 +50,9 @@ struct TrainSettings {
   std::string init_from;                 ///< RUN_DIR of a finished run whose matching tensors start this
                                          ///  one (eval/runner/init_from.h); relative to the working folder
   std::string init_from_where;           ///< "file: train.init_from", for its errors
+  std::vector<std::string> init_blocks;  ///< top-level blocks init_from copies; empty = every block that
+                                         ///  matches (e.g. a pretrained camera branch without its untrained head)
+  std::string init_blocks_where;         ///< "file: train.init_blocks", for its errors
   std::vector<std::string> freeze;       ///< top-level blocks (model-info's names) not trained: no
                                          ///  gradient, BatchNorm statistics fixed (eval mode)
   std::string freeze_where;              ///< "file: train.freeze", for its errors

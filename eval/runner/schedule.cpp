@@ -40,6 +40,10 @@ TrainSettings TrainSettings::from_config(const ConfigNode& n) {
   s.eval_preset = n.get<std::string>("eval_preset", s.eval_preset);
   s.init_from = n.get<std::string>("init_from", s.init_from);
   s.init_from_where = n.where("init_from");
+  s.init_blocks = n.get<std::vector<std::string>>("init_blocks", s.init_blocks);
+  s.init_blocks_where = n.where("init_blocks");
+  if (!s.init_blocks.empty() && s.init_from.empty())
+    throw InputError(where_what(s.init_blocks_where, "needs train.init_from (the run the blocks come from)"));
   s.freeze = n.get<std::vector<std::string>>("freeze", s.freeze);
   s.freeze_where = n.where("freeze");
   if (!(s.lr > 0 && std::isfinite(s.lr))) n.fail_key("lr", "must be a positive number");

@@ -219,12 +219,14 @@ TrainResult train(const TrainOptions& opt) {
   if (!ts.init_from.empty()) {
     init_info = {{"run", fs::absolute(ts.init_from).lexically_normal().string()}};
     if (!opt.resume) {
-      const InitFromReport r = init_from_run(*model, ts.init_from, ctx, ts.init_from_where);
+      const InitFromReport r =
+          init_from_run(*model, ts.init_from, ctx, ts.init_from_where, ts.init_blocks, ts.init_blocks_where);
       init_info.update({{"weights_fnv1a", r.weights_hash},
                         {"tensors_copied", r.copied},
                         {"tensors", r.tensors},
                         {"elements_copied", r.elements},
                         {"elements", r.total_elements},
+                        {"blocks", ts.init_blocks},
                         {"blocks_not_copied", r.kept}});
       if (!opt.quiet) {
         std::string kept;
@@ -242,13 +244,7 @@ TrainResult train(const TrainOptions& opt) {
   // only. Resolved, like init_from, before RUN_DIR is made.
   std::vector<std::shared_ptr<torch::nn::Module>> frozen;
   for (const auto& name : ts.freeze) {
-    std::shared_ptr<torch::nn::Module> block;
-    std::string names;
-    for (const auto& c : model->named_children()) {
-      if (c.key() == name) block = c.value();
-      names += (names.empty() ? "" : ", ") + c.key();
-    }
-    if (!block) throw InputError(where_what(ts.freeze_where, "the model has no block '" + name + "' (" + names + ")"));
+    const std::shared_ptr<torch::nn::Module> block = model_block(*model, name, ts.freeze_where);
     for (auto& p : block->parameters()) p.set_requires_grad(false);
     frozen.push_back(block);
   }

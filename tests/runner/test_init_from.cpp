@@ -8,6 +8,7 @@
 #include "core/atomic_file.h"
 #include "core/config.h"
 #include "core/error.h"
+#include "core/hash.h"
 #include "eval/runner/init_from.h"
 #include "models/test_util.h"
 
@@ -92,6 +93,32 @@ TEST(InitFrom, CopiesWhatMatchesByNameAndShapeAndKeepsTheRest) {
   EXPECT_NE(std::find(r.kept.begin(), r.kept.end(), "bev_encoder"), r.kept.end());
   EXPECT_EQ(std::find(r.kept.begin(), r.kept.end(), "image_backbone"), r.kept.end());
   EXPECT_EQ(r.weights_hash.size(), 16u);
+  EXPECT_EQ(r.weights_hash, fnv1a_hex(read_file(run / "model.pt")));
+
+  // init_blocks: only the named blocks are copied; the head, which matches in shape, keeps its own
+  // initialisation (a pretraining without occupancy losses never trained it).
+  auto part = make(tiny_bevdet(1, 0.1, 3));
+  const InitFromReport rp = init_from_run(*part, run, models::testing::tiny_context(), "k",
+                                          {"image_backbone", "image_neck", "depth_net"}, "m.yaml: train.init_blocks");
+  int64_t head = 0;
+  for (const auto& [name, t] : tensors_of(*part)) {
+    if (starts_with(name, "depth_net.")) {
+      EXPECT_TRUE(torch::equal(t, from.at(name))) << name;
+    }
+    if (starts_with(name, "head.") && from.count(name) && from.at(name).sizes().equals(t.sizes())) {
+      EXPECT_TRUE(torch::equal(t, before.at(name))) << name << " is not in init_blocks";
+      ++head;
+    }
+  }
+  EXPECT_GT(head, 0);
+  EXPECT_LT(rp.copied, r.copied);
+  EXPECT_NE(std::find(rp.kept.begin(), rp.kept.end(), "head"), rp.kept.end());
+  const std::string e = test::error_of([&] {
+    init_from_run(*part, run, models::testing::tiny_context(), "k", {"image_backbone", "imgae_neck"},
+                  "m.yaml: train.init_blocks");
+  });
+  EXPECT_NE(e.find("m.yaml: train.init_blocks"), std::string::npos) << e;
+  EXPECT_NE(e.find("'imgae_neck'"), std::string::npos) << e;
 }
 
 TEST(InitFrom, AFolderThatIsNotAFinishedRunIsOneErrorNamingTheKey) {
@@ -101,12 +128,16 @@ TEST(InitFrom, AFolderThatIsNotAFinishedRunIsOneErrorNamingTheKey) {
   std::string e =
       test::error_of([&] { init_from_run(*dst, tmp.dir / "nosuch", models::testing::tiny_context(), key); });
   EXPECT_NE(e.find(key), std::string::npos) << e;
-  EXPECT_NE(e.find("not a finished training run"), std::string::npos) << e;
-  // A run of another family: nothing matches.
+  EXPECT_NE(e.find("not a training run"), std::string::npos) << e;
+  // A run that has not finished (config.yaml but no model.pt).
   const fs::path run = tmp.dir / "ref";
   fs::create_directories(run);
   const std::string ref = "model: prior\nseed: 0\nnetwork: {}\n";
   write_file_atomically(run / "config.yaml", ref);
+  e = test::error_of([&] { init_from_run(*dst, run, models::testing::tiny_context(), key); });
+  EXPECT_NE(e.find(key), std::string::npos) << e;
+  EXPECT_NE(e.find("not a finished training run"), std::string::npos) << e;
+  // A run of another family: nothing matches.
   auto prior = make(ref);
   torch::save(std::static_pointer_cast<torch::nn::Module>(prior), (run / "model.pt").string());
   e = test::error_of([&] { init_from_run(*dst, run, models::testing::tiny_context(), key); });

@@ -18,6 +18,7 @@
 #include "core/config.h"
 #include "data/dataset.h"
 #include "eval/runner/frames.h"
+#include "eval/runner/run_model.h"
 #include "eval/runner/runner.h"
 #include "common/test_util.h"
 #include "common/paths.h"
@@ -473,9 +474,7 @@ TEST(Train, ReferencePredictorsFitWithoutGradientSteps) {
 std::vector<torch::Tensor> weights_of(const fs::path& run, const fs::path& data) {
   const Dataset ds = Dataset::open(data);
   models::ModelContext ctx{ds.grid(), ds.classes().num_ids(), ds.classes().free_id, ds.classes().ignore_id};
-  auto m = models::load_model((run / "config.yaml").string(), ctx);
-  std::shared_ptr<torch::nn::Module> mm = m;
-  torch::load(mm, (run / "model.pt").string());
+  auto m = load_run_model(run, ctx, RunWeights::kModel).model;
   std::vector<torch::Tensor> w;
   for (const auto& p : m->named_parameters()) w.push_back(p.value().clone());
   for (const auto& b : m->named_buffers()) w.push_back(b.value().clone());
@@ -563,13 +562,8 @@ TEST(Train, InitFromWithFrozenBlocksKeepsThemAsTheSourceHadThem) {
   ASSERT_TRUE(train(b).finished);
   const Dataset ds = Dataset::open(t.root);
   models::ModelContext ctx{ds.grid(), ds.classes().num_ids(), ds.classes().free_id, ds.classes().ignore_id};
-  auto load = [&](const fs::path& run) {
-    auto m = models::load_model((run / "config.yaml").string(), ctx);
-    std::shared_ptr<torch::nn::Module> mm = m;
-    torch::load(mm, (run / "model.pt").string());
-    return m;
-  };
-  auto ma = load(a.out), mb = load(b.out);
+  auto ma = load_run_model(a.out, ctx, RunWeights::kModel).model,
+       mb = load_run_model(b.out, ctx, RunWeights::kModel).model;
   std::map<std::string, torch::Tensor> wa;
   for (const auto& p : ma->named_parameters()) wa[p.key()] = p.value();
   for (const auto& p : ma->named_buffers()) wa[p.key()] = p.value();
