@@ -112,6 +112,7 @@ Run read_run(const Manifest& m, const json& entry, size_t i, std::set<std::strin
     r.timings = *v;
   }
   r.seed = ro.str("seed", "");
+  r.init_from = ro.str("init_from", "");
   r.result_path = m.resolve(ro.str("result"));
   if (auto v = ro.opt_str("config")) r.config_path = m.resolve(*v);
   if (auto v = ro.opt_str("loss_log")) r.loss_log = m.resolve(*v);

@@ -35,6 +35,7 @@ struct Run {
   /// Absolute or manifest-relative files; empty when the manifest names none.
   std::filesystem::path result_path, config_path, loss_log, val_log, predictions;
   std::string seed;
+  std::string init_from;   ///< the experiment's `pretrain:` entry its training started from; empty: none
   bool reference = false;  ///< a non-learned reference predictor (prior, lidar_sweep)
 };
 

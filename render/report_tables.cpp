@@ -191,8 +191,15 @@ void benchmark_section(const Manifest& m, Page& page) {
         "the table compares.";
   }
   for (const auto& c : cls) t.header.push_back(c), t.best.push_back(1);
+  bool pretrained = false;
+  for (const Run* r : runs) pretrained |= !r->init_from.empty();
+  if (pretrained)
+    t.caption +=
+        " A run marked \"from pretrain X\" started from the weights of the experiment's pretraining X "
+        "(train.init_from; the blocks its config names in init_blocks and freeze).";
   for (const Run* r : runs) {
-    std::vector<TableCell> row{text_cell(r->method),   text_cell(r->name),       text_cell(r->modality),
+    const std::string run = r->init_from.empty() ? r->name : r->name + " (from pretrain " + r->init_from + ")";
+    std::vector<TableCell> row{text_cell(r->method),   text_cell(run),           text_cell(r->modality),
                                num_cell(r->frames, 0), num_cell(r->params_m, 1), pct_cell(result_metric(*r, "mIoU"))};
     std::string verdict;
     if (!refs.empty()) {

@@ -4,6 +4,11 @@
 # evaluation. Shares out/quick with the main job, so the dataset and the HumanoidOcc run are
 # reused from it.
 #   hocc run --config configs/experiments/main_quick.yaml
+# The camera-only baselines (BEVDet, FB-OCC) start from a camera branch (image ResNet + FPN, depth
+# / context net) pretrained on 64 other simulated homes and kept frozen: trained from scratch on the
+# quick data they do not get above `prior` (results/runner/learning.md, findings 17-30). Like the
+# report's ImageNet-pretrained backbones, it is a start HumanoidOcc small does not get (its image
+# backbone is its own), so it can only narrow HumanoidOcc's lead.
 # Seed spread of HumanoidOcc small: about 0.4 pp of mIoU and 0.5 pp of RayIoU (sd over 3 seeds,
 # results/runner/learning.md); smaller differences between rows are not differences.
 name: main_quick
@@ -15,6 +20,12 @@ stages:
     poses: gt
     fidelity: true
     fidelity_stride: 24
+  pretrain:
+    - name: camera
+      data: configs/data/home_pretrain.yaml
+      config: configs/models/bevdet_pretrain.yaml
+      blocks: [image_backbone, image_neck, depth_net]
+      freeze: true
   models:
     - name: humanoidocc_small
       config: configs/models/humanoidocc_small.yaml
@@ -23,13 +34,17 @@ stages:
       override: {network: {past_frames: 0}}
     - name: bevdet_small
       config: configs/models/bevdet_small.yaml
+      init_from: camera
     - name: bevdet_small_f1
       config: configs/models/bevdet_small.yaml
+      init_from: camera
       override: {network: {past_frames: 0}}
     - name: fbocc_small
       config: configs/models/fbocc_small.yaml
+      init_from: camera
     - name: fbocc_small_f1
       config: configs/models/fbocc_small.yaml
+      init_from: camera
       override: {network: {past_frames: 0}}
     - name: bevfusion_small
       config: configs/models/bevfusion_small.yaml

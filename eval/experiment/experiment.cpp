@@ -53,8 +53,18 @@ void add_model(const ConfigNode& s, ModelSpec m, std::vector<ModelSpec>* models)
   models->push_back(std::move(m));
 }
 
+// The text parsed as YAML; an error at `key` of `s` naming `path` when it is not YAML.
+YAML::Node load_yaml(const std::string& text, const ConfigNode& s, const std::string& key, const std::string& path) {
+  try {
+    return YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    s.fail_key(key, "'" + path + "' is not valid YAML: " + e.what());
+  }
+}
+
 // One entry of `models:`, with its optional override of the base config (docs/EXPERIMENTS.md).
-ModelSpec read_model_entry(const ConfigNode& s, const std::string& experiment_path) {
+ModelSpec read_model_entry(const ConfigNode& s, const std::string& experiment_path,
+                           const std::vector<PretrainSpec>& pretrain) {
   ModelSpec m;
   m.name = s.get<std::string>("name");
   if (!is_safe_name(m.name)) s.fail_key("name", std::string("expected ") + kSafeNameRule);  // a file name
@@ -64,14 +74,8 @@ ModelSpec read_model_entry(const ConfigNode& s, const std::string& experiment_pa
   if (s.has("override")) {
     const ConfigNode ov = s.child("override");
     if (!ov.yaml().IsMap()) ov.fail("expected a map of the model config's keys to replace");
-    YAML::Node base;
-    try {
-      base = YAML::Load(base_text);
-    } catch (const YAML::Exception& e) {
-      s.fail_key("config", "'" + m.config + "' is not valid YAML: " + e.what());
-    }
     YAML::Emitter em;
-    em << merge_config(base, ov.yaml());
+    em << merge_config(load_yaml(base_text, s, "config", m.config), ov.yaml());
     // The model config's own reader checks the override's keys when `hocc train` loads it.
     m.config_text = "# " + m.config + " with the override of run '" + m.name + "' in " + experiment_path +
                     " (hocc run)\n" + std::string(em.c_str()) + "\n";
@@ -79,6 +83,18 @@ ModelSpec read_model_entry(const ConfigNode& s, const std::string& experiment_pa
     flatten(ov.yaml(), "", &m.settings);
   } else {
     m.config_text = base_text;
+  }
+  if (s.has("init_from")) {
+    m.init_from = s.get<std::string>("init_from");
+    const bool known =
+        std::any_of(pretrain.begin(), pretrain.end(), [&](const PretrainSpec& p) { return p.name == m.init_from; });
+    if (!known) s.fail_key("init_from", "'" + m.init_from + "' is not the name of an entry of the pretrain stage");
+    const YAML::Node text = load_yaml(m.config_text, s, "config", m.config);
+    // The planner sets these from the pretrain entry; one place says what a model takes from it.
+    for (const char* k : {"init_from", "init_blocks", "freeze"})
+      if (text["train"] && text["train"][k])
+        s.fail_key("init_from", std::string("the model config sets train.") + k +
+                                    ", which the pretrain entry sets (its blocks and freeze)");
   }
   if (s.has("settings")) {
     const ConfigNode st = s.child("settings");
@@ -107,12 +123,7 @@ std::vector<int> read_seeds(const ConfigNode& node, const std::string& key) {
 void add_seeded(const ConfigNode& s, ModelSpec m, const std::vector<int>& seeds, std::vector<ModelSpec>* models) {
   m.group = m.name;
   if (seeds.empty()) return add_model(s, std::move(m), models);
-  YAML::Node text;
-  try {
-    text = YAML::Load(m.config_text);
-  } catch (const YAML::Exception& e) {
-    s.fail_key("config", "'" + m.config + "' is not valid YAML: " + e.what());
-  }
+  const YAML::Node text = load_yaml(m.config_text, s, "config", m.config);
   if (text["train"] && text["train"]["seed"])
     s.fail_key("config", "'" + m.config + "' sets train.seed, which would override the seeds of `seeds:`");
   const int own = text["seed"] ? text["seed"].as<int>() : 0;
@@ -149,9 +160,35 @@ void read_models(const ConfigNode& stages, const std::string& experiment_path, E
     for (const ConfigNode& s : list) {
       // An entry's own `seeds:` (e.g. [0] for a non-learned reference) replaces the experiment's.
       const std::vector<int> seeds = s.has("seeds") ? read_seeds(s, "seeds") : exp->seeds;
-      add_seeded(s, read_model_entry(s, experiment_path), seeds, &exp->models);
+      add_seeded(s, read_model_entry(s, experiment_path, exp->pretrain), seeds, &exp->models);
       s.finish();
     }
+  }
+}
+
+// `pretrain:` [{name, data, config, poses, max_steps, blocks, freeze}]: trainings on datasets of their own whose
+// runs start the models that name them (`init_from:`).
+void read_pretrain(const ConfigNode& stages, ExperimentConfig* exp) {
+  const std::vector<ConfigNode> list = stages.list("pretrain");
+  if (list.empty()) stages.fail_key("pretrain", "expected at least one entry {name, data, config}");
+  for (const ConfigNode& s : list) {
+    PretrainSpec p;
+    p.name = s.get<std::string>("name");
+    if (!is_safe_name(p.name)) s.fail_key("name", std::string("expected ") + kSafeNameRule);
+    for (const auto& other : exp->pretrain)
+      if (other.name == p.name) s.fail_key("name", "pretrain name '" + p.name + "' is used twice");
+    p.data.config = s.get<std::string>("data");
+    p.data.config_text = read_text(p.data.config, s, "data");
+    p.poses = s.get<std::string>("poses", "gt");
+    p.config = s.get<std::string>("config");
+    p.config_text = read_text(p.config, s, "config");
+    p.max_steps = s.get<int>("max_steps", 0);
+    if (p.max_steps < 0) s.fail_key("max_steps", "expected a number of steps >= 0");
+    p.blocks = s.get<std::vector<std::string>>("blocks", {});
+    p.freeze = s.get<bool>("freeze", false);
+    if (p.freeze && p.blocks.empty()) s.fail_key("freeze", "needs `blocks:` (the blocks that stay as pretrained)");
+    s.finish();
+    exp->pretrain.push_back(std::move(p));
   }
 }
 
@@ -277,11 +314,12 @@ ExperimentConfig parse_experiment(const std::string& path) {
   const ConfigNode stages = cfg.child("stages");
   if (cfg.has("seeds")) exp.seeds = read_seeds(cfg, "seeds");
 
-  const std::vector<std::string> known = {"simulate", "annotate", "train", "models",
-                                          "predict",  "eval",     "gate",  "report"};
+  const std::vector<std::string> known = {"simulate", "annotate", "pretrain", "train", "models",
+                                          "predict",  "eval",     "gate",     "report"};
   for (const auto& k : stages.keys())
     if (std::find(known.begin(), known.end(), k) == known.end())
-      stages.fail_key(k, "unknown stage (stages: simulate, annotate, train or models, predict, eval, gate, report)");
+      stages.fail_key(
+          k, "unknown stage (stages: simulate, annotate, pretrain, train or models, predict, eval, gate, report)");
   if (stages.has("train") && stages.has("models"))
     stages.fail_key("models", "give either one `train` stage or a `models` list, not both");
 
@@ -303,6 +341,10 @@ ExperimentConfig parse_experiment(const std::string& path) {
     if (a.fidelity_stride < 1) s.fail_key("fidelity_stride", "expected a positive frame stride");
     s.finish();
     exp.annotate = a;
+  }
+  if (stages.has("pretrain")) {
+    if (!stages.has("models")) stages.fail_key("pretrain", "the pretrain stage needs a models list that uses it");
+    read_pretrain(stages, &exp);
   }
   read_models(stages, path, &exp);
   if (stages.has("predict")) {

@@ -46,7 +46,22 @@ struct ModelSpec {
   bool overridden = false;  ///< config_text is generated (planned as OUT_DIR/configs/<name>-<hash>.yaml)
   bool main = true;         ///< a row of the report's main table; the gate checks the first main model
   int max_steps = 0;        ///< --max-steps of `hocc train`; 0: as the model config says
+  std::string init_from;    ///< the `pretrain:` entry whose run starts this training (train.init_from
+                            ///< set by the planner); empty: none
   nlohmann::json settings = nlohmann::json::object();  ///< ablation variables: override leaves + `settings`
+};
+
+/// One entry of `pretrain:`: a training on a dataset of its own whose run starts the models that
+/// name it (`init_from:`), e.g. a camera branch pretrained on more simulated homes.
+struct PretrainSpec {
+  std::string name;   ///< the entry's name, which models' `init_from:` give
+  SimulateSpec data;  ///< its data config: simulated, then annotated with `poses`
+  std::string poses = "gt";
+  std::string config;       ///< its model config (path as written)
+  std::string config_text;  ///< that file's text, its `base:` merged in (part of the cache key)
+  int max_steps = 0;        ///< --max-steps of its `hocc train`; 0: as the config says
+  std::vector<std::string> blocks;  ///< the top-level blocks models take from it (train.init_blocks); empty: all
+  bool freeze = false;              ///< models keep those blocks as pretrained (train.freeze = blocks)
 };
 
 /// The `gate` stage: gate config and baseline result, by path and text.
@@ -63,6 +78,7 @@ struct ExperimentConfig {
   std::string out_dir;  ///< `out_dir`; default out/<name>
   std::optional<SimulateSpec> simulate;
   std::optional<AnnotateSpec> annotate;
+  std::vector<PretrainSpec> pretrain;        ///< `pretrain:` trainings that start models (docs/EXPERIMENTS.md)
   std::vector<ModelSpec> models;             ///< empty: no training
   std::optional<std::string> predict_split;  ///< set when there is a predict stage
   std::optional<std::string> eval_preset;    ///< set when there is an eval stage
@@ -94,6 +110,7 @@ struct PlanOptions {
 struct Stage {
   std::string name;                 ///< "train", or "train[lidar_only]" when there are several models
   std::string kind;                 ///< the subcommand: simulate, annotate, train, predict, eval, gate, report
+                                    ///< (a `pretrain:` entry is a train stage named "pretrain[<name>]")
   std::vector<std::string> args;    ///< its arguments, subcommand first, without the program
   std::filesystem::path cwd;        ///< working folder (relative paths in args are relative to it)
   std::vector<std::string> inputs;  ///< files and folders it reads (configs, upstream outputs), as in args
@@ -126,6 +143,7 @@ struct PlannedModel {
   int seed = -1;                 ///< ModelSpec::seed
   std::filesystem::path config;  ///< the config `hocc train` reads (generated when overridden)
   bool main = true;
+  std::string init_from;  ///< ModelSpec::init_from
   nlohmann::json settings = nlohmann::json::object();
   std::filesystem::path run_dir, pred_dir, result;  ///< empty when there is no such stage
 };

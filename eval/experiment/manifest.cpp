@@ -37,6 +37,7 @@ json run_entry(const PlannedModel& mr, bool multi, const json& timings) {
   r["result"] = abs_path(mr.result);
   r["main"] = mr.main;
   if (!mr.settings.empty()) r["settings"] = mr.settings;
+  if (!mr.init_from.empty()) r["init_from"] = mr.init_from;  // the `pretrain:` entry it started from
   r["config"] = abs_path(mr.config);
   // Display name and sensors as the training runner wrote them from the model registry; the
   // config's own names until the model is trained.

@@ -2,6 +2,11 @@
 //
 // The key strings below are what existing caches were made with: changing one re-runs every
 // cached stage of every experiment, so each is kept exactly as it was.
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <map>
+#include <optional>
 #include <sstream>
 
 #include "core/hash.h"
@@ -66,6 +71,71 @@ size_t add_eval(Plan* p, const fs::path& cwd, Stage e, const std::vector<std::st
   return add(p, cwd, e);
 }
 
+// A dataset planned: the key its trainings hash, its folder, the stage that finishes it.
+struct PlannedData {
+  std::string hash;
+  fs::path dir;
+  std::vector<size_t> deps;
+};
+
+// Appends the simulate and (when `poses` is set) annotate stages of the data config `sim`, named
+// "<stage><tag>", unless equal stages are planned already: a pretraining on the experiment's own
+// data shares its stages. `fidelity` (annotate's comparison, stride >= 1) only for the main data.
+PlannedData add_data(Plan* p, const fs::path& cwd, const std::string& tag, const SimulateSpec& sim,
+                     const std::optional<AnnotateSpec>& annotate, fs::path* fidelity_out) {
+  auto planned = [&](const std::string& hash) -> std::optional<size_t> {
+    for (size_t i = 0; i < p->stages.size(); ++i)
+      if (p->stages[i].hash == hash) return i;
+    return std::nullopt;
+  };
+  PlannedData d;
+  Stage g = named("simulate" + tag, "simulate");
+  g.hash = key_hex("hocc-0.1.0|simulate" + sim.config_text);
+  g.out = d.dir = p->out_dir / ("data-" + g.hash);
+  g.args = {"simulate", "--config", sim.config, "--out", g.out.string()};
+  g.inputs = {sim.config};
+  d.hash = g.hash;
+  const auto si = planned(g.hash);
+  d.deps = {si ? *si : add(p, cwd, g)};
+  if (!annotate) return d;
+  const AnnotateSpec& a = *annotate;
+  Stage n = named("annotate" + tag, "annotate");
+  n.hash =
+      key_hex(d.hash + "|annotate" + a.poses + (a.fidelity ? "+fidelity/" + std::to_string(a.fidelity_stride) : ""));
+  // Annotation rewrites the dataset in place: its marker lives there, and it is never removed.
+  n.out = n.done = d.dir / (".annotate-" + n.hash);
+  n.keep_output = true;
+  n.args = {"annotate", "--data", d.dir.string(), "--poses", a.poses};
+  if (a.fidelity && fidelity_out) {
+    *fidelity_out = p->out_dir / ("fidelity-" + n.hash + ".json");
+    n.args.insert(n.args.end(),
+                  {"--fidelity", fidelity_out->string(), "--fidelity-stride", std::to_string(a.fidelity_stride)});
+  }
+  n.inputs = {d.dir.string()};
+  n.deps = d.deps;
+  d.hash = n.hash;
+  const auto ai = planned(n.hash);
+  d.deps = {ai ? *ai : add(p, cwd, n)};
+  return d;
+}
+
+// The training stage of `config` (planned at `config_path`) on `data`; `extra_key` is appended to
+// its key (a pretraining's key for a model that starts from it), `extra_deps` to its dependencies.
+Stage train_stage(const std::string& name, const fs::path& config_path, const std::string& config_text, int max_steps,
+                  const PlannedData& data, const fs::path& out_dir, const std::string& extra_key) {
+  Stage t = named(name, "train");
+  t.hash = key_hex(data.hash + "|train" + config_text + "|steps=" + std::to_string(max_steps) + extra_key);
+  t.out = out_dir / ("run-" + t.hash);
+  t.args = {"train", "--config", config_path.string(), "--data", data.dir.string(), "--out", t.out.string()};
+  if (max_steps > 0) t.args.insert(t.args.end(), {"--max-steps", std::to_string(max_steps)});
+  // A training killed part-way (a session's end, a signal) continues from its last checkpoint.
+  t.resume_from = t.out / "checkpoint.pt";
+  t.resume_args = {"--resume"};
+  t.inputs = {config_path.string(), data.dir.string()};
+  t.deps = data.deps;
+  return t;
+}
+
 }  // namespace
 
 Plan plan_sharded_eval(const ShardedEval& s) {
@@ -94,40 +164,29 @@ Plan plan_experiment(const ExperimentConfig& exp, const PlanOptions& opt) {
   const fs::path cwd = opt.cwd.empty() ? fs::current_path() : opt.cwd;
   const fs::path& out_dir = p.out_dir;
 
-  std::string upstream = "hocc-0.1.0";
-  std::vector<size_t> data_deps;  // the stage that finishes the dataset (none without simulate)
+  PlannedData data{"hocc-0.1.0", {}, {}};  // no stages without simulate
   if (exp.simulate) {
-    Stage g = named("simulate", "simulate");
-    g.hash = key_hex(upstream + "|simulate" + exp.simulate->config_text);
-    g.out = out_dir / ("data-" + g.hash);
-    g.args = {"simulate", "--config", exp.simulate->config, "--out", g.out.string()};
-    g.inputs = {exp.simulate->config};
+    data = add_data(&p, cwd, "", *exp.simulate, exp.annotate, &p.fidelity);
     p.data_config = exp.simulate->config;
-    p.dataset = g.out;
-    upstream = g.hash;
-    data_deps = {add(&p, cwd, g)};
+    p.dataset = data.dir;
   }
-  if (exp.annotate) {
-    const AnnotateSpec& a = *exp.annotate;
-    Stage g = named("annotate", "annotate");
-    g.hash = key_hex(upstream + "|annotate" + a.poses +
-                     (a.fidelity ? "+fidelity/" + std::to_string(a.fidelity_stride) : ""));
-    // Annotation rewrites the dataset in place: its marker lives there, and it is never removed.
-    g.out = g.done = p.dataset / (".annotate-" + g.hash);
-    g.keep_output = true;
-    g.args = {"annotate", "--data", p.dataset.string(), "--poses", a.poses};
-    if (a.fidelity) {
-      p.fidelity = out_dir / ("fidelity-" + g.hash + ".json");
-      g.args.insert(g.args.end(),
-                    {"--fidelity", p.fidelity.string(), "--fidelity-stride", std::to_string(a.fidelity_stride)});
-    }
-    g.inputs = {p.dataset.string()};
-    g.deps = data_deps;
-    upstream = g.hash;
-    data_deps = {add(&p, cwd, g)};
-  }
-  const std::string data_hash = upstream;
+  const std::vector<size_t>& data_deps = data.deps;
+  const std::string& data_hash = data.hash;
   const std::string dataset = p.dataset.string();
+
+  // Pretrainings, each on its own data; the models that start from one depend on its run.
+  std::map<std::string, size_t> pretrain_stage;
+  for (const PretrainSpec& pt : exp.pretrain) {
+    // An entry no model starts from (e.g. inherited through `base:`) is not run.
+    if (std::none_of(exp.models.begin(), exp.models.end(), [&](const ModelSpec& m) { return m.init_from == pt.name; }))
+      continue;
+    const std::string tag = "[pretrain:" + pt.name + "]";
+    AnnotateSpec a;
+    a.poses = pt.poses;
+    const PlannedData pd = add_data(&p, cwd, tag, pt.data, a, nullptr);
+    pretrain_stage[pt.name] = add(
+        &p, cwd, train_stage("pretrain[" + pt.name + "]", pt.config, pt.config_text, pt.max_steps, pd, out_dir, ""));
+  }
 
   const bool multi = exp.models.size() > 1;
   auto stage_name = [&](const char* st, const ModelSpec& m) {
@@ -142,21 +201,38 @@ Plan plan_experiment(const ExperimentConfig& exp, const PlanOptions& opt) {
     pm.seed = m.seed;
     pm.config = m.config;
     pm.main = m.main;
+    pm.init_from = m.init_from;
     pm.settings = m.settings;
-    if (m.overridden) {
-      pm.config = out_dir / "configs" / (m.name + "-" + key_hex(m.config_text) + ".yaml");
-      p.files.push_back({pm.config, m.config_text});
+    // A model that starts from a pretraining: its config with train.init_from set to that run,
+    // keyed by the config as written and the pretraining's key (not by the run's path, so that
+    // --out-dir keeps the key).
+    std::string config_text = m.config_text, init_key;
+    const bool started = !m.init_from.empty();
+    const size_t pre = started ? pretrain_stage.at(m.init_from) : 0;
+    if (started) {
+      YAML::Node cfg = YAML::Load(m.config_text);
+      cfg["train"]["init_from"] = p.stages[pre].out.string();
+      const PretrainSpec& pt =
+          *std::find_if(exp.pretrain.begin(), exp.pretrain.end(), [&](const auto& q) { return q.name == m.init_from; });
+      if (!pt.blocks.empty()) cfg["train"]["init_blocks"] = pt.blocks;
+      if (pt.freeze) cfg["train"]["freeze"] = pt.blocks;
+      YAML::Emitter em;
+      em << cfg;
+      config_text = "# " + m.config + " of run '" + m.name + "' started from pretrain '" + m.init_from +
+                    "' (train.init_from, hocc run)\n" + std::string(em.c_str()) + "\n";
+      init_key = "|init_from=" + p.stages[pre].hash + (pt.freeze ? "|freeze" : "") + "|blocks";
+      for (const auto& b : pt.blocks) init_key += "," + b;
     }
-    Stage t = named(stage_name("train", m), "train");
-    t.hash = key_hex(data_hash + "|train" + m.config_text + "|steps=" + std::to_string(m.max_steps));
-    t.out = pm.run_dir = out_dir / ("run-" + t.hash);
-    t.args = {"train", "--config", pm.config.string(), "--data", dataset, "--out", t.out.string()};
-    if (m.max_steps > 0) t.args.insert(t.args.end(), {"--max-steps", std::to_string(m.max_steps)});
-    // A training killed part-way (a session's end, a signal) continues from its last checkpoint.
-    t.resume_from = t.out / "checkpoint.pt";
-    t.resume_args = {"--resume"};
-    t.inputs = {pm.config.string(), dataset};
-    t.deps = data_deps;
+    if (m.overridden || started) {
+      pm.config = out_dir / "configs" / (m.name + "-" + key_hex(config_text) + ".yaml");
+      p.files.push_back({pm.config, config_text});
+    }
+    Stage t = train_stage(stage_name("train", m), pm.config, m.config_text, m.max_steps, data, out_dir, init_key);
+    pm.run_dir = t.out;
+    if (started) {
+      t.inputs.push_back(p.stages[pre].out.string());
+      t.deps.push_back(pre);
+    }
     const size_t ti = add(&p, cwd, t);
     std::string eval_hash;
     if (exp.predict_split) {

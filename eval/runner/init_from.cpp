@@ -28,7 +28,7 @@ InitFromReport init_from_run(models::OccupancyModel& model, const fs::path& run_
                              const std::string& blocks_key) {
   for (const auto& b : blocks) model_block(model, b, blocks_key);
   const std::set<std::string> wanted(blocks.begin(), blocks.end());
-  const RunModel src = load_run_model(run_dir, ctx, RunWeights::kModel, key);
+  const RunModel src = load_run_model(run_dir, ctx, RunWeights::kModelOrCheckpoint, key);
   const std::shared_ptr<models::OccupancyModel>& source = src.model;
   std::map<std::string, torch::Tensor> from;
   for (const auto& p : source->named_parameters()) from[p.key()] = p.value();
@@ -65,6 +65,7 @@ InitFromReport init_from_run(models::OccupancyModel& model, const fs::path& run_
     throw InputError(where_what(key, "no tensor of '" + run_dir.string() + "' matches the model by name and shape"));
   r.kept.assign(kept.begin(), kept.end());
   r.weights_hash = src.weights_hash;
+  r.weights = src.weights;
   return r;
 }
 

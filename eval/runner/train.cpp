@@ -221,7 +221,8 @@ TrainResult train(const TrainOptions& opt) {
     if (!opt.resume) {
       const InitFromReport r =
           init_from_run(*model, ts.init_from, ctx, ts.init_from_where, ts.init_blocks, ts.init_blocks_where);
-      init_info.update({{"weights_fnv1a", r.weights_hash},
+      init_info.update({{"weights", fs::absolute(r.weights).lexically_normal().string()},
+                        {"weights_fnv1a", r.weights_hash},
                         {"tensors_copied", r.copied},
                         {"tensors", r.tensors},
                         {"elements_copied", r.elements},

@@ -269,6 +269,15 @@ TEST(Plan, ShippedExperiments) {
   EXPECT_EQ(plans["smoke"].stages[2].args.back(), "3");  // --max-steps 3
   EXPECT_EQ(plans["ablation_modality"].files.size(), 2u);
   EXPECT_EQ(plans["ablation_frames"].models.size(), 4u);
+  // main_quick's camera-only baselines start from its camera pretraining; the ablations that take
+  // its stages through `base:` do not run it.
+  const auto mq = names(plans["main_quick"]);
+  EXPECT_EQ(std::count(mq.begin(), mq.end(), "pretrain[camera]"), 1);
+  size_t started = 0;
+  for (const PlannedModel& m : plans["main_quick"].models) started += m.init_from == "camera";
+  EXPECT_EQ(started, 4u);
+  const auto am = names(plans["ablation_modality"]);
+  EXPECT_EQ(std::count(am.begin(), am.end(), "pretrain[camera]"), 0);
   // The pose-error study: its own dataset, the frames ablation's models and findings.
   for (const char* n : {"ablation_frames_odo0", "ablation_frames_odo3"}) {
     EXPECT_NE(plans[n].stages[0].hash, plans["quick"].stages[0].hash) << n;
@@ -419,6 +428,123 @@ TEST(Plan, SeedsTrainEachModelOncePerSeed) {
                                       "name: ts\nout_dir: DIR/out\nseeds: [0, 1]\nstages:\n"
                                       "  simulate: {config: DIR/data.yaml}\n  train: {config: DIR/trainseed.yaml}\n");
   EXPECT_THROW(parse_experiment(ts), InputError);
+}
+
+// `pretrain:` runs on data of their own and starts the models that name it: its stages come
+// before the models', a model's config gets train.init_from set to its run, and the model's key
+// covers the pretraining's (a changed pretraining re-trains what starts from it, nothing else).
+TEST(Plan, APretrainingStartsTheModelsThatNameIt) {
+  const Files f("pretrain");
+  write_file_atomically(f.dir / "more.yaml", "seed: 8\n");
+  write_file_atomically(f.dir / "pre.yaml", "model: bevdet\nseed: 2\nloss: {focal: 0.0}\n");
+  auto text = [&](const std::string& pre_data, const std::string& pre_model) {
+    return "name: pt\nout_dir: DIR/out\nseeds: [0, 1]\nstages:\n"
+           "  simulate: {config: DIR/data.yaml}\n  annotate: {poses: gt}\n"
+           "  pretrain:\n    - {name: cam, data: DIR/" +
+           pre_data + ", config: DIR/" + pre_model +
+           ", blocks: [image_backbone], freeze: true}\n"
+           "  models:\n"
+           "    - {name: a, config: DIR/model.yaml, init_from: cam}\n"
+           "    - {name: b, config: DIR/model.yaml, seeds: [1]}\n"
+           "  predict: {split: val}\n  eval: {preset: humanoid}\n  report: {}\n";
+  };
+  const ExperimentConfig e = parse_experiment(f.experiment("pt", text("more.yaml", "pre.yaml")));
+  ASSERT_EQ(e.pretrain.size(), 1u);
+  EXPECT_EQ(e.models[0].init_from, "cam");
+  EXPECT_EQ(e.models[1].init_from, "cam");  // a's seed 1
+  EXPECT_EQ(e.models[2].init_from, "");
+  const Plan p = plan_experiment(e, {{}, f.dir});
+  const auto n = names(p);
+  auto at = [&](const std::string& s) {
+    const auto it = std::find(n.begin(), n.end(), s);
+    EXPECT_NE(it, n.end()) << s;
+    return size_t(it - n.begin());
+  };
+  const size_t pre = at("pretrain[cam]"), ta = at("train[a]"), ta1 = at("train[a-s1]"), tb = at("train[b]");
+  EXPECT_LT(at("simulate[pretrain:cam]"), at("annotate[pretrain:cam]"));
+  EXPECT_LT(at("annotate[pretrain:cam]"), pre);
+  EXPECT_LT(pre, ta);
+  const Stage& ps = p.stages[pre];
+  EXPECT_EQ(ps.kind, "train");
+  EXPECT_EQ(ps.deps, std::vector<size_t>{at("annotate[pretrain:cam]")});
+  EXPECT_NE(p.stages[at("simulate[pretrain:cam]")].out, p.dataset) << "its own data";
+  for (const size_t t : {ta, ta1}) {
+    const Stage& s = p.stages[t];
+    EXPECT_NE(std::find(s.deps.begin(), s.deps.end(), pre), s.deps.end()) << s.name;
+    EXPECT_NE(std::find(s.inputs.begin(), s.inputs.end(), ps.out.string()), s.inputs.end()) << s.name;
+  }
+  EXPECT_EQ(std::find(p.stages[tb].deps.begin(), p.stages[tb].deps.end(), pre), p.stages[tb].deps.end());
+  // a's generated config: model.yaml with train.init_from = the pretraining's run.
+  const auto file_of = [&](const PlannedModel& m) {
+    for (const PlannedFile& pf : p.files)
+      if (pf.path == m.config) return pf.text;
+    return std::string();
+  };
+  const std::string ca = file_of(p.models[0]);
+  EXPECT_NE(ca.find("init_from: " + ps.out.string()), std::string::npos) << ca;
+  EXPECT_NE(ca.find("past_frames: 2"), std::string::npos) << ca;
+  EXPECT_NE(ca.find("init_blocks:\n    - image_backbone"), std::string::npos) << ca;
+  EXPECT_NE(ca.find("freeze:\n    - image_backbone"), std::string::npos) << ca;
+  EXPECT_NE(file_of(p.models[1]).find("seed: 1"), std::string::npos);
+  EXPECT_EQ(file_of(p.models[2]), "") << "b is model.yaml as it is";
+  EXPECT_EQ(p.models[0].init_from, "cam");
+  // Keys: a differs from the same model without the pretraining; another pretraining config changes
+  // the pretraining and a (and their downstream), not b; another out_dir changes no key.
+  const Plan other =
+      plan_experiment(parse_experiment(f.experiment("pt2", text("more.yaml", "model.yaml"))), {{}, f.dir});
+  const std::set<std::string> c = changed(p, other);
+  EXPECT_TRUE(c.count("pretrain[cam]") && c.count("train[a]") && c.count("eval[a-s1]") && c.count("report"));
+  EXPECT_FALSE(c.count("train[b]") || c.count("simulate[pretrain:cam]") || c.count("simulate"));
+  EXPECT_NE(p.stages[ta].hash, p.stages[tb].hash);
+  std::string unfrozen = text("more.yaml", "pre.yaml");
+  unfrozen.replace(unfrozen.find(", freeze: true"), 14, "");
+  const std::set<std::string> cf =
+      changed(p, plan_experiment(parse_experiment(f.experiment("pt4", unfrozen)), {{}, f.dir}));
+  EXPECT_TRUE(cf.count("train[a]") && !cf.count("pretrain[cam]") && !cf.count("train[b]"));
+  const Plan moved = plan_experiment(e, {f.dir / "elsewhere", f.dir});
+  EXPECT_EQ(keys(moved), keys(p));
+  // A pretraining on the experiment's own data shares its simulate stage.
+  const Plan same = plan_experiment(parse_experiment(f.experiment("pt3", text("data.yaml", "pre.yaml"))), {{}, f.dir});
+  const auto sn = names(same);
+  EXPECT_EQ(std::count(sn.begin(), sn.end(), "simulate[pretrain:cam]"), 0);
+  EXPECT_EQ(same.stages[0].name, "simulate");
+  // The report marks the runs that started from it.
+  for (const PlannedFile& pf : p.files) write_file_atomically(pf.path, pf.text);
+  for (const PlannedModel& m : p.models) write_file_atomically(m.result, "{}");
+  const nlohmann::json man = make_manifest(p, nlohmann::json::object());
+  EXPECT_EQ(man["runs"][0]["init_from"], "cam");
+  EXPECT_FALSE(man["runs"][1].contains("init_from"));
+  // Errors name the key.
+  std::string t = text("more.yaml", "pre.yaml");
+  const std::vector<std::pair<std::string, std::string>> bad = {
+      {"init_from: cam", "init_from: nope"},
+      {"data: DIR/more.yaml", "data: DIR/less.yaml"},
+      {", blocks: [image_backbone]", ""},
+  };
+  const std::vector<std::string> msg = {"stages.models[0].init_from: 'nope' is not the name of an entry",
+                                        "stages.pretrain[0].data: file '",
+                                        "stages.pretrain[0].freeze: needs `blocks:`"};
+  for (size_t i = 0; i < bad.size(); ++i) {
+    std::string s = t;
+    s.replace(s.find(bad[i].first), bad[i].first.size(), bad[i].second);
+    EXPECT_NE(error_of([&] { parse_experiment(f.experiment("ptbad", s)); }).find(msg[i]), std::string::npos)
+        << bad[i].second;
+  }
+  // An entry no model starts from (inherited through `base:`, say) plans no stage.
+  std::string unused = t;
+  const std::string ia = "    - {name: a, config: DIR/model.yaml, init_from: cam}\n";
+  unused.replace(unused.find(ia), ia.size(), "    - {name: a, config: DIR/model.yaml}\n");
+  const auto un = names(plan_experiment(parse_experiment(f.experiment("ptunused", unused)), {{}, f.dir}));
+  EXPECT_EQ(std::count(un.begin(), un.end(), "pretrain[cam]"), 0);
+  EXPECT_EQ(std::count(un.begin(), un.end(), "simulate[pretrain:cam]"), 0);
+  write_file_atomically(f.dir / "own.yaml", "model: humanoidocc\ntrain: {init_from: /x}\n");
+  std::string s = t;
+  const std::string own = "config: DIR/model.yaml, init_from";
+  s.replace(s.find(own), own.size(), "config: DIR/own.yaml, init_from");
+  EXPECT_NE(error_of([&] {
+              parse_experiment(f.experiment("ptown", s));
+            }).find("stages.models[0].init_from: the model config sets train.init_from"),
+            std::string::npos);
 }
 
 TEST(Parse, ErrorsNameTheFileAndKey) {

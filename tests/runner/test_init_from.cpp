@@ -129,14 +129,14 @@ TEST(InitFrom, AFolderThatIsNotAFinishedRunIsOneErrorNamingTheKey) {
       test::error_of([&] { init_from_run(*dst, tmp.dir / "nosuch", models::testing::tiny_context(), key); });
   EXPECT_NE(e.find(key), std::string::npos) << e;
   EXPECT_NE(e.find("not a training run"), std::string::npos) << e;
-  // A run that has not finished (config.yaml but no model.pt).
+  // A run that has not got to its first checkpoint (config.yaml alone).
   const fs::path run = tmp.dir / "ref";
   fs::create_directories(run);
   const std::string ref = "model: prior\nseed: 0\nnetwork: {}\n";
   write_file_atomically(run / "config.yaml", ref);
   e = test::error_of([&] { init_from_run(*dst, run, models::testing::tiny_context(), key); });
   EXPECT_NE(e.find(key), std::string::npos) << e;
-  EXPECT_NE(e.find("not a finished training run"), std::string::npos) << e;
+  EXPECT_NE(e.find("neither model.pt nor checkpoint.pt"), std::string::npos) << e;
   // A run of another family: nothing matches.
   auto prior = make(ref);
   torch::save(std::static_pointer_cast<torch::nn::Module>(prior), (run / "model.pt").string());
