@@ -57,9 +57,9 @@ struct PretrainSpec {
   std::string name;   ///< the entry's name, which models' `init_from:` give
   SimulateSpec data;  ///< its data config: simulated, then annotated with `poses`
   std::string poses = "gt";
-  std::string config;       ///< its model config (path as written)
-  std::string config_text;  ///< that file's text, its `base:` merged in (part of the cache key)
-  int max_steps = 0;        ///< --max-steps of its `hocc train`; 0: as the config says
+  std::string config;               ///< its model config (path as written)
+  std::string config_text;          ///< that file's text, its `base:` merged in (part of the cache key)
+  int max_steps = 0;                ///< --max-steps of its `hocc train`; 0: as the config says
   std::vector<std::string> blocks;  ///< the top-level blocks models take from it (train.init_blocks); empty: all
   bool freeze = false;              ///< models keep those blocks as pretrained (train.freeze = blocks)
 };
