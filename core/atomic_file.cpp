@@ -99,10 +99,14 @@ size_t remove_stale_temporaries(const fs::path& dir) {
 StagingDir::StagingDir(fs::path final_path, std::string kind) : final_(std::move(final_path)), kind_(std::move(kind)) {
   if (final_.filename().empty()) final_ = final_.parent_path();  // "out/" names the folder out
   check_replaceable();
-  if (final_.has_parent_path()) fs::create_directories(final_.parent_path());
   staging_ = temp_sibling(final_);
-  fs::remove_all(staging_);
-  fs::create_directories(staging_);
+  try {
+    if (final_.has_parent_path()) fs::create_directories(final_.parent_path());
+    fs::remove_all(staging_);
+    fs::create_directories(staging_);
+  } catch (const fs::filesystem_error& e) {  // a read-only disk, a file where a folder must be
+    throw InputError(final_.string() + ": cannot create the output folder: " + e.code().message());
+  }
 }
 
 StagingDir::~StagingDir() {
@@ -129,8 +133,12 @@ void StagingDir::check_replaceable() const {
 void StagingDir::commit() {
   write_file_atomically(staging_ / kMarker, kind_ + "\n");
   check_replaceable();  // it may have appeared while the work ran
-  if (fs::exists(final_)) fs::remove_all(final_);
-  fs::rename(staging_, final_);
+  try {
+    if (fs::exists(final_)) fs::remove_all(final_);
+    fs::rename(staging_, final_);
+  } catch (const fs::filesystem_error& e) {
+    throw InputError(final_.string() + ": cannot put the output in place: " + e.code().message());
+  }
   committed_ = true;
 }
 

@@ -14,7 +14,9 @@ namespace fs = std::filesystem;
 namespace hocc {
 
 DirLock::DirLock(const fs::path& dir, const std::string& description) {
-  fs::create_directories(dir);
+  std::error_code made;
+  fs::create_directories(dir, made);
+  if (made) throw InputError(dir.string() + ": cannot create the folder: " + made.message());
   const fs::path file = dir / kFile;
   fd_ = ::open(file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
   if (fd_ < 0) throw InputError(file.string() + ": cannot open the lock file: " + std::strerror(errno));

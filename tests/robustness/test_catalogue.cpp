@@ -524,6 +524,33 @@ TEST(Robustness, ASecondRunInALockedOutDirIsRefused) {
 // writing a dataset there, or a result file onto a disk already full, is exit 2 with one line
 // naming the file and the reason, and leaves no temporary behind. PCL's own PCD writer maps its
 // file into memory, and a full disk then killed `hocc simulate` with SIGBUS (data/pcd.cpp).
+// A command run on a small disk of its own: a tmpfs mounted at `disk` in a private mount namespace
+// (`unshare -rm`, no root needed) by `mount` ("mount -t tmpfs ... DISK"), then `prepare` (shell,
+// e.g. filling it or remounting it read-only), then `hocc args`. Checks exit 2, one error line (the
+// last) containing `expect`, and that the disk holds exactly `left` (ls -A) afterwards.
+struct DiskRun {
+  std::string name, mount, prepare, args, expect, left;
+};
+
+void run_on_own_disk(const fs::path& dir, const DiskRun& r) {
+  SCOPED_TRACE(r.name);
+  const std::string disk = q(dir / "disk");
+  const std::string script = r.mount + " " + disk + " && " + r.prepare + hocc::test::hocc_exe() + " " + r.args + " 2>" +
+                             q(dir / "err.txt") + " >/dev/null; echo $? > " + q(dir / "status.txt") + "; ls -A " +
+                             disk + " > " + q(dir / "listing.txt");
+  const auto sh = test::sh("unshare -rm sh -c " + q(script) + " 2>&1");
+  ASSERT_EQ(sh.status, 0) << sh.output;
+  const std::string e = read_file(dir / "err.txt");
+  EXPECT_EQ(std::stoi(read_file(dir / "status.txt")), 2) << e;
+  // One error line, the last (a stage's summary of the work done before the write may precede it).
+  const size_t last = e.rfind('\n', e.size() >= 2 ? e.size() - 2 : 0);
+  const std::string line = e.substr(last == std::string::npos ? 0 : last + 1);
+  EXPECT_EQ(line.rfind("hocc: error: ", 0), 0u) << e;
+  EXPECT_EQ(e.find("hocc: error: "), e.rfind("hocc: error: ")) << e;
+  EXPECT_NE(line.find(r.expect), std::string::npos) << e;
+  EXPECT_EQ(read_file(dir / "listing.txt"), r.left) << "left on the disk";
+}
+
 TEST(Robustness, AFullDiskIsExit2WithOneLineAndNoTemporary) {
   if (test::sh("unshare -rm true 2>&1").status != 0)
     GTEST_SKIP() << "unshare -rm (user and mount namespaces) is not available here";
@@ -535,36 +562,47 @@ TEST(Robustness, AFullDiskIsExit2WithOneLineAndNoTemporary) {
     labels(gt / "c0" / f / "labels.npz");
     labels(dir / "pred" / "c0" / f / "labels.npz");
   }
-  const std::string hocc = hocc::test::hocc_exe();
-  const std::string disk = q(dir / "disk");
-  struct Run {
-    std::string name, fill, args, expect;
-  };
-  const std::vector<Run> runs = {
-      {"simulate", "",
-       "simulate --config " + q(kConfigs / "data" / "home_smoke.yaml") + " --out " + q(dir / "disk" / "ds"),
-       "No space left on device"},
-      {"eval", "head -c 4M /dev/zero > " + q(dir / "disk" / "fill") + " 2>/dev/null; ",
-       "eval --gt " + q(gt) + " --pred " + q(dir / "pred") + " --out " + q(dir / "disk" / "r.json"),
-       (dir / "disk" / "r.json").string()},
-  };
-  for (const Run& r : runs) {
-    SCOPED_TRACE(r.name);
-    const std::string script = "mount -t tmpfs -o size=3m tmpfs " + disk + " && " + r.fill + hocc + " " + r.args +
-                               " 2>" + q(dir / "err.txt") + " >/dev/null; echo $? > " + q(dir / "status.txt") +
-                               "; ls -A " + disk + " > " + q(dir / "listing.txt");
-    const auto sh = test::sh("unshare -rm sh -c " + q(script) + " 2>&1");
-    ASSERT_EQ(sh.status, 0) << sh.output;
-    const std::string e = read_file(dir / "err.txt");
-    EXPECT_EQ(std::stoi(read_file(dir / "status.txt")), 2) << e;
-    // One error line, the last (a stage's summary of the work done before the write may precede it).
-    const size_t last = e.rfind('\n', e.size() >= 2 ? e.size() - 2 : 0);
-    const std::string line = e.substr(last == std::string::npos ? 0 : last + 1);
-    EXPECT_EQ(line.rfind("hocc: error: ", 0), 0u) << e;
-    EXPECT_EQ(e.find("hocc: error: "), e.rfind("hocc: error: ")) << e;
-    EXPECT_NE(line.find(r.expect), std::string::npos) << e;
-    const std::string listing = read_file(dir / "listing.txt");
-    EXPECT_EQ(listing, r.fill.empty() ? "" : "fill\n") << "left on the disk: " << listing;
+  const std::string small = "mount -t tmpfs -o size=3m tmpfs";
+  run_on_own_disk(dir,
+                  {"simulate", small, "",
+                   "simulate --config " + q(kConfigs / "data" / "home_smoke.yaml") + " --out " + q(dir / "disk" / "ds"),
+                   "No space left on device", ""});
+  run_on_own_disk(dir, {"eval", small, "head -c 4M /dev/zero > " + q(dir / "disk" / "fill") + " 2>/dev/null; ",
+                        "eval --gt " + q(gt) + " --pred " + q(dir / "pred") + " --out " + q(dir / "disk" / "r.json"),
+                        (dir / "disk" / "r.json").string(), "fill\n"});
+  fs::remove_all(dir);
+}
+
+// A read-only disk: outputs onto it and a dataset on it (annotate rewrites its labels) are exit 2
+// with one line naming the path, and leave the disk as it was.
+TEST(Robustness, AReadOnlyDiskIsExit2WithOneLineAndNothingChanged) {
+  if (test::sh("unshare -rm true 2>&1").status != 0)
+    GTEST_SKIP() << "unshare -rm (user and mount namespaces) is not available here";
+  const fs::path dir = test::cli_temp("robustness_ro");
+  fs::remove_all(dir);
+  fs::create_directories(dir / "disk");
+  const fs::path gt = dataset(dir);
+  for (const char* f : {"000000", "000001"}) {
+    labels(gt / "c0" / f / "labels.npz");
+    labels(dir / "pred" / "c0" / f / "labels.npz");
   }
+  const std::string ro = "mount -t tmpfs -o size=64m,ro tmpfs";
+  run_on_own_disk(dir,
+                  {"simulate", ro, "",
+                   "simulate --config " + q(kConfigs / "data" / "home_smoke.yaml") + " --out " + q(dir / "disk" / "ds"),
+                   "Read-only file system", ""});
+  run_on_own_disk(dir, {"eval", ro, "",
+                        "eval --gt " + q(gt) + " --pred " + q(dir / "pred") + " --out " + q(dir / "disk" / "r.json"),
+                        (dir / "disk").string(), ""});
+  run_on_own_disk(
+      dir, {"run", ro, "cd " + q(hocc::test::source_dir()) + " && ",
+            "run --config " + q(kConfigs / "experiments" / "smoke.yaml") + " --out-dir " + q(dir / "disk" / "out"),
+            (dir / "disk" / "out").string() + ": cannot create the folder: Read-only file system", ""});
+  // The dataset copied onto the disk, which is then made read-only: annotate cannot mark it or
+  // rewrite a label, and says so naming the dataset.
+  const fs::path on = dir / "disk" / "ds";
+  run_on_own_disk(dir, {"annotate", "mount -t tmpfs -o size=64m tmpfs",
+                        "cp -r " + q(gt) + " " + q(on) + " && mount -o remount,ro " + q(dir / "disk") + " && ",
+                        "annotate --data " + q(on) + " --poses gt", on.string(), "ds\n"});
   fs::remove_all(dir);
 }
