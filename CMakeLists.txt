@@ -26,6 +26,15 @@ if(HOCC_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
+# libFuzzer (clang only): every source instrumented for coverage; the targets (tests/fuzz/) link
+# the fuzzer's main.
+option(HOCC_FUZZ "Build the libFuzzer targets of tests/fuzz/ (clang)" OFF)
+if(HOCC_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "HOCC_FUZZ needs clang (cmake --preset fuzz)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 
 find_package(Eigen3 REQUIRED NO_MODULE)
 # OpenCV: only the core, imgproc, imgcodecs and calib3d -dev packages are installed (the full
@@ -66,6 +75,9 @@ if(HOCC_BUILD_TESTS OR HOCC_BUILD_BENCH)
   target_compile_definitions(hocc_test_paths PRIVATE HOCC_SOURCE_DIR="${HOCC_SOURCE_DIR}"
     HOCC_REFERENCE_DIR="${HOCC_REFERENCE_DIR}" HOCC_BINARY_DIR="${CMAKE_BINARY_DIR}"
     HOCC_EXE="$<$<TARGET_EXISTS:hocc>:$<TARGET_FILE:hocc>>")
+endif()
+if(HOCC_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 if(HOCC_BUILD_TESTS)
   enable_testing()

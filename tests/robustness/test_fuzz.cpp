@@ -22,6 +22,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/cli_util.h"
+#include "common/readers.h"
 #include "common/test_util.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
@@ -161,7 +162,7 @@ TEST(Fuzz, LabelsNpz) {
   const fs::path f = dir.dir / "labels.npz";
   write_occupancy(f, o);
   const Tally t = fuzz(
-      f, {read_file(f)}, [&] { read_occupancy(f, std::nullopt, false); }, 1);
+      f, {read_file(f)}, [&] { test::readers::labels_npz(f); }, 1);
   EXPECT_GT(t.rejected, t.runs / 2);  // the mutants do reach the checks
 }
 
@@ -179,7 +180,7 @@ TEST(Fuzz, LidarPcd) {
     EXPECT_GT(read_pcd(f).size(), 0u);
   }
   const Tally t = fuzz(
-      f, seeds, [&] { read_pcd(f); }, 6);
+      f, seeds, [&] { test::readers::lidar_pcd(f); }, 6);
   EXPECT_GT(t.rejected, t.runs / 4);
 }
 
@@ -190,17 +191,14 @@ TEST(Fuzz, DataConfig) {
   const std::vector<std::string> seeds = seeds_in(fs::path(hocc::test::source_dir()) / "configs" / "data", ".yaml");
   ASSERT_GE(seeds.size(), 2u);
   const Tally t = fuzz(
-      f, seeds, [&] { sim::DataConfig::load(f); }, 2);
+      f, seeds, [&] { test::readers::data_config(f); }, 2);
   EXPECT_GT(t.rejected, t.runs / 4);
 }
 
 TEST(Fuzz, DatasetYamlAndClipJson) {
   test::TempDir dir("fuzz_dataset");
   const fs::path root = test::tiny_cli_dataset(dir.dir / "ds");
-  const auto open_all = [&] {
-    const Dataset ds = Dataset::open(root);
-    for (const auto& c : ds.meta().clips) ds.clip(c);
-  };
+  const auto open_all = [&] { test::readers::dataset(root); };
   open_all();                                     // the seeds are valid
   const int runs = std::max(1, fuzz_runs() / 2);  // opening a dataset takes about 0.1 s
   Tally t = fuzz(root / "dataset.yaml", {read_file(root / "dataset.yaml")}, open_all, 3, runs, root.string());
@@ -216,9 +214,9 @@ TEST(Fuzz, ReportManifest) {
   const std::vector<std::string> seeds = corpus("manifest");  // each names r/RESULT.json
   for (const std::string& seed : seeds) {                     // the seeds are valid
     put(f, seed);
-    render::report::read_manifest(f);
+    test::readers::report_manifest(f);
   }
   const Tally t = fuzz(
-      f, seeds, [&] { render::report::read_manifest(f); }, 5);
+      f, seeds, [&] { test::readers::report_manifest(f); }, 5);
   EXPECT_GT(t.rejected, t.runs / 4);
 }
