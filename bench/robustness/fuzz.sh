@@ -6,13 +6,14 @@
 # coverage, corpus size and findings to OUT. A finding (a crash, a sanitizer report, an exception
 # that is not an InputError naming the file) is kept as build/fuzz/findings/<reader>/crash-*; the
 # script exits 1 when there is one. The grown corpora stay in build/fuzz/corpus/ (a rerun continues).
-# Usage: bench/robustness/fuzz.sh [SECONDS] [OUT] [READERS]
-#        (defaults: 600, results/robustness/libfuzzer.md, every reader)
+# Usage: [JOBS=n] bench/robustness/fuzz.sh [SECONDS] [OUT] [READERS]
+#        (defaults: 1 target at a time, 600 s, results/robustness/libfuzzer.md, every reader)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 seconds=${1:-600}
 out=${2:-results/robustness/libfuzzer.md}
 readers=${3:-labels_npz lidar_pcd data_config dataset_yaml clip_json report_manifest}
+jobs=${JOBS:-1}
 export CCACHE_DIR=${CCACHE_DIR:-$HOME/.cache/ccache} CCACHE_BASEDIR=$PWD CCACHE_NOHASHDIR=true
 cmake --preset fuzz > /dev/null
 cmake --build --preset fuzz -j "$(nproc)" > build/fuzz.log 2>&1 || { tail -20 build/fuzz.log; exit 1; }
@@ -23,21 +24,17 @@ corpus_of() {  # the committed seeds of a reader
     report_manifest) echo tests/robustness/corpus/manifest ;;
   esac
 }
-rows=()
-found=0
-for r in $readers; do
-  work=build/fuzz/corpus/$r
-  findings=build/fuzz/findings/$r
+fuzz_one() {  # fuzz_one READER: runs it, leaves its table row in build/fuzz/findings/READER.row
+  local r=$1 work=build/fuzz/corpus/$1 findings=build/fuzz/findings/$1
+  local bin=build/fuzz/tests/fuzz/fuzz_$1 log=build/fuzz/findings/$1.log
   mkdir -p "$work" "$findings"
-  bin=build/fuzz/tests/fuzz/fuzz_$r
   HOCC_FUZZ_SEED_DIR=$work "$bin" -runs=0 "$work" > /dev/null 2>&1
-  seeds=$(corpus_of "$r")
-  log=build/fuzz/findings/$r.log
+  local start rc wall execs cov ft files crashes
   start=$(date +%s)
   set +e
   # -rss_limit_mb: a reader must bound its work by the input's size (a 2 GB allocation is a finding).
   "$bin" -max_total_time="$seconds" -rss_limit_mb=2048 -timeout=30 -print_final_stats=1 \
-    -artifact_prefix="$findings/" "$work" $seeds > "$log" 2>&1
+    -artifact_prefix="$findings/" "$work" $(corpus_of "$r") > "$log" 2>&1
   rc=$?
   set -e
   wall=$(( $(date +%s) - start ))
@@ -46,15 +43,29 @@ for r in $readers; do
   ft=$(grep -o 'ft: [0-9]*' "$log" | tail -1 | grep -o '[0-9]*' || echo 0)
   files=$(find "$work" -type f | wc -l)
   crashes=$(find "$findings" -type f | wc -l)
-  if [ "$rc" -ne 0 ] || [ "$crashes" -ne 0 ]; then found=1; fi
-  rows+=("| $r | $wall | $execs | $cov | $ft | $files | $crashes |")
+  echo "| $r | $wall | $execs | $cov | $ft | $files | $crashes | $rc |" > "build/fuzz/findings/$r.row"
   if [ -t 2 ]; then echo "fuzz $r: $execs inputs in $wall s, coverage $cov, $crashes findings (exit $rc)" >&2; fi
+}
+# JOBS targets side by side (one core each).
+running=0
+for r in $readers; do
+  fuzz_one "$r" &
+  running=$((running + 1))
+  if [ "$running" -ge "$jobs" ]; then wait -n; running=$((running - 1)); fi
+done
+wait
+rows=()
+found=0
+for r in $readers; do
+  row=$(cat "build/fuzz/findings/$r.row")
+  rows+=("${row% * |}")  # without the exit status column
+  case $row in *"| 0 | 0 |") ;; *) found=1 ;; esac
 done
 mkdir -p "$(dirname "$out")"
 {
   echo "# libFuzzer runs of the readers of user files"
   echo
-  echo "\`bench/robustness/fuzz.sh $seconds\` on $(date -u +%Y-%m-%d), $(nproc) cores, one target at a time;"
+  echo "\`JOBS=$jobs bench/robustness/fuzz.sh $seconds\` on $(date -u +%Y-%m-%d), $(nproc) cores, $jobs target(s) at a time;"
   echo "clang $(clang++ --version | head -1 | grep -o '[0-9][0-9.]*' | head -1), AddressSanitizer + UBSan, -O1."
   echo "Coverage: libFuzzer's edges (cov) and features (ft) at the end; corpus: files kept."
   echo

@@ -345,6 +345,14 @@ ExperimentConfig parse_experiment(const std::string& path) {
   if (stages.has("pretrain")) {
     if (!stages.has("models")) stages.fail_key("pretrain", "the pretrain stage needs a models list that uses it");
     read_pretrain(stages, &exp);
+    // On the experiment's own data a pretraining shares its annotation (the same labels folder).
+    const std::vector<ConfigNode> entries = stages.list("pretrain");
+    for (size_t i = 0; i < exp.pretrain.size(); ++i)
+      if (exp.simulate && exp.pretrain[i].data.config_text == exp.simulate->config_text &&
+          exp.pretrain[i].poses != (exp.annotate ? exp.annotate->poses : std::string("gt")))
+        entries[i].fail_key("poses",
+                            "its data is the experiment's, annotated with other poses; give it "
+                            "a data config of its own");
   }
   read_models(stages, path, &exp);
   if (stages.has("predict")) {

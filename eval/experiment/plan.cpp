@@ -78,9 +78,10 @@ struct PlannedData {
   std::vector<size_t> deps;
 };
 
-// Appends the simulate and (when `poses` is set) annotate stages of the data config `sim`, named
-// "<stage><tag>", unless equal stages are planned already: a pretraining on the experiment's own
-// data shares its stages. `fidelity` (annotate's comparison, stride >= 1) only for the main data.
+// Appends the simulate and (with `annotate`) annotate stages of the data config `sim`, named
+// "<stage><tag>", unless the dataset is planned already: a pretraining on the experiment's own data
+// shares its stages, its annotation too (two annotations of one folder would race; the parser
+// refuses other poses for it). `fidelity_out`: where annotate's comparison goes (main data only).
 PlannedData add_data(Plan* p, const fs::path& cwd, const std::string& tag, const SimulateSpec& sim,
                      const std::optional<AnnotateSpec>& annotate, fs::path* fidelity_out) {
   auto planned = [&](const std::string& hash) -> std::optional<size_t> {
@@ -113,14 +114,19 @@ PlannedData add_data(Plan* p, const fs::path& cwd, const std::string& tag, const
   }
   n.inputs = {d.dir.string()};
   n.deps = d.deps;
+  for (size_t i = 0; i < p->stages.size(); ++i)
+    if (p->stages[i].kind == "annotate" && p->stages[i].inputs == n.inputs) {
+      d.hash = p->stages[i].hash;
+      d.deps = {i};
+      return d;
+    }
   d.hash = n.hash;
-  const auto ai = planned(n.hash);
-  d.deps = {ai ? *ai : add(p, cwd, n)};
+  d.deps = {add(p, cwd, n)};
   return d;
 }
 
 // The training stage of `config` (planned at `config_path`) on `data`; `extra_key` is appended to
-// its key (a pretraining's key for a model that starts from it), `extra_deps` to its dependencies.
+// its key (a pretraining's key and options for a model that starts from it).
 Stage train_stage(const std::string& name, const fs::path& config_path, const std::string& config_text, int max_steps,
                   const PlannedData& data, const fs::path& out_dir, const std::string& extra_key) {
   Stage t = named(name, "train");

@@ -507,6 +507,17 @@ TEST(Plan, APretrainingStartsTheModelsThatNameIt) {
   const Plan same = plan_experiment(parse_experiment(f.experiment("pt3", text("data.yaml", "pre.yaml"))), {{}, f.dir});
   const auto sn = names(same);
   EXPECT_EQ(std::count(sn.begin(), sn.end(), "simulate[pretrain:cam]"), 0);
+  // Its annotation too, even when the experiment's compares fidelity (another key, the same labels).
+  std::string fid = text("data.yaml", "pre.yaml");
+  fid.replace(fid.find("annotate: {poses: gt}"), 21, "annotate: {poses: gt, fidelity: true}");
+  const auto fn = names(plan_experiment(parse_experiment(f.experiment("pt5", fid)), {{}, f.dir}));
+  EXPECT_EQ(std::count(fn.begin(), fn.end(), "annotate[pretrain:cam]"), 0);
+  std::string odo = text("data.yaml", "pre.yaml");
+  odo.replace(odo.find("config: DIR/pre.yaml"), 20, "config: DIR/pre.yaml, poses: odometry");
+  EXPECT_NE(error_of([&] {
+              parse_experiment(f.experiment("pt6", odo));
+            }).find("stages.pretrain[0].poses: its data is the experiment's"),
+            std::string::npos);
   EXPECT_EQ(same.stages[0].name, "simulate");
   // The report marks the runs that started from it.
   for (const PlannedFile& pf : p.files) write_file_atomically(pf.path, pf.text);
