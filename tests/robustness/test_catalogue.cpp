@@ -551,10 +551,10 @@ void run_on_own_disk(const fs::path& dir, const DiskRun& r) {
   EXPECT_EQ(read_file(dir / "listing.txt"), r.left) << "left on the disk";
 }
 
-TEST(Robustness, AFullDiskIsExit2WithOneLineAndNoTemporary) {
-  if (test::sh("unshare -rm true 2>&1").status != 0)
-    GTEST_SKIP() << "unshare -rm (user and mount namespaces) is not available here";
-  const fs::path dir = test::cli_temp("robustness_full");
+// A fresh folder with an empty `disk/` (the mount point), a one-clip dataset `ds/` whose two frames
+// have labels, and predictions `pred/` of them.
+fs::path own_disk_fixture(const std::string& tag) {
+  const fs::path dir = test::cli_temp("robustness_" + tag);
   fs::remove_all(dir);
   fs::create_directories(dir / "disk");
   const fs::path gt = dataset(dir);
@@ -562,14 +562,26 @@ TEST(Robustness, AFullDiskIsExit2WithOneLineAndNoTemporary) {
     labels(gt / "c0" / f / "labels.npz");
     labels(dir / "pred" / "c0" / f / "labels.npz");
   }
+  return dir;
+}
+
+// The arguments of a dataset simulated onto the fixture's disk, and of its labels' evaluation
+// written there.
+std::string simulate_onto_disk(const fs::path& dir) {
+  return "simulate --config " + q(kConfigs / "data" / "home_smoke.yaml") + " --out " + q(dir / "disk" / "ds");
+}
+std::string eval_onto_disk(const fs::path& dir) {
+  return "eval --gt " + q(dir / "ds") + " --pred " + q(dir / "pred") + " --out " + q(dir / "disk" / "r.json");
+}
+
+TEST(Robustness, AFullDiskIsExit2WithOneLineAndNoTemporary) {
+  if (test::sh("unshare -rm true 2>&1").status != 0)
+    GTEST_SKIP() << "unshare -rm (user and mount namespaces) is not available here";
+  const fs::path dir = own_disk_fixture("full");
   const std::string small = "mount -t tmpfs -o size=3m tmpfs";
-  run_on_own_disk(dir,
-                  {"simulate", small, "",
-                   "simulate --config " + q(kConfigs / "data" / "home_smoke.yaml") + " --out " + q(dir / "disk" / "ds"),
-                   "No space left on device", ""});
-  run_on_own_disk(dir, {"eval", small, "head -c 4M /dev/zero > " + q(dir / "disk" / "fill") + " 2>/dev/null; ",
-                        "eval --gt " + q(gt) + " --pred " + q(dir / "pred") + " --out " + q(dir / "disk" / "r.json"),
-                        (dir / "disk" / "r.json").string(), "fill\n"});
+  run_on_own_disk(dir, {"simulate", small, "", simulate_onto_disk(dir), "No space left on device", ""});
+  const std::string fill = "head -c 4M /dev/zero > " + q(dir / "disk" / "fill") + " 2>/dev/null; ";
+  run_on_own_disk(dir, {"eval", small, fill, eval_onto_disk(dir), (dir / "disk" / "r.json").string(), "fill\n"});
   fs::remove_all(dir);
 }
 
@@ -578,22 +590,10 @@ TEST(Robustness, AFullDiskIsExit2WithOneLineAndNoTemporary) {
 TEST(Robustness, AReadOnlyDiskIsExit2WithOneLineAndNothingChanged) {
   if (test::sh("unshare -rm true 2>&1").status != 0)
     GTEST_SKIP() << "unshare -rm (user and mount namespaces) is not available here";
-  const fs::path dir = test::cli_temp("robustness_ro");
-  fs::remove_all(dir);
-  fs::create_directories(dir / "disk");
-  const fs::path gt = dataset(dir);
-  for (const char* f : {"000000", "000001"}) {
-    labels(gt / "c0" / f / "labels.npz");
-    labels(dir / "pred" / "c0" / f / "labels.npz");
-  }
+  const fs::path dir = own_disk_fixture("ro"), gt = dir / "ds";
   const std::string ro = "mount -t tmpfs -o size=64m,ro tmpfs";
-  run_on_own_disk(dir,
-                  {"simulate", ro, "",
-                   "simulate --config " + q(kConfigs / "data" / "home_smoke.yaml") + " --out " + q(dir / "disk" / "ds"),
-                   "Read-only file system", ""});
-  run_on_own_disk(dir, {"eval", ro, "",
-                        "eval --gt " + q(gt) + " --pred " + q(dir / "pred") + " --out " + q(dir / "disk" / "r.json"),
-                        (dir / "disk").string(), ""});
+  run_on_own_disk(dir, {"simulate", ro, "", simulate_onto_disk(dir), "Read-only file system", ""});
+  run_on_own_disk(dir, {"eval", ro, "", eval_onto_disk(dir), (dir / "disk").string(), ""});
   run_on_own_disk(
       dir, {"run", ro, "cd " + q(hocc::test::source_dir()) + " && ",
             "run --config " + q(kConfigs / "experiments" / "smoke.yaml") + " --out-dir " + q(dir / "disk" / "out"),
