@@ -1,5 +1,6 @@
 #include "data/pcd_header.h"
 
+#include <cctype>
 #include <cstring>
 #include <map>
 
@@ -87,6 +88,30 @@ PcdHeader check_pcd(const std::string& bytes, const std::string& where) {
   }
   if (!have_data) fail("header has no DATA line");
   h.body_offset = pos;
+  // PCL's reader does not stop at DATA: it goes on reading lines, skipping empty ones and comments,
+  // and takes one whose first word begins with a keyword for header (a second FIELDS, say, then
+  // indexes fields that are not there: a crash found by libFuzzer, tests/fuzz/). Such a body is
+  // refused; a binary body whose first bytes happen to spell a keyword is one of them.
+  for (size_t q = pos; q < bytes.size();) {
+    size_t e = bytes.find('\n', q);
+    if (e == std::string::npos) e = bytes.size();
+    const std::string l = bytes.substr(q, e - q);
+    q = e + 1;
+    if (l.empty()) continue;
+    size_t a = 0;
+    while (a < l.size() && std::isspace(static_cast<unsigned char>(l[a]))) ++a;
+    size_t b = a;
+    while (b < l.size() && !std::isspace(static_cast<unsigned char>(l[b]))) ++b;
+    const std::string word = l.substr(a, b - a);
+    if (word.rfind('#', 0) == 0) continue;
+    static const char* kRead[] = {"VERSION", "FIELDS", "COLUMNS",   "SIZE",   "TYPE", "COUNT",
+                                  "WIDTH",   "HEIGHT", "VIEWPOINT", "POINTS", "DATA"};
+    for (const char* k : kRead)
+      if (word.rfind(k, 0) == 0)
+        fail(std::string("body begins with a line that PCL's reader takes for header (") + k +
+             "): not a PCD file this reader can read safely");
+    break;
+  }
   for (const char* k : {"FIELDS", "SIZE", "TYPE", "WIDTH", "HEIGHT", "POINTS"})
     if (!seen.count(k)) fail(std::string("header has no ") + k + " line");
 

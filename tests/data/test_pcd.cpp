@@ -86,6 +86,11 @@ TEST(Pcd, CorruptHeadersAndBodiesNameTheFileAndField) {
       {past_end, "runs past the end of the file"},
       {huge, "uncompressed size"},
       {header("1", "binary").replace(0, 0, "NOTAKEY 1\n"), "has no known keyword"},
+      // Header lines after DATA (found by libFuzzer, tests/fuzz/): PCL's reader read on past DATA,
+      // took the second FIELDS for header and crashed (SIGSEGV in `hocc info`).
+      {header("4", "binary") + "# .PCD t\nVERSION 0.7\nFIELDS\xe2" + "ce\nSZ" + std::string(27, '\x3f'),
+       "takes for header (VERSION)"},
+      {header("4", "binary") + "\n\n# c\n  DATA binary\n" + std::string(48, '\0'), "takes for header (DATA)"},
   };
   for (const auto& c : cases) {
     t.write(c.bytes);

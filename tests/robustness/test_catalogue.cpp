@@ -157,6 +157,12 @@ std::vector<Case> catalogue() {
         put(ds / "c0" / "000000" / "lidar.pcd", pcd_header("1") + body);
       }),
       {"DIR/ds/c0/000000/lidar.pcd: point 0 has a NaN"});
+  // libFuzzer's input (tests/fuzz/): header lines in the body made PCL's reader crash (SIGSEGV).
+  add(c, "info/PCD header lines after DATA", info([](const fs::path& ds) {
+        put(ds / "c0" / "000000" / "lidar.pcd",
+            pcd_header("4") + "# .PCD t\nVERSION 0.7\nFIELDS ce\nSZ" + std::string(27, '?'));
+      }),
+      {"DIR/ds/c0/000000/lidar.pcd: PCD body begins with a line that PCL's reader takes for header"});
   add(c, "info/truncated image", info([](const fs::path& ds) {
         const fs::path p = ds / "c0" / "000001" / "front.png";
         put(p, read_file(p).substr(0, 40));
