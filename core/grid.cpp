@@ -26,7 +26,8 @@ GridSpec GridSpec::from_range(const Eigen::Vector3d& min_m, const Eigen::Vector3
   for (int a = 0; a < 3; ++a) {
     const double n = (max_m[a] - min_m[a]) / voxel_m;
     const double r = std::round(n);
-    if (!(max_m[a] > min_m[a]) || std::abs(n - r) > 1e-6 * std::max(1.0, r))
+    // An infinite bound (`.inf` in YAML, found by libFuzzer) is no whole number of voxels either.
+    if (!std::isfinite(n) || !(max_m[a] > min_m[a]) || std::abs(n - r) > 1e-6 * std::max(1.0, r))
       throw InputError(where + ": range along axis " + "xyz"[a] + " [" + std::to_string(min_m[a]) + ", " +
                        std::to_string(max_m[a]) + "] is not a positive whole number of " + std::to_string(voxel_m) +
                        " m voxels");

@@ -184,6 +184,27 @@ PcdHeader check_pcd(const std::string& bytes, const std::string& where) {
     // Every value is at least one character and a separator.
     if (h.points * values > body / 2 + 1)
       fail("body has " + std::to_string(body) + " bytes, too few for POINTS " + std::to_string(h.points) + " in ascii");
+    // PCL's ascii reader indexes the words of a line without counting them: a short line made it
+    // read past them (SIGSEGV found by libFuzzer, tests/fuzz/). Each of the POINTS lines it reads
+    // (blank ones skipped) must have every value.
+    uint64_t rows = 0, line_no = 0;
+    for (size_t q = h.body_offset; q < bytes.size() && rows < h.points; ++line_no) {
+      size_t e = bytes.find('\n', q);
+      if (e == std::string::npos) e = bytes.size();
+      const std::string l = bytes.substr(q, e - q);
+      q = e + 1;
+      bool blank = true;
+      for (char c : l) blank = blank && std::isspace(static_cast<unsigned char>(c));
+      if (blank) continue;
+      const size_t words = tokens_of(l).size();
+      if (words < values)
+        fail("ascii body line " + std::to_string(line_no + 1) + " has " + std::to_string(words) +
+             " values; FIELDS x COUNT is " + std::to_string(values));
+      ++rows;
+    }
+    if (rows < h.points)
+      fail("ascii body has " + std::to_string(rows) + " lines for POINTS " + std::to_string(h.points) +
+           " (truncated?)");
   }
   return h;
 }

@@ -91,6 +91,9 @@ TEST(Pcd, CorruptHeadersAndBodiesNameTheFileAndField) {
       {header("4", "binary") + "# .PCD t\nVERSION 0.7\nFIELDS\xe2" + "ce\nSZ" + std::string(27, '\x3f'),
        "takes for header (VERSION)"},
       {header("4", "binary") + "\n\n# c\n  DATA binary\n" + std::string(48, '\0'), "takes for header (DATA)"},
+      // A short ascii line (libFuzzer): PCL indexed words that were not there (SIGSEGV).
+      {header("3", "ascii") + "0.5 1.25\n2 0 0.75\n1 2 3\n", "ascii body line 1 has 2 values; FIELDS x COUNT is 3"},
+      {header("3", "ascii") + "0.5 1.25 3 4 5 6 7 8 9 10 11\n\n2 0 0.75\n", "ascii body has 2 lines for POINTS 3"},
   };
   for (const auto& c : cases) {
     t.write(c.bytes);
