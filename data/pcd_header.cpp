@@ -66,6 +66,7 @@ PcdHeader check_pcd(const std::string& bytes, const std::string& where) {
   while (pos < bytes.size() && !have_data) {
     size_t end = bytes.find('\n', pos);
     if (end == std::string::npos) fail("header has no DATA line");
+    const size_t pos_line = pos;
     std::string line = bytes.substr(pos, end - pos);
     pos = end + 1;
     if (!line.empty() && line.back() == '\r') line.pop_back();
@@ -74,6 +75,9 @@ PcdHeader check_pcd(const std::string& bytes, const std::string& where) {
       if ((static_cast<unsigned char>(c) < 0x20 && c != '\t' && c != '\r') || c == 0x7f)
         fail("header line '" + line.substr(0, 40) + "' has a control character");
     std::vector<std::string> t = tokens_of(line);
+    // PCL skips only truly empty lines: one of blanks (a CRLF file's empty line is "\r") it trims
+    // to nothing, takes for the end of the header and reads no FIELDS (a SIGSEGV found by libFuzzer).
+    if (t.empty() && end > pos_line) fail("header has a line of only blanks before DATA");
     if (t.empty() || t[0][0] == '#') continue;
     static const char* kKnown[] = {"VERSION", "FIELDS", "SIZE",      "TYPE",   "COUNT",
                                    "WIDTH",   "HEIGHT", "VIEWPOINT", "POINTS", "DATA"};

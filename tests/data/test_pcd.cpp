@@ -94,6 +94,11 @@ TEST(Pcd, CorruptHeadersAndBodiesNameTheFileAndField) {
       // A short ascii line (libFuzzer): PCL indexed words that were not there (SIGSEGV).
       {header("3", "ascii") + "0.5 1.25\n2 0 0.75\n1 2 3\n", "ascii body line 1 has 2 values; FIELDS x COUNT is 3"},
       {header("3", "ascii") + "0.5 1.25 3 4 5 6 7 8 9 10 11\n\n2 0 0.75\n", "ascii body has 2 lines for POINTS 3"},
+      // A header line of blanks only (libFuzzer): PCL trimmed it to nothing, ended its header there
+      // with no FIELDS and crashed (SIGSEGV); a CRLF file's empty line ("\r") is such a line.
+      {"\r\r\r\r\n" + header("1", "binary") + binary_body(1), "a line of only blanks before DATA"},
+      {header("1", "binary").replace(0, 0, "# c\r\n\r\n") + binary_body(1), "a line of only blanks before DATA"},
+      {header("1", "binary").replace(0, 0, " \t \n") + binary_body(1), "a line of only blanks before DATA"},
   };
   for (const auto& c : cases) {
     t.write(c.bytes);
