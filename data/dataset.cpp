@@ -152,44 +152,45 @@ Dataset Dataset::open(const fs::path& root) {
   d.classes_ = ClassSet::load(root / "classes.yaml");
   d.rig_ = Rig::load(root / "rig.yaml");
 
-  for (const auto& name : d.meta_.clips) {
-    const fs::path cj = root / name / "clip.json";
-    const std::string where = cj.string();
-    if (!fs::exists(cj)) throw InputError(where + ": clip '" + name + "' has no clip.json");
-    const json j = read_json(cj);
-    ClipInfo c;
-    c.name = name;
-    if (j.contains("scene") && j["scene"].is_string()) c.scene = j["scene"].get<std::string>();
-    const json& frames = jget(j, "frames", where);
-    if (!frames.is_array() || frames.empty()) throw InputError(where + ": 'frames' must be a non-empty list");
-    std::set<std::string> ids;
-    for (size_t i = 0; i < frames.size(); ++i) {
-      const json& f = frames[i];
-      FrameInfo fi;
-      const std::string fw = where + ": frames[" + std::to_string(i) + "]";
-      const json& id = jget(f, "id", fw);
-      if (!id.is_string() || id.get<std::string>().empty()) throw InputError(fw + ": 'id' must be a non-empty string");
-      fi.id = id.get<std::string>();
-      if (!is_safe_name(fi.id))  // frame ids are folder names: none may leave the clip
-        throw InputError(fw + ": 'id' '" + fi.id + "': expected " + kSafeNameRule);
-      if (!ids.insert(fi.id).second) throw InputError(fw + ": frame id '" + fi.id + "' is used twice");
-      const std::string fw2 = where + ": frame " + fi.id;
-      fi.timestamp_s = jnum(f, "timestamp_s", fw2);
-      if (!c.frames.empty() && !(fi.timestamp_s > c.frames.back().timestamp_s))
-        throw InputError(fw2 + ": timestamp_s must increase from frame to frame");
-      fi.T_world_from_ego = jpose(f, "T_world_from_ego", fw2);
-      fi.T_world_from_ego_odom =
-          f.contains("T_world_from_ego_odom") ? jpose(f, "T_world_from_ego_odom", fw2) : fi.T_world_from_ego;
-      if (f.contains("T_ego_from_rig")) {
-        fi.T_ego_from_rig = jpose(f, "T_ego_from_rig", fw2);
-        if (fi.T_ego_from_rig.translation().norm() > 1e-9)
-          throw InputError(fw2 + ": T_ego_from_rig must be a pure rotation (head tilt)");
-      }
-      c.frames.push_back(std::move(fi));
-    }
-    d.clips_.push_back(std::move(c));
-  }
+  for (const auto& name : d.meta_.clips) d.clips_.push_back(read_clip(root / name / "clip.json", name));
   return d;
+}
+
+ClipInfo Dataset::read_clip(const fs::path& cj, const std::string& name) {
+  const std::string where = cj.string();
+  if (!fs::exists(cj)) throw InputError(where + ": clip '" + name + "' has no clip.json");
+  const json j = read_json(cj);
+  ClipInfo c;
+  c.name = name;
+  if (j.contains("scene") && j["scene"].is_string()) c.scene = j["scene"].get<std::string>();
+  const json& frames = jget(j, "frames", where);
+  if (!frames.is_array() || frames.empty()) throw InputError(where + ": 'frames' must be a non-empty list");
+  std::set<std::string> ids;
+  for (size_t i = 0; i < frames.size(); ++i) {
+    const json& f = frames[i];
+    FrameInfo fi;
+    const std::string fw = where + ": frames[" + std::to_string(i) + "]";
+    const json& id = jget(f, "id", fw);
+    if (!id.is_string() || id.get<std::string>().empty()) throw InputError(fw + ": 'id' must be a non-empty string");
+    fi.id = id.get<std::string>();
+    if (!is_safe_name(fi.id))  // frame ids are folder names: none may leave the clip
+      throw InputError(fw + ": 'id' '" + fi.id + "': expected " + kSafeNameRule);
+    if (!ids.insert(fi.id).second) throw InputError(fw + ": frame id '" + fi.id + "' is used twice");
+    const std::string fw2 = where + ": frame " + fi.id;
+    fi.timestamp_s = jnum(f, "timestamp_s", fw2);
+    if (!c.frames.empty() && !(fi.timestamp_s > c.frames.back().timestamp_s))
+      throw InputError(fw2 + ": timestamp_s must increase from frame to frame");
+    fi.T_world_from_ego = jpose(f, "T_world_from_ego", fw2);
+    fi.T_world_from_ego_odom =
+        f.contains("T_world_from_ego_odom") ? jpose(f, "T_world_from_ego_odom", fw2) : fi.T_world_from_ego;
+    if (f.contains("T_ego_from_rig")) {
+      fi.T_ego_from_rig = jpose(f, "T_ego_from_rig", fw2);
+      if (fi.T_ego_from_rig.translation().norm() > 1e-9)
+        throw InputError(fw2 + ": T_ego_from_rig must be a pure rotation (head tilt)");
+    }
+    c.frames.push_back(std::move(fi));
+  }
+  return c;
 }
 
 namespace {

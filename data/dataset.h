@@ -99,6 +99,9 @@ class Dataset {
   static Dataset open(const std::filesystem::path& root);
   /// True if `root` looks like a hocc dataset (has dataset.yaml).
   static bool is_dataset(const std::filesystem::path& root);
+  /// Reads and validates one clip's clip.json (frame ids, increasing timestamps in s, poses in the
+  /// world frame); `name` is the clip's folder name. open() reads every clip with it.
+  static ClipInfo read_clip(const std::filesystem::path& clip_json, const std::string& name);
 
   const std::filesystem::path& root() const { return root_; }
   const DatasetMeta& meta() const { return meta_; }

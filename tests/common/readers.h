@@ -29,6 +29,10 @@ inline void dataset(const std::filesystem::path& root) {
   for (const auto& c : ds.meta().clips) ds.clip(c);
 }
 
+/// One clip's clip.json, as Dataset::open reads each (without the rig's checks, which cost most of
+/// an open).
+inline void clip_json(const std::filesystem::path& f) { Dataset::read_clip(f, f.parent_path().filename().string()); }
+
 /// A report manifest, every result it names parsed (`hocc report`).
 inline void report_manifest(const std::filesystem::path& f) { render::report::read_manifest(f); }
 

@@ -36,7 +36,8 @@ void read() {
   if (kReader == "lidar_pcd") return test::readers::lidar_pcd(g_file);
   if (kReader == "data_config") return test::readers::data_config(g_file);
   if (kReader == "report_manifest") return test::readers::report_manifest(g_file);
-  test::readers::dataset(g_root);  // dataset_yaml, clip_json
+  if (kReader == "clip_json") return test::readers::clip_json(g_file);
+  test::readers::dataset(g_root);  // dataset_yaml
 }
 
 }  // namespace
@@ -73,8 +74,9 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
         fs::path(test::source_dir()) / "tests" / "robustness" / "corpus" / "manifest" / "seeds_and_reference.json",
         g_file);
   } else if (kReader == "dataset_yaml" || kReader == "clip_json") {
-    g_root = test::tiny_cli_dataset(g_dir / "ds");
-    g_file = kReader == "dataset_yaml" ? g_root / "dataset.yaml" : g_root / "c0" / "clip.json";
+    const fs::path root = test::tiny_cli_dataset(g_dir / "ds");
+    if (kReader == "dataset_yaml") g_root = root;  // its errors name the dataset
+    g_file = kReader == "dataset_yaml" ? root / "dataset.yaml" : root / "c0" / "clip.json";
   } else {
     std::fprintf(stderr, "fuzz: unknown reader '%s'\n", kReader.c_str());
     std::abort();

@@ -203,7 +203,9 @@ TEST(Fuzz, DatasetYamlAndClipJson) {
   const int runs = std::max(1, fuzz_runs() / 2);  // opening a dataset takes about 0.1 s
   Tally t = fuzz(root / "dataset.yaml", {read_file(root / "dataset.yaml")}, open_all, 3, runs, root.string());
   EXPECT_GT(t.rejected, t.runs / 4);
-  t = fuzz(root / "c0" / "clip.json", {read_file(root / "c0" / "clip.json")}, open_all, 4, runs, root.string());
+  const fs::path clip = root / "c0" / "clip.json";
+  t = fuzz(
+      clip, {read_file(clip)}, [&] { test::readers::clip_json(clip); }, 4, fuzz_runs(), clip.string());
   EXPECT_GT(t.rejected, t.runs / 4);
 }
 
