@@ -1,6 +1,7 @@
 #include "core/grid.h"
 
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 
 #include "core/config.h"
@@ -33,9 +34,13 @@ GridSpec GridSpec::from_range(const Eigen::Vector3d& min_m, const Eigen::Vector3
                        " m voxels");
     // Bounded up front: a typo in voxel_m would otherwise be accepted here and fail (or take all
     // memory) only in the stage that allocates the grid.
-    if (r > kMaxAxisVoxels)
-      throw InputError(where + ": " + std::to_string(static_cast<long long>(r)) + " voxels along axis " + "xyz"[a] +
-                       " (at most " + std::to_string(kMaxAxisVoxels) + "; is voxel_m in metres?)");
+    if (r > kMaxAxisVoxels) {
+      // Printed as a double: a count past int64 (found by libFuzzer) must not be cast to one.
+      char count[32];
+      std::snprintf(count, sizeof count, r < 1e12 ? "%.0f" : "%.3g", r);
+      throw InputError(where + ": " + count + " voxels along axis " + "xyz"[a] + " (at most " +
+                       std::to_string(kMaxAxisVoxels) + "; is voxel_m in metres?)");
+    }
     g.dims[a] = static_cast<int>(r);
   }
   if (int64_t(g.dims[0]) * g.dims[1] * g.dims[2] > kMaxVoxels)

@@ -1,6 +1,6 @@
 // GridSpec::from_range (core/grid.h): a range that is no finite whole number of voxels is an
 // InputError naming where it came from, before any arithmetic on it (an infinite bound, found by
-// libFuzzer, was cast to an integer: undefined behaviour).
+// libFuzzer, was cast to an integer: undefined behaviour), and so is a range of too many voxels.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -25,6 +25,17 @@ TEST(Grid, ARangeThatIsNotAFiniteWholeNumberOfVoxelsIsAnInputError) {
     EXPECT_NE(e.find("is not a positive whole number"), std::string::npos) << e;
   }
   EXPECT_THROW(GridSpec::from_range({-10, -10, -1.5}, {inf, 10, 0.9}, 0.1, "g"), InputError);
+}
+
+// A finite range of more voxels than an int64 holds (libFuzzer: its count was cast to one for the
+// message, undefined behaviour) and an ordinary too-large one, each named with its count.
+TEST(Grid, TooManyVoxelsAlongAnAxisIsAnInputErrorWithItsCount) {
+  std::string e = test::error_of([] {
+    GridSpec::from_range({-10, -1.6e25, -1.5}, {10, 10, 0.9}, 0.1, "d.yaml: grid");
+  });
+  EXPECT_NE(e.find("d.yaml: grid: 1.6e+26 voxels along axis y"), std::string::npos) << e;
+  e = test::error_of([] { GridSpec::from_range({-10, -10, -1.5}, {10, 10, 0.9}, 0.001, "d.yaml: grid"); });
+  EXPECT_NE(e.find("d.yaml: grid: 20000 voxels along axis x"), std::string::npos) << e;
 }
 
 }  // namespace
