@@ -5,7 +5,8 @@
 # committed corpus (tests/robustness/corpus/, configs/data/), and writes a table of executions,
 # coverage, corpus size and findings to OUT. A finding (a crash, a sanitizer report, an exception
 # that is not an InputError naming the file) is kept as build/fuzz/findings/<reader>/crash-*; the
-# script exits 1 when there is one. The grown corpora stay in build/fuzz/corpus/ (a rerun continues).
+# script exits 1 when this run found one (earlier runs' files are kept, not counted). The grown
+# corpora stay in build/fuzz/corpus/ (a rerun continues).
 # Usage: [JOBS=n] bench/robustness/fuzz.sh [SECONDS] [OUT] [READERS]
 #        (defaults: 1 target at a time, 600 s, results/robustness/libfuzzer.md, every reader)
 set -euo pipefail
@@ -29,7 +30,8 @@ fuzz_one() {  # fuzz_one READER: runs it, leaves its table row in build/fuzz/fin
   local bin=build/fuzz/tests/fuzz/fuzz_$1 log=build/fuzz/findings/$1.log
   mkdir -p "$work" "$findings"
   HOCC_FUZZ_SEED_DIR=$work "$bin" -runs=0 "$work" > /dev/null 2>&1
-  local start rc wall execs cov ft files crashes
+  local start rc wall execs cov ft files crashes stamp=build/fuzz/findings/$1.start
+  touch "$stamp"  # findings of earlier runs stay in $findings but are not this run's
   start=$(date +%s)
   set +e
   # -rss_limit_mb: a reader must bound its work by the input's size (a 2 GB allocation is a finding).
@@ -42,7 +44,7 @@ fuzz_one() {  # fuzz_one READER: runs it, leaves its table row in build/fuzz/fin
   cov=$(grep -o 'cov: [0-9]*' "$log" | tail -1 | grep -o '[0-9]*' || echo 0)
   ft=$(grep -o 'ft: [0-9]*' "$log" | tail -1 | grep -o '[0-9]*' || echo 0)
   files=$(find "$work" -type f | wc -l)
-  crashes=$(find "$findings" -type f | wc -l)
+  crashes=$(find "$findings" -type f -newer "$stamp" | wc -l)
   echo "| $r | $wall | $execs | $cov | $ft | $files | $crashes | $rc |" > "build/fuzz/findings/$r.row"
   if [ -t 2 ]; then echo "fuzz $r: $execs inputs in $wall s, coverage $cov, $crashes findings (exit $rc)" >&2; fi
 }
