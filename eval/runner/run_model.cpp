@@ -3,7 +3,6 @@
 #include <torch/torch.h>
 
 #include <cstdio>
-#include <sstream>
 
 #include "baselines/baselines.h"
 #include "core/atomic_file.h"
@@ -47,19 +46,19 @@ RunModel load_run_model(const fs::path& run_dir, const models::ModelContext& ctx
                         "checkpoint)"));
     std::fprintf(stderr, "hocc: %s has no model.pt (training unfinished); using checkpoint.pt\n", run_dir.c_str());
   }
-  // Read once: the hash names exactly the bytes that were loaded.
+  // Read once and loaded from that buffer (no stream copy): the hash names exactly the bytes that
+  // were loaded.
   const std::string bytes = read_file(r.weights);
   r.weights_hash = fnv1a_hex(bytes);
-  std::istringstream in(bytes);
   try {
+    torch::serialize::InputArchive a;
+    a.load_from(bytes.data(), bytes.size());
     if (checkpoint) {
-      torch::serialize::InputArchive a, am;
-      a.load_from(in);
+      torch::serialize::InputArchive am;
       a.read("model", am);
       r.model->load(am);
     } else {
-      std::shared_ptr<torch::nn::Module> m = r.model;
-      torch::load(m, in);
+      r.model->load(a);
     }
   } catch (const c10::Error& e) {
     throw InputError(
