@@ -117,16 +117,29 @@ const std::string& StageExecutor::build() {
   return opt_.build_id;
 }
 
-bool StageExecutor::resumes(const Stage& g) {
-  if (opt_.force || g.resume_from.empty() || !fs::exists(g.resume_from)) return false;
+StageStatus StageExecutor::status(const Stage& g) {
+  StageStatus st;
+  if (opt_.force) return st;
+  const bool marked = fs::exists(g.done);
+  const json done = marked ? read_json_or_null(g.done) : json();
+  const bool same_build = done.is_object() && done.value("build", "") == build();
+  if (marked && (same_build || opt_.reuse_stale)) {
+    st.what = StageStatus::kCached;
+    if (done.is_object() && done.contains("seconds") && done["seconds"].is_number())
+      st.seconds = done["seconds"].get<double>();
+    return st;
+  }
+  if (marked) st.note = "made by another hocc build: running it again (--reuse-stale-cache keeps it)";
+  if (g.resume_from.empty() || !fs::exists(g.resume_from)) return st;
   // Continuing another build's half-run would mix two builds' code in one model.
   const json started = read_json_or_null(started_marker(g));
-  if ((started.is_object() && started.value("build", "") == build()) || opt_.reuse_stale) return true;
-  std::fprintf(stderr,
-               "%s: %-8s was interrupted in another hocc build: starting it over "
-               "(--reuse-stale-cache continues it)\n",
-               opt_.tag.c_str(), g.name.c_str());
-  return false;
+  if ((started.is_object() && started.value("build", "") == build()) || opt_.reuse_stale) {
+    st.what = StageStatus::kResume;
+    st.note.clear();
+  } else {
+    st.note = "was interrupted in another hocc build: starting it over (--reuse-stale-cache continues it)";
+  }
+  return st;
 }
 
 RunResult StageExecutor::run(const Plan& plan) {
@@ -162,7 +175,16 @@ RunResult StageExecutor::run(const Plan& plan) {
         reach(i);
         continue;
       }
+      // A resumable stage's sittings add up: the .started marker keeps the seconds of those before.
+      json started = g.resume_from.empty() ? json() : read_json_or_null(started_marker(g));
+      const double before = started.is_object() && started.contains("seconds") && started["seconds"].is_number()
+                                ? started["seconds"].get<double>()
+                                : 0.0;
       if (o.status != 0) {
+        if (started.is_object()) {
+          started["seconds"] = before + o.seconds;
+          write_file_atomically(started_marker(g), started.dump() + "\n");
+        }
         std::fprintf(stderr, "%s: stage '%s' failed with exit status %d%s\n", opt_.tag.c_str(), g.name.c_str(),
                      o.status, where.c_str());
         if (!o.last_line.empty()) std::fprintf(stderr, "%s: its log ends: %s\n", opt_.tag.c_str(), o.last_line.c_str());
@@ -174,9 +196,9 @@ RunResult StageExecutor::run(const Plan& plan) {
         pending.clear();
         return false;
       }
-      timings[g.name] = {{"seconds", o.seconds}, {"output", g.out.string()}, {"hash", g.hash}};
-      write_file_atomically(g.done,
-                            json({{"stage", g.name}, {"seconds", o.seconds}, {"build", build()}}).dump() + "\n");
+      const double seconds = before + o.seconds;
+      timings[g.name] = {{"seconds", seconds}, {"output", g.out.string()}, {"hash", g.hash}};
+      write_file_atomically(g.done, json({{"stage", g.name}, {"seconds", seconds}, {"build", build()}}).dump() + "\n");
       write_file_atomically(timings_file, timings.dump(1) + "\n");  // read by the report stage
       std::fprintf(stderr, "%s: %-8s done in %.1f s%s\n", opt_.tag.c_str(), g.name.c_str(), o.seconds, where.c_str());
       reach(i);
@@ -192,24 +214,19 @@ RunResult StageExecutor::run(const Plan& plan) {
                    opt_.tag.c_str(), g.name.c_str());
       break;
     }
-    const bool marked = fs::exists(g.done);
-    const json done = marked ? read_json_or_null(g.done) : json();
-    const bool same_build = done.is_object() && done.value("build", "") == build();
-    if (!opt_.force && marked && !same_build && !opt_.reuse_stale)
-      std::fprintf(stderr, "%s: %-8s made by another hocc build: running it again (--reuse-stale-cache keeps it)\n",
-                   opt_.tag.c_str(), g.name.c_str());
-    if (!opt_.force && marked && (same_build || opt_.reuse_stale)) {
+    const StageStatus st = status(g);
+    if (!st.note.empty()) std::fprintf(stderr, "%s: %-8s %s\n", opt_.tag.c_str(), g.name.c_str(), st.note.c_str());
+    if (st.what == StageStatus::kCached) {
       std::fprintf(stderr, "%s: %-8s cached (%s)\n", opt_.tag.c_str(), g.name.c_str(), g.out.c_str());
       // The time it took when it ran (the marker keeps it), so the report's timings stay whole.
-      if (done.is_object() && done.contains("seconds") && done["seconds"].is_number())
-        timings[g.name] = {
-            {"seconds", done["seconds"]}, {"output", g.out.string()}, {"hash", g.hash}, {"cached", true}};
+      if (st.seconds >= 0)
+        timings[g.name] = {{"seconds", st.seconds}, {"output", g.out.string()}, {"hash", g.hash}, {"cached", true}};
       reach(i);
       continue;
     }
     // The report reads the manifest, which needs every stage before it settled.
     if (g.needs_manifest && !settle()) return res;
-    const bool resume = resumes(g);
+    const bool resume = st.what == StageStatus::kResume;
     Stage launched = g;
     if (resume) launched.args.insert(launched.args.end(), g.resume_args.begin(), g.resume_args.end());
     std::fprintf(stderr, "%s: %-8s %s: hocc", opt_.tag.c_str(), g.name.c_str(), resume ? "resuming" : "running");

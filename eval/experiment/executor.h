@@ -36,7 +36,8 @@ struct RunResult {
   std::filesystem::path output;  ///< absolute: the last stage's index.html when it has one, else its output
 };
 
-/// The marker a resumable stage's output gets when it starts: JSON {stage, build}.
+/// The marker a resumable stage's output gets when it starts: JSON {stage, build[, seconds]}, where
+/// seconds add up the sittings that ended unfinished (the `.done` marker then holds the total).
 inline std::filesystem::path started_marker(const Stage& s) { return s.out / ".started"; }
 
 class Executor {
@@ -87,6 +88,14 @@ struct RunOptions {
   std::function<int(const Stage& stage)> launch;
 };
 
+/// What StageExecutor::run would do with a stage now (`hocc run --plan` shows it).
+struct StageStatus {
+  enum What { kCached, kRun, kResume } what = kRun;
+  /// Why a stage with an earlier output runs anyway ("made by another hocc build: ..."), or "".
+  std::string note;
+  double seconds = -1;  ///< kCached: how long it took when it ran (-1: its marker does not say)
+};
+
 /// Runs the plan's stages that are not cached with a launcher (default: child processes here, one
 /// at a time), printing one line per stage on stderr ("hocc run: ...") and writing
 /// OUT_DIR/timings.json ({stage name: {seconds, output, hash[, cached]}}) as it goes.
@@ -94,10 +103,11 @@ class StageExecutor : public Executor {
  public:
   explicit StageExecutor(RunOptions opt = {}, std::shared_ptr<Launcher> launcher = nullptr);
   RunResult run(const Plan& plan) override;
+  /// What run() would do with `stage` (the cache and resume rules above); reads, writes nothing.
+  StageStatus status(const Stage& stage);
 
  private:
   const std::string& build();
-  bool resumes(const Stage& stage);  ///< whether an interrupted run of `stage` is continued
   RunOptions opt_;
   std::shared_ptr<Launcher> launcher_;
 };

@@ -104,6 +104,14 @@ TEST(Cli, RunSmokeExperimentEndToEndThenFromCache) {
   const std::string cmd = "cd " + hocc::test::source_dir() + " && " + hocc::test::hocc_exe() + " run --config " + cfg +
                           " --out-dir " + out.string() + " 2>&1";
   auto run_in_source = [&]() { return sh(cmd); };
+  // --plan says what a run would do and writes nothing.
+  const std::string plan_cmd = cmd.substr(0, cmd.size() - 5) + " --plan 2>&1";
+  const Result planned = sh(plan_cmd);
+  ASSERT_EQ(planned.status, 0) << planned.output;
+  EXPECT_NE(planned.output.find("  train                          runs "), std::string::npos) << planned.output;
+  EXPECT_NE(planned.output.find("0 cached (0.0 h when they ran), 6 to run (0 resume"), std::string::npos)
+      << planned.output;
+  EXPECT_FALSE(fs::exists(out)) << "--plan wrote its out dir";
   const Result first = run_in_source();
   ASSERT_EQ(first.status, 0) << first.output;
   const std::string last_line = first.output.substr(first.output.rfind('\n', first.output.size() - 2) + 1);
@@ -124,6 +132,10 @@ TEST(Cli, RunSmokeExperimentEndToEndThenFromCache) {
   for (const char* st : {"simulate", "annotate", "train", "predict", "eval", "report"})
     EXPECT_NE(second.output.find(std::string("hocc run: ") + st), std::string::npos) << st;
   EXPECT_EQ(second.output.find("running:"), std::string::npos) << "second run re-ran a stage:\n" << second.output;
+  const Result replanned = sh(plan_cmd);
+  EXPECT_NE(replanned.output.find("  train                          cached "), std::string::npos) << replanned.output;
+  EXPECT_NE(replanned.output.find(" cached ("), std::string::npos) << replanned.output;
+  EXPECT_NE(replanned.output.find("h when they ran), 0 to run (0 resume"), std::string::npos) << replanned.output;
 
   // Same config and seed, two processes at once: the same weights, byte for byte. Side by side
   // and 12 steps long because that is how the thread races this guards against (parallel float

@@ -272,18 +272,61 @@ TEST(LocalExecutor, AnInterruptedTrainingContinuesFromItsCheckpointInTheSameBuil
   EXPECT_FALSE(fs::exists(train.out / "loss.csv"));
   EXPECT_NE(log.find("hocc run: train    was interrupted in another hocc build: starting it over"), std::string::npos)
       << log;
-  EXPECT_EQ(nlohmann::json::parse(read_file(started_marker(train)))["build"], "build-b");
+  const auto started = nlohmann::json::parse(read_file(started_marker(train)));
+  EXPECT_EQ(started["build"], "build-b");
+  EXPECT_TRUE(started["seconds"].is_number()) << started.dump();  // the killed sitting's
+  // The sittings add up in the .done marker.
+  write_file_atomically(started_marker(train), "{\"stage\": \"train\", \"build\": \"build-b\", \"seconds\": 100}\n");
   f.status.clear();
   r = f.run("build-c", false, /*reuse_stale=*/true);
   EXPECT_EQ(r.status, 0);
   EXPECT_TRUE(has_resume());
-  EXPECT_TRUE(fs::exists(train.done));
+  ASSERT_TRUE(fs::exists(train.done));
+  EXPECT_GE(nlohmann::json::parse(read_file(train.done))["seconds"].get<double>(), 100.0);
 
   // --force starts over even from a checkpoint of this build.
   write_file_atomically(train.resume_from, "state\n");
   EXPECT_EQ(f.run("build-c", /*force=*/true).status, 0);
   EXPECT_FALSE(has_resume());
   EXPECT_FALSE(fs::exists(train.resume_from));
+}
+
+// What `hocc run --plan` shows: the same rules as run(), read without writing anything.
+TEST(LocalExecutor, StatusSaysWhatARunWouldDoWithEachStage) {
+  Fixture f("status", /*gate=*/false);
+  const auto status = [&f](const std::string& build, size_t i, bool reuse_stale = false) {
+    RunOptions o;
+    o.build_id = build;
+    o.reuse_stale = reuse_stale;
+    return StageExecutor(o).status(f.plan.stages[i]);
+  };
+  const size_t train = 2;
+  ASSERT_EQ(f.plan.stages[train].kind, "train");
+  EXPECT_EQ(status("build-a", train).what, StageStatus::kRun);
+  EXPECT_FALSE(fs::exists(f.plan.out_dir)) << "status wrote the out dir";
+  ASSERT_EQ(f.run("build-a").status, 0);
+  write_file_atomically(f.plan.stages[train].done,
+                        "{\"stage\": \"train\", \"seconds\": 12.5, \"build\": \"build-a\"}\n");
+  StageStatus st = status("build-a", train);
+  EXPECT_EQ(st.what, StageStatus::kCached);
+  EXPECT_DOUBLE_EQ(st.seconds, 12.5);
+  EXPECT_TRUE(st.note.empty());
+  st = status("build-b", train);
+  EXPECT_EQ(st.what, StageStatus::kRun);
+  EXPECT_NE(st.note.find("made by another hocc build"), std::string::npos) << st.note;
+  EXPECT_EQ(status("build-b", train, /*reuse_stale=*/true).what, StageStatus::kCached);
+  // Interrupted after a checkpoint: resumed by its own build, started over by another.
+  fs::remove(f.plan.stages[train].done);
+  f.status["train"] = 130;
+  ASSERT_EQ(f.run("build-a").status, 130);
+  EXPECT_EQ(status("build-a", train).what, StageStatus::kResume);
+  st = status("build-b", train);
+  EXPECT_EQ(st.what, StageStatus::kRun);
+  EXPECT_NE(st.note.find("interrupted in another hocc build"), std::string::npos) << st.note;
+  RunOptions forced;
+  forced.build_id = "build-a";
+  forced.force = true;
+  EXPECT_EQ(StageExecutor(forced).status(f.plan.stages[0]).what, StageStatus::kRun);
 }
 
 namespace {
