@@ -70,10 +70,15 @@ void write_png(const fs::path& path, const cv::Mat& image) {
 }
 
 std::string read_file(const fs::path& path) {
+  // A folder opens as a file on Linux and then fails its first read, which `ss << rdbuf()` turns
+  // into an empty result (found by libFuzzer through a config's `base: /`).
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) throw InputError(path.string() + ": is a folder, not a file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path.string() + ": cannot open (missing or unreadable)");
   std::ostringstream ss;
   ss << in.rdbuf();
+  if (in.bad()) throw InputError(path.string() + ": read failed");
   return ss.str();
 }
 

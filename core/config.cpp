@@ -3,6 +3,7 @@
 
 #include <set>
 
+#include "core/atomic_file.h"
 #include "core/config_base.h"
 
 namespace hocc {
@@ -53,14 +54,7 @@ ConfigNode with_bases(const YAML::Node& doc, const std::string& file) {
 
 ConfigNode ConfigNode::load_file(const std::filesystem::path& path) {
   if (!std::filesystem::exists(path)) throw InputError(path.string() + ": config file not found");
-  YAML::Node doc;
-  try {
-    doc = YAML::LoadFile(path.string());
-  } catch (const YAML::Exception& e) {
-    throw InputError(detail::yaml_error(path.string(), e));
-  }
-  detail::check_unique_keys(doc, path.string());
-  return with_bases(doc, path.string());
+  return parse(read_file(path), path.string());
 }
 
 ConfigNode ConfigNode::parse(const std::string& text, const std::string& source) {

@@ -30,9 +30,10 @@ bool has_base(const YAML::Node& doc) { return doc.IsMap() && doc["base"]; }
 
 YAML::Node load_yaml(const fs::path& p, const std::string& where) {
   if (!fs::exists(p)) throw InputError(where + ": base file '" + p.string() + "' not found");
+  if (fs::is_directory(p)) throw InputError(where + ": base '" + p.string() + "' is a folder, not a config file");
   YAML::Node doc;
   try {
-    doc = YAML::LoadFile(p.string());
+    doc = YAML::Load(read_file(p));
   } catch (const YAML::Exception& e) {
     throw InputError(detail::yaml_error(p.string(), e) + " (via base of " + where + ")");
   }

@@ -188,7 +188,7 @@ YAML::Node provenance_node(const fs::path& root) {
   const fs::path p = root / "dataset.yaml";
   YAML::Node y;
   try {
-    y = YAML::LoadFile(p.string());
+    y = YAML::Load(read_file(p));
   } catch (const YAML::Exception& e) {
     throw InputError(p.string() + ": cannot read: " + e.what());
   }

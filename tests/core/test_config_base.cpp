@@ -98,6 +98,21 @@ TEST_F(ConfigBase, ErrorsNameTheFileAndItsBases) {
   EXPECT_NE(e4.find(top.string() + " (base " + (dir_ / "typed.yaml").string() + "): seed"), std::string::npos) << e4;
 }
 
+// A base (or a config) that is a folder (libFuzzer: `base: /` escaped as std::ios_base::failure
+// from yaml-cpp's file reader): an InputError naming the folder, whichever reader meets it.
+TEST_F(ConfigBase, AFolderIsNotAConfigFile) {
+  for (const std::string& base : {std::string("/"), std::string("sub")}) {
+    const fs::path f = write("folder_base.yaml", "base: " + base + "\na: 1\n");
+    EXPECT_THROW(ConfigNode::load_file(f), hocc::InputError) << base;
+    EXPECT_THROW(hocc::resolve_config_text(f), hocc::InputError) << base;
+    const std::string e = error_of([&] { hocc::resolve_config_text(f); });
+    EXPECT_EQ(e.rfind(f.string() + ": base '", 0), 0u) << e;
+    EXPECT_NE(e.find("' is a folder, not a config file"), std::string::npos) << e;
+  }
+  EXPECT_THROW(ConfigNode::load_file(dir_ / "sub"), hocc::InputError);
+  EXPECT_EQ(error_of([&] { hocc::read_file(dir_ / "sub"); }), (dir_ / "sub").string() + ": is a folder, not a file");
+}
+
 TEST_F(ConfigBase, TextIsTheFilesBytesWithoutBaseAndTheMergedDocumentWithIt) {
   const std::string plain = "# a comment the bytes keep\na:   1   # spacing kept\n";
   const fs::path p = write("plain.yaml", plain);
