@@ -11,6 +11,7 @@ using json = nlohmann::json;
 
 json read_json_file(const std::filesystem::path& p, const std::string& what) {
   if (!std::filesystem::exists(p)) throw InputError(what + ": " + p.string() + ": file missing");
+  if (std::filesystem::is_directory(p)) throw InputError(what + ": " + p.string() + ": is a folder, not a file");
   return parse_json(read_file(p), what + ": " + p.string());
 }
 
