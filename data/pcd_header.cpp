@@ -34,6 +34,15 @@ std::vector<std::string> tokens_of(const std::string& line) {
   return out;
 }
 
+// The line of `bytes` that starts at *pos (without its '\n'); *pos moves past it.
+std::string next_line(const std::string& bytes, size_t* pos) {
+  size_t end = bytes.find('\n', *pos);
+  if (end == std::string::npos) end = bytes.size();
+  std::string line = bytes.substr(*pos, end - *pos);
+  *pos = end + 1;
+  return line;
+}
+
 // A non-negative decimal integer no larger than `max`, digits only (no sign, no exponent).
 bool parse_count(const std::string& s, uint64_t max, uint64_t& out) {
   if (s.empty() || s.size() > 20) return false;
@@ -64,11 +73,9 @@ PcdHeader check_pcd(const std::string& bytes, const std::string& where) {
   size_t pos = 0;
   bool have_data = false;
   while (pos < bytes.size() && !have_data) {
-    size_t end = bytes.find('\n', pos);
-    if (end == std::string::npos) fail("header has no DATA line");
-    const size_t pos_line = pos;
-    std::string line = bytes.substr(pos, end - pos);
-    pos = end + 1;
+    if (bytes.find('\n', pos) == std::string::npos) fail("header has no DATA line");
+    std::string line = next_line(bytes, &pos);
+    const bool empty = line.empty();  // PCL skips only these (below)
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.find('\0') != std::string::npos) fail("header has a NUL byte (not a PCD file?)");
     for (char c : line)
@@ -77,7 +84,7 @@ PcdHeader check_pcd(const std::string& bytes, const std::string& where) {
     std::vector<std::string> t = tokens_of(line);
     // PCL skips only truly empty lines: one of blanks (a CRLF file's empty line is "\r") it trims
     // to nothing, takes for the end of the header and reads no FIELDS (a SIGSEGV found by libFuzzer).
-    if (t.empty() && end > pos_line) fail("header has a line of only blanks before DATA");
+    if (t.empty() && !empty) fail("header has a line of only blanks before DATA");
     if (t.empty() || t[0][0] == '#') continue;
     static const char* kKnown[] = {"VERSION", "FIELDS", "SIZE",      "TYPE",   "COUNT",
                                    "WIDTH",   "HEIGHT", "VIEWPOINT", "POINTS", "DATA"};
@@ -97,10 +104,7 @@ PcdHeader check_pcd(const std::string& bytes, const std::string& where) {
   // indexes fields that are not there: a crash found by libFuzzer, tests/fuzz/). Such a body is
   // refused; a binary body whose first bytes happen to spell a keyword is one of them.
   for (size_t q = pos; q < bytes.size();) {
-    size_t e = bytes.find('\n', q);
-    if (e == std::string::npos) e = bytes.size();
-    const std::string l = bytes.substr(q, e - q);
-    q = e + 1;
+    const std::string l = next_line(bytes, &q);
     if (l.empty()) continue;
     size_t a = 0;
     while (a < l.size() && std::isspace(static_cast<unsigned char>(l[a]))) ++a;
@@ -193,10 +197,7 @@ PcdHeader check_pcd(const std::string& bytes, const std::string& where) {
     // (blank ones skipped) must have every value.
     uint64_t rows = 0, line_no = 0;
     for (size_t q = h.body_offset; q < bytes.size() && rows < h.points; ++line_no) {
-      size_t e = bytes.find('\n', q);
-      if (e == std::string::npos) e = bytes.size();
-      const std::string l = bytes.substr(q, e - q);
-      q = e + 1;
+      const std::string l = next_line(bytes, &q);
       bool blank = true;
       for (char c : l) blank = blank && std::isspace(static_cast<unsigned char>(c));
       if (blank) continue;
