@@ -312,8 +312,15 @@ cv::Mat Dataset::read_self_mask(const std::string& clip, const std::string& fram
                      std::to_string(cam.model.height));
   double hi = 0;
   cv::minMaxLoc(m, nullptr, &hi);
-  if (hi > 1) throw InputError(p.string() + ": self-mask holds " + std::to_string(int(hi)) + " (expected 0 or 1)");
-  return m;
+  if (hi <= 1) return m;
+  // A 1-bit PNG (as the simulator writes them) decodes as 0 / 255, and so may an 8-bit mask made
+  // for viewing; anything else is not a mask.
+  std::vector<cv::Point> where;
+  cv::findNonZero((m != 0) & (m != 255), where);
+  if (!where.empty())
+    throw InputError(p.string() + ": self-mask holds " + std::to_string(int(m.at<uint8_t>(where[0]))) +
+                     " (expected 0 or 1, or 0 or 255)");
+  return m / 255;
 }
 
 OccupancyFrame Dataset::read_labels(const std::string& clip, const std::string& frame) const {
@@ -454,7 +461,8 @@ void DatasetWriter::write_image(const std::string& clip, const std::string& fram
 }
 
 std::vector<int> self_mask_png_params() {
-  return {cv::IMWRITE_PNG_COMPRESSION, 1, cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_RLE};
+  return {cv::IMWRITE_PNG_BILEVEL,     1, cv::IMWRITE_PNG_COMPRESSION, 1, cv::IMWRITE_PNG_STRATEGY,
+          cv::IMWRITE_PNG_STRATEGY_RLE};
 }
 
 void DatasetWriter::write_self_mask(const std::string& clip, const std::string& frame, const std::string& camera,

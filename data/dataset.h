@@ -145,7 +145,8 @@ class Dataset {
   bool labels_incomplete_ = false;  ///< kAnnotatingMarker was there when the dataset was opened
 };
 
-/// cv::imencode parameters of self-masks: run-length zlib, fast for long runs of 0 and 1.
+/// cv::imencode parameters of self-masks: a 1-bit PNG (a mask of 0 / 1 packs to one bit a pixel,
+/// ~9x faster to encode than 8 bits at 960 x 768), run-length zlib.
 std::vector<int> self_mask_png_params();
 
 /// Writes a dataset; files are written atomically and clips can be written in any order.

@@ -5,9 +5,11 @@
 // thread-seconds (summed over both threads): camera ray casting (primary, glass and shadow rays),
 // shading, LiDAR casting, LiDAR post-processing, dynamic BVH (with the robot's own body: its key
 // frames too); encode_s is wall time. The *Body variants turn ego_body on (carrying a box, the
-// most triangles and the most hits; *BodyNoBox: arms only) in the same clip and also encode the
-// six self-masks, so their ratio to the plain ones is the body's cost; run with
-// --benchmark_repetitions and random interleaving to compare them under the same load.
+// most triangles and the most hits; *BodyNoBox: arms only) and also encode the six self-masks.
+// Carrying a box changes the walk (its clearance grows to the box's reach), so a carrying frame is
+// seen from another place than the plain one: *CarryWalk renders that same walk without the body,
+// and the body's cost is Body / CarryWalk (carrying) and BodyNoBox / plain (arms only, same walk).
+// Run with --benchmark_repetitions and random interleaving to compare them under the same load.
 #include <benchmark/benchmark.h>
 
 #include <chrono>
@@ -22,14 +24,15 @@ using namespace hocc::sim;
 
 namespace {
 
-enum class Body { kOff, kArms, kCarry };
+enum class Body { kOff, kArms, kCarry, kCarryWalkOnly };
 
 void run_frames(benchmark::State& state, const char* config, Body body = Body::kOff) {
   DataConfig cfg = DataConfig::load(hocc::test::source_dir() + "/configs/data/" + config);
   cfg.ego_body.enabled = body != Body::kOff;
-  cfg.ego_body.carry_box = body == Body::kCarry;
+  cfg.ego_body.carry_box = body == Body::kCarry || body == Body::kCarryWalkOnly;
   const ClassSet cls = ClassSet::load(cfg.classes_path);
-  const SimClip clip(cfg, cls, 0);
+  const SimClip clip(cfg, cls, 0);                                 // the walk (and traffic) of the carrying config
+  if (body == Body::kCarryWalkOnly) cfg.ego_body.enabled = false;  // ... rendered without the body
   const Rig rig = scaled_rig(Rig::load(cfg.rig_path), cfg.image_scale);
   FrameSimulator sim(clip, rig, cfg);
   SimStats st;
@@ -69,7 +72,10 @@ void run_frames(benchmark::State& state, const char* config, Body body = Body::k
 void BM_FramePaper960x768(benchmark::State& s) { run_frames(s, "home_paper.yaml"); }
 void BM_FrameQuick240x192(benchmark::State& s) { run_frames(s, "home_quick.yaml"); }
 void BM_FramePaper960x768Body(benchmark::State& s) { run_frames(s, "home_paper.yaml", Body::kCarry); }
+void BM_FramePaper960x768CarryWalk(benchmark::State& s) { run_frames(s, "home_paper.yaml", Body::kCarryWalkOnly); }
+void BM_FramePaper960x768BodyNoBox(benchmark::State& s) { run_frames(s, "home_paper.yaml", Body::kArms); }
 void BM_FrameQuick240x192Body(benchmark::State& s) { run_frames(s, "home_quick.yaml", Body::kCarry); }
+void BM_FrameQuick240x192CarryWalk(benchmark::State& s) { run_frames(s, "home_quick.yaml", Body::kCarryWalkOnly); }
 void BM_FrameQuick240x192BodyNoBox(benchmark::State& s) { run_frames(s, "home_quick.yaml", Body::kArms); }
 
 void BM_SceneAndWalkHome(benchmark::State& state) {
@@ -86,19 +92,13 @@ void BM_SceneAndWalkHome(benchmark::State& state) {
 
 BENCHMARK(BM_FramePaper960x768)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime()->MinTime(5.0);
 BENCHMARK(BM_FrameQuick240x192)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime()->MinTime(3.0);
-BENCHMARK(BM_FramePaper960x768Body)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime()
-    ->MeasureProcessCPUTime()
-    ->MinTime(5.0);
-BENCHMARK(BM_FrameQuick240x192Body)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime()
-    ->MeasureProcessCPUTime()
-    ->MinTime(3.0);
-BENCHMARK(BM_FrameQuick240x192BodyNoBox)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime()
-    ->MeasureProcessCPUTime()
-    ->MinTime(3.0);
+// The body variants, each beside the baseline on its own walk (see the top).
+#define HOCC_FRAME_BENCHMARK(fn, seconds) \
+  BENCHMARK(fn)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime()->MinTime(seconds)
+HOCC_FRAME_BENCHMARK(BM_FramePaper960x768Body, 5.0);
+HOCC_FRAME_BENCHMARK(BM_FramePaper960x768CarryWalk, 5.0);
+HOCC_FRAME_BENCHMARK(BM_FramePaper960x768BodyNoBox, 5.0);
+HOCC_FRAME_BENCHMARK(BM_FrameQuick240x192Body, 3.0);
+HOCC_FRAME_BENCHMARK(BM_FrameQuick240x192CarryWalk, 3.0);
+HOCC_FRAME_BENCHMARK(BM_FrameQuick240x192BodyNoBox, 3.0);
 BENCHMARK(BM_SceneAndWalkHome)->Unit(benchmark::kMillisecond)->UseRealTime();

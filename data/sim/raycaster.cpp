@@ -174,12 +174,15 @@ void RayCaster::set_body(const std::vector<Mesh>& keys, double t0, double t1) {
 bool RayCaster::may_hit_body(const Eigen::Vector3f& o, const Eigen::Vector3f& d, float t0, float t1, bool frame) const {
   const Eigen::Vector3f& lo = frame ? body_frame_lo_ : body_lo_;
   const Eigen::Vector3f& hi = frame ? body_frame_hi_ : body_hi_;
-  for (int k = 0; k < 3; ++k) {
+  // z first: the body hangs below the head's sensors, so most rays that miss it leave upwards or
+  // level and are out after one axis (this test runs for every camera and shadow ray).
+  for (int k : {2, 0, 1}) {
     if (std::abs(d[k]) < 1e-12f) {
       if (o[k] < lo[k] || o[k] > hi[k]) return false;
       continue;
     }
-    float a = (lo[k] - o[k]) / d[k], b = (hi[k] - o[k]) / d[k];
+    const float inv = 1.0f / d[k];
+    float a = (lo[k] - o[k]) * inv, b = (hi[k] - o[k]) * inv;
     if (a > b) std::swap(a, b);
     t0 = std::max(t0, a);
     t1 = std::min(t1, b);

@@ -133,6 +133,23 @@ TEST(EgoBody, CameraRaysThroughSelfMaskPixelsObserveNothing) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("self_mask/front.png"), std::string::npos) << e.what();
   }
+  // 0 / 255 (a 1-bit PNG decodes so; an 8-bit mask made for viewing) reads as 0 / 1; other values
+  // are an InputError naming the file and the value.
+  const CameraModel& front = rig.camera("front").model;
+  cv::Mat viewable = cv::Mat::zeros(front.height, front.width, CV_8UC1);
+  viewable(cv::Rect(0, 0, 5, 3)) = 255;
+  write_mask(root, 0, "front", viewable);
+  const cv::Mat back = Dataset::open(root).read_self_mask("c0", "000000", "front");
+  EXPECT_EQ(cv::countNonZero(back == 1), 15);
+  EXPECT_EQ(cv::countNonZero(back), 15);
+  viewable.at<uint8_t>(2, 7) = 7;
+  write_mask(root, 0, "front", viewable);
+  try {
+    Dataset::open(root).read_self_mask("c0", "000000", "front");
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("self_mask/front.png: self-mask holds 7"), std::string::npos) << e.what();
+  }
   std::filesystem::remove_all(root);
 }
 
