@@ -86,8 +86,22 @@ LidarSweep read_pcd(const fs::path& path) {
   for (size_t i = 0; i < n; ++i) {
     const uint8_t* p = cloud.data.data() + i * cloud.point_step;
     auto get = [&](int k) { return f[k] ? read_value(p + f[k]->offset, f[k]->datatype) : 0.0; };
-    s.push_back(Eigen::Vector3f(float(get(0)), float(get(1)), float(get(2))), float(get(3)), uint16_t(get(4)),
-                float(get(6)), uint8_t(get(5)), int32_t(get(7)));
+    // ring, label and instance may be stored wider than the sweep holds them (a U2 label, an F4
+    // ring): a value outside the sweep's type is an error, not a wrapped (undefined) cast.
+    auto integer = [&](int k, double lo, double hi) {
+      const double v = get(k);
+      if (!(v >= lo && v <= hi)) {
+        std::ostringstream m;
+        m.precision(12);
+        m << where << ": point " << i << " has " << kFields[k].name << " " << v << " (expected " << lo << " to " << hi
+          << ")";
+        throw InputError(m.str());
+      }
+      return v;
+    };
+    s.push_back(Eigen::Vector3f(float(get(0)), float(get(1)), float(get(2))), float(get(3)),
+                uint16_t(integer(4, 0, 65535)), float(get(6)), uint8_t(integer(5, 0, 255)),
+                int32_t(integer(7, -2147483648.0, 2147483647.0)));
     if (!s.xyz_m.back().allFinite())
       throw InputError(where + ": point " + std::to_string(i) + " has a NaN or Inf coordinate");
   }

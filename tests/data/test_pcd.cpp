@@ -5,6 +5,7 @@
 
 #include <cstring>
 #include <fstream>
+#include <limits>
 
 #include "common/test_util.h"
 #include "core/atomic_file.h"
@@ -32,6 +33,16 @@ struct TempPcd {
 std::string header(const std::string& points, const std::string& data, const std::string& width = "") {
   return "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH " + (width.empty() ? points : width) +
          "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + points + "\nDATA " + data + "\n";
+}
+
+// One point at the origin with a fourth field `name` of PCD SIZE and TYPE, holding `v`.
+template <typename T>
+std::string with_field(const std::string& name, const std::string& size, const std::string& type, T v) {
+  std::string value(sizeof v, '\0');
+  std::memcpy(value.data(), &v, sizeof v);
+  return "VERSION 0.7\nFIELDS x y z " + name + "\nSIZE 4 4 4 " + size + "\nTYPE F F F " + type +
+         "\nCOUNT 1 1 1 1\nWIDTH 1\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 1\nDATA binary\n" +
+         std::string(12, '\0') + value;
 }
 
 std::string binary_body(int points) {
@@ -99,6 +110,12 @@ TEST(Pcd, CorruptHeadersAndBodiesNameTheFileAndField) {
       {"\r\r\r\r\n" + header("1", "binary") + binary_body(1), "a line of only blanks before DATA"},
       {header("1", "binary").replace(0, 0, "# c\r\n\r\n") + binary_body(1), "a line of only blanks before DATA"},
       {header("1", "binary").replace(0, 0, " \t \n") + binary_body(1), "a line of only blanks before DATA"},
+      // ring, label, instance stored wider than the sweep holds them (libFuzzer: a U2 label of
+      // 20304 was cast to 8 bits, undefined behaviour).
+      {with_field("label", "2", "U", uint16_t(20304)), "point 0 has label 20304 (expected 0 to 255)"},
+      {with_field("ring", "4", "F", -1.0f), "point 0 has ring -1 (expected 0 to 65535)"},
+      {with_field("instance", "8", "F", 1e10), "point 0 has instance 10000000000 (expected -2147483648 to 2147483647)"},
+      {with_field("instance", "4", "F", std::nanf("")), "point 0 has instance nan"},
   };
   for (const auto& c : cases) {
     t.write(c.bytes);
@@ -121,4 +138,9 @@ TEST(Pcd, ValidFilesOfEveryLayoutStillRead) {
   ASSERT_EQ(s.size(), 200u);
   EXPECT_EQ(s.ring[41], 1);
   EXPECT_EQ(s.instance[5], 2);
+  // Wider or other stored types read when the value fits the sweep's.
+  t.write(with_field("label", "2", "U", uint16_t(255)));
+  EXPECT_EQ(read_pcd(t.path).label[0], 255);
+  t.write(with_field("instance", "8", "F", -2147483648.0));
+  EXPECT_EQ(read_pcd(t.path).instance[0], std::numeric_limits<int32_t>::min());
 }
