@@ -1,7 +1,7 @@
 // hocc annotate: occupancy ground truth for a dataset (docs/ANNOTATION.md).
 //
-//   hocc annotate --data DATASET [--poses gt|odometry] [--align none|icp] [--clips a,b]
-//                 [--fidelity OUT.json] [--camera-stride N] [--threads N] [--fidelity-stride N]
+//   hocc annotate --data DATASET [--poses gt|odometry] [--align none|icp] [--align-scales 0.4,0.2,0.1]
+//                 [--clips a,b] [--fidelity OUT.json] [--camera-stride N] [--threads N] [--fidelity-stride N]
 //
 // Writes DATASET/<clip>/<frame>/labels.npz for every frame of the chosen clips (each file
 // atomically). Warnings (frames without points, dropped points) go to stderr; one summary line
@@ -34,6 +34,7 @@ struct AnnotateArgs {
   int camera_stride = 1, threads = 0, fidelity_stride = 1;
   bool allow_provenance_mismatch = false;
   double cell_fraction = 0.5, box_margin_m = 0.05;
+  std::vector<double> align_scales_m;  ///< empty: AlignOptions' default scales
 };
 
 void run_annotate(const AnnotateArgs& a) {
@@ -55,6 +56,10 @@ void run_annotate(const AnnotateArgs& a) {
   opt.threads = a.threads;
   opt.cell_fraction = a.cell_fraction;
   opt.box_margin_m = a.box_margin_m;
+  if (!a.align_scales_m.empty()) {
+    if (opt.align != annotate::Alignment::kIcp) throw InputError("--align-scales: only with --align icp");
+    opt.align_options.voxel_sizes_m = a.align_scales_m;
+  }
 
   annotate::check_annotate_options(opt);
 
@@ -116,6 +121,9 @@ void register_annotate(CLI::App& app, CommandContext& ctx) {
   cmd->add_option("--poses", a->poses, "Ego poses to accumulate with: gt | odometry")->capture_default_str();
   cmd->add_option("--align", a->align, "Motion alignment of the poses before accumulation: none | icp (Open3D ICP)")
       ->capture_default_str();
+  cmd->add_option("--align-scales", a->align_scales_m,
+                  "ICP voxel sizes in metres, coarse to fine, comma-separated (default 0.4,0.2,0.1)")
+      ->delimiter(',');
   cmd->add_option("--clips", a->clips, "Comma-separated clip names (default: all)");
   cmd->add_option("--fidelity", a->fidelity,
                   "Compare with the simulator's true surfaces; writes this JSON and a .md table next to it");

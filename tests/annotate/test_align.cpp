@@ -8,6 +8,7 @@
 
 #include "core/error.h"
 #include "data/annotate/align.h"
+#include "data/annotate/annotate.h"
 
 namespace hocc::annotate {
 namespace {
@@ -109,6 +110,18 @@ TEST(Align, AFrameThatCannotBeRegisteredKeepsItsOdometryIncrement) {
   EXPECT_EQ(rep2.failed.size(), 3u);
   EXPECT_THROW(align_poses(w.sweeps, {w.odometry[0]}, AlignOptions{}), InputError);
   EXPECT_THROW(parse_alignment("gicp"), InputError);
+}
+
+TEST(Align, ScalesAreCheckedCoarseToFine) {
+  AnnotateOptions opt;
+  EXPECT_NO_THROW(check_annotate_options(opt));  // the default 0.4, 0.2, 0.1
+  for (const std::vector<double>& bad :
+       {std::vector<double>{}, {0.1, 0.2}, {0.2, 0.2}, {0.4, 0.0}, {3.0, 0.1}, {0.4, 0.005}}) {
+    opt.align_options.voxel_sizes_m = bad;
+    EXPECT_THROW(check_annotate_options(opt), InputError) << bad.size();
+  }
+  opt.align_options.voxel_sizes_m = {0.4, 0.2, 0.1, 0.05};
+  EXPECT_NO_THROW(check_annotate_options(opt));
 }
 
 TEST(Align, PoseErrorIgnoresAConstantOffset) {

@@ -228,6 +228,10 @@ std::vector<Case> catalogue() {
   add(c, "annotate/--box-margin -1", annotate("--box-margin -1"), {"box margin"}, {"ds/.annotating"});
   add(c, "annotate/--poses", annotate("--poses imu"), {"imu"}, {"ds/.annotating"});
   add(c, "annotate/--align", annotate("--align magic"), {"magic"}, {"ds/.annotating"});
+  add(c, "annotate/--align-scales fine to coarse", annotate("--poses odometry --align icp --align-scales 0.1,0.2"),
+      {"align scales", "decreasing", "0.1,0.2"}, {"ds/.annotating"});
+  add(c, "annotate/--align-scales without icp", annotate("--align-scales 0.2"), {"--align-scales", "--align icp"},
+      {"ds/.annotating"});
   add(c, "annotate/--clips", annotate("--clips nope"), {"no clip named 'nope'"}, {"ds/.annotating"});
 
   // --- hocc eval and merge
