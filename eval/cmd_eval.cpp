@@ -47,8 +47,7 @@ void run_sharded(const EvalArgs& a, CommandContext& ctx) {
   if (!a.shard.empty()) throw InputError("--shard and --shards: give one (--shards runs every shard)");
   if (a.work_dir.empty()) throw InputError("--shards " + std::to_string(a.shards) + " needs --work-dir DIR");
   // What every shard would fail on, said once before any job is submitted.
-  if (!fs::is_directory(a.gt)) throw InputError(a.gt + ": ground-truth root is not a folder");
-  if (!fs::is_directory(a.pred)) throw InputError(a.pred + ": prediction root is not a folder");
+  evaluate::check_eval_roots(a.gt, a.pred);
   experiment::ShardedEval e;
   const auto abs = [](const std::string& p) { return fs::absolute(p).lexically_normal().string(); };
   e.eval_args = {"eval", "--gt", abs(a.gt), "--pred", abs(a.pred)};

@@ -101,11 +101,15 @@ GroundTruthFrame load_ground_truth(const FrameRef& fr, const Dataset* ds, const 
   return g;
 }
 
+void check_eval_roots(const fs::path& gt, const fs::path& pred) {
+  if (!fs::is_directory(gt)) throw InputError(gt.string() + ": ground-truth root is not a folder");
+  if (!fs::is_directory(pred)) throw InputError(pred.string() + ": prediction root is not a folder");
+}
+
 nlohmann::json evaluate_predictions(const EvaluateOptions& a) {
   if (!a.preset.empty() && !a.metric_config.empty())
     throw InputError("give either --preset or --metric-config, not both");
-  if (!fs::is_directory(a.gt)) throw InputError(a.gt.string() + ": ground-truth root is not a folder");
-  if (!fs::is_directory(a.pred)) throw InputError(a.pred.string() + ": prediction root is not a folder");
+  check_eval_roots(a.gt, a.pred);
   const bool is_ds = Dataset::is_dataset(a.gt);
   std::unique_ptr<Dataset> ds;
   if (is_ds) ds = std::make_unique<Dataset>(Dataset::open(a.gt));

@@ -57,6 +57,9 @@ struct EvaluateOptions {
   int threads = 0;
   bool verbose = false;  ///< name skipped frames on stderr
 };
+/// InputError naming the root when the ground-truth or the prediction root is not a folder:
+/// what every frame (and every shard of a sharded evaluation) would fail on.
+void check_eval_roots(const std::filesystem::path& gt, const std::filesystem::path& pred);
 /// The RESULT.json of docs/METRICS.md. InputError for bad input (or when nothing was evaluated).
 nlohmann::json evaluate_predictions(const EvaluateOptions& opt);
 
