@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 
 #include <omp.h>
@@ -43,6 +44,22 @@ std::shared_ptr<PointCloud> map_at(const PointCloud& map, double voxel, const Al
 
 }  // namespace
 
+void check_align_options(const AlignOptions& opt) {
+  const std::vector<double>& sc = opt.voxel_sizes_m;
+  // A scale is a voxel edge of the ICP's downsampled clouds: from a centimetre (finer only adds
+  // noise-level points) to two metres (coarser has no structure left indoors), coarse to fine.
+  bool ok = !sc.empty();
+  for (size_t i = 0; i < sc.size(); ++i) ok = ok && sc[i] >= 0.01 && sc[i] <= 2.0 && (i == 0 || sc[i] < sc[i - 1]);
+  if (ok) return;
+  std::string got;
+  for (double v : sc) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%g", v);
+    got += (got.empty() ? "" : ",") + std::string(b);
+  }
+  throw InputError("annotate: align scales must be 0.01..2 m, coarse to fine (decreasing), got '" + got + "'");
+}
+
 std::vector<Transform> align_poses(const std::vector<std::vector<Eigen::Vector3d>>& static_ego,
                                    const std::vector<Transform>& odometry, const AlignOptions& opt,
                                    AlignReport* report) {
@@ -56,7 +73,7 @@ std::vector<Transform> align_poses(const std::vector<std::vector<Eigen::Vector3d
   } one_thread;
   const size_t n = odometry.size();
   if (static_ego.size() != n) throw InputError("align_poses: one point set per pose is needed");
-  if (opt.voxel_sizes_m.empty()) throw InputError("align_poses: no ICP scale");
+  check_align_options(opt);
   AlignReport rep;
   std::vector<Transform> out(n);
   if (n == 0) {

@@ -30,6 +30,9 @@ struct AlignOptions {
   double normal_radius = 3.0;  ///< map normals: hybrid search radius = this x voxel, 30 neighbours
 };
 
+/// InputError unless voxel_sizes_m holds 0.01..2 m, strictly decreasing (coarse to fine).
+void check_align_options(const AlignOptions& opt);
+
 struct AlignReport {
   std::vector<double> fitness;       ///< per frame, at the finest scale (frame 0: 1)
   std::vector<double> rmse_m;        ///< inlier RMSE per frame (frame 0: 0)

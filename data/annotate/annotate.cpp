@@ -6,7 +6,6 @@
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
-#include <cstdio>
 #include <exception>
 #include <map>
 #include <mutex>
@@ -243,21 +242,7 @@ void check_annotate_options(const AnnotateOptions& opt) {
   if (opt.camera_stride < 1 || opt.camera_stride > 64) throw InputError("annotate: camera stride must be in 1..64");
   if (opt.threads < 0 || opt.threads > kMaxThreads)
     throw InputError("annotate: threads must be in 0.." + std::to_string(kMaxThreads));
-  const std::vector<double>& sc = opt.align_options.voxel_sizes_m;
-  // A scale is a voxel edge of the ICP's downsampled clouds: from a centimetre (finer only adds
-  // noise-level points) to two metres (coarser has no structure left indoors), coarse to fine.
-  bool scales_ok = !sc.empty();
-  for (size_t i = 0; i < sc.size(); ++i)
-    scales_ok = scales_ok && sc[i] >= 0.01 && sc[i] <= 2.0 && (i == 0 || sc[i] < sc[i - 1]);
-  if (!scales_ok) {
-    std::string got;
-    for (double v : sc) {
-      char b[32];
-      std::snprintf(b, sizeof b, "%g", v);
-      got += (got.empty() ? "" : ",") + std::string(b);
-    }
-    throw InputError("annotate: align scales must be 0.01..2 m, coarse to fine (decreasing), got '" + got + "'");
-  }
+  check_align_options(opt.align_options);
 }
 
 ClipReport annotate_clip(const Dataset& ds, const std::string& clip_name, const AnnotateOptions& opt,
